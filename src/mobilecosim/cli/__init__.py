@@ -1,0 +1,32 @@
+"""Command-line interface. Each command only parses its arguments and calls the public API."""
+
+from __future__ import annotations
+
+import typer
+
+from mobilecosim import __version__
+
+app = typer.Typer(no_args_is_help=True, add_completion=False,
+                  help="mobilecosim: Diesel engine + load-sensing pump co-simulation toolkit.")
+
+
+def _register() -> None:
+    from mobilecosim.cli import engine as _engine
+    from mobilecosim.cli import hydraulics as _hyd
+
+    app.add_typer(_engine.app, name="engine", help="Crank-angle Diesel engine model: full-load curve, single points.")
+    app.add_typer(_hyd.pump_app, name="pump", help="Load-sensing axial piston pump: steady operating points, maps.")
+    app.add_typer(_hyd.hyd_app, name="hydraulics", help="Hydraulic circuit transient tests and solvers.")
+
+
+@app.command()
+def version() -> None:
+    """Print the package version."""
+    typer.echo(__version__)
+
+
+_register()
+
+
+def main() -> None:  # console entry point
+    app()

@@ -1,0 +1,83 @@
+"""Shared CLI helpers: error handling (one line on stderr, exit code 2) and NaN-free JSON output."""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+from typing import Any, Callable
+
+import numpy as np
+import typer
+
+from mobilecosim.errors import MobilecosimError
+
+EXIT_USER_ERROR = 2
+
+
+def _plain(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _plain(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def to_json_text(obj: Any) -> str:
+    """JSON text of results; refuses NaN/inf (a result with NaN is a bug, never output)."""
+    plain = _plain(obj)
+    try:
+        return json.dumps(plain, indent=2, allow_nan=False)
+    except ValueError as exc:
+        raise MobilecosimError(f"internal error: non-finite value in results ({exc})") from None
+
+
+def emit_json(obj: Any) -> None:
+    """Print results as JSON on stdout."""
+    typer.echo(to_json_text(obj))
+
+
+def fail(message: str) -> None:
+    """Print one error line and exit with the user-error code."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(EXIT_USER_ERROR)
+
+
+def cli_errors(fn: Callable) -> Callable:
+    """Decorator: turn MobilecosimError into one clear line on stderr and exit code 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except MobilecosimError as exc:
+            fail(str(exc))
+
+    return wrapper
+
+
+def finite_or_fail(name: str, value: float) -> float:
+    """Guard for values about to be printed."""
+    if not math.isfinite(value):
+        fail(f"internal error: {name} is not finite")
+    return value
+
+
+def print_table(rows: list[dict[str, Any]], title: str | None = None) -> None:
+    """Print a list of dicts as a rich table (human output)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    if not rows:
+        return
+    t = Table(title=title)
+    for k in rows[0]:
+        t.add_column(k, justify="right")
+    for r in rows:
+        t.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in r.values()])
+    Console(file=sys.stdout).print(t)

@@ -1,0 +1,224 @@
+"""Parameter-set schema and loader.
+
+A parameter set is a YAML file shipped in ``mobilecosim/params/sets/<kind>/<name>.yaml``::
+
+    kind: engine
+    name: yanmar_4tnv98
+    description: ...
+    parameters:
+      bore_m: {value: 0.098, source: "paper Table 1"}
+
+Every parameter has its unit in its name (``_m``, ``_Pa``, ``_K``, ``_kg_m3`` ... or ``_1`` for dimensionless),
+a physical range declared in the schema class (:func:`P`), and a non-empty ``source``. Loading is all-or-nothing:
+a bad file raises one :class:`~mobilecosim.errors.ParameterError` that names the key, the value and what is
+allowed; an unknown key is rejected with the closest valid name.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, ClassVar
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
+
+from mobilecosim.errors import ParameterError
+
+_SETS_DIR = Path(__file__).with_name("sets")
+
+
+def sets_dir() -> Path:
+    """Folder of the parameter sets shipped with the package."""
+    return _SETS_DIR
+
+
+def P(*, unit: str, doc: str, ge: float | None = None, le: float | None = None,
+      gt: float | None = None, lt: float | None = None, default: Any = ...) -> Any:
+    """Declare a parameter: its unit (also in its name), a one-line meaning and its physical range."""
+    return Field(default, ge=ge, le=le, gt=gt, lt=lt, description=doc, json_schema_extra={"unit": unit})
+
+
+def _allowed_text(field_info) -> str:
+    lo = hi = None
+    lo_s = hi_s = ""
+    for m in field_info.metadata:
+        for attr, sym in (("ge", "["), ("gt", "(")):
+            if getattr(m, attr, None) is not None:
+                lo, lo_s = getattr(m, attr), sym
+        for attr, sym in (("le", "]"), ("lt", ")")):
+            if getattr(m, attr, None) is not None:
+                hi, hi_s = getattr(m, attr), sym
+    unit = (field_info.json_schema_extra or {}).get("unit", "") if isinstance(field_info.json_schema_extra, dict) else ""
+    if lo is None and hi is None:
+        return f"unit {unit}" if unit else ""
+    lo_t = f"{lo_s}{lo:g}" if lo is not None else "(-inf"
+    hi_t = f"{hi:g}{hi_s}" if hi is not None else "inf)"
+    return f"allowed {lo_t}, {hi_t} {unit}".rstrip()
+
+
+class ParameterSet(BaseModel):
+    """Base class of validated, immutable parameter sets. Subclasses declare fields with :func:`P`."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    kind: ClassVar[str] = "generic"
+
+    _name: str = PrivateAttr(default="unnamed")
+    _sources: dict[str, str] = PrivateAttr(default_factory=dict)
+    _origin: str = PrivateAttr(default="")
+    _description: str = PrivateAttr(default="")
+
+    # ---- construction -------------------------------------------------------------------------------------
+    @classmethod
+    def from_values(cls, values: dict[str, Any], *, sources: dict[str, str] | None = None,
+                    name: str = "unnamed", origin: str = "<dict>", description: str = ""):
+        """Validate plain ``{key: value}`` (SI) into a set; raises ParameterError naming key, value and range."""
+        unknown = [k for k in values if k not in cls.model_fields]
+        if unknown:
+            k = unknown[0]
+            close = difflib.get_close_matches(k, list(cls.model_fields), n=1, cutoff=0.5)
+            hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(sorted(cls.model_fields))}"
+            raise ParameterError(f"{cls.kind} parameter set '{name}' ({origin}): unknown key '{k}'{hint}")
+        try:
+            obj = cls.model_validate(values)
+        except ValidationError as exc:
+            msgs = []
+            for e in exc.errors():
+                key = ".".join(str(x) for x in e["loc"]) or "<set>"
+                top = str(e["loc"][0]) if e["loc"] else ""
+                allowed = _allowed_text(cls.model_fields[top]) if top in cls.model_fields else ""
+                val = e.get("input", "<missing>")
+                if e["type"] == "missing":
+                    msgs.append(f"key '{key}' is missing")
+                else:
+                    msgs.append(f"key '{key}' = {val!r}: {e['msg']}" + (f" ({allowed})" if allowed else ""))
+            raise ParameterError(f"{cls.kind} parameter set '{name}' ({origin}): " + "; ".join(msgs)) from None
+        obj._name = name
+        obj._origin = origin
+        obj._description = description
+        obj._sources = dict(sources or {})
+        return obj
+
+    @classmethod
+    def from_yaml(cls, path: str | os.PathLike):
+        """Load and validate a parameter-set YAML file (format in the module docstring)."""
+        path = Path(path)
+        try:
+            doc = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise ParameterError(f"parameter file not found: {path}") from None
+        except yaml.YAMLError as exc:
+            raise ParameterError(f"parameter file {path} is not valid YAML: {exc}") from None
+        if not isinstance(doc, dict) or "parameters" not in doc:
+            raise ParameterError(f"parameter file {path}: expected a mapping with keys 'kind', 'name', 'parameters'")
+        kind = doc.get("kind")
+        if kind != cls.kind:
+            raise ParameterError(f"parameter file {path}: kind '{kind}' given, '{cls.kind}' expected")
+        name = str(doc.get("name", path.stem))
+        params = doc["parameters"]
+        if not isinstance(params, dict):
+            raise ParameterError(f"parameter file {path}: 'parameters' must be a mapping of key -> {{value, source}}")
+        values, sources = {}, {}
+        for k, entry in params.items():
+            if not isinstance(entry, dict) or "value" not in entry:
+                raise ParameterError(f"{cls.kind} parameter set '{name}' ({path}): key '{k}' must be "
+                                     f"{{value: ..., source: ...}}, got {entry!r}")
+            extra = set(entry) - {"value", "source", "note"}
+            if extra:
+                raise ParameterError(f"{cls.kind} parameter set '{name}' ({path}): key '{k}' has unknown "
+                                     f"field(s) {sorted(extra)}; allowed: value, source, note")
+            src = entry.get("source")
+            if not isinstance(src, str) or not src.strip():
+                raise ParameterError(f"{cls.kind} parameter set '{name}' ({path}): key '{k}' has no source "
+                                     f"(give the data sheet, a reference, or 'assumed typical')")
+            values[k], sources[k] = entry["value"], src
+        return cls.from_values(values, sources=sources, name=name, origin=str(path),
+                               description=str(doc.get("description", "")))
+
+    # ---- access -------------------------------------------------------------------------------------------
+    @property
+    def name(self) -> str:
+        """Name of the set (file stem or the YAML 'name')."""
+        return self._name
+
+    @property
+    def sources(self) -> dict[str, str]:
+        """Source of every parameter, by key."""
+        return dict(self._sources)
+
+    @property
+    def origin(self) -> str:
+        """File the set was loaded from ('<dict>' when built in code)."""
+        return self._origin
+
+    def replace(self, *, source: str = "override", **changes: Any):
+        """A new validated set with some values changed (SI); the changed keys get ``source``."""
+        vals = self.model_dump()
+        vals.update(changes)
+        srcs = self.sources
+        srcs.update({k: source for k in changes})
+        return type(self).from_values(vals, sources=srcs, name=self.name, origin=self.origin,
+                                      description=self._description)
+
+    def to_yaml_text(self, description: str | None = None) -> str:
+        """Serialise to the parameter-set YAML format, keeping the sources."""
+        params = {}
+        for k, v in self.model_dump().items():
+            params[k] = {"value": v, "source": self._sources.get(k, "unknown")}
+        doc = {"kind": self.kind, "name": self.name,
+               "description": description if description is not None else self._description,
+               "parameters": params}
+        return yaml.safe_dump(doc, sort_keys=False, width=120)
+
+    def to_yaml(self, path: str | os.PathLike, description: str | None = None) -> None:
+        """Write the set to a YAML file atomically (never a half-written file)."""
+        atomic_write_text(path, self.to_yaml_text(description))
+
+    def attrs(self) -> dict[str, Any]:
+        """Flat {kind.key: value} dict for NetCDF attributes and reports."""
+        out = {f"{self.kind}_set": self.name}
+        for k, v in self.model_dump().items():
+            out[f"{self.kind}.{k}"] = v if not isinstance(v, (list, tuple)) else str(list(v))
+        return out
+
+
+def available_sets(kind: str) -> list[str]:
+    """Names of the shipped parameter sets of a kind (e.g. 'engine', 'pump')."""
+    d = _SETS_DIR / kind
+    return sorted(p.stem for p in d.glob("*.yaml")) if d.is_dir() else []
+
+
+def resolve_set_path(kind: str, name_or_path: str | os.PathLike) -> Path:
+    """A shipped set by name, or a file path; unknown names list the valid ones."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    cand = _SETS_DIR / kind / f"{name_or_path}.yaml"
+    if cand.exists():
+        return cand
+    valid = available_sets(kind)
+    close = difflib.get_close_matches(str(name_or_path), valid, n=1)
+    hint = f" Did you mean '{close[0]}'?" if close else ""
+    raise ParameterError(f"no {kind} parameter set named '{name_or_path}'; available: {', '.join(valid) or 'none'}.{hint}")
+
+
+def load_set(cls: type[ParameterSet], name_or_path: str | os.PathLike):
+    """Load a set of schema ``cls`` by shipped name or path."""
+    return cls.from_yaml(resolve_set_path(cls.kind, name_or_path))
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write text to ``path`` through a temporary file in the same folder and an atomic rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
