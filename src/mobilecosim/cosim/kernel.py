@@ -1,0 +1,154 @@
+"""Compiled multi-rate co-simulation loop (the master's inner loop).
+
+Time is an integer tick count k; t_k = t0 + k*h (never t += h). Per tick, in this order:
+
+1. inputs: every profile i is interpolated (piecewise linear, steps as repeated times) at t_k and routed to its
+   destination (target speed, external torque, or an entry of the hydraulic input vector u);
+2. governor (ECU, period h): rack u_r = PI(omega_target - omega); fuel per cylinder and cycle = u_r * m_fl(omega);
+   SOI from the engine's MBT table at omega;
+3. engine: ``eng_fn`` advances one outer step h at constant omega (crank-angle inner steps), returns mean torque;
+4. hydraulics: ``hyd_fn`` advances ``n_sub`` fixed steps of h/n_sub at constant omega, returns mean pump torque;
+5. shaft: omega <- omega + h*(T_eng - T_pump - T_ext)/J;
+6. record one row.
+
+The component kernels are passed as first-class numba functions so that (a) the wiring is data (a test or a later
+FMU wrapper passes other kernels with the same signature), and (b) numba's cache is invalidated when a kernel
+changes (a kernel imported as a global would leave a stale cached loop behind).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from mobilecosim.control.governor import governor_step
+
+# profile destinations
+DEST_TARGET_SPEED = 0      # rad/s
+DEST_EXT_TORQUE = 1        # N m, load torque on the shaft (positive brakes the shaft)
+DEST_HYD_U0 = 2            # DEST_HYD_U0 + j -> hydraulic input u[j]
+
+# shaft parameter layout
+SP_J, SP_OMEGA_MIN, SP_OMEGA_MAX = 0, 1, 2
+SP_SIZE = 3
+
+# master accumulators [J]
+MA_W_ENGINE, MA_W_PUMP, MA_W_EXT, MA_KE_RESID = 0, 1, 2, 3
+MA_SIZE = 4
+
+# fixed record columns, then hydraulic state entries, then cumulative engine acc, then cumulative hydraulic acc
+RC_T, RC_OMEGA, RC_OMEGA_TARGET, RC_RACK, RC_FUEL_KG, RC_SOI_RAD, RC_T_ENG, RC_T_PUMP, RC_T_EXT = range(9)
+RC_FIXED = 9
+
+# status codes
+ST_OK = 0
+ST_SHAFT_RANGE = 1
+ST_ENGINE_NONFINITE = 2
+ST_HYD_NONFINITE = 3
+ST_HYD_STATUS = 4
+ST_ENGINE_STATUS = 5
+
+
+@njit(cache=True)
+def interp_profile(pt, pv, n, t):
+    """Piecewise-linear interpolation of one profile (times pt[:n] non-decreasing, values pv[:n]) at time t.
+
+    Constant extrapolation outside; where two points share a time the later one holds from that time on (a step).
+    """
+    if t <= pt[0]:
+        # at a repeated first time, the last of the repeated values holds
+        j = 0
+        while j + 1 < n and pt[j + 1] <= t:
+            j += 1
+        return pv[j]
+    if t >= pt[n - 1]:
+        return pv[n - 1]
+    # find i with pt[i] <= t < pt[i+1]
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if pt[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    dt = pt[hi] - pt[lo]
+    if dt <= 0.0:
+        return pv[hi]
+    w = (t - pt[lo]) / dt
+    return pv[lo] + w * (pv[hi] - pv[lo])
+
+
+@njit(cache=True)
+def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
+              hyd_fn, hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx,
+              flfuel_fn, soi_fn,
+              gov_state, gov_p, shaft_state, shaft_p,
+              prof_t, prof_v, prof_n, prof_dest,
+              t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc):
+    """Run ticks k0 .. k0+n_ticks-1 in place on all state arrays; fill ``rec`` rows 0..n_ticks-1.
+
+    Returns (status, row) where row is the index of the failing row (or n_ticks when all ran).
+    """
+    omega_target = 0.0
+    t_ext = 0.0
+    n_prof = prof_n.size
+    n_hr = hyd_rec_idx.size
+    n_ea = eng_acc.size
+    n_ha = hyd_acc.size
+    J = shaft_p[SP_J]
+    for r in range(n_ticks):
+        t = t0 + (k0 + r) * h
+        for i in range(n_prof):
+            v = interp_profile(prof_t[i], prof_v[i], prof_n[i], t)
+            d = prof_dest[i]
+            if d == DEST_TARGET_SPEED:
+                omega_target = v
+            elif d == DEST_EXT_TORQUE:
+                t_ext = v
+            else:
+                hyd_u[d - DEST_HYD_U0] = v
+        omega = shaft_state[0]
+        rack = governor_step(gov_state, gov_p, omega_target, omega, h)
+        fuel = rack * flfuel_fn(eng_tab, omega)
+        soi = soi_fn(eng_tab, omega)
+        te = eng_fn(eng_state, eng_p, eng_tab, omega, fuel, soi, h, dtheta_max, eng_acc)
+        tp = hyd_fn(hyd_x, hyd_p, hyd_tab, omega, hyd_u, h / n_sub, n_sub, hyd_acc)
+        rec[r, RC_T] = t
+        rec[r, RC_OMEGA] = omega
+        rec[r, RC_OMEGA_TARGET] = omega_target
+        rec[r, RC_RACK] = rack
+        rec[r, RC_FUEL_KG] = fuel
+        rec[r, RC_SOI_RAD] = soi
+        rec[r, RC_T_ENG] = te
+        rec[r, RC_T_PUMP] = tp
+        rec[r, RC_T_EXT] = t_ext
+        for j in range(n_hr):
+            rec[r, RC_FIXED + j] = hyd_x[hyd_rec_idx[j]]
+        for j in range(n_ea):
+            rec[r, RC_FIXED + n_hr + j] = eng_acc[j]
+        for j in range(n_ha):
+            rec[r, RC_FIXED + n_hr + n_ea + j] = hyd_acc[j]
+        if not np.isfinite(te):
+            return ST_ENGINE_NONFINITE, r
+        if eng_status_idx >= 0 and eng_acc[eng_status_idx] != 0.0:
+            return ST_ENGINE_STATUS, r
+        if not np.isfinite(tp):
+            return ST_HYD_NONFINITE, r
+        if hyd_status_idx >= 0 and hyd_acc[hyd_status_idx] != 0.0:
+            return ST_HYD_STATUS, r
+        domega = h * (te - tp - t_ext) / J
+        m_acc[MA_W_ENGINE] += te * omega * h
+        m_acc[MA_W_PUMP] += tp * omega * h
+        m_acc[MA_W_EXT] += t_ext * omega * h
+        m_acc[MA_KE_RESID] += 0.5 * J * domega * domega
+        omega_new = omega + domega
+        shaft_state[0] = omega_new
+        if not (omega_new >= shaft_p[SP_OMEGA_MIN] and omega_new <= shaft_p[SP_OMEGA_MAX]):
+            return ST_SHAFT_RANGE, r
+    return ST_OK, n_ticks
+
+
+@njit(cache=True)
+def null_circuit(x, p, tables, omega, u, dt, n_steps, acc):
+    """A circuit that takes no torque (engine on the shaft alone, e.g. a dynamometer test)."""
+    return 0.0

@@ -1,0 +1,136 @@
+"""Scenario files: what a coupled run is asked to do, validated like parameter sets.
+
+YAML, engineering units in the names. A profile is a constant or a list of ``[t_s, value]`` points, linearly
+interpolated, with a step written as two points at the same time::
+
+    name: load_step
+    duration_s: 10
+    target_speed_rpm: 2200
+    flow_demand_l_min: [[0, 20], [3, 20], [3, 120]]
+    load_pressure_bar: 150
+    external_torque_Nm: 0
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+from typing import Union
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from mobilecosim.errors import InputError
+
+Profile = Union[float, list[tuple[float, float]]]
+
+
+def _check_profile(name: str, v, lo: float, hi: float):
+    pts = [(0.0, float(v))] if isinstance(v, (int, float)) else [(float(a), float(b)) for a, b in v]
+    if not pts:
+        raise ValueError(f"{name}: empty profile")
+    ts = [p[0] for p in pts]
+    if any(b < a for a, b in zip(ts, ts[1:])):
+        raise ValueError(f"{name}: profile times must be non-decreasing, got {ts}")
+    if ts[0] < 0:
+        raise ValueError(f"{name}: profile time {ts[0]} s < 0")
+    for t, val in pts:
+        if not (lo <= val <= hi) or not np.isfinite(val):
+            raise ValueError(f"{name}: value {val:g} at t={t:g} s out of range, allowed [{lo:g}, {hi:g}]")
+    return pts
+
+
+class Scenario(BaseModel):
+    """A coupled run: duration and input profiles (engineering units at this edge)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: str = "scenario"
+    description: str = ""
+    duration_s: float = Field(gt=0.0, le=3600.0, description="physical time to simulate [s]")
+    initial_speed_rpm: float | None = Field(default=None, ge=600.0, le=2600.0,
+                                            description="initial shaft speed; default: target speed at t=0")
+    target_speed_rpm: Profile = Field(description="governor target speed [r/min]")
+    flow_demand_l_min: Profile | None = Field(default=None, description="valve opening expressed as the flow it passes at the nominal margin [l/min]")
+    valve_opening_1: Profile | None = Field(default=None, description="flow-control valve opening, fraction of full area")
+    load_pressure_bar: Profile = Field(default=0.0, description="load-sensing (load) pressure boundary [bar]")
+    external_torque_Nm: Profile = Field(default=0.0, description="extra load torque on the shaft [N m]")
+    pump: bool = Field(default=True, description="pump connected (false: engine on the shaft alone)")
+
+    @field_validator("target_speed_rpm")
+    @classmethod
+    def _v_speed(cls, v):
+        _check_profile("target_speed_rpm", v, 600.0, 2600.0)
+        return v
+
+    @field_validator("flow_demand_l_min")
+    @classmethod
+    def _v_flow(cls, v):
+        if v is not None:
+            _check_profile("flow_demand_l_min", v, 0.0, 250.0)
+        return v
+
+    @field_validator("valve_opening_1")
+    @classmethod
+    def _v_open(cls, v):
+        if v is not None:
+            _check_profile("valve_opening_1", v, 0.0, 1.0)
+        return v
+
+    @field_validator("load_pressure_bar")
+    @classmethod
+    def _v_pls(cls, v):
+        _check_profile("load_pressure_bar", v, 0.0, 400.0)
+        return v
+
+    @field_validator("external_torque_Nm")
+    @classmethod
+    def _v_text(cls, v):
+        _check_profile("external_torque_Nm", v, -500.0, 1000.0)
+        return v
+
+    @model_validator(mode="after")
+    def _one_valve_input(self):
+        if self.flow_demand_l_min is not None and self.valve_opening_1 is not None:
+            raise ValueError("give either flow_demand_l_min or valve_opening_1, not both")
+        return self
+
+    def profile(self, field: str) -> np.ndarray:
+        """A profile as an (n, 2) array of (t_s, value) in the file's units."""
+        v = getattr(self, field)
+        if v is None:
+            raise KeyError(field)
+        pts = [(0.0, float(v))] if isinstance(v, (int, float)) else [(float(a), float(b)) for a, b in v]
+        return np.asarray(pts, dtype=float)
+
+    @classmethod
+    def from_dict(cls, d: dict, origin: str = "<dict>") -> "Scenario":
+        """Validate a mapping; raises InputError naming the field, value and what is allowed."""
+        if not isinstance(d, dict):
+            raise InputError(f"scenario {origin}: expected a mapping, got {type(d).__name__}")
+        unknown = [k for k in d if k not in cls.model_fields]
+        if unknown:
+            close = difflib.get_close_matches(unknown[0], list(cls.model_fields), n=1, cutoff=0.5)
+            hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(cls.model_fields)}"
+            raise InputError(f"scenario {origin}: unknown key '{unknown[0]}'{hint}")
+        try:
+            return cls.model_validate(d)
+        except ValidationError as exc:
+            msgs = []
+            for e in exc.errors():
+                loc = ".".join(str(x) for x in e["loc"] if not isinstance(x, int)) or "<scenario>"
+                msg = e["msg"].removeprefix("Value error, ")
+                msgs.append(f"{loc}: {msg}" + (f" (got {e['input']!r})" if e["type"] != "value_error" and "input" in e else ""))
+            raise InputError(f"scenario {origin}: " + "; ".join(msgs)) from None
+
+    @classmethod
+    def from_yaml(cls, path) -> "Scenario":
+        """Load and validate a scenario YAML file."""
+        path = Path(path)
+        try:
+            d = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise InputError(f"scenario file not found: {path}") from None
+        except yaml.YAMLError as exc:
+            raise InputError(f"scenario file {path} is not valid YAML: {exc}") from None
+        return cls.from_dict(d, origin=str(path))

@@ -1,0 +1,155 @@
+"""The compiled master loop, checked on mock components with closed-form or independent (scipy) answers."""
+
+import numpy as np
+import pytest
+from numba import njit
+from scipy.integrate import solve_ivp
+
+from mobilecosim.control.governor import GP_KI, GP_KP, GP_SIZE, GP_TT, GP_UMAX, GP_UMIN
+from mobilecosim.cosim import kernel as K
+from mobilecosim.cosim.master import CircuitBlock, EngineBlock, Master, Profile
+from mobilecosim.errors import SimulationError
+
+TORQUE_PER_KG = 4.0e6     # mock engine: T = 4e6 N m per kg of fuel per cycle (60 mg -> 240 N m)
+FL_FUEL_KG = 60e-6        # mock full-load fuel
+DAMP = 0.4                # mock pump: T = DAMP * omega [N m s/rad]
+
+
+@njit(cache=True)
+def mock_engine(state, p, tables, omega, fuel, soi, dt, dtheta, acc):
+    acc[0] += fuel * omega * dt / (4.0 * np.pi)   # fuel mass per cylinder over the step (2 revs per cycle)
+    state[0] += omega * dt                        # crank angle
+    return TORQUE_PER_KG * fuel
+
+
+@njit(cache=True)
+def mock_flfuel(tables, omega):
+    return FL_FUEL_KG
+
+
+@njit(cache=True)
+def mock_soi(tables, omega):
+    return 0.2
+
+
+@njit(cache=True)
+def mock_pump(x, p, tables, omega, u, dt, n, acc):
+    for _ in range(n):
+        x[0] += u[0] * dt          # integrates input 0 (to check routing and sub-stepping)
+        acc[0] += DAMP * omega * omega * dt
+    return DAMP * omega + u[1]
+
+
+def _blocks(pump=True):
+    eng = EngineBlock(mock_engine, np.zeros(1), np.zeros(1), np.zeros(1), ["fuel_kg"], mock_flfuel, mock_soi)
+    cir = CircuitBlock(mock_pump, np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(2), {"a": 0, "b": 1},
+                       record=[("x0", 0, 1.0, "1")], acc_names=["shaft_work_J"], n_sub=10) if pump else None
+    return eng, cir
+
+
+def _gov(kp, ki, tt=1.0, umax=1.0):
+    gp = np.zeros(GP_SIZE)
+    gp[GP_KP], gp[GP_KI], gp[GP_TT], gp[GP_UMIN], gp[GP_UMAX] = kp, ki, tt, 0.0, umax
+    return gp
+
+
+def test_profile_interpolation_matches_numpy_and_steps():
+    pt = np.array([0.0, 1.0, 1.0, 3.0])
+    pv = np.array([2.0, 4.0, 10.0, 0.0])
+    for t in [0.0, 0.25, 0.999, 1.0, 2.0, 3.0, 5.0]:
+        got = K.interp_profile(pt, pv, 4, t)
+        if t < 1.0:
+            exp = np.interp(t, [0, 1], [2, 4])
+        else:
+            exp = np.interp(t, [1, 3], [10, 0])
+        assert got == pytest.approx(exp, abs=1e-12)
+
+
+def test_open_loop_shaft_ramp_closed_form():
+    """Constant rack, no pump, constant external torque: omega(t) = omega0 + (T_e - T_ext)/J * t, exactly."""
+    eng, _ = _blocks(pump=False)
+    J, rack, text = 0.8, 0.5, 20.0
+    m = Master(eng, None, _gov(0.0, 0.0), J, (100.0, 5000.0))
+    w0 = 200.0
+    res = m.run(1.0, w0, [Profile(np.array([0.0]), np.array([text]), K.DEST_EXT_TORQUE)], rack0=rack)
+    ds = res.data
+    te = TORQUE_PER_KG * rack * FL_FUEL_KG
+    t_end = ds.time_s.values[-1] + m.h
+    w_end = res.final_state["shaft"][0]
+    assert w_end == pytest.approx(w0 + (te - text) / J * t_end, rel=1e-12)
+    # ticks are t0 + k h on integers, not accumulated
+    assert np.array_equal(ds.time_s.values, np.arange(500) * m.h)
+    # work bookkeeping closes exactly with the O(h^2) residual
+    dke = 0.5 * J * (w_end ** 2 - w0 ** 2)
+    work = ds.attrs["shaft_work_engine_J"] - ds.attrs["shaft_work_external_J"]
+    assert dke == pytest.approx(work + ds.attrs["kinetic_energy_residual_J"], rel=1e-10)
+
+
+def test_pi_closed_loop_matches_continuous_reference():
+    """Linear PI loop J w' = Kt*Fl*u - c*w - T_ext(t) against scipy on the continuous equations.
+
+    The master uses explicit Euler at h = 2 ms with the speed held over a tick; the continuous loop's fastest time
+    constant here is ~0.1 s, so the discretisation error is O(h/tau) ~ 2% of the response amplitude at most.
+    """
+    eng, cir = _blocks()
+    J, kp, ki = 1.0, 0.02, 0.05
+    w_ref = 230.0
+    m = Master(eng, cir, _gov(kp, ki, umax=10.0), J, (10.0, 5000.0))
+    g = TORQUE_PER_KG * FL_FUEL_KG
+    u0 = DAMP * w_ref / g
+    step_t, step_T = 0.5, 60.0
+    prof = [Profile(np.array([0.0]), np.array([w_ref]), K.DEST_TARGET_SPEED),
+            Profile(np.array([0.0, step_t, step_t]), np.array([0.0, 0.0, step_T]), K.DEST_HYD_U0 + 1)]
+    res = m.run(4.0, w_ref, prof, rack0=u0)
+    ds = res.data
+
+    def rhs(t, y):
+        w, integ = y
+        e = w_ref - w
+        u = kp * e + integ
+        return [(g * u - DAMP * w - (step_T if t >= step_t else 0.0)) / J, ki * e]
+
+    sol = solve_ivp(rhs, (0, 4.0), [w_ref, u0], method="Radau", rtol=1e-10, atol=1e-12,
+                    t_eval=ds.time_s.values, max_step=1e-3)
+    w_sim = ds.speed_rpm.values * np.pi / 30
+    dip = w_ref - sol.y[0].min()
+    assert dip > 5.0   # the test does exercise the loop
+    assert np.max(np.abs(w_sim - sol.y[0])) < 0.02 * dip
+    # PI: no steady-state error after the transient
+    assert abs(w_sim[-1] - w_ref) < 0.01 * dip
+
+
+def test_anti_windup_limits_overshoot_after_saturation():
+    """With tracking anti-windup the integrator does not wind up while the rack is at its limit."""
+    eng, _ = _blocks(pump=False)
+    J = 1.0
+    prof = [Profile(np.array([0.0, 0.2, 0.2]), np.array([150.0, 150.0, 230.0]), K.DEST_TARGET_SPEED),
+            Profile(np.array([0.0]), np.array([100.0]), K.DEST_EXT_TORQUE)]
+    over = {}
+    for tt in (0.05, 1e3):
+        m = Master(eng, None, _gov(0.01, 0.05, tt=tt), J, (10.0, 5000.0))
+        res = m.run(6.0, 150.0, prof, rack0=100.0 / (TORQUE_PER_KG * FL_FUEL_KG))
+        w = res.data.speed_rpm.values * np.pi / 30
+        assert res.data.rack_1.values.max() == pytest.approx(1.0)   # it did saturate
+        over[tt] = w.max() - 230.0
+    assert over[0.05] < 0.5 * over[1e3]
+
+
+def test_routing_substeps_and_determinism():
+    eng, cir = _blocks()
+    m = Master(eng, cir, _gov(0.02, 0.05), 1.0, (10.0, 5000.0))
+    prof = [Profile(np.array([0.0]), np.array([200.0]), K.DEST_TARGET_SPEED),
+            Profile(np.array([0.0]), np.array([3.0]), K.DEST_HYD_U0 + 0)]
+    r1 = m.run(1.0, 200.0, prof, rack0=0.3)
+    r2 = m.run(1.0, 200.0, prof, rack0=0.3)
+    # x0 integrates u[0]=3 over the hydraulic sub-steps: 3 * 1 s
+    assert r1.final_state["circuit"][0] == pytest.approx(3.0, rel=1e-12)
+    for v in r1.data.data_vars:
+        assert np.array_equal(r1.data[v].values, r2.data[v].values), v
+
+
+def test_divergence_raises_with_time_component_and_state():
+    eng, _ = _blocks(pump=False)
+    m = Master(eng, None, _gov(0.0, 0.0), 1.0, (100.0, 400.0))
+    with pytest.raises(SimulationError, match=r"t=.* component 'shaft', state 'speed'"):
+        m.run(5.0, 200.0, [], rack0=1.0)   # 240 N m unopposed: overspeed
