@@ -1,0 +1,113 @@
+"""Configuration of the steady-state fuel study (paper sections 3-4), validated; engineering units at this edge."""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from mobilecosim.errors import InputError
+
+# Study defaults: paper_targets.yaml "study" (p_LS 5-250 bar, Q 15-180 l/min, speeds 1200-2200 r/min, margin 15 bar,
+# baselines 1500 and 2000 r/min); the grid counts are the issue's minimum (15 x 12), speed spacing <= 50 r/min.
+
+
+class SteadyCriterion(BaseModel):
+    """When a (point, speed) run counts as steady.
+
+    Averages are taken over windows of ``window_cycles`` engine cycles (720 deg CA each, so that firing pulsation
+    averages out). The run is steady when the last two windows differ by less than the tolerances (relative) in
+    speed, delivery pressure and fuel rate. A run that is not steady after ``max_time_s`` is reported, not averaged.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    window_cycles: int = Field(default=4, ge=1, le=100)
+    speed_tol_rel: float = Field(default=5e-4, gt=0, le=0.05)
+    pressure_tol_rel: float = Field(default=2e-3, gt=0, le=0.05)
+    fuel_tol_rel: float = Field(default=1e-3, gt=0, le=0.05)
+    max_time_s: float = Field(default=8.0, gt=0.1, le=600.0)
+
+
+class StudyConfig(BaseModel):
+    """The working-point grid, speed sweep, margin and baselines of the steady-state study."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    p_ls_min_bar: float = Field(default=5.0, gt=0.0, le=400.0)
+    p_ls_max_bar: float = Field(default=250.0, gt=0.0, le=400.0)
+    n_p_ls: int = Field(default=15, ge=1, le=200)
+    flow_min_l_min: float = Field(default=15.0, gt=0.0, le=400.0)
+    flow_max_l_min: float = Field(default=180.0, gt=0.0, le=400.0)
+    n_flow: int = Field(default=12, ge=1, le=200)
+    speed_min_rpm: float = Field(default=1200.0, gt=0.0)
+    speed_max_rpm: float = Field(default=2200.0, gt=0.0)
+    speed_step_rpm: float = Field(default=50.0, gt=0.0, le=500.0)
+    margin_bar: float = Field(default=15.0, description="LS margin: delivery minus load pressure")
+    baselines_rpm: tuple[float, ...] = Field(default=(1500.0, 2000.0))
+    steady: SteadyCriterion = Field(default_factory=SteadyCriterion)
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.p_ls_min_bar > self.p_ls_max_bar:
+            raise ValueError(f"p_ls range reversed: p_ls_min_bar={self.p_ls_min_bar} > p_ls_max_bar={self.p_ls_max_bar}")
+        if self.flow_min_l_min > self.flow_max_l_min:
+            raise ValueError(f"flow range reversed: flow_min_l_min={self.flow_min_l_min} > flow_max_l_min={self.flow_max_l_min}")
+        if self.speed_min_rpm > self.speed_max_rpm:
+            raise ValueError(f"speed range reversed: speed_min_rpm={self.speed_min_rpm} > speed_max_rpm={self.speed_max_rpm}")
+        if self.margin_bar <= 0:
+            raise ValueError(f"margin_bar={self.margin_bar} must be > 0 bar")
+        return self
+
+    def check_engine_range(self, lo_rpm: float, hi_rpm: float) -> None:
+        """Raise InputError when the speed sweep or a baseline leaves the engine's calibrated range."""
+        for name, v in [("speed_min_rpm", self.speed_min_rpm), ("speed_max_rpm", self.speed_max_rpm),
+                        *[(f"baselines_rpm[{i}]", b) for i, b in enumerate(self.baselines_rpm)]]:
+            if not (lo_rpm <= v <= hi_rpm):
+                raise InputError(f"study config: {name}={v:g} r/min is outside the engine's range "
+                                 f"[{lo_rpm:g}, {hi_rpm:g}] r/min")
+
+    # ---- grids --------------------------------------------------------------------------------------------
+    def p_ls_grid_bar(self) -> np.ndarray:
+        return np.linspace(self.p_ls_min_bar, self.p_ls_max_bar, self.n_p_ls)
+
+    def flow_grid_l_min(self) -> np.ndarray:
+        return np.linspace(self.flow_min_l_min, self.flow_max_l_min, self.n_flow)
+
+    def speed_grid_rpm(self) -> np.ndarray:
+        """Sweep speeds (<= speed_step apart, both ends included) together with the baseline speeds."""
+        n = int(np.ceil((self.speed_max_rpm - self.speed_min_rpm) / self.speed_step_rpm - 1e-9)) + 1
+        grid = np.linspace(self.speed_min_rpm, self.speed_max_rpm, max(n, 2) if self.speed_max_rpm > self.speed_min_rpm else 1)
+        return np.unique(np.round(np.concatenate([grid, np.asarray(self.baselines_rpm, float)]), 6))
+
+    @classmethod
+    def from_dict(cls, d: dict | None, origin: str = "<dict>") -> "StudyConfig":
+        d = d or {}
+        if not isinstance(d, dict):
+            raise InputError(f"study config {origin}: expected a mapping")
+        unknown = [k for k in d if k not in cls.model_fields]
+        if unknown:
+            close = difflib.get_close_matches(unknown[0], list(cls.model_fields), n=1, cutoff=0.5)
+            hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(cls.model_fields)}"
+            raise InputError(f"study config {origin}: unknown key '{unknown[0]}'{hint}")
+        try:
+            return cls.model_validate(d)
+        except ValidationError as exc:
+            msgs = []
+            for e in exc.errors():
+                loc = ".".join(str(x) for x in e["loc"]) or "<config>"
+                msg = e["msg"].removeprefix("Value error, ")
+                msgs.append(f"{loc}: {msg}" + (f" (got {e['input']!r})" if e["type"] != "value_error" else ""))
+            raise InputError(f"study config {origin}: " + "; ".join(msgs)) from None
+
+    @classmethod
+    def from_yaml(cls, path) -> "StudyConfig":
+        path = Path(path)
+        try:
+            d = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise InputError(f"study config not found: {path}") from None
+        except yaml.YAMLError as exc:
+            raise InputError(f"study config {path} is not valid YAML: {exc}") from None
+        return cls.from_dict(d, origin=str(path))
