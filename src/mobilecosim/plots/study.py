@@ -1,0 +1,96 @@
+"""Figures of the steady-state study, as in the paper (Figs. 14-19); infeasible regions are shown, not hidden."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+def _contour(ds: xr.Dataset, var: str, title: str, path: Path, *, levels=None, cmap="viridis", fmt="%.0f",
+             mask_var: str | None = None) -> Path:
+    Q, P = ds.flow_l_min.values, ds.p_ls_bar.values
+    z = ds[var].values
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    # infeasible points (no speed can serve them) hatched in grey
+    infeas = ds.point_feasible.values == 0
+    if mask_var is not None:
+        infeas = infeas | (ds[mask_var].values == 0)
+    if infeas.any():
+        ax.contourf(Q, P, infeas.astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"])
+        ax.contour(Q, P, infeas.astype(float), levels=[0.5], colors="0.4", linewidths=0.8)
+    if np.isfinite(z).sum() >= 4:
+        zm = np.ma.masked_invalid(z)
+        cf = ax.contourf(Q, P, zm, levels=levels or 12, cmap=cmap)
+        cs = ax.contour(Q, P, zm, levels=cf.levels, colors="k", linewidths=0.5)
+        ax.clabel(cs, fmt=fmt, fontsize=7)
+        fig.colorbar(cf, ax=ax, label=ds[var].attrs.get("units", ""))
+    ax.set_xlabel("pump flow Q [l/min]")
+    ax.set_ylabel("load-sensing pressure p_LS [bar]")
+    ax.set_title(title + ("\n(hatched: not served)" if infeas.any() else ""), fontsize=10)
+    return _save(fig, path)
+
+
+def working_points(ds: xr.Dataset, path: Path) -> Path:
+    """Fig. 14: the working points, feasible ones filled, infeasible ones open."""
+    Q, P = np.meshgrid(ds.flow_l_min.values, ds.p_ls_bar.values)
+    feas = ds.point_feasible.values.astype(bool)
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    ax.plot(Q[feas], P[feas], "o", color="C0", label="served (some speed feasible)")
+    ax.plot(Q[~feas], P[~feas], "x", color="C3", label="not served (power or flow)")
+    ax.set_xlabel("pump flow Q [l/min]")
+    ax.set_ylabel("load-sensing pressure p_LS [bar]")
+    ax.set_title("Steady-state working points (paper Fig. 14)", fontsize=10)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def fuel_vs_speed(speeds_rpm: np.ndarray, fuel_g_s: np.ndarray, p_ls_bar: float, flow_l_min: float,
+                  n_opt: float, f_opt: float, path: Path, fuel_fast_g_s: np.ndarray | None = None) -> Path:
+    """Fig. 15: fuel mass flow vs engine speed at one working point, with the refined minimum."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax.plot(speeds_rpm, fuel_g_s, "o-", label="simulated steady states")
+    if fuel_fast_g_s is not None:
+        ax.plot(speeds_rpm, fuel_fast_g_s, "--", color="0.4", label="fast path")
+    if np.isfinite(n_opt):
+        ax.plot([n_opt], [f_opt], "*", ms=14, color="C3", label=f"optimum {n_opt:.0f} r/min")
+    ax.set_xlabel("engine speed [r/min]")
+    ax.set_ylabel("fuel mass flow [g/s]")
+    ax.set_title(f"Fuel vs speed at Q = {flow_l_min:g} l/min, p_LS = {p_ls_bar:g} bar (paper Fig. 15)", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def study_figures(ds: xr.Dataset, out_dir: Path) -> dict[str, Path]:
+    """All contour figures of the study into ``out_dir``; returns {name: path}."""
+    out_dir = Path(out_dir)
+    figs = {"working_points": working_points(ds, out_dir / "fig14_working_points.png"),
+            "optimal_speed": _contour(ds, "optimal_speed_rpm", "Optimal engine speed [r/min] (paper Fig. 16)",
+                                      out_dir / "fig16_optimal_speed.png"),
+            "system_sfc": _contour(ds, "system_sfc_g_kWh", "System specific fuel consumption [g/kWh] (paper Fig. 17)",
+                                   out_dir / "fig17_system_sfc.png",
+                                   levels=list(np.unique(np.clip(np.nanpercentile(ds.system_sfc_g_kWh.values,
+                                                                                 np.linspace(0, 95, 13)), 0, None)))
+                                   if np.isfinite(ds.system_sfc_g_kWh.values).sum() > 13 else None)}
+    for name, fig_no in (("1500", 18), ("2000", 19)):
+        var = f"improvement_vs_{name}_pct"
+        if var in ds:
+            figs[f"improvement_{name}"] = _contour(ds, var, f"Improvement vs constant {name} r/min [%] (paper Fig. {fig_no})",
+                                                   out_dir / f"fig{fig_no}_improvement_vs_{name}.png", cmap="magma",
+                                                   fmt="%.1f", mask_var=f"baseline_{name}_feasible")
+    return figs

@@ -1,0 +1,43 @@
+"""A short Markdown report of a steady-state study: headline numbers and the figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import xarray as xr
+
+from mobilecosim.params.schema import atomic_write_text
+
+PAPER_HEADLINE = "variable speed reduces the overall specific fuel consumption by up to 10 %"
+
+
+def write_report(ds: xr.Dataset, head: dict, figs: dict[str, Path], out_dir: Path, *,
+                 timing: dict | None = None, check: dict | None = None) -> Path:
+    """Write ``report.md`` in ``out_dir`` (atomically) and return its path."""
+    out_dir = Path(out_dir)
+    L = ["# Steady-state fuel study", "",
+         f"Method: **{ds.attrs.get('method', '?')}**; mobilecosim {ds.attrs.get('software_version', '?')}; "
+         f"engine set `{ds.attrs.get('engine_set', '?')}`, pump set `{ds.attrs.get('pump_set', '?')}`.", "",
+         f"Grid: p_LS {ds.p_ls_bar.values.min():g}–{ds.p_ls_bar.values.max():g} bar ({ds.p_ls_bar.size} values) × "
+         f"Q {ds.flow_l_min.values.min():g}–{ds.flow_l_min.values.max():g} l/min ({ds.flow_l_min.size} values); "
+         f"speeds {ds.speed_rpm.values.min():g}–{ds.speed_rpm.values.max():g} r/min ({ds.speed_rpm.size} values); "
+         f"margin {ds.attrs.get('margin_bar', '?')} bar.", "",
+         "## Headline", "",
+         "| figure | value |", "|---|---|"]
+    for k, v in head.items():
+        L.append(f"| {k} | {v:.2f} |" if isinstance(v, float) else f"| {k} | {v} |")
+    L += ["", f"Paper (section 5): {PAPER_HEADLINE}.", ""]
+    if timing:
+        L += ["## Run", "", "| figure | value |", "|---|---|"]
+        L += [f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in timing.items()]
+        L.append("")
+    if check:
+        L += ["## Fast path vs simulation (sampled points)", "", "| figure | value |", "|---|---|"]
+        L += [f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in check.items()]
+        L.append("")
+    L += ["## Figures", ""]
+    for name, p in figs.items():
+        L += [f"### {name.replace('_', ' ')}", "", f"![{name}]({Path(p).name})", ""]
+    path = out_dir / "report.md"
+    atomic_write_text(path, "\n".join(L) + "\n")
+    return path
