@@ -1,0 +1,410 @@
+"""The load-sensing circuit component: validated parameters -> kernel arrays, initial and steady states,
+inputs, fixed-step runs with error reporting. Physics lives in :mod:`mobilecosim.hydraulics.kernel`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numba import njit
+
+from mobilecosim.errors import InputError, SimulationError, check_range
+from mobilecosim.hydraulics import kernel as K
+from mobilecosim.hydraulics.barrel import pack_table, pact_eval
+from mobilecosim.hydraulics.fluid import orifice
+from mobilecosim.hydraulics.params import CircuitParams, FluidParams, PumpParams
+from mobilecosim.hydraulics.pump import pack_loss, pump_flow
+from mobilecosim.params.schema import load_set
+from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
+
+METHODS = {"rosenbrock_euler": K.METHOD_ROSENBROCK_EULER, "ros2": K.METHOD_ROS2, "euler": K.METHOD_EULER}
+EULER_PAPER_DT_S = 8.0e-8          # paper section 3: explicit Euler at about 80 ns
+P_LS_MAX_BAR = 350.0               # accepted load pressure range of a steady point [0, 350] bar
+STUDY_P_LS_BAR = (5.0, 250.0)      # paper_targets.yaml study.load_sensing_pressure_bar
+STUDY_FLOW_L_MIN = (15.0, 180.0)   # paper_targets.yaml study.pump_outlet_flow_l_min
+STUDY_SPEED_RPM = (1200.0, 2200.0)  # paper_targets.yaml study.engine_target_speed_rpm
+STEADY_RUN_CHUNK_S = 0.02          # run-to-steady: chunk length [s]
+STEADY_RUN_MAX_S = 5.0             # run-to-steady: give up after this simulated time [s]
+STEADY_RUN_TOL_PA = 50.0           # run-to-steady: pressures change less than this over a chunk [Pa]
+STEADY_RUN_TOL_ALPHA = 1e-6        # run-to-steady: swash angle changes less than this over a chunk [rad]
+
+
+@dataclass(frozen=True)
+class SteadyPoint:
+    """A steady operating point of the pump and circuit (engineering units in the names)."""
+
+    p_ls_bar: float
+    demand_l_min: float
+    speed_rpm: float
+    p_delivery_bar: float
+    margin_bar: float
+    swash_fraction: float
+    flow_l_min: float
+    pump_flow_l_min: float
+    pilot_flow_l_min: float
+    torque_Nm: float
+    eta_v: float
+    eta_hm: float
+    shaft_power_kW: float
+    hydraulic_power_load_kW: float
+    valve_loss_kW: float
+    max_flow_l_min: float
+    saturated: bool
+    method: str
+
+    def __post_init__(self):
+        for k, v in asdict(self).items():
+            if isinstance(v, (float, np.floating)) and not isinstance(v, bool):
+                object.__setattr__(self, k, float(v))
+
+    def to_dict(self) -> dict:
+        """Plain dict (for JSON)."""
+        return asdict(self)
+
+
+class Circuit:
+    """Load-sensing pump + circuit of paper Fig. 13 with a fixed-step compiled solver.
+
+    Construct with :meth:`from_sets`; :meth:`kernel_args` gives ``(p, tables)`` for
+    :func:`mobilecosim.hydraulics.kernel.circuit_advance`."""
+
+    state_names = K.STATE_NAMES
+
+    def __init__(self, pump: PumpParams, circuit: CircuitParams, fluid: FluidParams,
+                 method: str = "rosenbrock_euler"):
+        if method not in METHODS:
+            raise InputError(f"solver method '{method}' unknown; allowed: {', '.join(METHODS)}")
+        if not (pump.speed_min_rpm < pump.speed_max_rpm):
+            raise InputError(f"pump speed_min_rpm={pump.speed_min_rpm} must be below speed_max_rpm="
+                             f"{pump.speed_max_rpm}")
+        d = pump.pact_fit_degrees_1
+        ncoef = (d[0] + 1) * (d[1] + 1) * (d[2] + 1) if len(d) == 3 else -1
+        if ncoef != len(pump.pact_fit_coeffs_Pa):
+            raise InputError(f"pump set '{pump.name}': pact_fit_coeffs_Pa has {len(pump.pact_fit_coeffs_Pa)} "
+                             f"entries, degrees {list(d)} need {ncoef}")
+        self.pump, self.circuit, self.fluid, self.method = pump, circuit, fluid, method
+        self._p = self._pack(METHODS[method])
+        self._tab = pack_table(tuple(d), pump.pact_fit_p_ref_Pa, pump.pact_fit_n_ref_rpm, pump.alpha_max_rad,
+                               pump.pact_fit_coeffs_Pa)
+
+    @classmethod
+    def from_sets(cls, pump: str = "casappa_lvp84", circuit: str = "ls_default", fluid: str = "iso_vg46_50C",
+                  method: str = "rosenbrock_euler") -> "Circuit":
+        """Build from shipped parameter-set names (or YAML paths)."""
+        return cls(load_set(PumpParams, pump), load_set(CircuitParams, circuit), load_set(FluidParams, fluid),
+                   method=method)
+
+    def with_method(self, method: str) -> "Circuit":
+        """The same circuit with another fixed-step method ('rosenbrock_euler', 'ros2', 'euler')."""
+        return Circuit(self.pump, self.circuit, self.fluid, method=method)
+
+    # ---- packing ------------------------------------------------------------------------------------------
+    def _pack(self, method_code: float) -> np.ndarray:
+        pu, c, fl = self.pump, self.circuit, self.fluid
+        p = np.zeros(K.N_P)
+        p[:len(pack_loss(pu, fl))] = pack_loss(pu, fl)
+        p[K.P_ALPHA_MAX] = pu.alpha_max_rad
+        p[K.P_TAN_AMAX] = math.tan(pu.alpha_max_rad)
+        p[K.P_J_SW] = pu.swash_inertia_kg_m2
+        p[K.P_C_SW] = pu.swash_damping_Nms_rad
+        p[K.P_K_STOP_SW] = pu.swash_stop_stiffness_Nm_rad
+        p[K.P_C_STOP_SW] = pu.swash_stop_damping_Nms_rad
+        p[K.P_AD_ACT] = pu.actuator_area_m2 * pu.actuator_arm_m
+        p[K.P_V_ACT0] = pu.actuator_dead_volume_m3
+        p[K.P_K_OR] = c.discharge_coefficient_1 * math.sqrt(2.0 / fl.density_kg_m3)
+        p[K.P_DP_TR] = c.dp_laminar_Pa
+        p[K.P_A_FC] = c.fc_area_m2
+        p[K.P_M_FC] = c.fc_mass_kg
+        p[K.P_K_FC] = c.fc_spring_N_m
+        p[K.P_F0_FC] = c.margin_setting_Pa * c.fc_area_m2
+        p[K.P_C_FC] = c.fc_damping_Ns_m
+        p[K.P_W_FC] = c.fc_width_m
+        p[K.P_U_FC] = c.fc_underlap_m
+        p[K.P_S_FC] = c.fc_stroke_m
+        p[K.P_A_PC] = c.pc_area_m2
+        p[K.P_M_PC] = c.pc_mass_kg
+        p[K.P_K_PC] = c.pc_spring_N_m
+        p[K.P_F0_PC] = c.pc_setting_Pa * c.pc_area_m2
+        p[K.P_C_PC] = c.pc_damping_Ns_m
+        p[K.P_W_PC] = c.pc_width_m
+        p[K.P_U_PC] = c.pc_overlap_m
+        p[K.P_S_PC] = c.pc_stroke_m
+        p[K.P_K_STOP_SP] = c.spool_stop_stiffness_N_m
+        p[K.P_C_STOP_SP] = c.spool_stop_damping_Ns_m
+        p[K.P_V_D] = c.delivery_volume_m3
+        p[K.P_V_L] = c.load_volume_m3
+        p[K.P_V_LS] = c.ls_volume_m3
+        p[K.P_A_LS] = c.ls_orifice_area_m2
+        p[K.P_DP_CHK] = c.check_crack_dp_Pa
+        p[K.P_P_TANK] = c.p_tank_Pa
+        p[K.P_P_GUARD] = c.p_guard_max_Pa
+        p[K.P_METHOD] = method_code
+        return p
+
+    def kernel_args(self) -> tuple[np.ndarray, np.ndarray]:
+        """(p, tables) float64 arrays for ``circuit_advance`` (copies; the caller may keep them)."""
+        return self._p.copy(), self._tab.copy()
+
+    @property
+    def dt_default_s(self) -> float:
+        """Default fixed step [s] of the circuit parameter set."""
+        return self.circuit.dt_default_s
+
+    # ---- inputs -------------------------------------------------------------------------------------------
+    def _orifice_qa(self, dp_Pa: float) -> float:
+        return orifice(self._p[K.P_K_OR], 1.0, dp_Pa, self._p[K.P_DP_TR])[0]
+
+    def valve_area_for_flow(self, flow_m3_s: float) -> float:
+        """Valve area [m^2] passing ``flow_m3_s`` [m^3/s] at the nominal margin (FC setting)."""
+        A = flow_m3_s / self._orifice_qa(self.circuit.margin_setting_Pa)
+        if A > self.circuit.valve_area_max_m2:
+            raise InputError(f"flow demand {flow_m3_s / L_MIN_M3_S:g} l/min needs a valve area "
+                             f"{A:.4g} m2 above valve_area_max_m2={self.circuit.valve_area_max_m2:g} m2")
+        return A
+
+    def load_dp_Pa(self, flow_m3_s: float, area_m2: float | None = None) -> float:
+        """Pressure drop [Pa] across the load restriction at flow [m^3/s] (volume mode, steady)."""
+        A = self.circuit.load_restriction_area_m2 if area_m2 is None else area_m2
+        if flow_m3_s <= 0:
+            return 0.0
+        # invert Q = K A dp / (dp^2 + tr^2)^(1/4) by Newton (monotone, starts from the turbulent law)
+        Kor, tr = self._p[K.P_K_OR], self._p[K.P_DP_TR]
+        dp = (flow_m3_s / (Kor * A)) ** 2
+        for _ in range(50):
+            q, dq, _ = orifice(Kor, A, dp, tr)
+            step = (q - flow_m3_s) / dq
+            dp -= step
+            if abs(step) < 1e-9 * max(dp, 1.0):
+                break
+        return dp
+
+    def inputs(self, *, p_load_Pa: float, valve_area_m2: float | None = None, flow_demand_m3_s: float | None = None,
+               load_mode: str = "boundary", load_area_m2: float | None = None) -> np.ndarray:
+        """Input vector u for the kernel.
+
+        p_load_Pa: the LS boundary pressure (load_mode='boundary') or the back pressure behind the load
+        restriction (load_mode='volume'); give either the valve area [m^2] or the flow demand [m^3/s] at the
+        nominal margin; load_area_m2: load restriction area (default from the circuit set)."""
+        check_range("p_load_Pa", p_load_Pa, 0.0, P_LS_MAX_BAR * BAR_PA, unit="Pa")
+        if (valve_area_m2 is None) == (flow_demand_m3_s is None):
+            raise InputError("give exactly one of valve_area_m2 or flow_demand_m3_s")
+        if valve_area_m2 is None:
+            check_range("flow_demand_m3_s", flow_demand_m3_s, 0.0, None, unit="m3/s")
+            valve_area_m2 = self.valve_area_for_flow(flow_demand_m3_s)
+        check_range("valve_area_m2", valve_area_m2, 0.0, self.circuit.valve_area_max_m2, unit="m2")
+        if load_mode not in ("boundary", "volume"):
+            raise InputError(f"load_mode='{load_mode}' unknown; allowed: boundary, volume")
+        u = np.zeros(K.N_U)
+        u[K.U_VALVE_AREA] = valve_area_m2
+        u[K.U_P_LOAD] = p_load_Pa
+        u[K.U_LOAD_MODE] = K.LOAD_VOLUME if load_mode == "volume" else K.LOAD_BOUNDARY
+        u[K.U_A_LOAD] = self.circuit.load_restriction_area_m2 if load_area_m2 is None else load_area_m2
+        if u[K.U_A_LOAD] <= 0:
+            raise InputError(f"load_area_m2={u[K.U_A_LOAD]:g} must be > 0")
+        return u
+
+    # ---- pump limits and validation ----------------------------------------------------------------------
+    def max_flow_m3_s(self, speed_rpm: float, p_ls_Pa: float) -> float:
+        """Pump outlet flow [m^3/s] at full stroke and delivery pressure p_LS + margin, at ``speed_rpm``."""
+        return pump_flow(self._p, 1.0, p_ls_Pa + self.circuit.margin_setting_Pa, speed_rpm * RPM_RAD_S)[0]
+
+    def max_flow_l_min(self, speed_rpm: float, p_ls_bar: float = 5.0) -> float:
+        """Maximum pump flow [l/min] at ``speed_rpm`` and load pressure ``p_ls_bar`` (full displacement)."""
+        return self.max_flow_m3_s(speed_rpm, p_ls_bar * BAR_PA) / L_MIN_M3_S
+
+    def validate_point(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> None:
+        """Check a steady operating point: 0 <= p_LS <= 350 bar, speed within the barrel-map range of the pump
+        set, 0 < flow <= the pump's maximum at its highest speed (else no speed could deliver it)."""
+        check_range("p_ls_bar", p_ls_bar, 0.0, P_LS_MAX_BAR, unit="bar")
+        check_range("speed_rpm", speed_rpm, self.pump.speed_min_rpm, self.pump.speed_max_rpm, unit="r/min")
+        q_any = self.max_flow_l_min(self.pump.speed_max_rpm, p_ls_bar)
+        check_range("flow_l_min", flow_l_min, 0.0, q_any, lo_open=True, unit="l/min")
+
+    @staticmethod
+    def validate_study_point(p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> None:
+        """Check a point of the paper's study grid: p_LS 5-250 bar, Q 15-180 l/min, 1200-2200 r/min."""
+        check_range("p_ls_bar", p_ls_bar, *STUDY_P_LS_BAR, unit="bar")
+        check_range("flow_l_min", flow_l_min, *STUDY_FLOW_L_MIN, unit="l/min")
+        check_range("speed_rpm", speed_rpm, *STUDY_SPEED_RPM, unit="r/min")
+
+    # ---- states --------------------------------------------------------------------------------------------
+    def guess_state(self, p_L_Pa: float, flow_m3_s: float, omega_rad_s: float) -> np.ndarray:
+        """Idealised steady state: p_D = p_L + margin, displacement from the flow, p_act from the fitted
+        surface, spools centred / at rest, velocities zero (a start for Newton or a run)."""
+        pu, c = self.pump, self.circuit
+        x = np.zeros(K.N_X)
+        p_D = min(p_L_Pa + c.margin_setting_Pa, c.pc_setting_Pa)
+        q, dq_dp, dq_dx, _ = pump_flow(self._p, 0.0, p_D, omega_rad_s)
+        xd = (flow_m3_s - q) / dq_dx if dq_dx > 0 else 1.0
+        xd = min(max(xd, 0.02), 1.0)
+        al = math.atan(xd * math.tan(pu.alpha_max_rad))
+        x[K.X_PD] = p_D
+        x[K.X_PL] = p_L_Pa
+        x[K.X_PLS] = p_L_Pa
+        x[K.X_ALPHA] = al
+        x[K.X_PACT] = min(max(pact_eval(self._tab, p_D, al, omega_rad_s)[0], 0.0), p_D)
+        x[K.X_XFC] = 0.0
+        f_pc = p_D * c.pc_area_m2 - c.pc_setting_Pa * c.pc_area_m2
+        x[K.X_XPC] = f_pc / c.spool_stop_stiffness_N_m if f_pc < 0 else f_pc / c.pc_spring_N_m
+        return x
+
+    def initial_state(self, p_ls_Pa: float, flow_m3_s: float, omega_rad_s: float, *, load_mode: str = "boundary",
+                      load_area_m2: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Steady state (algebraic solve) and inputs for load pressure ``p_ls_Pa`` [Pa] (boundary p_LS, or in
+        volume mode the back pressure behind the load restriction), flow demand [m^3/s] at the nominal margin
+        and shaft speed [rad/s]. Returns (x, u); runs started from it stay put."""
+        u = self.inputs(p_load_Pa=p_ls_Pa, flow_demand_m3_s=flow_m3_s, load_mode=load_mode,
+                        load_area_m2=load_area_m2)
+        return self.solve_steady(u, omega_rad_s), u
+
+    def solve_steady(self, u: np.ndarray, omega_rad_s: float, x0: np.ndarray | None = None) -> np.ndarray:
+        """Algebraic steady state f(x) = 0 for inputs u at speed omega [rad/s] (Newton, exact Jacobian)."""
+        q_guess = self._orifice_qa(self.circuit.margin_setting_Pa) * u[K.U_VALVE_AREA]
+        if x0 is None:
+            p_L = u[K.U_P_LOAD]
+            if u[K.U_LOAD_MODE] > 0.5:
+                p_L += self.load_dp_Pa(q_guess, u[K.U_A_LOAD])
+            x0 = self.guess_state(p_L, q_guess, omega_rad_s)
+        x = np.array(x0, dtype=float)
+        it = K.steady_newton(x, self._p, self._tab, float(omega_rad_s), u, K.NEWTON_STEP_LIMITS,
+                             K.NEWTON_TOLERANCES, K.NEWTON_MAX_ITER)
+        if it < 0:
+            raise SimulationError(f"steady-state Newton of the hydraulic circuit failed (code {it}) at "
+                                  f"p_load={u[K.U_P_LOAD] / BAR_PA:g} bar, valve area={u[K.U_VALVE_AREA]:.4g} m2, "
+                                  f"speed={omega_rad_s / RPM_RAD_S:g} r/min; last state: {self.describe(x)}")
+        return x
+
+    def describe(self, x: np.ndarray) -> str:
+        """Human-readable state (bar for pressures)."""
+        parts = []
+        for i, n in enumerate(self.state_names):
+            v = x[i]
+            parts.append(f"{n[:-3]}_bar={v / BAR_PA:.6g}" if n.endswith("_Pa") else f"{n}={v:.6g}")
+        return ", ".join(parts)
+
+    # ---- running -----------------------------------------------------------------------------------------
+    def new_acc(self) -> np.ndarray:
+        """A zeroed accumulator array for the kernel."""
+        return np.zeros(K.N_ACC)
+
+    def check_status(self, x: np.ndarray, acc: np.ndarray, t0_s: float, dt_s: float) -> None:
+        """Raise SimulationError naming time, component and state if the kernel reported a failure."""
+        st = acc[K.ACC_STATUS]
+        if st == K.STATUS_OK:
+            return
+        k = int(acc[K.ACC_FAIL_STEP])
+        i = int(acc[K.ACC_FAIL_INDEX])
+        what = "non-finite state" if st == K.STATUS_NONFINITE else "state out of its physical range"
+        name = self.state_names[i] if 0 <= i < K.N_X else "Jacobian (singular)"
+        raise SimulationError(f"hydraulic circuit diverged at t={t0_s + (k + 1) * dt_s:.6g} s ({what}: {name} = "
+                              f"{x[i] if 0 <= i < K.N_X else float('nan'):.6g}); method {self.method}, "
+                              f"dt={dt_s:g} s; state: {self.describe(x)}")
+
+    def advance(self, x: np.ndarray, omega_rad_s: float, u: np.ndarray, dt_s: float, n_steps: int,
+                acc: np.ndarray | None = None, t0_s: float = 0.0) -> float:
+        """Advance x in place (n_steps of dt_s at speed omega [rad/s]); mean shaft torque [N m].
+        Raises SimulationError on divergence."""
+        acc = self.new_acc() if acc is None else acc
+        T = K.circuit_advance(x, self._p, self._tab, float(omega_rad_s), u, float(dt_s), int(n_steps), acc)
+        self.check_status(x, acc, t0_s, dt_s)
+        return T
+
+    def outputs(self, x: np.ndarray, omega_rad_s: float, u: np.ndarray) -> np.ndarray:
+        """Auxiliary outputs (kernel.AUX_*) at state x."""
+        aux = np.empty(K.N_AUX)
+        K.outputs(np.array(x, float), self._p, self._tab, float(omega_rad_s), u, aux)
+        return aux
+
+    def run_schedule(self, x0: np.ndarray, omega_rad_s: float, u_rows: np.ndarray, seg_end_steps: np.ndarray,
+                     dt_s: float, rec_stride: int):
+        """Run input segments (u_rows[i] until step seg_end_steps[i]) in one compiled call, recording the
+        state and outputs every rec_stride steps. Returns (t [s], X, AUX, acc, wall-free); raises on divergence."""
+        n_total = int(seg_end_steps[-1])
+        n_rec = n_total // rec_stride + 1
+        X = np.empty((n_rec, K.N_X))
+        A = np.empty((n_rec, K.N_AUX))
+        acc = self.new_acc()
+        x = np.array(x0, float)
+        _run_schedule(x, self._p, self._tab, float(omega_rad_s), np.ascontiguousarray(u_rows, dtype=float),
+                      np.asarray(seg_end_steps, dtype=np.int64), float(dt_s), int(rec_stride), X, A, acc)
+        if acc[K.ACC_STATUS] != K.STATUS_OK:
+            self.check_status(x, acc, float(acc[K.ACC_STEPS]) * dt_s - (acc[K.ACC_FAIL_STEP] + 1) * dt_s, dt_s)
+        t = np.arange(n_rec) * rec_stride * dt_s
+        return t, X, A, acc
+
+    # ---- steady operating points ----------------------------------------------------------------------------
+    def steady_state(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float, *, method: str = "algebraic",
+                     dt_s: float | None = None) -> SteadyPoint:
+        """Steady point with a pressure-boundary load p_LS [bar], flow demand [l/min] at the nominal margin and
+        speed [r/min]; ``method`` 'algebraic' (Newton on f(x) = 0) or 'run' (fixed-step run from the idealised
+        state until pressures and swash angle settle)."""
+        self.validate_point(p_ls_bar, flow_l_min, speed_rpm)
+        omega = speed_rpm * RPM_RAD_S
+        u = self.inputs(p_load_Pa=p_ls_bar * BAR_PA, flow_demand_m3_s=flow_l_min * L_MIN_M3_S)
+        if method == "algebraic":
+            x = self.solve_steady(u, omega)
+        elif method == "run":
+            dt = self.dt_default_s if dt_s is None else dt_s
+            x = self.guess_state(p_ls_bar * BAR_PA, flow_l_min * L_MIN_M3_S, omega)
+            n_chunk = max(1, int(round(STEADY_RUN_CHUNK_S / dt)))
+            t = 0.0
+            while True:
+                x_prev = x.copy()
+                self.advance(x, omega, u, dt, n_chunk, t0_s=t)
+                t += n_chunk * dt
+                dp = np.max(np.abs(x[:4] - x_prev[:4]))
+                if dp < STEADY_RUN_TOL_PA and abs(x[K.X_ALPHA] - x_prev[K.X_ALPHA]) < STEADY_RUN_TOL_ALPHA:
+                    break
+                if t > STEADY_RUN_MAX_S:
+                    raise SimulationError(f"circuit did not settle within {STEADY_RUN_MAX_S} s at p_LS={p_ls_bar} bar,"
+                                          f" {flow_l_min} l/min, {speed_rpm} r/min (last change {dp:.3g} Pa)")
+        else:
+            raise InputError(f"steady method '{method}' unknown; allowed: algebraic, run")
+        return self.point_from_state(x, u, omega, flow_l_min, method)
+
+    def point_from_state(self, x, u, omega_rad_s, demand_l_min, method) -> SteadyPoint:
+        """SteadyPoint report of a state x (boundary load) at inputs u and speed omega [rad/s]."""
+        aux = self.outputs(x, omega_rad_s, u)
+        T = aux[K.AUX_TORQUE]
+        q_v = aux[K.AUX_Q_VALVE]
+        p_D, p_L = x[K.X_PD], x[K.X_PL]
+        xd = aux[K.AUX_XD]
+        eta_v = aux[K.AUX_Q_PUMP] / aux[K.AUX_Q_TH] if aux[K.AUX_Q_TH] > 0 else 0.0
+        eta_hm = aux[K.AUX_TORQUE_TH] / T if T > 0 else 0.0
+        speed_rpm = omega_rad_s / RPM_RAD_S
+        return SteadyPoint(
+            p_ls_bar=p_L / BAR_PA, demand_l_min=float(demand_l_min), speed_rpm=speed_rpm,
+            p_delivery_bar=p_D / BAR_PA, margin_bar=(p_D - p_L) / BAR_PA, swash_fraction=float(xd),
+            flow_l_min=q_v / L_MIN_M3_S, pump_flow_l_min=aux[K.AUX_Q_PUMP] / L_MIN_M3_S,
+            pilot_flow_l_min=aux[K.AUX_Q_PILOT] / L_MIN_M3_S, torque_Nm=T, eta_v=float(eta_v),
+            eta_hm=float(eta_hm), shaft_power_kW=T * omega_rad_s / KW_W,
+            hydraulic_power_load_kW=p_L * q_v / KW_W, valve_loss_kW=(p_D - p_L) * q_v / KW_W,
+            max_flow_l_min=self.max_flow_m3_s(speed_rpm, p_L) / L_MIN_M3_S,
+            saturated=bool(x[K.X_ALPHA] > self.pump.alpha_max_rad), method=method)
+
+
+@njit(cache=True)
+def _run_schedule(x, p, tab, omega, U, seg_end, dt, stride, X, A, acc):
+    aux = np.empty(K.N_AUX)
+    rec = 0
+    X[0, :] = x
+    K.outputs(x.copy(), p, tab, omega, U[0], aux)
+    A[0, :] = aux
+    rec = 1
+    step = 0
+    for s in range(seg_end.shape[0]):
+        u = U[s]
+        while step < seg_end[s]:
+            n = stride - (step % stride)
+            if step + n > seg_end[s]:
+                n = seg_end[s] - step
+            K.circuit_advance(x, p, tab, omega, u, dt, n, acc)
+            if acc[K.ACC_STATUS] != K.STATUS_OK:
+                return
+            step += n
+            if step % stride == 0 and rec < X.shape[0]:
+                X[rec, :] = x
+                K.outputs(x.copy(), p, tab, omega, u, aux)
+                A[rec, :] = aux
+                rec += 1

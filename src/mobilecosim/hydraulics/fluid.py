@@ -1,0 +1,88 @@
+"""Fluid properties: density, viscosity and the pressure-dependent effective bulk modulus of oil with entrained
+air (mixture law in docs/theory/hydraulics.md), plus the regularised orifice law used by every restriction.
+
+Compiled kernels (``@njit``) work on gauge pressures [Pa] and plain floats; :class:`Fluid` holds a validated
+:class:`~mobilecosim.hydraulics.params.FluidParams` set."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from mobilecosim.hydraulics.params import FluidParams
+from mobilecosim.params.schema import load_set
+
+
+@njit(cache=True)
+def bulk_modulus(p_Pa, E_l, air, n_poly, p_atm, p_abs_min):
+    """Effective bulk modulus [Pa] and its derivative d E/d p [-] at gauge pressure ``p_Pa`` [Pa].
+
+    E = E_l (1 + a r) / (1 + a E_l r / (n p)),  r = (p_atm/p)^(1/n),  p absolute, floored at ``p_abs_min``.
+    """
+    pa = p_Pa + p_atm
+    clamped = False
+    if pa < p_abs_min:
+        pa = p_abs_min
+        clamped = True
+    if air <= 0.0:
+        return E_l, 0.0
+    r = (p_atm / pa) ** (1.0 / n_poly)
+    num = 1.0 + air * r
+    den = 1.0 + air * E_l * r / (n_poly * pa)
+    E = E_l * num / den
+    if clamped:
+        return E, 0.0
+    dnum = -air * r / (n_poly * pa)
+    dden = -air * E_l / n_poly * (r / (pa * pa)) * (1.0 + 1.0 / n_poly)
+    dE = E_l * (dnum * den - num * dden) / (den * den)
+    return E, dE
+
+
+@njit(cache=True)
+def orifice(K, area_m2, dp_Pa, dp_tr_Pa):
+    """Regularised orifice law Q = K A dp / (dp^2 + dp_tr^2)^(1/4)  [m^3/s], with K = Cd sqrt(2/rho).
+
+    Returns (Q, dQ/d dp, dQ/dA). Turbulent sqrt law for |dp| >> dp_tr, linear (laminar) for |dp| << dp_tr,
+    smooth everywhere so that Jacobians and Newton steps behave at dp = 0."""
+    s = dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa
+    s14 = s ** 0.25
+    q_a = K * dp_Pa / s14
+    Q = area_m2 * q_a
+    dQ = K * area_m2 * (0.5 * dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa) / (s * s14)
+    return Q, dQ, q_a
+
+
+class Fluid:
+    """Oil properties of a :class:`FluidParams` set (default ``iso_vg46_50C``)."""
+
+    def __init__(self, params: FluidParams):
+        self.params = params
+
+    @classmethod
+    def from_set(cls, name_or_path: str = "iso_vg46_50C") -> "Fluid":
+        """Load a shipped fluid set by name, or a YAML path."""
+        return cls(load_set(FluidParams, name_or_path))
+
+    @property
+    def density_kg_m3(self) -> float:
+        """Density [kg/m^3]."""
+        return self.params.density_kg_m3
+
+    @property
+    def dynamic_viscosity_Pa_s(self) -> float:
+        """Dynamic viscosity mu = rho nu [Pa s]."""
+        return self.params.density_kg_m3 * self.params.kinematic_viscosity_m2_s
+
+    def bulk_modulus_Pa(self, p_Pa) -> np.ndarray:
+        """Effective bulk modulus [Pa] at gauge pressure(s) ``p_Pa`` [Pa]."""
+        f = self.params
+        p = np.atleast_1d(np.asarray(p_Pa, dtype=float))
+        out = np.array([bulk_modulus(v, f.bulk_modulus_liquid_Pa, f.air_fraction_1, f.polytropic_index_1,
+                                     f.p_atm_Pa, f.p_abs_min_Pa)[0] for v in p])
+        return out if np.ndim(p_Pa) else float(out[0])
+
+    def orifice_K(self, cd: float) -> float:
+        """K = Cd sqrt(2/rho) [m^1.5/kg^0.5] of the orifice law."""
+        return cd * math.sqrt(2.0 / self.params.density_kg_m3)

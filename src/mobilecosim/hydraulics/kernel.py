@@ -1,0 +1,483 @@
+"""Compiled kernel of the load-sensing circuit (contract in docs/architecture.md).
+
+    torque_Nm = circuit_advance(x, p, tables, omega_rad_s, u, dt_s, n_steps, acc)
+
+State ``x`` (gauge pressures [Pa], angles [rad], positions [m]), index constants X_*:
+    X_PD delivery pressure, X_PL load-volume pressure, X_PLS LS-line pressure, X_PACT actuator pressure,
+    X_ALPHA swash angle, X_OMEGA swash angular rate [rad/s], X_XFC/X_VFC flow-compensator spool position [m] and
+    velocity [m/s], X_XPC/X_VPC pressure-compensator spool position and velocity.
+Inputs ``u`` (U_*): U_VALVE_AREA flow-control valve area [m^2]; U_P_LOAD load pressure [Pa] (the boundary
+    p_LS in boundary mode, the back pressure behind the load restriction in volume mode); U_LOAD_MODE 0 = pressure
+    boundary (X_PL held at U_P_LOAD), 1 = load volume + restriction; U_A_LOAD load restriction area [m^2].
+Parameters ``p`` (P_*) are packed by :meth:`mobilecosim.hydraulics.circuit.Circuit.kernel_args`; ``tables`` is
+    the packed p_act surface (:func:`mobilecosim.hydraulics.barrel.pack_table`).
+Accumulators ``acc`` (ACC_*, added to, never reset here): energies [J] (shaft work in, hydraulic work at the pump
+    outlet (p_D - p_in) Q, load work p_L Q_valve, valve loss (p_D - p_L) Q_valve, pump losses = shaft - hydraulic,
+    pilot flow work p_D Q_pilot), volumes [m^3] (pump outlet, through the valve), elapsed steps, and a status:
+    ACC_STATUS = 0 ok, 1 non-finite state, 2 state out of its physical range; then ACC_FAIL_STEP (step index in
+    this call) and ACC_FAIL_INDEX (state index) say where. The kernel never raises.
+Solvers (P_METHOD): METHOD_ROSENBROCK_EULER (linearly implicit Euler, exact Jacobian each step),
+    METHOD_ROS2 (2-stage L-stable Rosenbrock, Verwer et al. 1999), METHOD_EULER (explicit Euler, the paper's).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from mobilecosim.hydraulics.barrel import pact_eval
+from mobilecosim.hydraulics.fluid import bulk_modulus, orifice
+from mobilecosim.hydraulics.pump import L_EL, L_AIR, L_NPOLY, L_PATM, L_PABSMIN, L_PIN, N_LOSS, pump_flow, pump_torque
+
+# ---- state ------------------------------------------------------------------------------------------------
+X_PD, X_PL, X_PLS, X_PACT, X_ALPHA, X_OMEGA, X_XFC, X_VFC, X_XPC, X_VPC = range(10)
+N_X = 10
+STATE_NAMES = ("p_D_Pa", "p_L_Pa", "p_LS_Pa", "p_act_Pa", "alpha_rad", "alpha_dot_rad_s",
+               "x_fc_m", "v_fc_m_s", "x_pc_m", "v_pc_m_s")
+PRESSURE_STATES = (X_PD, X_PL, X_PLS, X_PACT)
+
+# ---- inputs -----------------------------------------------------------------------------------------------
+U_VALVE_AREA, U_P_LOAD, U_LOAD_MODE, U_A_LOAD = range(4)
+N_U = 4
+LOAD_BOUNDARY = 0.0
+LOAD_VOLUME = 1.0
+
+# ---- parameters (the first N_LOSS entries are the pump loss vector of hydraulics.pump) -----------------------
+(P_ALPHA_MAX, P_TAN_AMAX, P_J_SW, P_C_SW, P_K_STOP_SW, P_C_STOP_SW, P_AD_ACT, P_V_ACT0, P_K_OR, P_DP_TR,
+ P_A_FC, P_M_FC, P_K_FC, P_F0_FC, P_C_FC, P_W_FC, P_U_FC, P_S_FC,
+ P_A_PC, P_M_PC, P_K_PC, P_F0_PC, P_C_PC, P_W_PC, P_U_PC, P_S_PC,
+ P_K_STOP_SP, P_C_STOP_SP, P_V_D, P_V_L, P_V_LS, P_A_LS, P_DP_CHK, P_P_TANK, P_P_GUARD,
+ P_METHOD) = range(N_LOSS, N_LOSS + 36)
+N_P = N_LOSS + 36
+
+METHOD_ROSENBROCK_EULER = 0.0
+METHOD_ROS2 = 1.0
+METHOD_EULER = 2.0
+ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)   # Verwer, Spee, Blom, Hundsdorfer (1999), SIAM J. Sci. Comput. 20
+
+# ---- accumulators -----------------------------------------------------------------------------------------
+(ACC_W_SHAFT, ACC_W_HYD, ACC_W_LOAD, ACC_W_VALVE, ACC_W_PUMP_LOSS, ACC_W_PILOT, ACC_V_PUMP, ACC_V_VALVE,
+ ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX) = range(12)
+N_ACC = 12
+STATUS_OK = 0.0
+STATUS_NONFINITE = 1.0
+STATUS_OUT_OF_RANGE = 2.0
+
+# ---- auxiliary outputs of the right-hand side --------------------------------------------------------------
+(AUX_Q_PUMP, AUX_Q_VALVE, AUX_Q_PILOT, AUX_Q_LOAD_OUT, AUX_TORQUE, AUX_TORQUE_TH, AUX_Q_TH, AUX_XD,
+ AUX_Q_DRAIN) = range(9)
+N_AUX = 9
+
+SPOOL_RANGE_FACTOR = 10.0   # a spool beyond this many strokes from centre is reported as out of range
+ALPHA_RANGE_RAD = 0.5       # swash angle more than this beyond its stops is reported as out of range
+
+
+@njit(cache=True)
+def _contact(z, v, lo, hi, k, c):
+    """End-stop contact force (penalty spring-damper) and its derivatives d/dz, d/dv."""
+    if z < lo:
+        return k * (lo - z) - c * v, -k, -c
+    if z > hi:
+        return -k * (z - hi) - c * v, -k, -c
+    return 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
+    """Right-hand side f = dx/dt of the circuit, its exact Jacobian J (if want_jac) and auxiliary outputs."""
+    p_D = x[X_PD]
+    p_L = x[X_PL]
+    p_ls = x[X_PLS]
+    p_a = x[X_PACT]
+    al = x[X_ALPHA]
+    om = x[X_OMEGA]
+    xf = x[X_XFC]
+    vf = x[X_VFC]
+    xp = x[X_XPC]
+    vp = x[X_VPC]
+    K = p[P_K_OR]
+    tr = p[P_DP_TR]
+    El = p[L_EL]
+    air = p[L_AIR]
+    npol = p[L_NPOLY]
+    patm = p[L_PATM]
+    pmin = p[L_PABSMIN]
+    volume_mode = u[U_LOAD_MODE] > 0.5
+
+    E_D, dE_D = bulk_modulus(p_D, El, air, npol, patm, pmin)
+    E_L, dE_L = bulk_modulus(p_L, El, air, npol, patm, pmin)
+    E_s, dE_s = bulk_modulus(p_ls, El, air, npol, patm, pmin)
+    E_a, dE_a = bulk_modulus(p_a, El, air, npol, patm, pmin)
+
+    # pump
+    ta = math.tan(al)
+    xd = ta / p[P_TAN_AMAX]
+    dxd = (1.0 + ta * ta) / p[P_TAN_AMAX]
+    Qp, dQp_dp, dQp_dx, Qth = pump_flow(p, xd, p_D, omega)
+    T, Tth = pump_torque(p, xd, p_D, omega)
+
+    # flow-control valve with load-holding check (area ramps open over 0..DP_CHK)
+    dpv = p_D - p_L
+    chk = 0.0
+    dchk = 0.0
+    if dpv > 0.0:
+        if dpv < p[P_DP_CHK]:
+            chk = dpv / p[P_DP_CHK]
+            dchk = 1.0 / p[P_DP_CHK]
+        else:
+            chk = 1.0
+    Qv, dQv, qav = orifice(K, u[U_VALVE_AREA] * chk, dpv, tr)
+    dQv = dQv + qav * u[U_VALVE_AREA] * dchk
+
+    # flow compensator (feed p_D -> act for x > -u, drain act -> tank for x < u)
+    zi = p[P_U_FC] + xf
+    A_fi = p[P_W_FC] * zi if zi > 0.0 else 0.0
+    dA_fi = p[P_W_FC] if zi > 0.0 else 0.0
+    zo = p[P_U_FC] - xf
+    A_fo = p[P_W_FC] * zo if zo > 0.0 else 0.0
+    dA_fo = -p[P_W_FC] if zo > 0.0 else 0.0
+    Qfi, dQfi, qafi = orifice(K, A_fi, p_D - p_a, tr)
+    Qfo, dQfo, qafo = orifice(K, A_fo, p_a - p[P_P_TANK], tr)
+    # pressure compensator (feed p_D -> act once past its overlap)
+    zp = xp - p[P_U_PC]
+    A_pi = p[P_W_PC] * zp if zp > 0.0 else 0.0
+    dA_pi = p[P_W_PC] if zp > 0.0 else 0.0
+    Qpi, dQpi, qapi = orifice(K, A_pi, p_D - p_a, tr)
+    # LS line and load
+    Qls, dQls, _ = orifice(K, p[P_A_LS], p_L - p_ls, tr)
+    Qlo = 0.0
+    dQlo = 0.0
+    if volume_mode:
+        Qlo, dQlo, _ = orifice(K, u[U_A_LOAD], p_L - u[U_P_LOAD], tr)
+
+    A_FC = p[P_A_FC]
+    A_PC = p[P_A_PC]
+    AD = p[P_AD_ACT]
+    V_a = p[P_V_ACT0] + AD * (p[P_ALPHA_MAX] - al)
+
+    S_D = Qp - Qv - Qfi - Qpi - A_FC * vf - A_PC * vp
+    S_L = Qv - Qlo - Qls
+    S_s = Qls + A_FC * vf
+    S_a = Qfi + Qpi - Qfo + AD * om
+    cD = E_D / p[P_V_D]
+    cL = E_L / p[P_V_L]
+    cs = E_s / p[P_V_LS]
+    ca = E_a / V_a
+    f[X_PD] = cD * S_D
+    f[X_PL] = cL * S_L if volume_mode else 0.0
+    f[X_PLS] = cs * S_s
+    f[X_PACT] = ca * S_a
+    # swash plate (Eq. 2, 3): J a'' + c a' = p_act_fit*A*d - p_act*A*d + T_stop
+    pb, dpb_dp, dpb_da = pact_eval(tab, p_D, al, omega)
+    Fs, dFs_dz, dFs_dv = _contact(al, om, 0.0, p[P_ALPHA_MAX], p[P_K_STOP_SW], p[P_C_STOP_SW])
+    invJ = 1.0 / p[P_J_SW]
+    f[X_ALPHA] = om
+    f[X_OMEGA] = (AD * (pb - p_a) + Fs - p[P_C_SW] * om) * invJ
+    # compensator spools
+    Ff, dFf_dz, dFf_dv = _contact(xf, vf, -p[P_S_FC], p[P_S_FC], p[P_K_STOP_SP], p[P_C_STOP_SP])
+    invMf = 1.0 / p[P_M_FC]
+    f[X_XFC] = vf
+    f[X_VFC] = ((p_D - p_ls) * A_FC - p[P_F0_FC] - p[P_K_FC] * xf - p[P_C_FC] * vf + Ff) * invMf
+    Fp, dFp_dz, dFp_dv = _contact(xp, vp, 0.0, p[P_S_PC], p[P_K_STOP_SP], p[P_C_STOP_SP])
+    invMp = 1.0 / p[P_M_PC]
+    f[X_XPC] = vp
+    f[X_VPC] = (p_D * A_PC - p[P_F0_PC] - p[P_K_PC] * xp - p[P_C_PC] * vp + Fp) * invMp
+
+    aux[AUX_Q_PUMP] = Qp
+    aux[AUX_Q_VALVE] = Qv
+    aux[AUX_Q_PILOT] = Qfi + Qpi
+    aux[AUX_Q_LOAD_OUT] = Qlo
+    aux[AUX_TORQUE] = T
+    aux[AUX_TORQUE_TH] = Tth
+    aux[AUX_Q_TH] = Qth
+    aux[AUX_XD] = xd
+    aux[AUX_Q_DRAIN] = Qfo
+
+    if not want_jac:
+        return
+    for i in range(N_X):
+        for j in range(N_X):
+            J[i, j] = 0.0
+    # delivery node
+    J[X_PD, X_PD] = dE_D / p[P_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
+    J[X_PD, X_PL] = cD * dQv
+    J[X_PD, X_PACT] = cD * (dQfi + dQpi)
+    J[X_PD, X_ALPHA] = cD * dQp_dx * dxd
+    J[X_PD, X_XFC] = -cD * qafi * dA_fi
+    J[X_PD, X_VFC] = -cD * A_FC
+    J[X_PD, X_XPC] = -cD * qapi * dA_pi
+    J[X_PD, X_VPC] = -cD * A_PC
+    # load node
+    if volume_mode:
+        J[X_PL, X_PD] = cL * dQv
+        J[X_PL, X_PL] = dE_L / p[P_V_L] * S_L - cL * (dQv + dQlo + dQls)
+        J[X_PL, X_PLS] = cL * dQls
+    # LS line
+    J[X_PLS, X_PL] = cs * dQls
+    J[X_PLS, X_PLS] = dE_s / p[P_V_LS] * S_s - cs * dQls
+    J[X_PLS, X_VFC] = cs * A_FC
+    # actuator chamber
+    J[X_PACT, X_PD] = ca * (dQfi + dQpi)
+    J[X_PACT, X_PACT] = dE_a / V_a * S_a - ca * (dQfi + dQpi + dQfo)
+    J[X_PACT, X_ALPHA] = ca * S_a * AD / V_a
+    J[X_PACT, X_OMEGA] = ca * AD
+    J[X_PACT, X_XFC] = ca * (qafi * dA_fi - qafo * dA_fo)
+    J[X_PACT, X_XPC] = ca * qapi * dA_pi
+    # swash plate
+    J[X_ALPHA, X_OMEGA] = 1.0
+    J[X_OMEGA, X_PD] = AD * dpb_dp * invJ
+    J[X_OMEGA, X_PACT] = -AD * invJ
+    J[X_OMEGA, X_ALPHA] = (AD * dpb_da + dFs_dz) * invJ
+    J[X_OMEGA, X_OMEGA] = (dFs_dv - p[P_C_SW]) * invJ
+    # FC spool
+    J[X_XFC, X_VFC] = 1.0
+    J[X_VFC, X_PD] = A_FC * invMf
+    J[X_VFC, X_PLS] = -A_FC * invMf
+    J[X_VFC, X_XFC] = (dFf_dz - p[P_K_FC]) * invMf
+    J[X_VFC, X_VFC] = (dFf_dv - p[P_C_FC]) * invMf
+    # PC spool
+    J[X_XPC, X_VPC] = 1.0
+    J[X_VPC, X_PD] = A_PC * invMp
+    J[X_VPC, X_XPC] = (dFp_dz - p[P_K_PC]) * invMp
+    J[X_VPC, X_VPC] = (dFp_dv - p[P_C_PC]) * invMp
+
+
+@njit(cache=True)
+def lu_factor(M, piv):
+    """In-place LU factorisation with partial pivoting of the small dense matrix M; returns False if singular."""
+    n = M.shape[0]
+    for k in range(n):
+        imax = k
+        vmax = abs(M[k, k])
+        for i in range(k + 1, n):
+            a = abs(M[i, k])
+            if a > vmax:
+                vmax = a
+                imax = i
+        piv[k] = imax
+        if vmax == 0.0:
+            return False
+        if imax != k:
+            for j in range(n):
+                t = M[k, j]
+                M[k, j] = M[imax, j]
+                M[imax, j] = t
+        inv = 1.0 / M[k, k]
+        for i in range(k + 1, n):
+            m = M[i, k] * inv
+            if m != 0.0:
+                M[i, k] = m
+                for j in range(k + 1, n):
+                    M[i, j] -= m * M[k, j]
+            else:
+                M[i, k] = 0.0
+    return True
+
+
+@njit(cache=True)
+def lu_solve(M, piv, b):
+    """Solve with the factors of :func:`lu_factor`, overwriting b with the solution."""
+    n = M.shape[0]
+    for k in range(n):
+        ip = piv[k]
+        if ip != k:
+            t = b[k]
+            b[k] = b[ip]
+            b[ip] = t
+    for i in range(n):
+        s = b[i]
+        for j in range(i):
+            s -= M[i, j] * b[j]
+        b[i] = s
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, n):
+            s -= M[i, j] * b[j]
+        b[i] = s / M[i, i]
+
+
+@njit(cache=True)
+def _check_state(x, p, acc, k):
+    for i in range(N_X):
+        if not math.isfinite(x[i]):
+            acc[ACC_STATUS] = STATUS_NONFINITE
+            acc[ACC_FAIL_STEP] = k
+            acc[ACC_FAIL_INDEX] = i
+            return False
+    for i in range(4):
+        if x[i] > p[P_P_GUARD] or x[i] < -p[L_PATM]:
+            acc[ACC_STATUS] = STATUS_OUT_OF_RANGE
+            acc[ACC_FAIL_STEP] = k
+            acc[ACC_FAIL_INDEX] = i
+            return False
+    bad = -1
+    if x[X_ALPHA] < -ALPHA_RANGE_RAD or x[X_ALPHA] > p[P_ALPHA_MAX] + ALPHA_RANGE_RAD:
+        bad = X_ALPHA
+    elif abs(x[X_XFC]) > SPOOL_RANGE_FACTOR * p[P_S_FC]:
+        bad = X_XFC
+    elif abs(x[X_XPC]) > SPOOL_RANGE_FACTOR * p[P_S_PC]:
+        bad = X_XPC
+    if bad >= 0:
+        acc[ACC_STATUS] = STATUS_OUT_OF_RANGE
+        acc[ACC_FAIL_STEP] = k
+        acc[ACC_FAIL_INDEX] = bad
+        return False
+    return True
+
+
+@njit(cache=True)
+def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
+    """Advance the circuit state x in place by n_steps fixed steps of dt [s] at shaft speed omega [rad/s].
+
+    Returns the mean pump shaft torque over the steps [N m] (over the steps done, if stopped by a status).
+    Energies are accumulated with the start-of-step flows, pressures and torque (left rectangle rule)."""
+    f = np.empty(N_X)
+    f2 = np.empty(N_X)
+    xs = np.empty(N_X)
+    k1 = np.empty(N_X)
+    J = np.empty((N_X, N_X))
+    piv = np.empty(N_X, dtype=np.int64)
+    aux = np.empty(N_AUX)
+    aux2 = np.empty(N_AUX)
+    method = p[P_METHOD]
+    volume_mode = u[U_LOAD_MODE] > 0.5
+    if not volume_mode:
+        x[X_PL] = u[U_P_LOAD]
+    if acc[ACC_STATUS] != STATUS_OK:
+        return 0.0
+    if not _check_state(x, p, acc, 0):
+        return 0.0
+    torque_sum = 0.0
+    p_in = p[L_PIN]
+    h = dt
+    done = 0
+    for k in range(n_steps):
+        p_D0 = x[X_PD]
+        p_L0 = x[X_PL]
+        if method == METHOD_EULER:
+            rhs_jac(x, p, tab, omega, u, f, J, aux, False)
+            for i in range(N_X):
+                x[i] += h * f[i]
+        else:
+            rhs_jac(x, p, tab, omega, u, f, J, aux, True)
+            g = h if method == METHOD_ROSENBROCK_EULER else ROS2_GAMMA * h
+            for i in range(N_X):
+                for j in range(N_X):
+                    J[i, j] = -g * J[i, j]
+                J[i, i] += 1.0
+            if not lu_factor(J, piv):
+                acc[ACC_STATUS] = STATUS_NONFINITE
+                acc[ACC_FAIL_STEP] = k
+                acc[ACC_FAIL_INDEX] = -1
+                break
+            if method == METHOD_ROSENBROCK_EULER:
+                for i in range(N_X):
+                    k1[i] = h * f[i]
+                lu_solve(J, piv, k1)
+                for i in range(N_X):
+                    x[i] += k1[i]
+            else:
+                for i in range(N_X):
+                    k1[i] = f[i]
+                lu_solve(J, piv, k1)
+                for i in range(N_X):
+                    xs[i] = x[i] + h * k1[i]
+                rhs_jac(xs, p, tab, omega, u, f2, J, aux2, False)
+                for i in range(N_X):
+                    f2[i] -= 2.0 * k1[i]
+                lu_solve(J, piv, f2)
+                for i in range(N_X):
+                    x[i] += 1.5 * h * k1[i] + 0.5 * h * f2[i]
+        if not volume_mode:
+            x[X_PL] = u[U_P_LOAD]
+        T = aux[AUX_TORQUE]
+        torque_sum += T
+        w_shaft = h * T * omega
+        w_hyd = h * aux[AUX_Q_PUMP] * (p_D0 - p_in)
+        acc[ACC_W_SHAFT] += w_shaft
+        acc[ACC_W_HYD] += w_hyd
+        acc[ACC_W_PUMP_LOSS] += w_shaft - w_hyd
+        acc[ACC_W_LOAD] += h * p_L0 * aux[AUX_Q_VALVE]
+        acc[ACC_W_VALVE] += h * (p_D0 - p_L0) * aux[AUX_Q_VALVE]
+        acc[ACC_W_PILOT] += h * (p_D0 - p_in) * aux[AUX_Q_PILOT]
+        acc[ACC_V_PUMP] += h * aux[AUX_Q_PUMP]
+        acc[ACC_V_VALVE] += h * aux[AUX_Q_VALVE]
+        acc[ACC_STEPS] += 1.0
+        done = k + 1
+        if not _check_state(x, p, acc, k):
+            break
+    return torque_sum / done if done > 0 else 0.0
+
+
+@njit(cache=True)
+def rhs_only(x, p, tab, omega, u, f):
+    """dx/dt of the circuit (for the variable-step reference solver); boundary mode holds X_PL."""
+    J = np.empty((N_X, N_X))
+    aux = np.empty(N_AUX)
+    rhs_jac(x, p, tab, omega, u, f, J, aux, False)
+
+
+@njit(cache=True)
+def jac_only(x, p, tab, omega, u, J):
+    """Exact Jacobian of the circuit right-hand side (for the reference solver and the steady-state Newton)."""
+    f = np.empty(N_X)
+    aux = np.empty(N_AUX)
+    rhs_jac(x, p, tab, omega, u, f, J, aux, True)
+
+
+@njit(cache=True)
+def outputs(x, p, tab, omega, u, aux):
+    """Auxiliary outputs (AUX_*: pump flow, valve flow, pilot flow, torque, ...) at state x."""
+    f = np.empty(N_X)
+    J = np.empty((N_X, N_X))
+    rhs_jac(x, p, tab, omega, u, f, J, aux, False)
+
+
+# ---- algebraic steady state --------------------------------------------------------------------------------
+NEWTON_MAX_ITER = 200
+# largest change per Newton iteration, by state (the step is scaled down to respect all of them)
+NEWTON_STEP_LIMITS = np.array([2.0e6, 2.0e6, 2.0e6, 2.0e6, 0.02, 1.0, 5.0e-5, 1.0e-2, 5.0e-5, 1.0e-2])
+# convergence: every |dx_i| below these (1e-3 Pa, 1e-12 rad, 1e-13 m ...)
+NEWTON_TOLERANCES = np.array([1e-3, 1e-3, 1e-3, 1e-3, 1e-12, 1e-10, 1e-13, 1e-10, 1e-13, 1e-10])
+
+
+@njit(cache=True)
+def steady_newton(x, p, tab, omega, u, limits, tols, max_iter):
+    """Solve f(x) = 0 of the circuit in place by a step-limited Newton method with the exact Jacobian.
+
+    In boundary mode the load-pressure equation is x_PL = U_P_LOAD. Returns the iteration count (> 0) on
+    convergence, -1 on a singular Jacobian, -2 on a non-finite iterate, -3 without convergence."""
+    f = np.empty(N_X)
+    J = np.empty((N_X, N_X))
+    aux = np.empty(N_AUX)
+    piv = np.empty(N_X, dtype=np.int64)
+    volume_mode = u[U_LOAD_MODE] > 0.5
+    for it in range(max_iter):
+        rhs_jac(x, p, tab, omega, u, f, J, aux, True)
+        if not volume_mode:
+            for j in range(N_X):
+                J[X_PL, j] = 0.0
+            J[X_PL, X_PL] = 1.0
+            f[X_PL] = x[X_PL] - u[U_P_LOAD]
+        for i in range(N_X):
+            f[i] = -f[i]
+        if not lu_factor(J, piv):
+            return -1
+        lu_solve(J, piv, f)
+        scale = 1.0
+        for i in range(N_X):
+            if not math.isfinite(f[i]):
+                return -2
+            r = abs(f[i]) / limits[i]
+            if r > 1.0 and 1.0 / r < scale:
+                scale = 1.0 / r
+        conv = True
+        for i in range(N_X):
+            x[i] += scale * f[i]
+            if abs(f[i]) > tols[i]:
+                conv = False
+        if conv and scale == 1.0:
+            return it + 1
+    return -3

@@ -1,0 +1,37 @@
+kind: circuit
+name: ls_default
+description: >
+  Load-sensing circuit of paper Fig. 13: pump delivery line, flow-control valve held at the margin by the flow
+  compensator, pressure compensator at 280 bar, LS line with damping orifice, load volume with outlet restriction.
+  Compensator geometry is not published; typical values with sources per key.
+parameters:
+  margin_setting_Pa: {value: 1.5e6, source: "paper section 3: margin pressure 15 bar"}
+  pc_setting_Pa: {value: 2.8e7, source: "issue 3: default pressure-compensator setting 280 bar"}
+  discharge_coefficient_1: {value: 0.7, source: "typical sharp-edged spool orifice 0.6-0.7"}
+  dp_laminar_Pa: {value: 2.0e4, source: "assumed regularisation width 0.2 bar (hydraulics.md: regularise near dp = 0)"}
+  fc_area_m2: {value: 2.827e-5, source: "assumed 6 mm spool (hydraulics.md: 4-8 mm)"}
+  fc_mass_kg: {value: 0.015, source: "assumed (hydraulics.md: 10-30 g)"}
+  fc_spring_N_m: {value: 2.0e4, source: "assumed (hydraulics.md: 1e4-5e4 N/m); preload = margin * area"}
+  fc_damping_Ns_m: {value: 15.0, source: "assumed, about 0.45 of critical for the spool mass and spring"}
+  fc_width_m: {value: 3.0e-3, source: "assumed metering slot width"}
+  fc_underlap_m: {value: 5.0e-6, source: "assumed small underlap: both edges just open at centre (stable bleed)"}
+  fc_stroke_m: {value: 5.0e-4, source: "assumed stroke to each stop (hydraulics.md: +-2-3 mm for larger spools)"}
+  pc_area_m2: {value: 1.257e-5, source: "assumed 4 mm spool (hydraulics.md: 4-8 mm)"}
+  pc_mass_kg: {value: 0.01, source: "assumed (hydraulics.md: 10-30 g)"}
+  pc_spring_N_m: {value: 1.0e4, source: "assumed (hydraulics.md: 1e4-5e4 N/m); preload = setting * area"}
+  pc_damping_Ns_m: {value: 10.0, source: "assumed, about 0.5 of critical"}
+  pc_width_m: {value: 6.0e-3, source: "assumed metering width"}
+  pc_overlap_m: {value: 2.0e-5, source: "assumed overlap before the feed edge opens"}
+  pc_stroke_m: {value: 1.0e-3, source: "assumed stroke"}
+  spool_stop_stiffness_N_m: {value: 5.0e7, source: "assumed contact stiffness: 16 um deflection at 800 N"}
+  spool_stop_damping_Ns_m: {value: 300.0, source: "assumed contact damping (about 0.2 of critical)"}
+  delivery_volume_m3: {value: 5.0e-4, source: "assumed (hydraulics.md: delivery line 1e-4 to 2e-3 m3)"}
+  load_volume_m3: {value: 1.0e-3, source: "assumed (hydraulics.md: 1 L volume in the prototype scenario)"}
+  ls_volume_m3: {value: 2.0e-5, source: "assumed (hydraulics.md: LS line 1e-5 to 1e-4 m3)"}
+  ls_orifice_area_m2: {value: 7.85e-7, source: "assumed 1 mm LS damping orifice"}
+  valve_area_max_m2: {value: 1.2e-4, source: "assumed: 180 l/min at 15 bar needs about 0.73e-4 m2 with Cd 0.7"}
+  check_crack_dp_Pa: {value: 3.0e4, source: "assumed load-holding check fully open above 0.3 bar"}
+  load_restriction_area_m2: {value: 5.0e-5, source: "assumed: about 10 bar at 100 l/min"}
+  p_tank_Pa: {value: 0.0, source: "tank at atmospheric pressure"}
+  dt_default_s: {value: 1.0e-4, source: "issue 3: fixed step around 1e-4 s for real-time/HiL use"}
+  p_guard_max_Pa: {value: 1.0e9, source: "divergence guard (10 kbar is far beyond any physical state)"}
