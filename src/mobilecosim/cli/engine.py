@@ -1,5 +1,110 @@
-"""`mobilecosim engine ...` commands (filled by the engine model)."""
+"""`mobilecosim engine ...` commands: full-load curve, single operating points, calibration, figures.
+
+Each command parses its options and calls the public API of :mod:`mobilecosim.engine`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
 
 import typer
 
+from mobilecosim.cli._common import cli_errors, emit_json, print_table
+
 app = typer.Typer(no_args_is_help=True)
+
+_SET_HELP = "engine parameter set: shipped name or YAML path"
+
+
+@app.command("full-load")
+@cli_errors
+def full_load(
+    json_out: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="write the engine figures (PNG) into this folder"),
+    ca_step: float = typer.Option(1.0, "--ca-step", help="inner crank-angle step [deg CA]"),
+    param_set: str = typer.Option("yanmar_4tnv98", "--set", help=_SET_HELP),
+) -> None:
+    """Full-load curve 1000..2400 r/min (step 100) with the calibrated fuel curve and MBT SOI."""
+    from mobilecosim.engine import Engine
+
+    eng = Engine.from_set(param_set)
+    from mobilecosim.errors import check_range
+
+    check_range("ca_step_deg", ca_step, 0.05, 5.0, unit="deg CA")
+    pts = eng.full_load(ca_step_deg=ca_step)
+    rows = [p.to_dict(balance=False) for p in pts]
+    if json_out:
+        emit_json(rows)
+    else:
+        print_table(rows, title=f"full load, engine set '{eng.params.name}'")
+    if plot is not None:
+        from mobilecosim.plots.engine import write_engine_figures
+
+        files = write_engine_figures(eng, plot, full_load=pts)
+        typer.echo("figures: " + ", ".join(str(f) for f in files), err=True)
+
+
+@app.command("point")
+@cli_errors
+def point(
+    speed: float = typer.Option(..., "--speed", help="engine speed [r/min]"),
+    fuel: float = typer.Option(..., "--fuel", help="injected fuel [mg per cylinder and cycle]"),
+    soi: Optional[float] = typer.Option(None, "--soi", help="start of injection [deg BTDC]; default: MBT table"),
+    ca_step: float = typer.Option(1.0, "--ca-step", help="inner crank-angle step [deg CA]"),
+    json_out: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
+    param_set: str = typer.Option("yanmar_4tnv98", "--set", help=_SET_HELP),
+) -> None:
+    """One operating point run to cyclic convergence, with its energy balance per engine cycle [J]."""
+    from mobilecosim.engine import Engine
+
+    eng = Engine.from_set(param_set)
+    res = eng.run_point(speed, fuel, soi, ca_step)
+    d = res.to_dict()
+    if json_out:
+        emit_json(d)
+    else:
+        print_table([{"quantity": k, "value": v} for k, v in d.items()], title="engine operating point")
+
+
+@app.command("calibrate")
+@cli_errors
+def calibrate(
+    param_set: str = typer.Option("yanmar_4tnv98", "--set", help=_SET_HELP),
+    out: Optional[Path] = typer.Option(None, "--out", help="write here instead of over the shipped set"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress lines"),
+) -> None:
+    """Calibrate Watson duration, friction and the full-load fuel / MBT SOI tables; write them into the set."""
+    from mobilecosim.engine import Engine
+    from mobilecosim.engine.calibration import calibrate as run_cal
+    from mobilecosim.engine.calibration import write_calibrated_set
+    from mobilecosim.params.schema import resolve_set_path
+
+    eng = Engine.from_set(param_set)
+    target = out if out is not None else resolve_set_path("engine", param_set)
+    log = None if quiet else (lambda s: typer.echo(s, err=True))
+    _, res = run_cal(eng, log=log or (lambda *_: None))
+    write_calibrated_set(eng.params, res, target)
+    typer.echo(f"calibrated set written to {target}")
+
+
+@app.command("report")
+@cli_errors
+def report(
+    out_dir: Path = typer.Option(Path("engine_report"), "--out", help="folder for the figures and full_load.json"),
+    param_set: str = typer.Option("yanmar_4tnv98", "--set", help=_SET_HELP),
+) -> None:
+    """Full-load table plus all engine figures (PNG) and full_load.json in one folder."""
+    from mobilecosim.cli._common import to_json_text
+    from mobilecosim.engine import Engine
+    from mobilecosim.params.schema import atomic_write_text
+    from mobilecosim.plots.engine import write_engine_figures
+
+    eng = Engine.from_set(param_set)
+    pts = eng.full_load()
+    rows = [p.to_dict(balance=False) for p in pts]
+    print_table(rows, title=f"full load, engine set '{eng.params.name}'")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out_dir / "full_load.json", to_json_text(rows))
+    files = write_engine_figures(eng, out_dir, full_load=pts)
+    typer.echo("written: " + ", ".join(str(f) for f in [out_dir / "full_load.json", *files]))

@@ -1,0 +1,35 @@
+"""Woschni in-cylinder heat-transfer coefficient (Woschni 1967; Heywood 1988, eq. 12.19).
+
+    h [W/m^2K] = 3.26 B^-0.2 p^0.8 T^-0.55 w^0.8    (B in m, p in kPa, T in K, w in m/s)
+    w = C1 Sp + C2 (V_d T_r / (p_r V_r)) (p - p_mot),   p_mot = p_r (V_r / V)^n
+"""
+
+import math
+
+from numba import njit
+
+WOSCHNI_CONST = 3.26           # Woschni: leading constant (SI form with p in kPa) [-]
+WOSCHNI_B_EXP = -0.2           # Woschni: bore exponent
+WOSCHNI_P_EXP = 0.8            # Woschni: pressure exponent
+WOSCHNI_T_EXP = -0.55          # Woschni: temperature exponent
+WOSCHNI_W_EXP = 0.8            # Woschni: velocity exponent
+PA_PER_KPA = 1.0e3             # Pa per kPa
+
+
+@njit(cache=True)
+def woschni_h(bore_m, p_Pa, T_K, w_m_s):
+    """Woschni heat-transfer coefficient [W/(m^2 K)] for characteristic gas velocity ``w_m_s`` [m/s]."""
+    if w_m_s <= 0.0:
+        return 0.0
+    pre = WOSCHNI_CONST * bore_m ** WOSCHNI_B_EXP
+    return pre * math.exp(WOSCHNI_P_EXP * math.log(p_Pa / PA_PER_KPA * w_m_s) + WOSCHNI_T_EXP * math.log(T_K))
+
+
+@njit(cache=True)
+def woschni_velocity(c1, c2, sp_m_s, vd_m3, p_Pa, p_ref_Pa, T_ref_K, V_ref_m3, V_m3, n_poly):
+    """Woschni characteristic velocity w [m/s] with the motored pressure polytropic from the reference state."""
+    w = c1 * sp_m_s
+    if c2 != 0.0:
+        p_mot = p_ref_Pa * (V_ref_m3 / V_m3) ** n_poly
+        w += c2 * vd_m3 * T_ref_K / (p_ref_Pa * V_ref_m3) * (p_Pa - p_mot)
+    return w

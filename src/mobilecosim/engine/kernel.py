@@ -1,0 +1,612 @@
+"""Compiled crank-angle kernel of the multi-cylinder Diesel engine (see docs/architecture.md, docs/theory/engine.md).
+
+``engine_advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad_btdc, dt_s, dtheta_max_rad, acc)``
+advances all cylinders and both manifolds by ``dt_s`` at constant speed with inner crank-angle steps of at most
+``dtheta_max_rad`` (Heun / explicit trapezoidal rule per inner step) and returns the mean brake torque [N m].
+
+Volumes: 0 = intake manifold, 1 = exhaust manifold, 2.. = cylinders (in firing order, equally spaced).
+Each volume has the states m [kg], E = m u_s [J] (sensible internal energy), F [kg] (gas that came from burned
+fuel) and T [K] (kept as the Newton start value, a function of the other three).
+
+Crank angles: ``state[S_THETA]`` is the engine angle in [0, 4 pi) and equals the local angle of cylinder 0;
+local angle 0 = firing TDC of that cylinder, 2 pi = gas-exchange TDC. Cylinder k lags by k * 4 pi / n_cyl.
+
+Nothing in this module raises: a non-finite or unphysical state sets a bit in ``acc[A_STATUS]`` and the kernel
+returns 0.0; the Python wrapper (:class:`mobilecosim.engine.Engine`) turns it into ``SimulationError``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from mobilecosim.engine.combustion import ignition_delay_deg, watson_constants, watson_fraction_raw
+from mobilecosim.engine.friction import chen_flynn_fmep
+from mobilecosim.engine.gas import TH_D_R, TH_R_AIR, h_cp, temperature_from_u
+from mobilecosim.engine.heat_transfer import woschni_h, woschni_velocity
+from mobilecosim.engine.kinematics import cylinder_volume
+from mobilecosim.engine.valves import orifice_mass_flow, valve_effective_area, valve_lift
+
+FOUR_PI = 4.0 * math.pi
+OMEGA_MIN_RAD_S = 1.0          # below this the engine is not advanced (no cranking model) [rad/s]
+T_MIN_K = 150.0                # state validity window for the status check [K]
+T_MAX_K = 3500.0               # upper end of the GRI-Mech polynomial range used [K]
+
+# ---- packed parameters p[...] ------------------------------------------------------------------------------
+P_NCYL = 0
+P_BORE = 1
+P_STROKE = 2
+P_CONROD = 3
+P_RC = 4
+P_VD_CYL = 5
+P_P_AMB = 6
+P_T_AMB = 7
+P_V_IM = 8
+P_V_EM = 9
+P_A_AF = 10
+P_A_EX = 11
+P_DP_LAM = 12
+P_D_IV = 13
+P_D_EV = 14
+P_L_IV = 15
+P_L_EV = 16
+P_IVO = 17          # local angle of intake opening [rad]
+P_IV_DUR = 18       # intake opening duration [rad]
+P_EVO = 19          # local angle of exhaust opening [rad]
+P_EV_DUR = 20
+P_IVC = 21          # local angle of intake closing [rad]
+P_CD0 = 22
+P_CD25 = 23
+P_WC1_GX = 24
+P_WC1_CP = 25
+P_WC2 = 26
+P_WSCALE = 27
+P_NPOLY = 28
+P_TW_HEAD = 29
+P_TW_PISTON = 30
+P_TW_LINER = 31
+P_LHV = 32
+P_YO2_AIR = 33      # O2 mass fraction of air [-]
+P_NU_O2 = 34        # O2 change per kg fuel burned [kg/kg] (negative)
+P_CN = 35
+P_WA = 36
+P_WB = 37
+P_WC = 38
+P_K1C = 39
+P_K1E = 40
+P_K2 = 41
+P_K3C = 42
+P_K3E = 43
+P_K4C = 44
+P_K4E = 45
+P_WDUR = 46         # Watson duration [rad]
+P_CFA = 47
+P_CFB = 48
+P_CFC = 49
+P_CFD = 50
+P_AFR_ST = 51
+P_TH = 52           # start of the thermo block (mobilecosim.engine.gas, TH_SIZE entries)
+
+# ---- state layout ------------------------------------------------------------------------------------------
+S_THETA = 0
+S_VOL0 = 1          # volumes start here, NV_VOL entries each
+V_M = 0
+V_E = 1
+V_F = 2
+V_T = 3
+NV_VOL = 4
+# per-cylinder bookkeeping, after all volumes, NC entries each
+C_P_REF = 0         # Woschni reference (IVC) pressure [Pa]
+C_T_REF = 1         # ... temperature [K]
+C_V_REF = 2         # ... volume [m^3]
+C_FUEL = 3          # fuel mass latched at SOI [kg]
+C_AGE = 4           # crank angle since SOI [rad]
+C_TAU = 5           # ignition delay [rad]
+C_BETA = 6
+C_K1 = 7
+C_K3 = 8
+C_K4 = 9
+C_XB = 10           # normalised burned fraction reached [-]
+C_XNORM = 11        # x_b(t'=1) used for normalisation [-]
+C_COMB = 12         # 1 while fuel is burning
+C_PHASE = 13        # 1 from SOI to EVO (Woschni combustion term active)
+C_PMAX_CYC = 14     # running maximum pressure of the current cycle [Pa]
+C_PMAX_LAST = 15    # maximum pressure of the last completed cycle [Pa]
+NC = 16
+
+# ---- accumulators acc[...] (the caller zeroes them) --------------------------------------------------------
+A_FUEL_ENERGY = 0   # LHV x fuel burned [J] (chemical energy released)
+A_IND_WORK = 1      # indicated work, all cylinders, net (p dV) [J]
+A_FRIC_WORK = 2     # friction work [J]
+A_WALL_HEAT = 3     # heat to the cylinder walls [J]
+A_EXH_ENTH = 4      # sensible enthalpy out through the exhaust minus in through the air filter (ref 298.15 K) [J]
+A_FUEL_BURNED = 5   # fuel mass burned [kg]
+A_AIR_IN = 6        # net mass in through the air filter [kg]
+A_EXH_OUT = 7       # net mass out through the exhaust restriction [kg]
+A_TIME = 8          # time advanced [s]
+A_TEM_DT = 9        # integral of the exhaust manifold temperature [K s]
+A_PMAX = 10         # maximum cylinder pressure seen [Pa]
+A_STATUS = 11       # bit field: 1 non-finite/unphysical state, 2 fuel clipped to stoichiometric
+A_FUEL_INJ = 12     # fuel mass latched at SOI (injected) [kg]
+A_NSTEPS = 13       # inner steps taken
+A_BRAKE_WORK = 14   # brake work [J]
+A_AIR_TRAPPED = 15  # air-equivalent mass (unburned O2 / Y_O2,air) in cylinders at SOI [kg]
+N_ACC = 16
+
+STATUS_BAD_STATE = 1
+STATUS_FUEL_CLIPPED = 2
+
+# ---- optional per-inner-step trace columns (cylinder 0 and manifolds) -----------------------------------------
+TR_ANGLE = 0        # local angle of cylinder 0 at the step end [rad]
+TR_P = 1            # cylinder 0 pressure at step end (predictor/corrector mean state) [Pa]
+TR_V = 2            # cylinder 0 volume at step end [m^3]
+TR_T = 3            # cylinder 0 temperature [K]
+TR_HRR = 4          # cylinder 0 heat release in the step [J]
+TR_QW = 5           # cylinder 0 wall heat in the step [J]
+TR_MDOT_IV = 6      # intake valve mass flow into cylinder 0 [kg/s]
+TR_MDOT_EV = 7      # exhaust valve mass flow out of cylinder 0 [kg/s]
+TR_P_IM = 8
+TR_P_EM = 9
+TR_T_EM = 10
+TR_TORQUE_IND = 11  # instantaneous indicated torque, all cylinders [N m]
+N_TR = 12
+
+
+def state_size(n_cyl: int) -> int:
+    """Length of the engine state array for ``n_cyl`` cylinders."""
+    return S_VOL0 + (2 + n_cyl) * NV_VOL + n_cyl * NC
+
+
+def vol_base(v: int) -> int:
+    """Index of the first entry of volume ``v`` (0 IM, 1 EM, 2+k cylinder k) in the state."""
+    return S_VOL0 + v * NV_VOL
+
+
+def cyl_base(n_cyl: int, k: int) -> int:
+    """Index of the first bookkeeping entry (``C_*``) of cylinder ``k`` in the state."""
+    return S_VOL0 + (2 + n_cyl) * NV_VOL + k * NC
+
+
+@njit(cache=True)
+def _wrap(a):
+    return a - FOUR_PI * math.floor(a / FOUR_PI)
+
+
+@njit(cache=True)
+def _exchange(cda, pa, Ta, Ra, ga, ya, ha, pb, Tb, Rb, gb, yb, hb, dplam):
+    """Flow a -> b through an orifice (signed): returns (mdot, enthalpy flow, burned-fraction flow)."""
+    if pa >= pb:
+        md = orifice_mass_flow(cda, pa, Ta, Ra, ga, pb, dplam)
+        return md, md * ha, md * ya
+    md = orifice_mass_flow(cda, pb, Tb, Rb, gb, pa, dplam)
+    return -md, -md * hb, -md * yb
+
+
+@njit(cache=True)
+def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, amb,
+           dm, dE, dF, qw, pres, bnd, mdv, hh, RR, gg, yy):
+    """Right-hand sides (without the p dV work and combustion sources, which the step applies as increments).
+
+    Fills dm, dE, dF [per s], qw (wall heat rate per cylinder [W]), pres [Pa], bnd = (mdot_af_in, H_af_in,
+    mdot_ex_out, H_ex_out), mdv (intake/exhaust valve flows of cylinder 0). Returns False on a bad state.
+    """
+    th_off = P_TH
+    dplam = p[P_DP_LAM]
+    # volume properties
+    for v in range(nv):
+        dm[v] = 0.0
+        dE[v] = 0.0
+        dF[v] = 0.0
+    ok = True
+    for v in range(nv):
+        mv = m[v]
+        if not (mv > 0.0):
+            return False
+        y = F[v] / mv
+        if y < 0.0:
+            y = 0.0
+        u = E[v] / mv
+        Tv, cv, R = temperature_from_u(p, th_off, y, u, T[v])
+        if not (Tv > T_MIN_K and Tv < T_MAX_K):
+            return False
+        T[v] = Tv
+        pres[v] = mv * R * Tv / V[v]
+        hh[v] = u + R * Tv
+        RR[v] = R
+        gg[v] = (cv + R) / cv
+        yy[v] = y
+    p_amb = amb[0]
+    T_amb = amb[1]
+    R_amb = amb[2]
+    g_amb = amb[3]
+    h_amb = amb[4]
+    # air filter: ambient -> intake manifold
+    md, hd, fd = _exchange(p[P_A_AF], p_amb, T_amb, R_amb, g_amb, 0.0, h_amb,
+                           pres[0], T[0], RR[0], gg[0], yy[0], hh[0], dplam)
+    dm[0] += md
+    dE[0] += hd
+    dF[0] += fd
+    bnd[0] = md
+    bnd[1] = hd
+    # exhaust restriction: exhaust manifold -> ambient
+    md, hd, fd = _exchange(p[P_A_EX], pres[1], T[1], RR[1], gg[1], yy[1], hh[1],
+                           p_amb, T_amb, R_amb, g_amb, 0.0, h_amb, dplam)
+    dm[1] -= md
+    dE[1] -= hd
+    dF[1] -= fd
+    bnd[2] = md
+    bnd[3] = hd
+    bore = p[P_BORE]
+    a_pist = 0.25 * math.pi * bore * bore
+    for k in range(ncyl):
+        c = 2 + k
+        if aiv[k] > 0.0:
+            md, hd, fd = _exchange(aiv[k], pres[0], T[0], RR[0], gg[0], yy[0], hh[0],
+                                   pres[c], T[c], RR[c], gg[c], yy[c], hh[c], dplam)
+            dm[0] -= md
+            dE[0] -= hd
+            dF[0] -= fd
+            dm[c] += md
+            dE[c] += hd
+            dF[c] += fd
+            if k == 0:
+                mdv[0] = md
+        elif k == 0:
+            mdv[0] = 0.0
+        if aev[k] > 0.0:
+            md, hd, fd = _exchange(aev[k], pres[c], T[c], RR[c], gg[c], yy[c], hh[c],
+                                   pres[1], T[1], RR[1], gg[1], yy[1], hh[1], dplam)
+            dm[c] -= md
+            dE[c] -= hd
+            dF[c] -= fd
+            dm[1] += md
+            dE[1] += hd
+            dF[1] += fd
+            if k == 0:
+                mdv[1] = md
+        elif k == 0:
+            mdv[1] = 0.0
+        # Woschni wall heat
+        if aiv[k] > 0.0 or aev[k] > 0.0:
+            c1 = p[P_WC1_GX]
+            c2 = 0.0
+        else:
+            c1 = p[P_WC1_CP]
+            c2 = p[P_WC2] if phase[k] > 0.5 else 0.0
+        w = woschni_velocity(c1, c2, sp, p[P_VD_CYL], pres[c], pref[k], tref[k], vref[k], V[c], p[P_NPOLY])
+        hc = p[P_WSCALE] * woschni_h(bore, pres[c], T[c], w)
+        Tc = T[c]
+        a_lin = 4.0 * V[c] / bore
+        q = hc * (a_pist * (2.0 * Tc - p[P_TW_HEAD] - p[P_TW_PISTON]) + a_lin * (Tc - p[P_TW_LINER]))
+        qw[k] = q
+        dE[c] -= q
+    return ok
+
+
+@njit(cache=True)
+def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
+    """Engine advance with an optional per-step trace (rows written at acc[A_NSTEPS] while they fit)."""
+    ncyl = int(p[P_NCYL])
+    nv = 2 + ncyl
+    if not (omega >= OMEGA_MIN_RAD_S) or not (dt > 0.0) or not (dth_max > 0.0):
+        return 0.0
+    total = omega * dt
+    nstep = int(math.ceil(total / dth_max - 1e-9))
+    if nstep < 1:
+        nstep = 1
+    dth = total / nstep
+    h = dth / omega
+    cb0 = S_VOL0 + nv * NV_VOL
+    # unpack volumes
+    m = np.empty(nv)
+    E = np.empty(nv)
+    F = np.empty(nv)
+    T = np.empty(nv)
+    for v in range(nv):
+        b = S_VOL0 + v * NV_VOL
+        m[v] = state[b + V_M]
+        E[v] = state[b + V_E]
+        F[v] = state[b + V_F]
+        T[v] = state[b + V_T]
+    # scratch
+    mS = np.empty(nv)
+    s_h = np.empty(nv)
+    s_R = np.empty(nv)
+    s_g = np.empty(nv)
+    s_y = np.empty(nv)
+    ES = np.empty(nv)
+    FS = np.empty(nv)
+    dm1 = np.empty(nv)
+    dE1 = np.empty(nv)
+    dF1 = np.empty(nv)
+    dm2 = np.empty(nv)
+    dE2 = np.empty(nv)
+    dF2 = np.empty(nv)
+    p1 = np.empty(nv)
+    p2 = np.empty(nv)
+    q1 = np.empty(ncyl)
+    q2 = np.empty(ncyl)
+    b1 = np.empty(4)
+    b2 = np.empty(4)
+    mv1 = np.zeros(2)
+    mv2 = np.zeros(2)
+    V0 = np.empty(nv)
+    V1 = np.empty(nv)
+    ai0 = np.empty(ncyl)
+    ae0 = np.empty(ncyl)
+    ai1 = np.empty(ncyl)
+    ae1 = np.empty(ncyl)
+    dmb = np.empty(ncyl)
+    xb_new = np.empty(ncyl)
+    phase = np.empty(ncyl)
+    pref = np.empty(ncyl)
+    tref = np.empty(ncyl)
+    vref = np.empty(ncyl)
+    bore = p[P_BORE]
+    stroke = p[P_STROKE]
+    rod = p[P_CONROD]
+    rc = p[P_RC]
+    V0[0] = p[P_V_IM]
+    V0[1] = p[P_V_EM]
+    V1[0] = p[P_V_IM]
+    V1[1] = p[P_V_EM]
+    sp = stroke * omega / math.pi
+    speed_rpm = omega * 30.0 / math.pi
+    # ambient gas (air, y = 0)
+    amb = np.empty(5)
+    amb[0] = p[P_P_AMB]
+    amb[1] = p[P_T_AMB]
+    h_a, cp_a = h_cp(p, P_TH, 0.0, p[P_T_AMB])
+    R_a = p[P_TH + TH_R_AIR]
+    amb[2] = R_a
+    amb[3] = cp_a / (cp_a - R_a)
+    amb[4] = h_a
+    # friction from the peak pressure of the last completed cycles
+    pm = 0.0
+    for k in range(ncyl):
+        pm += state[cb0 + k * NC + C_PMAX_LAST]
+    pm /= ncyl
+    fmep = chen_flynn_fmep(pm, sp, p[P_CFA], p[P_CFB], p[P_CFC], p[P_CFD])
+    t_fric = fmep * p[P_VD_CYL] * ncyl / FOUR_PI
+    w_ind_total = 0.0
+    soi_loc = _wrap(-soi)
+    spacing = FOUR_PI / ncyl
+    wdur = p[P_WDUR]
+    tau_unit = 1000.0 / (6.0 * speed_rpm)          # ms per deg CA at this speed
+    th_r = p[P_TH + TH_R_AIR]
+    th_dr = p[P_TH + TH_D_R]
+    # initial geometry
+    theta = state[S_THETA]
+    for k in range(ncyl):
+        psi = _wrap(theta - k * spacing)
+        V0[2 + k] = cylinder_volume(psi, bore, stroke, rod, rc)
+        ai0[k] = valve_effective_area(valve_lift(_wrap(psi - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
+                                      p[P_D_IV], p[P_CD0], p[P_CD25])
+        ae0[k] = valve_effective_area(valve_lift(_wrap(psi - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
+                                      p[P_D_EV], p[P_CD0], p[P_CD25])
+    for step in range(nstep):
+        # ---- events at the step start and combustion increments over the step
+        for k in range(ncyl):
+            cb = cb0 + k * NC
+            c = 2 + k
+            psi = _wrap(theta - k * spacing)
+            # intake valve closing: Woschni reference state (polytropic shift to the exact angle)
+            d = _wrap(p[P_IVC] - psi)
+            if d < dth:
+                v_ivc = cylinder_volume(p[P_IVC], bore, stroke, rod, rc)
+                pc = m[c] * (th_r + th_dr * F[c] / m[c]) * T[c] / V0[c]
+                ratio = V0[c] / v_ivc
+                state[cb + C_P_REF] = pc * ratio ** p[P_NPOLY]
+                state[cb + C_T_REF] = T[c] * ratio ** (p[P_NPOLY] - 1.0)
+                state[cb + C_V_REF] = v_ivc
+            # exhaust valve opening: close the cycle's bookkeeping
+            d = _wrap(p[P_EVO] - psi)
+            if d < dth:
+                state[cb + C_PMAX_LAST] = state[cb + C_PMAX_CYC]
+                state[cb + C_PMAX_CYC] = 0.0
+                state[cb + C_PHASE] = 0.0
+            # start of injection: latch fuel, ignition delay at the (polytropically shifted) SOI state
+            d = _wrap(soi_loc - psi)
+            if d < dth and fuel > 0.0 and state[cb + C_COMB] < 0.5:
+                v_soi = cylinder_volume(soi_loc, bore, stroke, rod, rc)
+                Rc = th_r + th_dr * F[c] / m[c]
+                pc = m[c] * Rc * T[c] / V0[c]
+                ratio = V0[c] / v_soi
+                p_s = pc * ratio ** p[P_NPOLY]
+                T_s = T[c] * ratio ** (p[P_NPOLY] - 1.0)
+                tau_deg = ignition_delay_deg(p_s, T_s, sp, p[P_CN])
+                tau_ms = tau_deg * tau_unit
+                y = F[c] / m[c]
+                o2 = m[c] * ((1.0 - y) * p[P_YO2_AIR] + y * p[P_NU_O2])
+                burnable = o2 / (-p[P_NU_O2])
+                fk = fuel
+                if fk > burnable:
+                    fk = burnable
+                    acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_FUEL_CLIPPED)
+                if fk > 0.0:
+                    phi = fk / burnable
+                    beta, k1, k3, k4 = watson_constants(tau_ms, phi, speed_rpm, p[P_WA], p[P_WB], p[P_WC],
+                                                        p[P_K1C], p[P_K1E], p[P_K3C], p[P_K3E], p[P_K4C], p[P_K4E])
+                    state[cb + C_FUEL] = fk
+                    state[cb + C_AGE] = -d
+                    state[cb + C_TAU] = tau_deg * math.pi / 180.0
+                    state[cb + C_BETA] = beta
+                    state[cb + C_K1] = k1
+                    state[cb + C_K3] = k3
+                    state[cb + C_K4] = k4
+                    state[cb + C_XB] = 0.0
+                    state[cb + C_XNORM] = watson_fraction_raw(1.0, beta, k1, p[P_K2], k3, k4)
+                    state[cb + C_COMB] = 1.0
+                    state[cb + C_PHASE] = 1.0
+                    acc[A_FUEL_INJ] += fk
+                    acc[A_AIR_TRAPPED] += o2 / p[P_YO2_AIR]
+            dmb[k] = 0.0
+            xb_new[k] = 0.0
+            if state[cb + C_COMB] > 0.5:
+                age1 = state[cb + C_AGE] + dth
+                tp1 = (age1 - state[cb + C_TAU]) / wdur
+                xb1 = watson_fraction_raw(tp1, state[cb + C_BETA], state[cb + C_K1], p[P_K2],
+                                          state[cb + C_K3], state[cb + C_K4]) / state[cb + C_XNORM]
+                if tp1 >= 1.0:
+                    xb1 = 1.0
+                dmb[k] = state[cb + C_FUEL] * (xb1 - state[cb + C_XB])
+                xb_new[k] = xb1
+            phase[k] = state[cb + C_PHASE]
+            pref[k] = state[cb + C_P_REF]
+            tref[k] = state[cb + C_T_REF]
+            vref[k] = state[cb + C_V_REF]
+            # geometry at the step end
+            psi1 = psi + dth
+            V1[c] = cylinder_volume(psi1, bore, stroke, rod, rc)
+            ai1[k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
+                                          p[P_D_IV], p[P_CD0], p[P_CD25])
+            ae1[k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
+                                          p[P_D_EV], p[P_CD0], p[P_CD25])
+        # ---- stage 1 (Euler predictor)
+        if not _rates(p, nv, ncyl, m, E, F, T, V0, ai0, ae0, phase, pref, tref, vref, sp, amb,
+                      dm1, dE1, dF1, q1, p1, b1, mv1, s_h, s_R, s_g, s_y):
+            acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
+            return 0.0
+        for v in range(nv):
+            mS[v] = m[v] + h * dm1[v]
+            ES[v] = E[v] + h * dE1[v]
+            FS[v] = F[v] + h * dF1[v]
+        for k in range(ncyl):
+            c = 2 + k
+            mS[c] += dmb[k]
+            FS[c] += dmb[k]
+            ES[c] += p[P_LHV] * dmb[k] - p1[c] * (V1[c] - V0[c])
+        # ---- stage 2 (corrector)
+        if not _rates(p, nv, ncyl, mS, ES, FS, T, V1, ai1, ae1, phase, pref, tref, vref, sp, amb,
+                      dm2, dE2, dF2, q2, p2, b2, mv2, s_h, s_R, s_g, s_y):
+            acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
+            return 0.0
+        hh = 0.5 * h
+        for v in range(nv):
+            m[v] += hh * (dm1[v] + dm2[v])
+            E[v] += hh * (dE1[v] + dE2[v])
+            F[v] += hh * (dF1[v] + dF2[v])
+        w_step = 0.0
+        q_step = 0.0
+        fb_step = 0.0
+        for k in range(ncyl):
+            c = 2 + k
+            cb = cb0 + k * NC
+            w = 0.5 * (p1[c] + p2[c]) * (V1[c] - V0[c])
+            m[c] += dmb[k]
+            F[c] += dmb[k]
+            E[c] += p[P_LHV] * dmb[k] - w
+            w_step += w
+            q_step += hh * (q1[k] + q2[k])
+            fb_step += dmb[k]
+            if state[cb + C_COMB] > 0.5:
+                state[cb + C_AGE] += dth
+                state[cb + C_XB] = xb_new[k]
+                if xb_new[k] >= 1.0:
+                    state[cb + C_COMB] = 0.0
+            if p1[c] > state[cb + C_PMAX_CYC]:
+                state[cb + C_PMAX_CYC] = p1[c]
+            if p1[c] > acc[A_PMAX]:
+                acc[A_PMAX] = p1[c]
+        w_ind_total += w_step
+        acc[A_IND_WORK] += w_step
+        acc[A_WALL_HEAT] += q_step
+        acc[A_FUEL_BURNED] += fb_step
+        acc[A_FUEL_ENERGY] += p[P_LHV] * fb_step
+        acc[A_AIR_IN] += hh * (b1[0] + b2[0])
+        acc[A_EXH_OUT] += hh * (b1[2] + b2[2])
+        acc[A_EXH_ENTH] += hh * (b1[3] + b2[3]) - hh * (b1[1] + b2[1])
+        acc[A_TEM_DT] += h * T[1]
+        # trace
+        row = int(acc[A_NSTEPS])
+        if row < trace.shape[0]:
+            trace[row, TR_ANGLE] = _wrap(theta + dth)
+            trace[row, TR_P] = 0.5 * (p1[2] + p2[2])
+            trace[row, TR_V] = V1[2]
+            trace[row, TR_T] = T[2]
+            trace[row, TR_HRR] = p[P_LHV] * dmb[0]
+            trace[row, TR_QW] = hh * (q1[0] + q2[0])
+            trace[row, TR_MDOT_IV] = 0.5 * (mv1[0] + mv2[0])
+            trace[row, TR_MDOT_EV] = 0.5 * (mv1[1] + mv2[1])
+            trace[row, TR_P_IM] = p2[0]
+            trace[row, TR_P_EM] = p2[1]
+            trace[row, TR_T_EM] = T[1]
+            trace[row, TR_TORQUE_IND] = w_step / dth
+        acc[A_NSTEPS] += 1.0
+        # advance the angle; step-end geometry becomes the next start
+        theta = _wrap(theta + dth)
+        for k in range(ncyl):
+            V0[2 + k] = V1[2 + k]
+            ai0[k] = ai1[k]
+            ae0[k] = ae1[k]
+    # store back
+    state[S_THETA] = theta
+    for v in range(nv):
+        b = S_VOL0 + v * NV_VOL
+        state[b + V_M] = m[v]
+        state[b + V_E] = E[v]
+        state[b + V_F] = F[v]
+        state[b + V_T] = T[v]
+    w_fric = t_fric * total
+    acc[A_FRIC_WORK] += w_fric
+    acc[A_BRAKE_WORK] += w_ind_total - w_fric
+    acc[A_TIME] += dt
+    return (w_ind_total - w_fric) / total
+
+
+_NO_TRACE = np.zeros((0, N_TR))
+
+
+@njit(cache=True)
+def engine_advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad_btdc, dt_s, dtheta_max_rad, acc):
+    """Advance the engine ``state`` in place by ``dt_s`` [s] at constant speed ``omega_rad_s`` [rad/s].
+
+    Inputs per outer step: fuel mass per cylinder and cycle [kg] (latched by each cylinder at its SOI) and the
+    start of injection [rad before firing TDC]. Inner steps of at most ``dtheta_max_rad`` [rad]. Returns the mean
+    brake torque [N m] over the step; ``acc`` (length ``N_ACC``) accumulates energies, masses and a status field.
+    """
+    return _advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad_btdc, dt_s, dtheta_max_rad, acc,
+                    np.zeros((0, N_TR)))
+
+
+# ---- table helpers for the governor / master (callable from @njit code) --------------------------------------
+# tables layout: [n, omega nodes (n) [rad/s], full-load fuel (n) [kg per cyl and cycle], MBT SOI (n) [rad BTDC]]
+TB_N = 0
+TB_DATA = 1
+
+
+@njit(cache=True)
+def _interp_table(tables, col, omega):
+    n = int(tables[TB_N])
+    xs = TB_DATA
+    ys = TB_DATA + col * n
+    if omega <= tables[xs]:
+        return tables[ys]
+    if omega >= tables[xs + n - 1]:
+        return tables[ys + n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if tables[xs + mid] <= omega:
+            lo = mid
+        else:
+            hi = mid
+    x0 = tables[xs + lo]
+    x1 = tables[xs + hi]
+    w = (omega - x0) / (x1 - x0)
+    return tables[ys + lo] * (1.0 - w) + tables[ys + hi] * w
+
+
+@njit(cache=True)
+def full_load_fuel_kg(tables, omega_rad_s):
+    """Full-load fuel mass per cylinder and cycle [kg] at speed ``omega_rad_s`` [rad/s] (linear, clamped)."""
+    return _interp_table(tables, 1, omega_rad_s)
+
+
+@njit(cache=True)
+def soi_rad(tables, omega_rad_s):
+    """Calibrated (MBT) start of injection [rad BTDC] at speed ``omega_rad_s`` [rad/s] (linear, clamped)."""
+    return _interp_table(tables, 2, omega_rad_s)

@@ -1,0 +1,28 @@
+"""Slider-crank kinematics of a reciprocating piston (Heywood 1988, sec. 2.2).
+
+V(theta) = V_c + (pi B^2 / 4) * (l + a - a cos(theta) - sqrt(l^2 - a^2 sin^2(theta))),  a = S/2,
+V_c = V_d / (r_c - 1); theta = 0 at top dead centre.
+"""
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def cylinder_volume(theta_rad, bore_m, stroke_m, conrod_m, compression_ratio):
+    """Cylinder volume [m^3] at crank angle ``theta_rad`` [rad, 0 = TDC]."""
+    a = 0.5 * stroke_m
+    area = 0.25 * math.pi * bore_m * bore_m
+    v_c = area * stroke_m / (compression_ratio - 1.0)
+    s = math.sin(theta_rad)
+    x = conrod_m + a - a * math.cos(theta_rad) - math.sqrt(conrod_m * conrod_m - a * a * s * s)
+    return v_c + area * x
+
+
+@njit(cache=True)
+def piston_position(theta_rad, stroke_m, conrod_m):
+    """Distance of the piston from its TDC position [m] at crank angle ``theta_rad`` [rad]."""
+    a = 0.5 * stroke_m
+    s = math.sin(theta_rad)
+    return conrod_m + a - a * math.cos(theta_rad) - math.sqrt(conrod_m * conrod_m - a * a * s * s)

@@ -1,0 +1,237 @@
+kind: engine
+name: yanmar_4tnv98
+description: Yanmar 4-cylinder NA DI Diesel of paper Table 1 (4TNV98 family)
+parameters:
+  n_cylinders_1:
+    value: 4
+    source: paper Table 1
+  bore_m:
+    value: 0.098
+    source: paper Table 1
+  stroke_m:
+    value: 0.11
+    source: paper Table 1
+  conrod_m:
+    value: 0.1925
+    source: 'assumed typical: l/a = 3.5 (correlations.md: 3.3-3.6 for this class)'
+  compression_ratio_1:
+    value: 18.5
+    source: paper Table 1
+  p_ambient_Pa:
+    value: 101325.0
+    source: 'ISO standard atmosphere (assumed; paper: ambient constant)'
+  T_ambient_K:
+    value: 298.15
+    source: 'assumed typical (ISO 3046 reference 298 K; paper: ambient constant)'
+  intake_manifold_volume_m3:
+    value: 0.002
+    source: 'assumed typical: about 0.6 x displacement incl. air-filter box'
+  exhaust_manifold_volume_m3:
+    value: 0.0015
+    source: 'assumed typical: about 0.45 x displacement'
+  air_filter_area_m2:
+    value: 0.001
+    source: 'assumed typical: gives about 2 kPa intake depression at rated flow'
+  exhaust_restriction_area_m2:
+    value: 0.0008
+    source: 'assumed typical: gives about 8 kPa exhaust back pressure at rated flow'
+  flow_laminar_dp_Pa:
+    value: 1000.0
+    source: 'numerical regularisation (correlations.md: laminar transition near dp -> 0); chosen so that the explicit 1 deg
+      CA step is stable down to speed_min_rpm'
+  intake_valve_diameter_m:
+    value: 0.043
+    source: 'assumed typical: 0.44 x bore, 2-valve head'
+  exhaust_valve_diameter_m:
+    value: 0.037
+    source: 'assumed typical: 0.38 x bore'
+  intake_valve_max_lift_m:
+    value: 0.0105
+    source: 'assumed typical: L/D about 0.25'
+  exhaust_valve_max_lift_m:
+    value: 0.0095
+    source: 'assumed typical: L/D about 0.25'
+  ivo_deg_btdc:
+    value: 15.0
+    source: 'assumed typical (correlations.md: NA Diesel IVO 10-20 BTDC)'
+  ivc_deg_abdc:
+    value: 40.0
+    source: 'assumed typical (correlations.md: IVC 30-45 ABDC)'
+  evo_deg_bbdc:
+    value: 50.0
+    source: 'assumed typical (correlations.md: EVO 45-55 BBDC)'
+  evc_deg_atdc:
+    value: 15.0
+    source: 'assumed typical (correlations.md: EVC 10-20 ATDC)'
+  valve_cd_low_lift_1:
+    value: 0.68
+    source: 'correlations.md / Heywood 1988 fig. 6-19: Cd 0.6-0.7 at low L/D'
+  valve_cd_ld025_1:
+    value: 0.5
+    source: 'correlations.md / Heywood 1988 fig. 6-19: Cd about 0.5 near L/D 0.25'
+  woschni_c1_gas_exchange_1:
+    value: 6.18
+    source: Woschni 1967 (Heywood 1988 eq. 12.19)
+  woschni_c1_compression_1:
+    value: 2.28
+    source: Woschni 1967 (Heywood 1988 eq. 12.19)
+  woschni_c2_m_s_K:
+    value: 0.00324
+    source: Woschni 1967, open-chamber DI (Heywood 1988 eq. 12.19)
+  woschni_scale_1:
+    value: 1.0
+    source: Woschni 1967 (no scaling)
+  motored_polytropic_exponent_1:
+    value: 1.33
+    source: 'correlations.md: 1.32-1.35'
+  T_wall_head_K:
+    value: 500.0
+    source: assumed typical (correlations.md)
+  T_wall_piston_K:
+    value: 550.0
+    source: assumed typical (correlations.md)
+  T_wall_liner_K:
+    value: 420.0
+    source: assumed typical (correlations.md)
+  fuel_lhv_J_kg:
+    value: 42500000.0
+    source: 'correlations.md: Diesel LHV 42.5-43 MJ/kg (paper_targets derived efficiency uses 42.5)'
+  fuel_hc_ratio_1:
+    value: 1.8
+    source: assumed typical Diesel H/C (CH1.8 gives AFR_st 14.5 as in correlations.md)
+  cetane_number_1:
+    value: 48.0
+    source: 'assumed typical (correlations.md: CN 45-50)'
+  watson_a_1:
+    value: 0.926
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_b_1:
+    value: 0.37
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_c_1:
+    value: 0.26
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_k1_coef_1:
+    value: 1.25e-08
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_k1_exp_1:
+    value: 2.4
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_k2_1:
+    value: 5000.0
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_k3_coef_1:
+    value: 14.2
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_k3_exp_1:
+    value: 0.644
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_k4_coef_1:
+    value: 0.79
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_k4_exp_1:
+    value: 0.25
+    source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
+  watson_duration_deg:
+    value: 155.659
+    source: calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration)
+  cf_a_Pa:
+    value: 83133.07
+    source: calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration)
+  cf_b_1:
+    value: 0.005
+    source: Chen & Flynn 1965 (correlations.md)
+  cf_c_Pa_s_m:
+    value: 9000.0
+    source: 'Chen & Flynn 1965 (correlations.md: 0.09 bar s/m)'
+  cf_d_Pa_s2_m2:
+    value: 90.0
+    source: 'Chen & Flynn 1965 (correlations.md: 9e-4 bar s^2/m^2)'
+  speed_min_rpm:
+    value: 800.0
+    source: 'assumed: below the 1000 r/min full-load table, above low idle'
+  speed_max_rpm:
+    value: 2600.0
+    source: 'assumed: above the 2400 r/min end of the full-load table (high idle region)'
+  soi_min_deg_btdc:
+    value: -10.0
+    source: 'assumed: latest injection considered (10 deg ATDC)'
+  soi_max_deg_btdc:
+    value: 40.0
+    source: 'assumed: earliest injection considered'
+  table_speed_rpm:
+    value:
+    - 1000.0
+    - 1100.0
+    - 1200.0
+    - 1300.0
+    - 1400.0
+    - 1500.0
+    - 1600.0
+    - 1700.0
+    - 1800.0
+    - 1900.0
+    - 2000.0
+    - 2100.0
+    - 2200.0
+    - 2300.0
+    - 2400.0
+    source: full-load sweep of issue 2 (1000..2400 r/min step 100)
+  full_load_fuel_mg_per_cycle:
+    value:
+    - 45.5093
+    - 45.83212
+    - 46.04904
+    - 46.17303
+    - 46.19233
+    - 46.09765
+    - 45.89368
+    - 45.56986
+    - 45.11417
+    - 44.54195
+    - 43.84864
+    - 43.03104
+    - 42.08906
+    - 41.02648
+    - 39.83834
+    source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration):
+      fuel for which the model gives target_torque_Nm at MBT; at 2200 r/min = data-sheet 240 g/kWh x 46.3 kW (paper Table
+      1)'
+  mbt_soi_deg_btdc:
+    value:
+    - 6.549
+    - 7.288
+    - 7.997
+    - 8.54
+    - 9.168
+    - 9.713
+    - 10.263
+    - 10.808
+    - 11.267
+    - 11.76
+    - 12.257
+    - 12.578
+    - 13.0
+    - 13.447
+    - 13.895
+    source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration):
+      minimum advance for maximum torque (MBT); 13 deg at 2200 r/min by the Watson tuning'
+  target_torque_Nm:
+    value:
+    - 221.2423
+    - 224.1988
+    - 226.3106
+    - 227.5776
+    - 228.0
+    - 227.5776
+    - 226.3106
+    - 224.1988
+    - 221.2423
+    - 217.4411
+    - 212.7952
+    - 207.3046
+    - 200.9693
+    - 193.7893
+    - 185.7645
+    source: 'quadratic through paper Table 1: maximum 228 N m at 1400 r/min (vertex), 201.0 N m at 2200 r/min (46.3 kW); values
+      at other speeds assumed typical'
