@@ -53,6 +53,7 @@ class PointResult:
     brake_work_J: float
     friction_work_J: float
     wall_heat_J: float
+    manifold_heat_J: float
     exhaust_enthalpy_net_J: float
     energy_balance_error: float
     mass_balance_error: float
@@ -64,7 +65,7 @@ class PointResult:
     _FULL_LOAD_KEYS = ("speed_rpm", "torque_Nm", "power_kW", "bsfc_g_kWh", "soi_deg_btdc", "fuel_mg_per_cycle",
                        "imep_bar", "pmax_bar", "lambda", "volumetric_efficiency", "exhaust_temperature_K")
     _BALANCE_KEYS = ("fuel_energy_J", "indicated_work_J", "brake_work_J", "friction_work_J", "wall_heat_J",
-                     "exhaust_enthalpy_net_J", "energy_balance_error", "mass_balance_error")
+                     "manifold_heat_J", "exhaust_enthalpy_net_J", "energy_balance_error", "mass_balance_error")
 
     def to_dict(self, balance: bool = True) -> dict[str, Any]:
         """Plain dict of the reported fields (key ``lambda`` for the air excess ratio)."""
@@ -172,6 +173,8 @@ class Engine:
         p[K.P_WC2] = q.woschni_c2_m_s_K
         p[K.P_WSCALE] = q.woschni_scale_1
         p[K.P_NPOLY] = q.motored_polytropic_exponent_1
+        p[K.P_PISTON_AF] = q.piston_area_factor_1
+        p[K.P_UA_EM] = q.exhaust_manifold_ua_W_K
         p[K.P_TW_HEAD] = q.T_wall_head_K
         p[K.P_TW_PISTON] = q.T_wall_piston_K
         p[K.P_TW_LINER] = q.T_wall_liner_K
@@ -349,7 +352,8 @@ class Engine:
         air = acc[K.A_AIR_IN]
         bsfc = m_inj / w_b * G_KWH_PER_KG_J if w_b > 0 and m_inj > 0 else 0.0
         lam = air / (m_inj * self.afr_stoich) if m_inj > 0 else 0.0
-        e_err = (q_f - w_i - q_w - h_x) / q_f if q_f > 0 else 0.0
+        q_m = acc[K.A_MAN_HEAT]
+        e_err = (q_f - w_i - q_w - q_m - h_x) / q_f if q_f > 0 else 0.0
         m_in = air + acc[K.A_FUEL_BURNED]
         m_err = (m_in - acc[K.A_EXH_OUT]) / m_in if m_in > 0 else 0.0
         res = PointResult(
@@ -359,6 +363,7 @@ class Engine:
             exhaust_temperature_K=acc[K.A_TEM_DT] / t_cycle, fmep_bar=w_f / vd / BAR_PA,
             indicated_efficiency=w_i / q_f if q_f > 0 else 0.0,
             fuel_energy_J=q_f, indicated_work_J=w_i, brake_work_J=w_b, friction_work_J=w_f, wall_heat_J=q_w,
+            manifold_heat_J=q_m,
             exhaust_enthalpy_net_J=h_x, energy_balance_error=e_err, mass_balance_error=m_err, cycles=cycles,
             ca_step_deg=float(ca_step_deg), state=st, trace=tr)
         for k, v in res.to_dict().items():

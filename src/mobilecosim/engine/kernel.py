@@ -87,7 +87,9 @@ P_CFB = 48
 P_CFC = 49
 P_CFD = 50
 P_AFR_ST = 51
-P_TH = 52           # start of the thermo block (mobilecosim.engine.gas, TH_SIZE entries)
+P_PISTON_AF = 52    # piston crown area factor (bowl) [-]
+P_UA_EM = 53        # exhaust manifold heat-loss conductance to ambient [W/K]
+P_TH = 54           # start of the thermo block (mobilecosim.engine.gas, TH_SIZE entries)
 
 # ---- state layout ------------------------------------------------------------------------------------------
 S_THETA = 0
@@ -133,7 +135,8 @@ A_FUEL_INJ = 12     # fuel mass latched at SOI (injected) [kg]
 A_NSTEPS = 13       # inner steps taken
 A_BRAKE_WORK = 14   # brake work [J]
 A_AIR_TRAPPED = 15  # air-equivalent mass (unburned O2 / Y_O2,air) in cylinders at SOI [kg]
-N_ACC = 16
+A_MAN_HEAT = 16     # heat lost by the exhaust manifold to ambient [J]
+N_ACC = 17
 
 STATUS_BAD_STATE = 1
 STATUS_FUEL_CLIPPED = 2
@@ -190,7 +193,7 @@ def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, am
     """Right-hand sides (without the p dV work and combustion sources, which the step applies as increments).
 
     Fills dm, dE, dF [per s], qw (wall heat rate per cylinder [W]), pres [Pa], bnd = (mdot_af_in, H_af_in,
-    mdot_ex_out, H_ex_out), mdv (intake/exhaust valve flows of cylinder 0). Returns False on a bad state.
+    mdot_ex_out, H_ex_out, exhaust-manifold heat loss), mdv (intake/exhaust valve flows of cylinder 0). Returns False on a bad state.
     """
     th_off = P_TH
     dplam = p[P_DP_LAM]
@@ -238,6 +241,9 @@ def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, am
     dF[1] -= fd
     bnd[2] = md
     bnd[3] = hd
+    q_em = p[P_UA_EM] * (T[1] - T_amb)
+    dE[1] -= q_em
+    bnd[4] = q_em
     bore = p[P_BORE]
     a_pist = 0.25 * math.pi * bore * bore
     for k in range(ncyl):
@@ -279,7 +285,8 @@ def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, am
         hc = p[P_WSCALE] * woschni_h(bore, pres[c], T[c], w)
         Tc = T[c]
         a_lin = 4.0 * V[c] / bore
-        q = hc * (a_pist * (2.0 * Tc - p[P_TW_HEAD] - p[P_TW_PISTON]) + a_lin * (Tc - p[P_TW_LINER]))
+        q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
+                  + a_lin * (Tc - p[P_TW_LINER]))
         qw[k] = q
         dE[c] -= q
     return ok
@@ -328,8 +335,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     p2 = np.empty(nv)
     q1 = np.empty(ncyl)
     q2 = np.empty(ncyl)
-    b1 = np.empty(4)
-    b2 = np.empty(4)
+    b1 = np.empty(5)
+    b2 = np.empty(5)
     mv1 = np.zeros(2)
     mv2 = np.zeros(2)
     V0 = np.empty(nv)
@@ -518,6 +525,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         acc[A_AIR_IN] += hh * (b1[0] + b2[0])
         acc[A_EXH_OUT] += hh * (b1[2] + b2[2])
         acc[A_EXH_ENTH] += hh * (b1[3] + b2[3]) - hh * (b1[1] + b2[1])
+        acc[A_MAN_HEAT] += hh * (b1[4] + b2[4])
         acc[A_TEM_DT] += h * T[1]
         # trace
         row = int(acc[A_NSTEPS])

@@ -52,6 +52,10 @@ class EngineParams(ParameterSet):
     woschni_scale_1: float = P(unit="1", doc="multiplier on the Woschni coefficient", ge=0.0, le=5.0)
     motored_polytropic_exponent_1: float = P(unit="1", doc="polytropic exponent of the motored pressure in Woschni",
                                              ge=1.2, le=1.4)
+    piston_area_factor_1: float = P(unit="1", doc="piston crown + bowl area / bore area (heat-transfer area)",
+                                    ge=1.0, le=3.0)
+    exhaust_manifold_ua_W_K: float = P(unit="W/K", doc="heat-loss conductance exhaust manifold gas -> ambient",
+                                       ge=0.0, le=500.0)
     T_wall_head_K: float = P(unit="K", doc="cylinder head wall temperature", ge=300.0, le=900.0)
     T_wall_piston_K: float = P(unit="K", doc="piston crown temperature", ge=300.0, le=900.0)
     T_wall_liner_K: float = P(unit="K", doc="liner wall temperature", ge=300.0, le=900.0)

@@ -84,6 +84,14 @@ parameters:
   motored_polytropic_exponent_1:
     value: 1.33
     source: 'correlations.md: 1.32-1.35'
+  piston_area_factor_1:
+    value: 1.5
+    source: 'assumed typical: bowl-in-piston DI crown, bowl and crown together about 1.5 x bore area (Heywood 1988 sec. 12.4:
+      heat-transfer area of the piston bowl)'
+  exhaust_manifold_ua_W_K:
+    value: 10.0
+    source: 'assumed typical: uninsulated cast-iron manifold and down pipe, gas-side h about 100 W/(m2 K) on about 0.1 m2,
+      outside at ambient'
   T_wall_head_K:
     value: 500.0
     source: assumed typical (correlations.md)
@@ -133,10 +141,10 @@ parameters:
     value: 0.25
     source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
   watson_duration_deg:
-    value: 155.659
+    value: 166.5086
     source: calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration)
   cf_a_Pa:
-    value: 83133.07
+    value: 55162.27
     source: calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration)
   cf_b_1:
     value: 0.005
@@ -179,41 +187,41 @@ parameters:
     source: full-load sweep of issue 2 (1000..2400 r/min step 100)
   full_load_fuel_mg_per_cycle:
     value:
-    - 45.5093
-    - 45.83212
-    - 46.04904
-    - 46.17303
-    - 46.19233
-    - 46.09765
-    - 45.89368
-    - 45.56986
-    - 45.11417
-    - 44.54195
-    - 43.84864
-    - 43.03104
-    - 42.08906
-    - 41.02648
-    - 39.83834
+    - 45.92266
+    - 46.21878
+    - 46.42979
+    - 46.52632
+    - 46.50952
+    - 46.38305
+    - 46.13984
+    - 45.77532
+    - 45.29391
+    - 44.68051
+    - 43.94419
+    - 43.07963
+    - 42.08885
+    - 40.97521
+    - 39.73437
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration):
       fuel for which the model gives target_torque_Nm at MBT; at 2200 r/min = data-sheet 240 g/kWh x 46.3 kW (paper Table
       1)'
   mbt_soi_deg_btdc:
     value:
-    - 6.549
-    - 7.288
-    - 7.997
-    - 8.54
-    - 9.168
-    - 9.713
-    - 10.263
-    - 10.808
-    - 11.267
-    - 11.76
-    - 12.257
-    - 12.578
+    - 5.999
+    - 6.996
+    - 7.684
+    - 8.345
+    - 8.975
+    - 9.566
+    - 10.118
+    - 10.682
+    - 11.171
+    - 11.598
+    - 12.089
+    - 12.553
     - 13.0
-    - 13.447
-    - 13.895
+    - 13.472
+    - 13.946
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration):
       minimum advance for maximum torque (MBT); 13 deg at 2200 r/min by the Watson tuning'
   target_torque_Nm:
