@@ -1,0 +1,74 @@
+"""The compiled kernel as the co-simulation master uses it (docs/architecture.md): called from another @njit loop
+with 2 ms outer steps, fuel and SOI from the compiled table helpers. Its mean torque must agree with the
+cycle-resolved operating point of Engine.run_point, and its accumulators must close the energy and mass balance."""
+
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+from mobilecosim.engine import Engine
+from mobilecosim.engine import kernel as K
+
+
+@njit
+def _master_loop(state, p, tables, omega, n_steps, dt, dth, acc):
+    fuel = K.full_load_fuel_kg(tables, omega)
+    soi = K.soi_rad(tables, omega)
+    tsum = 0.0
+    for _ in range(n_steps):
+        tsum += K.engine_advance(state, p, tables, omega, fuel, soi, dt, dth, acc)
+    return tsum / n_steps
+
+
+def test_njit_master_loop_matches_run_point():
+    eng = Engine.from_set()
+    p, tables = eng.kernel_args()
+    n_rpm = 2200.0
+    omega = n_rpm * math.pi / 30.0
+    ref = eng.run_point(n_rpm, eng.full_load_fuel_mg(n_rpm))
+    st = eng.initial_state()
+    acc = np.zeros(K.N_ACC)
+    steps = 300                                   # 0.6 s = exactly 11 engine cycles at 2200 r/min
+    _master_loop(st, p, tables, omega, steps, 2e-3, math.radians(1.0), acc)   # warm-up
+    acc[:] = 0.0
+    t_mean = _master_loop(st, p, tables, omega, steps, 2e-3, math.radians(1.0), acc)
+    assert acc[K.A_STATUS] == 0.0
+    assert acc[K.A_TIME] == pytest.approx(0.6)
+    assert t_mean == pytest.approx(ref.torque_Nm, rel=2e-3)
+    # accumulators: brake work = indicated - friction; mean torque = brake work / angle
+    assert acc[K.A_BRAKE_WORK] == pytest.approx(acc[K.A_IND_WORK] - acc[K.A_FRIC_WORK], rel=1e-12)
+    assert t_mean == pytest.approx(acc[K.A_BRAKE_WORK] / (omega * 0.6), rel=1e-9)
+    # 11 cycles x 4 cylinders x the table fuel were injected
+    assert acc[K.A_FUEL_INJ] == pytest.approx(44 * K.full_load_fuel_kg(tables, omega), rel=1e-12)
+    e_in = acc[K.A_FUEL_ENERGY]
+    e_out = acc[K.A_IND_WORK] + acc[K.A_WALL_HEAT] + acc[K.A_MAN_HEAT] + acc[K.A_EXH_ENTH]
+    assert abs(e_in - e_out) < 0.01 * e_in
+    m_in = acc[K.A_AIR_IN] + acc[K.A_FUEL_BURNED]
+    assert abs(m_in - acc[K.A_EXH_OUT]) < 1e-3 * m_in
+
+
+def test_table_helpers_interpolate_and_clamp():
+    eng = Engine.from_set()
+    _, tables = eng.kernel_args()
+    q = eng.params
+    rpm = math.pi / 30
+    for n, f, s in zip(q.table_speed_rpm, q.full_load_fuel_mg_per_cycle, q.mbt_soi_deg_btdc):
+        assert K.full_load_fuel_kg(tables, n * rpm) == pytest.approx(f * 1e-6, rel=1e-12)
+        assert K.soi_rad(tables, n * rpm) == pytest.approx(math.radians(s), rel=1e-12)
+    mid = 0.5 * (q.table_speed_rpm[0] + q.table_speed_rpm[1])
+    assert K.full_load_fuel_kg(tables, mid * rpm) == pytest.approx(
+        0.5e-6 * (q.full_load_fuel_mg_per_cycle[0] + q.full_load_fuel_mg_per_cycle[1]), rel=1e-12)
+    assert K.full_load_fuel_kg(tables, 1.0) == pytest.approx(q.full_load_fuel_mg_per_cycle[0] * 1e-6)
+    assert K.soi_rad(tables, 1e4) == pytest.approx(math.radians(q.mbt_soi_deg_btdc[-1]))
+
+
+def test_zero_speed_is_a_no_op():
+    eng = Engine.from_set()
+    p, tables = eng.kernel_args()
+    st = eng.initial_state()
+    st0 = st.copy()
+    acc = np.zeros(K.N_ACC)
+    assert K.engine_advance(st, p, tables, 0.0, 4e-5, 0.2, 2e-3, 0.0175, acc) == 0.0
+    assert np.array_equal(st, st0)
