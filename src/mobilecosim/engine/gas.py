@@ -160,20 +160,38 @@ def h_cp(th, off, y, T):
     return h, cp
 
 
+NEWTON_DT_TOL_K = 1.0e-3   # stop when the Newton correction is below this; the error left is ~(cv'/2cv) dT^2 < 1e-9 K
+NEWTON_MAX_IT = 50
+
+
 @njit(cache=True)
 def temperature_from_u(th, off, y, u, T_guess):
     """Temperature [K] at which the sensible internal energy is ``u`` [J/kg] (Newton from ``T_guess``).
 
-    Returns (T, cv, R). Converges to |dT| < 1e-9 K in 2-3 iterations from the previous step's temperature.
+    Returns (T, cv, R). The mixture coefficients are formed once per polynomial range; from the previous step's
+    temperature two or three iterations reach an error below 1e-9 K.
     """
     R = th[off + TH_R_AIR] + y * th[off + TH_D_R]
     T = T_guess
     cv = 0.0
-    for _ in range(30):
-        h, cp = h_cp(th, off, y, T)
-        cv = cp - R
-        dT = (h - R * T - u) / cv
+    rng = -1
+    c0 = c1 = c2 = c3 = c4 = c5 = 0.0
+    for _ in range(NEWTON_MAX_IT):
+        r = 0 if T < T_MID_K else 1
+        if r != rng:
+            rng = r
+            a = off + (TH_AIR_LOW if r == 0 else TH_AIR_HIGH)
+            d = off + (TH_D_LOW if r == 0 else TH_D_HIGH)
+            c0 = th[a] + y * th[d] - R
+            c1 = th[a + 1] + y * th[d + 1]
+            c2 = th[a + 2] + y * th[d + 2]
+            c3 = th[a + 3] + y * th[d + 3]
+            c4 = th[a + 4] + y * th[d + 4]
+            c5 = th[a + 5] + y * th[d + 5]
+        cv = c0 + T * (c1 + T * (c2 + T * (c3 + T * c4)))
+        uu = T * (c0 + T * (0.5 * c1 + T * (c2 * (1.0 / 3.0) + T * (0.25 * c3 + T * 0.2 * c4)))) + c5
+        dT = (uu - u) / cv
         T -= dT
-        if abs(dT) < 1e-9 * T:
+        if abs(dT) < NEWTON_DT_TOL_K:
             break
     return T, cv, R

@@ -25,7 +25,7 @@ from numba import njit
 from mobilecosim.engine.combustion import ignition_delay_deg, watson_constants, watson_fraction_raw
 from mobilecosim.engine.friction import chen_flynn_fmep
 from mobilecosim.engine.gas import TH_D_R, TH_R_AIR, h_cp, temperature_from_u
-from mobilecosim.engine.heat_transfer import woschni_h, woschni_velocity
+from mobilecosim.engine.heat_transfer import woschni_h_pre, woschni_prefactor, woschni_velocity
 from mobilecosim.engine.kinematics import cylinder_volume
 from mobilecosim.engine.valves import orifice_mass_flow, valve_effective_area, valve_lift
 
@@ -187,9 +187,9 @@ def _exchange(cda, pa, Ta, Ra, ga, ya, ha, pb, Tb, Rb, gb, yb, hb, dplam):
     return -md, -md * hb, -md * yb
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, amb,
-           dm, dE, dF, qw, pres, bnd, mdv, hh, RR, gg, yy):
+           dm, dE, dF, qw, pres, bnd, mdv, hh, RR, gg, yy, Uc, Cv, wpre):
     """Right-hand sides (without the p dV work and combustion sources, which the step applies as increments).
 
     Fills dm, dE, dF [per s], qw (wall heat rate per cylinder [W]), pres [Pa], bnd = (mdot_af_in, H_af_in,
@@ -211,10 +211,16 @@ def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, am
         if y < 0.0:
             y = 0.0
         u = E[v] / mv
-        Tv, cv, R = temperature_from_u(p, th_off, y, u, T[v])
+        # start Newton from a first-order extrapolation with the cached u and cv of the last solve
+        Tg = T[v] + (u - Uc[v]) / Cv[v]
+        if not (Tg > T_MIN_K and Tg < T_MAX_K):
+            Tg = T[v]
+        Tv, cv, R = temperature_from_u(p, th_off, y, u, Tg)
         if not (Tv > T_MIN_K and Tv < T_MAX_K):
             return False
         T[v] = Tv
+        Uc[v] = u
+        Cv[v] = cv
         pres[v] = mv * R * Tv / V[v]
         hh[v] = u + R * Tv
         RR[v] = R
@@ -282,7 +288,7 @@ def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, am
             c1 = p[P_WC1_CP]
             c2 = p[P_WC2] if phase[k] > 0.5 else 0.0
         w = woschni_velocity(c1, c2, sp, p[P_VD_CYL], pres[c], pref[k], tref[k], vref[k], V[c], p[P_NPOLY])
-        hc = p[P_WSCALE] * woschni_h(bore, pres[c], T[c], w)
+        hc = p[P_WSCALE] * woschni_h_pre(wpre, pres[c], T[c], w)
         Tc = T[c]
         a_lin = 4.0 * V[c] / bore
         q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
@@ -317,6 +323,16 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         E[v] = state[b + V_E]
         F[v] = state[b + V_F]
         T[v] = state[b + V_T]
+    # Newton start values: u and cv at the stored temperatures
+    Uc = np.empty(nv)
+    Cv = np.empty(nv)
+    for v in range(nv):
+        yv = F[v] / m[v] if m[v] > 0.0 else 0.0
+        hv, cpv = h_cp(p, P_TH, yv, T[v])
+        Rv = p[P_TH + TH_R_AIR] + yv * p[P_TH + TH_D_R]
+        Uc[v] = hv - Rv * T[v]
+        Cv[v] = cpv - Rv
+    wpre = woschni_prefactor(p[P_BORE])
     # scratch
     mS = np.empty(nv)
     s_h = np.empty(nv)
@@ -473,7 +489,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                                           p[P_D_EV], p[P_CD0], p[P_CD25])
         # ---- stage 1 (Euler predictor)
         if not _rates(p, nv, ncyl, m, E, F, T, V0, ai0, ae0, phase, pref, tref, vref, sp, amb,
-                      dm1, dE1, dF1, q1, p1, b1, mv1, s_h, s_R, s_g, s_y):
+                      dm1, dE1, dF1, q1, p1, b1, mv1, s_h, s_R, s_g, s_y, Uc, Cv, wpre):
             acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
             return 0.0
         for v in range(nv):
@@ -487,7 +503,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             ES[c] += p[P_LHV] * dmb[k] - p1[c] * (V1[c] - V0[c])
         # ---- stage 2 (corrector)
         if not _rates(p, nv, ncyl, mS, ES, FS, T, V1, ai1, ae1, phase, pref, tref, vref, sp, amb,
-                      dm2, dE2, dF2, q2, p2, b2, mv2, s_h, s_R, s_g, s_y):
+                      dm2, dE2, dF2, q2, p2, b2, mv2, s_h, s_R, s_g, s_y, Uc, Cv, wpre):
             acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
             return 0.0
         hh = 0.5 * h

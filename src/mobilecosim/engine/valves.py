@@ -14,12 +14,15 @@ import math
 from numba import njit
 
 
+PR_NEVER_CHOKED = 0.6   # pressure ratio above which no gas with gamma >= 1.1 is choked ((2/2.1)^11 = 0.585)
+
+
 @njit(cache=True)
-def _psi(ln_pr, gamma):
-    """Flow function for a subcritical pressure ratio given as its logarithm."""
-    e1 = math.exp(2.0 / gamma * ln_pr)
-    e2 = e1 * math.exp((gamma - 1.0) / gamma * ln_pr)
-    v = 2.0 * gamma / (gamma - 1.0) * (e1 - e2)
+def _psi(pr, gamma):
+    """Flow function for a subcritical pressure ratio: with a = pr^(1/gamma),
+    pr^(2/gamma) - pr^((gamma+1)/gamma) = a^2 - pr a (one exp and one log)."""
+    a = math.exp(math.log(pr) / gamma)
+    v = 2.0 * gamma / (gamma - 1.0) * (a * a - pr * a)
     return math.sqrt(v) if v > 0.0 else 0.0
 
 
@@ -35,16 +38,18 @@ def orifice_mass_flow(cda_m2, p_up_Pa, T_up_K, R_up, gamma_up, p_down_Pa, dp_lam
     if cda_m2 <= 0.0 or dp <= 0.0:
         return 0.0
     g = gamma_up
-    ln_crit = g / (g - 1.0) * math.log(2.0 / (g + 1.0))
     if dp < dp_lam_Pa:
-        pr_lam = 1.0 - dp_lam_Pa / p_up_Pa
-        psi = _psi(math.log(pr_lam), g) * dp / dp_lam_Pa
+        psi = _psi(1.0 - dp_lam_Pa / p_up_Pa, g) * dp / dp_lam_Pa
     else:
-        ln_pr = math.log(p_down_Pa / p_up_Pa)
-        if ln_pr < ln_crit:
-            psi = math.sqrt(g) * math.exp((g + 1.0) / (2.0 * (g - 1.0)) * math.log(2.0 / (g + 1.0)))
+        pr = p_down_Pa / p_up_Pa
+        if pr > PR_NEVER_CHOKED:
+            psi = _psi(pr, g)
         else:
-            psi = _psi(ln_pr, g)
+            ln_c = math.log(2.0 / (g + 1.0))
+            if math.log(pr) < g / (g - 1.0) * ln_c:
+                psi = math.sqrt(g) * math.exp((g + 1.0) / (2.0 * (g - 1.0)) * ln_c)
+            else:
+                psi = _psi(pr, g)
     return cda_m2 * p_up_Pa / math.sqrt(R_up * T_up_K) * psi
 
 
