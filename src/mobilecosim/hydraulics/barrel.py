@@ -262,7 +262,7 @@ def pack_table(degrees, p_ref_Pa, n_ref_rpm, alpha_max_rad, coeffs_Pa) -> np.nda
                            np.asarray(coeffs_Pa, float)]).astype(np.float64)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def pact_eval(tab, p_D, alpha, omega):
     """p_act [Pa] of the packed surface and its derivatives d/dp_D [-] and d/dalpha [Pa/rad]."""
     dp = int(tab[0])

@@ -18,7 +18,8 @@ from mobilecosim.hydraulics.pump import pack_loss, pump_flow
 from mobilecosim.params.schema import load_set
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-METHODS = {"rosenbrock_euler": K.METHOD_ROSENBROCK_EULER, "ros2": K.METHOD_ROS2, "euler": K.METHOD_EULER}
+METHODS = {"rosenbrock_euler": K.METHOD_ROSENBROCK_EULER, "ros2": K.METHOD_ROS2, "euler": K.METHOD_EULER,
+           "extrapolated": K.METHOD_EXTRAPOLATED}
 EULER_PAPER_DT_S = 8.0e-8          # paper section 3: explicit Euler at about 80 ns
 P_LS_MAX_BAR = 350.0               # accepted load pressure range of a steady point [0, 350] bar
 STUDY_P_LS_BAR = (5.0, 250.0)      # paper_targets.yaml study.load_sensing_pressure_bar
@@ -72,7 +73,7 @@ class Circuit:
     state_names = K.STATE_NAMES
 
     def __init__(self, pump: PumpParams, circuit: CircuitParams, fluid: FluidParams,
-                 method: str = "rosenbrock_euler"):
+                 method: str = "extrapolated"):
         if method not in METHODS:
             raise InputError(f"solver method '{method}' unknown; allowed: {', '.join(METHODS)}")
         if not (pump.speed_min_rpm < pump.speed_max_rpm):
@@ -90,13 +91,13 @@ class Circuit:
 
     @classmethod
     def from_sets(cls, pump: str = "casappa_lvp84", circuit: str = "ls_default", fluid: str = "iso_vg46_50C",
-                  method: str = "rosenbrock_euler") -> "Circuit":
+                  method: str = "extrapolated") -> "Circuit":
         """Build from shipped parameter-set names (or YAML paths)."""
         return cls(load_set(PumpParams, pump), load_set(CircuitParams, circuit), load_set(FluidParams, fluid),
                    method=method)
 
     def with_method(self, method: str) -> "Circuit":
-        """The same circuit with another fixed-step method ('rosenbrock_euler', 'ros2', 'euler')."""
+        """The same circuit with another fixed-step method ('extrapolated', 'rosenbrock_euler', 'ros2', 'euler')."""
         return Circuit(self.pump, self.circuit, self.fluid, method=method)
 
     # ---- packing ------------------------------------------------------------------------------------------

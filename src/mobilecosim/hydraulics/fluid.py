@@ -15,7 +15,7 @@ from mobilecosim.hydraulics.params import FluidParams
 from mobilecosim.params.schema import load_set
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def bulk_modulus(p_Pa, E_l, air, n_poly, p_atm, p_abs_min):
     """Effective bulk modulus [Pa] and its derivative d E/d p [-] at gauge pressure ``p_Pa`` [Pa].
 
@@ -28,6 +28,16 @@ def bulk_modulus(p_Pa, E_l, air, n_poly, p_atm, p_abs_min):
         clamped = True
     if air <= 0.0:
         return E_l, 0.0
+    if n_poly == 1.0:
+        # isothermal air: E = E_l p (p + a p_atm) / (p^2 + a E_l p_atm), one division for E and dE/dp
+        num = E_l * pa * (pa + air * p_atm)
+        den = pa * pa + air * E_l * p_atm
+        inv = 1.0 / den
+        E = num * inv
+        if clamped:
+            return E, 0.0
+        dnum = E_l * (2.0 * pa + air * p_atm)
+        return E, (dnum - E * 2.0 * pa) * inv
     r = (p_atm / pa) ** (1.0 / n_poly)
     num = 1.0 + air * r
     den = 1.0 + air * E_l * r / (n_poly * pa)
@@ -40,17 +50,18 @@ def bulk_modulus(p_Pa, E_l, air, n_poly, p_atm, p_abs_min):
     return E, dE
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def orifice(K, area_m2, dp_Pa, dp_tr_Pa):
     """Regularised orifice law Q = K A dp / (dp^2 + dp_tr^2)^(1/4)  [m^3/s], with K = Cd sqrt(2/rho).
 
     Returns (Q, dQ/d dp, dQ/dA). Turbulent sqrt law for |dp| >> dp_tr, linear (laminar) for |dp| << dp_tr,
     smooth everywhere so that Jacobians and Newton steps behave at dp = 0."""
     s = dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa
-    s14 = s ** 0.25
-    q_a = K * dp_Pa / s14
+    inv = 1.0 / math.sqrt(math.sqrt(s))          # s^(-1/4)
+    inv2 = inv * inv
+    q_a = K * dp_Pa * inv
     Q = area_m2 * q_a
-    dQ = K * area_m2 * (0.5 * dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa) / (s * s14)
+    dQ = K * area_m2 * (0.5 * dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa) * inv * inv2 * inv2   # s^(-5/4)
     return Q, dQ, q_a
 
 

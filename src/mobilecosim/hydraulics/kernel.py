@@ -55,6 +55,7 @@ N_P = N_LOSS + 36
 METHOD_ROSENBROCK_EULER = 0.0
 METHOD_ROS2 = 1.0
 METHOD_EULER = 2.0
+METHOD_EXTRAPOLATED = 3.0   # Richardson-extrapolated linearly implicit Euler: 2 x (two h/2 steps) - (one h step)
 ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)   # Verwer, Spee, Blom, Hundsdorfer (1999), SIAM J. Sci. Comput. 20
 
 # ---- accumulators -----------------------------------------------------------------------------------------
@@ -70,6 +71,9 @@ STATUS_OUT_OF_RANGE = 2.0
  AUX_Q_DRAIN) = range(9)
 N_AUX = 9
 
+# fast-math flags without nnan/ninf, so that non-finite states are still detected by the guards
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
 SPOOL_RANGE_FACTOR = 10.0   # a spool beyond this many strokes from centre is reported as out of range
 ALPHA_RANGE_RAD = 0.5       # swash angle more than this beyond its stops is reported as out of range
 
@@ -84,7 +88,7 @@ def _contact(z, v, lo, hi, k, c):
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     """Right-hand side f = dx/dt of the circuit, its exact Jacobian J (if want_jac) and auxiliary outputs."""
     p_D = x[X_PD]
@@ -197,9 +201,8 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
 
     if not want_jac:
         return
-    for i in range(N_X):
-        for j in range(N_X):
-            J[i, j] = 0.0
+    # only the structurally non-zero entries are written: J must start as zeros (np.zeros) and is only ever
+    # written here, so the other entries stay zero
     # delivery node
     J[X_PD, X_PD] = dE_D / p[P_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
     J[X_PD, X_PL] = cD * dQv
@@ -214,6 +217,10 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
         J[X_PL, X_PD] = cL * dQv
         J[X_PL, X_PL] = dE_L / p[P_V_L] * S_L - cL * (dQv + dQlo + dQls)
         J[X_PL, X_PLS] = cL * dQls
+    else:
+        J[X_PL, X_PD] = 0.0
+        J[X_PL, X_PL] = 0.0
+        J[X_PL, X_PLS] = 0.0
     # LS line
     J[X_PLS, X_PL] = cs * dQls
     J[X_PLS, X_PLS] = dE_s / p[P_V_LS] * S_s - cs * dQls
@@ -298,6 +305,95 @@ def lu_solve(M, piv, b):
         b[i] = s / M[i, i]
 
 
+# block structure used by solve_structured: pressure nodes first, then (position, velocity) pairs whose rows
+# couple only to the pressures and to their own pair (true of rhs_jac; checked by a unit test)
+N_PRESS = 4
+MECH_BLOCKS = (X_ALPHA, X_XFC, X_XPC)
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def solve_structured(J, g, r, S, E):
+    """Solve (I - g J) d = r in place of r, exactly, using the block structure of the circuit Jacobian: the three
+    2x2 mechanical blocks are eliminated analytically (Schur complement) and the 4x4 pressure system is solved
+    by Gaussian elimination with partial pivoting. S (4x4) and E (N_X x 4) are work arrays; J is not changed.
+    False if singular."""
+    for i in range(N_PRESS):
+        for j in range(N_PRESS):
+            S[i, j] = -g * J[i, j]
+        S[i, i] += 1.0
+    for a in MECH_BLOCKS:
+        b = a + 1
+        m00 = 1.0 - g * J[a, a]
+        m01 = -g * J[a, b]
+        m10 = -g * J[b, a]
+        m11 = 1.0 - g * J[b, b]
+        det = m00 * m11 - m01 * m10
+        if det == 0.0:
+            return False
+        idet = 1.0 / det
+        i00 = m11 * idet
+        i01 = -m01 * idet
+        i10 = -m10 * idet
+        i11 = m00 * idet
+        e0 = i00 * r[a] + i01 * r[b]
+        e1 = i10 * r[a] + i11 * r[b]
+        for j in range(N_PRESS):
+            d0 = -g * J[a, j]
+            d1 = -g * J[b, j]
+            E[a, j] = i00 * d0 + i01 * d1
+            E[b, j] = i10 * d0 + i11 * d1
+        for i in range(N_PRESS):
+            c0 = -g * J[i, a]
+            c1 = -g * J[i, b]
+            if c0 != 0.0 or c1 != 0.0:
+                for j in range(N_PRESS):
+                    S[i, j] -= c0 * E[a, j] + c1 * E[b, j]
+                r[i] -= c0 * e0 + c1 * e1
+        r[a] = e0
+        r[b] = e1
+    # 4x4 pressure system
+    for k in range(N_PRESS):
+        imax = k
+        vmax = abs(S[k, k])
+        for i in range(k + 1, N_PRESS):
+            if abs(S[i, k]) > vmax:
+                vmax = abs(S[i, k])
+                imax = i
+        if vmax == 0.0:
+            return False
+        if imax != k:
+            for j in range(N_PRESS):
+                t = S[k, j]
+                S[k, j] = S[imax, j]
+                S[imax, j] = t
+            t = r[k]
+            r[k] = r[imax]
+            r[imax] = t
+        inv = 1.0 / S[k, k]
+        for i in range(k + 1, N_PRESS):
+            m = S[i, k] * inv
+            if m != 0.0:
+                for j in range(k + 1, N_PRESS):
+                    S[i, j] -= m * S[k, j]
+                r[i] -= m * r[k]
+    for i in range(N_PRESS - 1, -1, -1):
+        s = r[i]
+        for j in range(i + 1, N_PRESS):
+            s -= S[i, j] * r[j]
+        r[i] = s / S[i, i]
+    # mechanical unknowns: d_b = e - E dp
+    for a in MECH_BLOCKS:
+        b = a + 1
+        s0 = r[a]
+        s1 = r[b]
+        for j in range(N_PRESS):
+            s0 -= E[a, j] * r[j]
+            s1 -= E[b, j] * r[j]
+        r[a] = s0
+        r[b] = s1
+    return True
+
+
 @njit(cache=True)
 def _check_state(x, p, acc, k):
     for i in range(N_X):
@@ -328,6 +424,19 @@ def _check_state(x, p, acc, k):
 
 
 @njit(cache=True)
+def _lie_step(x, p, tab, omega, u, h, f, J, aux, S, E, k1):
+    """One linearly implicit Euler step of size h in place: (I - h J) dx = h f. False if singular."""
+    rhs_jac(x, p, tab, omega, u, f, J, aux, True)
+    for i in range(N_X):
+        k1[i] = h * f[i]
+    if not solve_structured(J, h, k1, S, E):
+        return False
+    for i in range(N_X):
+        x[i] += k1[i]
+    return True
+
+
+@njit(cache=True)
 def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     """Advance the circuit state x in place by n_steps fixed steps of dt [s] at shaft speed omega [rad/s].
 
@@ -337,8 +446,9 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     f2 = np.empty(N_X)
     xs = np.empty(N_X)
     k1 = np.empty(N_X)
-    J = np.empty((N_X, N_X))
-    piv = np.empty(N_X, dtype=np.int64)
+    J = np.zeros((N_X, N_X))
+    S = np.empty((N_PRESS, N_PRESS))
+    E = np.empty((N_X, N_PRESS))
     aux = np.empty(N_AUX)
     aux2 = np.empty(N_AUX)
     method = p[P_METHOD]
@@ -356,40 +466,40 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     for k in range(n_steps):
         p_D0 = x[X_PD]
         p_L0 = x[X_PL]
+        ok = True
         if method == METHOD_EULER:
             rhs_jac(x, p, tab, omega, u, f, J, aux, False)
             for i in range(N_X):
                 x[i] += h * f[i]
-        else:
-            rhs_jac(x, p, tab, omega, u, f, J, aux, True)
-            g = h if method == METHOD_ROSENBROCK_EULER else ROS2_GAMMA * h
+        elif method == METHOD_ROSENBROCK_EULER:
+            ok = _lie_step(x, p, tab, omega, u, h, f, J, aux, S, E, k1)
+        elif method == METHOD_EXTRAPOLATED:
             for i in range(N_X):
-                for j in range(N_X):
-                    J[i, j] = -g * J[i, j]
-                J[i, i] += 1.0
-            if not lu_factor(J, piv):
-                acc[ACC_STATUS] = STATUS_NONFINITE
-                acc[ACC_FAIL_STEP] = k
-                acc[ACC_FAIL_INDEX] = -1
-                break
-            if method == METHOD_ROSENBROCK_EULER:
-                for i in range(N_X):
-                    k1[i] = h * f[i]
-                lu_solve(J, piv, k1)
-                for i in range(N_X):
-                    x[i] += k1[i]
-            else:
-                for i in range(N_X):
-                    k1[i] = f[i]
-                lu_solve(J, piv, k1)
-                for i in range(N_X):
-                    xs[i] = x[i] + h * k1[i]
-                rhs_jac(xs, p, tab, omega, u, f2, J, aux2, False)
-                for i in range(N_X):
-                    f2[i] -= 2.0 * k1[i]
-                lu_solve(J, piv, f2)
-                for i in range(N_X):
-                    x[i] += 1.5 * h * k1[i] + 0.5 * h * f2[i]
+                xs[i] = x[i]
+            ok = _lie_step(xs, p, tab, omega, u, h, f, J, aux, S, E, k1)
+            ok = ok and _lie_step(x, p, tab, omega, u, 0.5 * h, f2, J, aux2, S, E, k1)
+            ok = ok and _lie_step(x, p, tab, omega, u, 0.5 * h, f2, J, aux2, S, E, k1)
+            for i in range(N_X):
+                x[i] = 2.0 * x[i] - xs[i]
+        else:  # ROS2
+            rhs_jac(x, p, tab, omega, u, f, J, aux, True)
+            g = ROS2_GAMMA * h
+            for i in range(N_X):
+                k1[i] = f[i]
+            ok = solve_structured(J, g, k1, S, E)
+            for i in range(N_X):
+                xs[i] = x[i] + h * k1[i]
+            rhs_jac(xs, p, tab, omega, u, f2, J, aux2, False)
+            for i in range(N_X):
+                f2[i] -= 2.0 * k1[i]
+            ok = ok and solve_structured(J, g, f2, S, E)
+            for i in range(N_X):
+                x[i] += 1.5 * h * k1[i] + 0.5 * h * f2[i]
+        if not ok:
+            acc[ACC_STATUS] = STATUS_NONFINITE
+            acc[ACC_FAIL_STEP] = k
+            acc[ACC_FAIL_INDEX] = -1
+            break
         if not volume_mode:
             x[X_PL] = u[U_P_LOAD]
         T = aux[AUX_TORQUE]
@@ -414,14 +524,15 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
 @njit(cache=True)
 def rhs_only(x, p, tab, omega, u, f):
     """dx/dt of the circuit (for the variable-step reference solver); boundary mode holds X_PL."""
-    J = np.empty((N_X, N_X))
+    J = np.zeros((N_X, N_X))
     aux = np.empty(N_AUX)
     rhs_jac(x, p, tab, omega, u, f, J, aux, False)
 
 
 @njit(cache=True)
 def jac_only(x, p, tab, omega, u, J):
-    """Exact Jacobian of the circuit right-hand side (for the reference solver and the steady-state Newton)."""
+    """Exact Jacobian of the circuit right-hand side into J (for the reference solver and tests)."""
+    J[:, :] = 0.0
     f = np.empty(N_X)
     aux = np.empty(N_AUX)
     rhs_jac(x, p, tab, omega, u, f, J, aux, True)
@@ -431,7 +542,7 @@ def jac_only(x, p, tab, omega, u, J):
 def outputs(x, p, tab, omega, u, aux):
     """Auxiliary outputs (AUX_*: pump flow, valve flow, pilot flow, torque, ...) at state x."""
     f = np.empty(N_X)
-    J = np.empty((N_X, N_X))
+    J = np.zeros((N_X, N_X))
     rhs_jac(x, p, tab, omega, u, f, J, aux, False)
 
 
@@ -450,11 +561,14 @@ def steady_newton(x, p, tab, omega, u, limits, tols, max_iter):
     In boundary mode the load-pressure equation is x_PL = U_P_LOAD. Returns the iteration count (> 0) on
     convergence, -1 on a singular Jacobian, -2 on a non-finite iterate, -3 without convergence."""
     f = np.empty(N_X)
-    J = np.empty((N_X, N_X))
+    J = np.zeros((N_X, N_X))
     aux = np.empty(N_AUX)
     piv = np.empty(N_X, dtype=np.int64)
     volume_mode = u[U_LOAD_MODE] > 0.5
     for it in range(max_iter):
+        for i in range(N_X):
+            for j in range(N_X):
+                J[i, j] = 0.0
         rhs_jac(x, p, tab, omega, u, f, J, aux, True)
         if not volume_mode:
             for j in range(N_X):

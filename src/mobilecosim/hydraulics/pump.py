@@ -31,11 +31,11 @@ from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
 # loss-parameter vector layout used by the kernels
 L_D, L_CS, L_VR, L_CV, L_CF, L_CH, L_TC, L_MU, L_RHO, L_PIN = range(10)
-L_EL, L_AIR, L_NPOLY, L_PATM, L_PABSMIN = range(10, 15)
-N_LOSS = 15
+L_EL, L_AIR, L_NPOLY, L_PATM, L_PABSMIN, L_D53 = range(10, 16)
+N_LOSS = 16
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def pump_flow(lp, x, p_D, omega):
     """Pump outlet flow Q [m^3/s] at displacement fraction x [-], delivery gauge pressure p_D [Pa] and shaft
     speed omega [rad/s]; returns (Q, dQ/dp_D, dQ/dx, Q_th)."""
@@ -50,14 +50,14 @@ def pump_flow(lp, x, p_D, omega):
     return q_th - q_l, -dq_l_dp, D * omega - dq_l_dx, q_th
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def pump_torque(lp, x, p_D, omega):
     """Pump shaft torque T [N m] and the theoretical torque x D dp [N m] (Eq. 5: eta_hm = T_th / T)."""
     D = lp[L_D]
     dp = p_D - lp[L_PIN]
     t_th = x * D * dp
     t_l = (lp[L_CV] * lp[L_MU] * D * abs(omega) + lp[L_CF] * D * abs(dp)
-           + lp[L_CH] * lp[L_RHO] * D ** (5.0 / 3.0) * omega * omega + lp[L_TC])
+           + lp[L_CH] * lp[L_RHO] * lp[L_D53] * omega * omega + lp[L_TC])
     return t_th + t_l, t_th
 
 
@@ -79,6 +79,7 @@ def pack_loss(pump, fluid) -> np.ndarray:
     lp[L_NPOLY] = fluid.polytropic_index_1
     lp[L_PATM] = fluid.p_atm_Pa
     lp[L_PABSMIN] = fluid.p_abs_min_Pa
+    lp[L_D53] = lp[L_D] ** (5.0 / 3.0)
     return lp
 
 

@@ -23,15 +23,15 @@ parameters:
   pc_width_m: {value: 6.0e-3, source: "assumed metering width"}
   pc_overlap_m: {value: 2.0e-5, source: "assumed overlap before the feed edge opens"}
   pc_stroke_m: {value: 1.0e-3, source: "assumed stroke"}
-  spool_stop_stiffness_N_m: {value: 5.0e7, source: "assumed contact stiffness: 16 um deflection at 800 N"}
-  spool_stop_damping_Ns_m: {value: 300.0, source: "assumed contact damping (about 0.2 of critical)"}
+  spool_stop_stiffness_N_m: {value: 1.0e6, source: "assumed compliant stop (shoulder + spring seat): 50 um deflection at 50 N; contact resolved by 1e-4 s steps"}
+  spool_stop_damping_Ns_m: {value: 300.0, source: "assumed, about critical damping of the contact (no bounce)"}
   delivery_volume_m3: {value: 5.0e-4, source: "assumed (hydraulics.md: delivery line 1e-4 to 2e-3 m3)"}
-  load_volume_m3: {value: 1.0e-3, source: "assumed (hydraulics.md: 1 L volume in the prototype scenario)"}
+  load_volume_m3: {value: 5.0e-3, source: "assumed cylinder chamber + hoses of a mid-size machine (5 L)"}
   ls_volume_m3: {value: 2.0e-5, source: "assumed (hydraulics.md: LS line 1e-5 to 1e-4 m3)"}
   ls_orifice_area_m2: {value: 7.85e-7, source: "assumed 1 mm LS damping orifice"}
   valve_area_max_m2: {value: 1.2e-4, source: "assumed: 180 l/min at 15 bar needs about 0.73e-4 m2 with Cd 0.7"}
   check_crack_dp_Pa: {value: 3.0e4, source: "assumed load-holding check fully open above 0.3 bar"}
   load_restriction_area_m2: {value: 5.0e-5, source: "assumed: about 10 bar at 100 l/min"}
   p_tank_Pa: {value: 0.0, source: "tank at atmospheric pressure"}
-  dt_default_s: {value: 1.0e-4, source: "issue 3: fixed step around 1e-4 s for real-time/HiL use"}
+  dt_default_s: {value: 5.0e-5, source: "step-test accuracy (< 1 bar, < 1 % vs Radau) with the extrapolated linearly implicit Euler; see docs/theory/hydraulics.md"}
   p_guard_max_Pa: {value: 1.0e9, source: "divergence guard (10 kbar is far beyond any physical state)"}

@@ -21,7 +21,7 @@ parameters:
   swash_stop_damping_Nms_rad: {value: 20.0, source: "assumed, about 0.6 of critical damping of the contact"}
   actuator_area_m2: {value: 2.54e-4, source: "assumed 18 mm control piston"}
   actuator_arm_m: {value: 0.06, source: "assumed actuator arm"}
-  actuator_dead_volume_m3: {value: 3.0e-5, source: "assumed actuator chamber and drilling volume"}
+  actuator_dead_volume_m3: {value: 5.0e-5, source: "assumed actuator chamber, drillings and control-line volume (50 cm3)"}
   pistons_1: {value: 9, source: "typical axial piston pump"}
   piston_diameter_m: {value: 0.019, source: "assumed; with 9 pistons and the pitch radius gives 84 cm3/rev at 18 deg"}
   pitch_radius_m: {value: 0.05066, source: "derived: V = N*A_p*2R*tan(alpha_max) = 84 cm3/rev"}
