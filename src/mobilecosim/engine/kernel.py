@@ -312,11 +312,89 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     dth = total / nstep
     h = dth / omega
     cb0 = S_VOL0 + nv * NV_VOL
+    # one scratch allocation per call (numba array allocation costs ~0.1-0.3 us each), sliced into views
+    nsmall = 5 + 14
+    work = np.zeros(23 * nv + 12 * ncyl + nsmall)
+    o = 0
+    m = work[o:o + nv]
+    o += nv
+    E = work[o:o + nv]
+    o += nv
+    F = work[o:o + nv]
+    o += nv
+    T = work[o:o + nv]
+    o += nv
+    Uc = work[o:o + nv]
+    o += nv
+    Cv = work[o:o + nv]
+    o += nv
+    mS = work[o:o + nv]
+    o += nv
+    s_h = work[o:o + nv]
+    o += nv
+    s_R = work[o:o + nv]
+    o += nv
+    s_g = work[o:o + nv]
+    o += nv
+    s_y = work[o:o + nv]
+    o += nv
+    ES = work[o:o + nv]
+    o += nv
+    FS = work[o:o + nv]
+    o += nv
+    dm1 = work[o:o + nv]
+    o += nv
+    dE1 = work[o:o + nv]
+    o += nv
+    dF1 = work[o:o + nv]
+    o += nv
+    dm2 = work[o:o + nv]
+    o += nv
+    dE2 = work[o:o + nv]
+    o += nv
+    dF2 = work[o:o + nv]
+    o += nv
+    p1 = work[o:o + nv]
+    o += nv
+    p2 = work[o:o + nv]
+    o += nv
+    V0 = work[o:o + nv]
+    o += nv
+    V1 = work[o:o + nv]
+    o += nv
+    q1 = work[o:o + ncyl]
+    o += ncyl
+    q2 = work[o:o + ncyl]
+    o += ncyl
+    ai0 = work[o:o + ncyl]
+    o += ncyl
+    ae0 = work[o:o + ncyl]
+    o += ncyl
+    ai1 = work[o:o + ncyl]
+    o += ncyl
+    ae1 = work[o:o + ncyl]
+    o += ncyl
+    dmb = work[o:o + ncyl]
+    o += ncyl
+    xb_new = work[o:o + ncyl]
+    o += ncyl
+    phase = work[o:o + ncyl]
+    o += ncyl
+    pref = work[o:o + ncyl]
+    o += ncyl
+    tref = work[o:o + ncyl]
+    o += ncyl
+    vref = work[o:o + ncyl]
+    o += ncyl
+    b1 = work[o:o + 5]
+    o += 5
+    b2 = work[o:o + 5]
+    o += 5
+    mv1 = work[o:o + 2]
+    o += 2
+    mv2 = work[o:o + 2]
+    o += 2
     # unpack volumes
-    m = np.empty(nv)
-    E = np.empty(nv)
-    F = np.empty(nv)
-    T = np.empty(nv)
     for v in range(nv):
         b = S_VOL0 + v * NV_VOL
         m[v] = state[b + V_M]
@@ -324,8 +402,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         F[v] = state[b + V_F]
         T[v] = state[b + V_T]
     # Newton start values: u and cv at the stored temperatures
-    Uc = np.empty(nv)
-    Cv = np.empty(nv)
     for v in range(nv):
         yv = F[v] / m[v] if m[v] > 0.0 else 0.0
         hv, cpv = h_cp(p, P_TH, yv, T[v])
@@ -334,39 +410,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         Cv[v] = cpv - Rv
     wpre = woschni_prefactor(p[P_BORE])
     # scratch
-    mS = np.empty(nv)
-    s_h = np.empty(nv)
-    s_R = np.empty(nv)
-    s_g = np.empty(nv)
-    s_y = np.empty(nv)
-    ES = np.empty(nv)
-    FS = np.empty(nv)
-    dm1 = np.empty(nv)
-    dE1 = np.empty(nv)
-    dF1 = np.empty(nv)
-    dm2 = np.empty(nv)
-    dE2 = np.empty(nv)
-    dF2 = np.empty(nv)
-    p1 = np.empty(nv)
-    p2 = np.empty(nv)
-    q1 = np.empty(ncyl)
-    q2 = np.empty(ncyl)
-    b1 = np.empty(5)
-    b2 = np.empty(5)
-    mv1 = np.zeros(2)
-    mv2 = np.zeros(2)
-    V0 = np.empty(nv)
-    V1 = np.empty(nv)
-    ai0 = np.empty(ncyl)
-    ae0 = np.empty(ncyl)
-    ai1 = np.empty(ncyl)
-    ae1 = np.empty(ncyl)
-    dmb = np.empty(ncyl)
-    xb_new = np.empty(ncyl)
-    phase = np.empty(ncyl)
-    pref = np.empty(ncyl)
-    tref = np.empty(ncyl)
-    vref = np.empty(ncyl)
     bore = p[P_BORE]
     stroke = p[P_STROKE]
     rod = p[P_CONROD]
@@ -378,7 +421,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     sp = stroke * omega / math.pi
     speed_rpm = omega * 30.0 / math.pi
     # ambient gas (air, y = 0)
-    amb = np.empty(5)
+    amb = work[o:o + 5]
+    o += 5
     amb[0] = p[P_P_AMB]
     amb[1] = p[P_T_AMB]
     h_a, cp_a = h_cp(p, P_TH, 0.0, p[P_T_AMB])
@@ -578,9 +622,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     acc[A_BRAKE_WORK] += w_ind_total - w_fric
     acc[A_TIME] += dt
     return (w_ind_total - w_fric) / total
-
-
-_NO_TRACE = np.zeros((0, N_TR))
 
 
 @njit(cache=True)
