@@ -1,0 +1,138 @@
+"""Engine figures (PNG): full-load power/torque and BSFC vs speed with the data-sheet points (paper Figs. 1, 2, 7),
+torque vs SOI at several speeds (Fig. 5), SOI vs speed (Fig. 6), cylinder pressure and heat-release rate vs crank
+angle. Every file is written atomically (temporary file + rename)."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from mobilecosim.engine import datasheet as ds
+from mobilecosim.engine import kernel as K
+
+SOI_SWEEP_SPEEDS_RPM = (1000.0, 1400.0, 1800.0, 2200.0)
+SOI_SWEEP_DEG = tuple(float(x) for x in np.arange(0.0, 26.0, 2.0))
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def write_engine_figures(engine, out_dir, full_load=None) -> list[Path]:
+    """Write the engine figures into ``out_dir``; ``full_load`` = results of ``engine.full_load()`` (run if None)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    pts = full_load if full_load is not None else engine.full_load()
+    n = np.array([p.speed_rpm for p in pts])
+    tq = np.array([p.torque_Nm for p in pts])
+    pw = np.array([p.power_kW for p in pts])
+    bsfc = np.array([p.bsfc_g_kWh for p in pts])
+    files = []
+
+    # power and torque vs speed (Figs. 1, 7)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(n, tq, "b-o", ms=3, label="model torque")
+    ax.plot(n, [ds.target_torque_Nm(x) for x in n], "b--", lw=0.8, label="full-load curve through data sheet")
+    ax.plot([ds.MAX_TORQUE_SPEED_RPM, ds.RATED_SPEED_RPM], [ds.MAX_TORQUE_NM, ds.rated_torque_Nm()], "ks",
+            label="data sheet (Table 1)")
+    ax.set_xlabel("engine speed [r/min]")
+    ax.set_ylabel("brake torque [N m]", color="b")
+    ax2 = ax.twinx()
+    ax2.plot(n, pw, "r-o", ms=3, label="model power")
+    ax2.plot([ds.RATED_SPEED_RPM], [ds.RATED_POWER_KW], "k^", label="data sheet rated power")
+    ax2.set_ylabel("brake power [kW]", color="r")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="lower center", fontsize=8)
+    ax.set_title("Full load: torque and power")
+    ax.grid(alpha=0.3)
+    files.append(_save(fig, out / "engine_power_torque.png"))
+    plt.close(fig)
+
+    # BSFC vs speed (Fig. 2)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(n, bsfc, "g-o", ms=3, label="model")
+    ax.plot([ds.RATED_SPEED_RPM], [ds.BSFC_RATED_G_KWH], "ks", label="data sheet (Table 1)")
+    ax.set_xlabel("engine speed [r/min]")
+    ax.set_ylabel("BSFC [g/kWh]")
+    ax.set_title("Full load: brake specific fuel consumption")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    files.append(_save(fig, out / "engine_bsfc.png"))
+    plt.close(fig)
+
+    # torque vs SOI at several speeds (Fig. 5)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for sp in SOI_SWEEP_SPEEDS_RPM:
+        f = engine.full_load_fuel_mg(sp)
+        st = None
+        t_soi = []
+        for soi in SOI_SWEEP_DEG:
+            r = engine.run_point(sp, f, soi, state=st)
+            st = r.state
+            t_soi.append(r.torque_Nm)
+        line, = ax.plot(SOI_SWEEP_DEG, t_soi, "-o", ms=3, label=f"{sp:.0f} r/min")
+        s_mbt = engine.mbt_soi_deg(sp)
+        ax.plot([s_mbt], [engine.run_point(sp, f, s_mbt, state=st).torque_Nm], "*", ms=10, color=line.get_color())
+    ax.set_xlabel("start of injection [deg BTDC]")
+    ax.set_ylabel("brake torque [N m]")
+    ax.set_title("Torque vs SOI at full-load fuel (stars: calibrated MBT)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    files.append(_save(fig, out / "engine_torque_vs_soi.png"))
+    plt.close(fig)
+
+    # SOI vs speed (Fig. 6)
+    q = engine.params
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(q.table_speed_rpm, q.mbt_soi_deg_btdc, "m-o", ms=3, label="calibrated MBT SOI")
+    ax.plot([ds.RATED_SPEED_RPM], [ds.SOI_RATED_DEG_BTDC], "ks", label="data sheet (Table 1)")
+    ax.set_xlabel("engine speed [r/min]")
+    ax.set_ylabel("SOI [deg BTDC]")
+    ax.set_title("Start of injection vs speed")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    files.append(_save(fig, out / "engine_soi_vs_speed.png"))
+    plt.close(fig)
+
+    # cylinder pressure and heat-release rate vs crank angle
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
+    for sp in (ds.MAX_TORQUE_SPEED_RPM, ds.RATED_SPEED_RPM):
+        r = engine.run_point(sp, engine.full_load_fuel_mg(sp), trace=True)
+        tr = r.trace
+        ang = np.degrees(tr[:, K.TR_ANGLE])
+        ang = np.where(ang >= 360.0, ang - 720.0, ang)
+        o = np.argsort(ang)
+        dth = r.ca_step_deg
+        ax1.plot(ang[o], tr[o, K.TR_P] / 1e5, label=f"{sp:.0f} r/min, {r.fuel_mg_per_cycle:.1f} mg")
+        ax2.plot(ang[o], tr[o, K.TR_HRR] / dth, label=f"{sp:.0f} r/min")
+    ax1.set_ylabel("cylinder pressure [bar]")
+    ax1.set_title("Cylinder 1 at full load")
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=8)
+    ax2.set_ylabel("heat-release rate [J/deg]")
+    ax2.set_xlabel("crank angle [deg after firing TDC]")
+    ax2.set_xlim(-60, 120)
+    ax2.grid(alpha=0.3)
+    ax1.set_xlim(-180, 180)
+    files.append(_save(fig, out / "engine_pressure_hrr.png"))
+    plt.close(fig)
+    return files
