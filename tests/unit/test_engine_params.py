@@ -56,6 +56,8 @@ def test_table_length_mismatch_rejected(tmp_path):
     (dict(speed_rpm=2200.0, fuel_mg_per_cycle=40.0, soi_deg_btdc=400.0), "soi_deg_btdc=400"),
     (dict(speed_rpm=2200.0, fuel_mg_per_cycle=40.0, ca_step_deg=0.0), "ca_step_deg=0"),
     (dict(speed_rpm=float("nan"), fuel_mg_per_cycle=40.0), "speed_rpm"),
+    # early SOI at high speed: the Hardenberg-Hase delay at ~15 bar puts ignition too late in the cycle
+    (dict(speed_rpm=2600.0, fuel_mg_per_cycle=30.0, soi_deg_btdc=30.0), "burned before exhaust valve opening"),
 ])
 def test_run_point_rejects_bad_inputs(kw, match):
     with pytest.raises(InputError, match=match):

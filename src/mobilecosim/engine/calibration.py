@@ -25,7 +25,7 @@ from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, Engine
 from mobilecosim.errors import SimulationError
 from mobilecosim.params.schema import atomic_write_text
 
-SOI_SEARCH_DEG = (-5.0, 35.0)        # bracket of the MBT search [deg BTDC]
+SOI_SEARCH_DEG = (-5.0, 30.0)        # bracket of the MBT search [deg BTDC]
 SOI_XTOL_DEG = 0.01                  # MBT location tolerance [deg]
 CAL_CONV_REL_TOL = 1.0e-7            # cyclic convergence during calibration (MBT needs a smooth torque(SOI))
 TORQUE_RTOL = 2.0e-4                 # fuel search: relative torque tolerance

@@ -271,7 +271,7 @@ class Engine:
             for _ in range(int(cycles)):
                 K.engine_advance(st, self._p, self._tables, omega, fuel_mg_per_cycle * MG_KG, soi * DEG,
                                  4.0 * math.pi / omega, DEFAULT_CA_STEP_DEG * DEG, acc)
-            self._check_status(acc, speed_rpm, fuel_mg_per_cycle)
+            self._check_status(acc, speed_rpm, fuel_mg_per_cycle, soi)
         return st
 
     # ---- operating points --------------------------------------------------------------------------------
@@ -289,12 +289,16 @@ class Engine:
             check_range("soi_deg_btdc", soi_deg, slo, shi, unit="deg BTDC")
         check_range("ca_step_deg", ca_step_deg, 0.05, 5.0, unit="deg CA")
 
-    def _check_status(self, acc, speed_rpm, fuel_mg):
+    def _check_status(self, acc, speed_rpm, fuel_mg, soi=float('nan')):
         st = int(acc[K.A_STATUS])
         if st & K.STATUS_BAD_STATE:
             raise SimulationError(f"engine kernel: unphysical state (temperature outside [{K.T_MIN_K:g}, "
                                   f"{K.T_MAX_K:g}] K or non-positive mass) at speed {speed_rpm:g} r/min, "
                                   f"fuel {fuel_mg:g} mg")
+        if st & K.STATUS_INCOMPLETE:
+            raise InputError(f"less than {K.X_B_MIN_AT_EVO:.0%} of the fuel burned before exhaust valve opening at "
+                             f"{speed_rpm:g} r/min, fuel {fuel_mg:g} mg, SOI {soi:g} deg BTDC: the ignition delay at "
+                             f"this start of injection is too long (choose a SOI nearer TDC)")
         if st & K.STATUS_FUEL_CLIPPED:
             raise InputError(f"fuel_mg_per_cycle={fuel_mg:g} mg is richer than stoichiometric for the air trapped "
                              f"at {speed_rpm:g} r/min")
@@ -328,7 +332,7 @@ class Engine:
             acc[:] = 0.0
             K._advance(st, self._p, self._tables, omega, fuel_kg, soi * DEG, period, dth, acc, tr)
             cycles += 1
-            self._check_status(acc, speed_rpm, fuel_mg_per_cycle)
+            self._check_status(acc, speed_rpm, fuel_mg_per_cycle, soi)
             cur = np.array([acc[K.A_IND_WORK], acc[K.A_AIR_IN], acc[K.A_TEM_DT]])
             if prev is not None and cycles >= MIN_CYCLES:
                 scale = np.array([max(abs(cur[0]), acc[K.A_FUEL_ENERGY] * 0.1, 1.0), abs(cur[1]), abs(cur[2])])

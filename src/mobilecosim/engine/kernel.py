@@ -33,6 +33,8 @@ FOUR_PI = 4.0 * math.pi
 OMEGA_MIN_RAD_S = 1.0          # below this the engine is not advanced (no cranking model) [rad/s]
 T_MIN_K = 150.0                # state validity window for the status check [K]
 T_MAX_K = 3500.0               # upper end of the GRI-Mech polynomial range used [K]
+X_B_MIN_AT_EVO = 0.99          # burned fraction that must be reached at exhaust opening (else: status, rest dropped);
+                               # ours: the Watson tail beyond it (<1 % of the fuel) may finish during the exhaust stroke
 
 # ---- packed parameters p[...] ------------------------------------------------------------------------------
 P_NCYL = 0
@@ -130,7 +132,8 @@ A_EXH_OUT = 7       # net mass out through the exhaust restriction [kg]
 A_TIME = 8          # time advanced [s]
 A_TEM_DT = 9        # integral of the exhaust manifold temperature [K s]
 A_PMAX = 10         # maximum cylinder pressure seen [Pa]
-A_STATUS = 11       # bit field: 1 non-finite/unphysical state, 2 fuel clipped to stoichiometric
+A_STATUS = 11       # bit field: 1 non-finite/unphysical state, 2 fuel clipped to stoichiometric, 4 combustion
+                    # not complete at exhaust valve opening
 A_FUEL_INJ = 12     # fuel mass latched at SOI (injected) [kg]
 A_NSTEPS = 13       # inner steps taken
 A_BRAKE_WORK = 14   # brake work [J]
@@ -140,6 +143,7 @@ N_ACC = 17
 
 STATUS_BAD_STATE = 1
 STATUS_FUEL_CLIPPED = 2
+STATUS_INCOMPLETE = 4   # less than X_B_MIN_AT_EVO of the fuel burned at exhaust valve opening; the rest is dropped
 
 # ---- optional per-inner-step trace columns (cylinder 0 and manifolds) -----------------------------------------
 TR_ANGLE = 0        # local angle of cylinder 0 at the step end [rad]
@@ -471,6 +475,9 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             # exhaust valve opening: close the cycle's bookkeeping
             d = _wrap(p[P_EVO] - psi)
             if d < dth:
+                if state[cb + C_COMB] > 0.5 and state[cb + C_XB] < X_B_MIN_AT_EVO:
+                    state[cb + C_COMB] = 0.0
+                    acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_INCOMPLETE)
                 state[cb + C_PMAX_LAST] = state[cb + C_PMAX_CYC]
                 state[cb + C_PMAX_CYC] = 0.0
                 state[cb + C_PHASE] = 0.0

@@ -165,8 +165,9 @@ parameters:
     value: -10.0
     source: 'assumed: latest injection considered (10 deg ATDC)'
   soi_max_deg_btdc:
-    value: 40.0
-    source: 'assumed: earliest injection considered'
+    value: 30.0
+    source: 'assumed: earliest injection considered; earlier than 30 deg BTDC the Hardenberg-Hase delay at the SOI
+      state (below 15 bar) exceeds the combustion window at low speed'
   table_speed_rpm:
     value:
     - 1000.0
