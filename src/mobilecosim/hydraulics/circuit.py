@@ -238,14 +238,25 @@ class Circuit:
         p_D = min(p_L_Pa + c.margin_setting_Pa, c.pc_setting_Pa)
         q, dq_dp, dq_dx, _ = pump_flow(self._p, 0.0, p_D, omega_rad_s)
         xd = (flow_m3_s - q) / dq_dx if dq_dx > 0 else 1.0
-        xd = min(max(xd, 0.02), 1.0)
-        al = math.atan(xd * math.tan(pu.alpha_max_rad))
-        x[K.X_PD] = p_D
         x[K.X_PL] = p_L_Pa
         x[K.X_PLS] = p_L_Pa
-        x[K.X_ALPHA] = al
-        x[K.X_PACT] = min(max(pact_eval(self._tab, p_D, al, omega_rad_s)[0], 0.0), p_D)
-        x[K.X_XFC] = 0.0
+        if xd >= 1.0:
+            # saturated: swash on its max stop, FC draining the actuator, margin set by the full-stroke flow
+            q_full = pump_flow(self._p, 1.0, p_D, omega_rad_s)[0]
+            p_D = min(p_L_Pa + c.margin_setting_Pa * (q_full / flow_m3_s) ** 2, c.pc_setting_Pa)
+            T_b = pact_eval(self._tab, p_D, pu.alpha_max_rad, omega_rad_s)[0] * pu.actuator_area_m2 * pu.actuator_arm_m
+            x[K.X_ALPHA] = pu.alpha_max_rad + max(T_b, 0.0) / pu.swash_stop_stiffness_Nm_rad
+            x[K.X_PD] = p_D
+            x[K.X_PACT] = 0.0
+            f_fc = (p_D - p_L_Pa) * c.fc_area_m2 - c.margin_setting_Pa * c.fc_area_m2 + c.fc_spring_N_m * c.fc_stroke_m
+            x[K.X_XFC] = -c.fc_stroke_m + min(f_fc, 0.0) / c.spool_stop_stiffness_N_m
+        else:
+            xd = max(xd, 0.02)
+            al = math.atan(xd * math.tan(pu.alpha_max_rad))
+            x[K.X_PD] = p_D
+            x[K.X_ALPHA] = al
+            x[K.X_PACT] = min(max(pact_eval(self._tab, p_D, al, omega_rad_s)[0], 0.0), p_D)
+            x[K.X_XFC] = 0.0
         f_pc = p_D * c.pc_area_m2 - c.pc_setting_Pa * c.pc_area_m2
         x[K.X_XPC] = f_pc / c.spool_stop_stiffness_N_m if f_pc < 0 else f_pc / c.pc_spring_N_m
         return x
@@ -362,9 +373,9 @@ class Circuit:
                                           f" {flow_l_min} l/min, {speed_rpm} r/min (last change {dp:.3g} Pa)")
         else:
             raise InputError(f"steady method '{method}' unknown; allowed: algebraic, run")
-        return self.point_from_state(x, u, omega, flow_l_min, method)
+        return self.point_from_state(x, u, omega, flow_l_min, method, speed_rpm=speed_rpm)
 
-    def point_from_state(self, x, u, omega_rad_s, demand_l_min, method) -> SteadyPoint:
+    def point_from_state(self, x, u, omega_rad_s, demand_l_min, method, speed_rpm=None) -> SteadyPoint:
         """SteadyPoint report of a state x (boundary load) at inputs u and speed omega [rad/s]."""
         aux = self.outputs(x, omega_rad_s, u)
         T = aux[K.AUX_TORQUE]
@@ -373,7 +384,7 @@ class Circuit:
         xd = aux[K.AUX_XD]
         eta_v = aux[K.AUX_Q_PUMP] / aux[K.AUX_Q_TH] if aux[K.AUX_Q_TH] > 0 else 0.0
         eta_hm = aux[K.AUX_TORQUE_TH] / T if T > 0 else 0.0
-        speed_rpm = omega_rad_s / RPM_RAD_S
+        speed_rpm = omega_rad_s / RPM_RAD_S if speed_rpm is None else float(speed_rpm)
         return SteadyPoint(
             p_ls_bar=p_L / BAR_PA, demand_l_min=float(demand_l_min), speed_rpm=speed_rpm,
             p_delivery_bar=p_D / BAR_PA, margin_bar=(p_D - p_L) / BAR_PA, swash_fraction=float(xd),

@@ -135,19 +135,36 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     Qv, dQv, qav = orifice(K, u[U_VALVE_AREA] * chk, dpv, tr)
     dQv = dQv + qav * u[U_VALVE_AREA] * dchk
 
-    # flow compensator (feed p_D -> act for x > -u, drain act -> tank for x < u)
+    # flow compensator (feed p_D -> act for x > -u, drain act -> tank for x < u); openings end at the stops
+    z_max = p[P_U_FC] + p[P_S_FC]
     zi = p[P_U_FC] + xf
-    A_fi = p[P_W_FC] * zi if zi > 0.0 else 0.0
-    dA_fi = p[P_W_FC] if zi > 0.0 else 0.0
+    A_fi = 0.0
+    dA_fi = 0.0
+    if zi > z_max:
+        A_fi = p[P_W_FC] * z_max
+    elif zi > 0.0:
+        A_fi = p[P_W_FC] * zi
+        dA_fi = p[P_W_FC]
     zo = p[P_U_FC] - xf
-    A_fo = p[P_W_FC] * zo if zo > 0.0 else 0.0
-    dA_fo = -p[P_W_FC] if zo > 0.0 else 0.0
+    A_fo = 0.0
+    dA_fo = 0.0
+    if zo > z_max:
+        A_fo = p[P_W_FC] * z_max
+    elif zo > 0.0:
+        A_fo = p[P_W_FC] * zo
+        dA_fo = -p[P_W_FC]
     Qfi, dQfi, qafi = orifice(K, A_fi, p_D - p_a, tr)
     Qfo, dQfo, qafo = orifice(K, A_fo, p_a - p[P_P_TANK], tr)
     # pressure compensator (feed p_D -> act once past its overlap)
     zp = xp - p[P_U_PC]
-    A_pi = p[P_W_PC] * zp if zp > 0.0 else 0.0
-    dA_pi = p[P_W_PC] if zp > 0.0 else 0.0
+    zp_max = p[P_S_PC] - p[P_U_PC]
+    A_pi = 0.0
+    dA_pi = 0.0
+    if zp > zp_max:
+        A_pi = p[P_W_PC] * zp_max
+    elif zp > 0.0:
+        A_pi = p[P_W_PC] * zp
+        dA_pi = p[P_W_PC]
     Qpi, dQpi, qapi = orifice(K, A_pi, p_D - p_a, tr)
     # LS line and load
     Qls, dQls, _ = orifice(K, p[P_A_LS], p_L - p_ls, tr)
@@ -548,50 +565,76 @@ def outputs(x, p, tab, omega, u, aux):
 
 # ---- algebraic steady state --------------------------------------------------------------------------------
 NEWTON_MAX_ITER = 200
-# largest change per Newton iteration, by state (the step is scaled down to respect all of them)
-NEWTON_STEP_LIMITS = np.array([2.0e6, 2.0e6, 2.0e6, 2.0e6, 0.02, 1.0, 5.0e-5, 1.0e-2, 5.0e-5, 1.0e-2])
+# state scales of the Newton merit norm (typical sizes of the corrections)
+NEWTON_STEP_LIMITS = np.array([1.0e6, 1.0e6, 1.0e6, 1.0e6, 0.01, 1.0, 1.0e-4, 1.0e-2, 1.0e-4, 1.0e-2])
 # convergence: every |dx_i| below these (1e-3 Pa, 1e-12 rad, 1e-13 m ...)
 NEWTON_TOLERANCES = np.array([1e-3, 1e-3, 1e-3, 1e-3, 1e-12, 1e-10, 1e-13, 1e-10, 1e-13, 1e-10])
 
 
 @njit(cache=True)
+def _steady_residual(x, p, tab, omega, u, f, J, aux, volume_mode):
+    for i in range(N_X):
+        for j in range(N_X):
+            J[i, j] = 0.0
+    rhs_jac(x, p, tab, omega, u, f, J, aux, True)
+    if not volume_mode:
+        for j in range(N_X):
+            J[X_PL, j] = 0.0
+        J[X_PL, X_PL] = 1.0
+        f[X_PL] = x[X_PL] - u[U_P_LOAD]
+
+
+@njit(cache=True)
 def steady_newton(x, p, tab, omega, u, limits, tols, max_iter):
-    """Solve f(x) = 0 of the circuit in place by a step-limited Newton method with the exact Jacobian.
+    """Solve f(x) = 0 of the circuit in place: Newton with the exact Jacobian, globalised by the natural
+    monotonicity test (Deuflhard): a step is halved until the simplified Newton correction at the trial point,
+    -J(x)^-1 f(x_trial), is smaller than the Newton correction, in the norm scaled by ``limits``.
 
     In boundary mode the load-pressure equation is x_PL = U_P_LOAD. Returns the iteration count (> 0) on
-    convergence, -1 on a singular Jacobian, -2 on a non-finite iterate, -3 without convergence."""
+    convergence (every |dx_i| < tols_i), -1 on a singular Jacobian, -2 on a non-finite iterate, -3 without
+    convergence in max_iter iterations."""
     f = np.empty(N_X)
+    ft = np.empty(N_X)
+    dx = np.empty(N_X)
+    xt = np.empty(N_X)
     J = np.zeros((N_X, N_X))
+    Jt = np.zeros((N_X, N_X))
     aux = np.empty(N_AUX)
     piv = np.empty(N_X, dtype=np.int64)
     volume_mode = u[U_LOAD_MODE] > 0.5
     for it in range(max_iter):
+        _steady_residual(x, p, tab, omega, u, f, J, aux, volume_mode)
         for i in range(N_X):
-            for j in range(N_X):
-                J[i, j] = 0.0
-        rhs_jac(x, p, tab, omega, u, f, J, aux, True)
-        if not volume_mode:
-            for j in range(N_X):
-                J[X_PL, j] = 0.0
-            J[X_PL, X_PL] = 1.0
-            f[X_PL] = x[X_PL] - u[U_P_LOAD]
-        for i in range(N_X):
-            f[i] = -f[i]
+            dx[i] = -f[i]
         if not lu_factor(J, piv):
             return -1
-        lu_solve(J, piv, f)
-        scale = 1.0
-        for i in range(N_X):
-            if not math.isfinite(f[i]):
-                return -2
-            r = abs(f[i]) / limits[i]
-            if r > 1.0 and 1.0 / r < scale:
-                scale = 1.0 / r
+        lu_solve(J, piv, dx)
+        norm0 = 0.0
         conv = True
         for i in range(N_X):
-            x[i] += scale * f[i]
-            if abs(f[i]) > tols[i]:
+            if not math.isfinite(dx[i]):
+                return -2
+            norm0 += (dx[i] / limits[i]) ** 2
+            if abs(dx[i]) > tols[i]:
                 conv = False
-        if conv and scale == 1.0:
+        if conv:
+            for i in range(N_X):
+                x[i] += dx[i]
             return it + 1
+        lam = 1.0
+        for _ in range(30):
+            for i in range(N_X):
+                xt[i] = x[i] + lam * dx[i]
+            _steady_residual(xt, p, tab, omega, u, ft, Jt, aux, volume_mode)
+            for i in range(N_X):
+                ft[i] = -ft[i]
+            lu_solve(J, piv, ft)
+            norm1 = 0.0
+            for i in range(N_X):
+                norm1 += (ft[i] / limits[i]) ** 2
+            if math.isfinite(norm1) and norm1 <= (1.0 - 0.25 * lam) ** 2 * norm0:
+                break
+            lam *= 0.5
+        for i in range(N_X):
+            x[i] = xt[i]
     return -3

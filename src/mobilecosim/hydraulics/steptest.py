@@ -162,8 +162,11 @@ def step_test(circuit: Circuit | None = None, *, solver: str = "default", dt_s: 
             if reference_cache is not None:
                 reference_cache[key] = (Xr, Ar)
     dp, dq = compare(X, A, Xr, Ar)
+    by_node = {K.STATE_NAMES[i].replace("_Pa", "_bar"): float(np.max(np.abs(X[:, i] - Xr[:, i])) / BAR_PA)
+               for i in K.PRESSURE_STATES}
     return {"solver": solver, "method": method, "dt_s": dt_s, "t_end_s": t_end_s,
-            "max_pressure_error_bar": dp, "max_flow_error_pct": dq, "wall_s": wall,
+            "max_pressure_error_bar": dp, "max_flow_error_pct": dq, "pressure_error_by_node_bar": by_node,
+            "wall_s": wall,
             "realtime_factor": t_end_s / wall if wall > 0 else float("inf"),
             "steps": int(round(t_end_s / dt_s)), "ns_per_step": wall / (t_end_s / dt_s) * 1e9,
             "_t": t, "_X": X, "_A": A, "_Xr": Xr, "_Ar": Ar}

@@ -12,16 +12,16 @@ parameters:
   fc_area_m2: {value: 2.827e-5, source: "assumed 6 mm spool (hydraulics.md: 4-8 mm)"}
   fc_mass_kg: {value: 0.015, source: "assumed (hydraulics.md: 10-30 g)"}
   fc_spring_N_m: {value: 2.0e4, source: "assumed (hydraulics.md: 1e4-5e4 N/m); preload = margin * area"}
-  fc_damping_Ns_m: {value: 15.0, source: "assumed, about 0.45 of critical for the spool mass and spring"}
-  fc_width_m: {value: 3.0e-3, source: "assumed metering slot width"}
+  fc_damping_Ns_m: {value: 5.0, source: "assumed, about 0.15 of critical (more spool damping adds phase lag and destabilises the LS loop)"}
+  fc_width_m: {value: 5.0e-4, source: "assumed metering notch width; chosen so that the LS loop is stable (all eigenvalues Re < -30 1/s) over the study grid, see docs/theory/hydraulics.md"}
   fc_underlap_m: {value: 5.0e-6, source: "assumed small underlap: both edges just open at centre (stable bleed)"}
   fc_stroke_m: {value: 5.0e-4, source: "assumed stroke to each stop (hydraulics.md: +-2-3 mm for larger spools)"}
   pc_area_m2: {value: 1.257e-5, source: "assumed 4 mm spool (hydraulics.md: 4-8 mm)"}
   pc_mass_kg: {value: 0.01, source: "assumed (hydraulics.md: 10-30 g)"}
   pc_spring_N_m: {value: 1.0e4, source: "assumed (hydraulics.md: 1e4-5e4 N/m); preload = setting * area"}
-  pc_damping_Ns_m: {value: 10.0, source: "assumed, about 0.5 of critical"}
-  pc_width_m: {value: 6.0e-3, source: "assumed metering width"}
-  pc_overlap_m: {value: 2.0e-5, source: "assumed overlap before the feed edge opens"}
+  pc_damping_Ns_m: {value: 3.0, source: "assumed light spool damping (more damping adds phase lag and destabilises the PC loop)"}
+  pc_width_m: {value: 5.0e-4, source: "assumed metering notch width; low flow gain keeps the PC regulation stable up to about 1800 r/min (limit cycle at 2300 r/min, see docs/theory/hydraulics.md)"}
+  pc_overlap_m: {value: 5.0e-6, source: "assumed small overlap before the feed edge opens"}
   pc_stroke_m: {value: 1.0e-3, source: "assumed stroke"}
   spool_stop_stiffness_N_m: {value: 1.0e6, source: "assumed compliant stop (shoulder + spring seat): 50 um deflection at 50 N; contact resolved by 1e-4 s steps"}
   spool_stop_damping_Ns_m: {value: 300.0, source: "assumed, about critical damping of the contact (no bounce)"}
@@ -33,5 +33,5 @@ parameters:
   check_crack_dp_Pa: {value: 3.0e4, source: "assumed load-holding check fully open above 0.3 bar"}
   load_restriction_area_m2: {value: 5.0e-5, source: "assumed: about 10 bar at 100 l/min"}
   p_tank_Pa: {value: 0.0, source: "tank at atmospheric pressure"}
-  dt_default_s: {value: 5.0e-5, source: "step-test accuracy (< 1 bar, < 1 % vs Radau) with the extrapolated linearly implicit Euler; see docs/theory/hydraulics.md"}
+  dt_default_s: {value: 1.0e-4, source: "issue 3 (steps around 1e-4 s); step test with the extrapolated linearly implicit Euler: 0.44 bar, 0.09 % vs Radau (docs/theory/hydraulics.md)"}
   p_guard_max_Pa: {value: 1.0e9, source: "divergence guard (10 kbar is far beyond any physical state)"}

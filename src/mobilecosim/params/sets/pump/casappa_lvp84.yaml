@@ -16,7 +16,7 @@ parameters:
   torque_hydrodynamic_Ch_1: {value: 5.0, source: "assumed Schloesser hydrodynamic term, a few percent of torque at 2300 r/min low pressure"}
   torque_constant_Nm: {value: 5.0, source: "assumed seal and bearing drag"}
   swash_inertia_kg_m2: {value: 3.0e-3, source: "assumed, hydraulics.md order 2-5e-3 kg m2"}
-  swash_damping_Nms_rad: {value: 2.0, source: "assumed (paper identified c from a step test, value not published)"}
+  swash_damping_Nms_rad: {value: 5.0, source: "assumed (paper identified c from a step test, value not published); with the FC notch width gives a stable LS loop over the study grid"}
   swash_stop_stiffness_Nm_rad: {value: 1.0e5, source: "assumed contact stiffness: 1e-3 rad deflection at 100 N m"}
   swash_stop_damping_Nms_rad: {value: 20.0, source: "assumed, about 0.6 of critical damping of the contact"}
   actuator_area_m2: {value: 2.54e-4, source: "assumed 18 mm control piston"}
