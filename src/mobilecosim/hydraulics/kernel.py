@@ -16,8 +16,12 @@ Accumulators ``acc`` (ACC_*, added to, never reset here): energies [J] (shaft wo
     pilot flow work p_D Q_pilot), volumes [m^3] (pump outlet, through the valve), elapsed steps, and a status:
     ACC_STATUS = 0 ok, 1 non-finite state, 2 state out of its physical range; then ACC_FAIL_STEP (step index in
     this call) and ACC_FAIL_INDEX (state index) say where. The kernel never raises.
-Solvers (P_METHOD): METHOD_ROSENBROCK_EULER (linearly implicit Euler, exact Jacobian each step),
-    METHOD_ROS2 (2-stage L-stable Rosenbrock, Verwer et al. 1999), METHOD_EULER (explicit Euler, the paper's).
+Solvers (P_METHOD): METHOD_EXTRAPOLATED (default: Richardson-extrapolated linearly implicit Euler, 2nd order,
+    L-stable: x = 2 LIE(h/2)∘LIE(h/2) - LIE(h), exact Jacobian), METHOD_ROSENBROCK_EULER (linearly implicit Euler,
+    exact Jacobian each step), METHOD_ROS2 (2-stage L-stable Rosenbrock, Verwer et al. 1999; inaccurate at the
+    non-smooth events of this circuit, kept for comparison), METHOD_EULER (explicit Euler, the paper's).
+Linear systems (I - g J) d = r are solved by :func:`solve_structured` (Schur complement of the 2x2 mechanical
+    blocks, 4x4 pressure system), exact for the sparsity of this Jacobian.
 """
 
 from __future__ import annotations
@@ -491,10 +495,16 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         elif method == METHOD_ROSENBROCK_EULER:
             ok = _lie_step(x, p, tab, omega, u, h, f, J, aux, S, E, k1)
         elif method == METHOD_EXTRAPOLATED:
+            # one h step and the first h/2 step share f and J at the start of the step
+            rhs_jac(x, p, tab, omega, u, f, J, aux, True)
             for i in range(N_X):
-                xs[i] = x[i]
-            ok = _lie_step(xs, p, tab, omega, u, h, f, J, aux, S, E, k1)
-            ok = ok and _lie_step(x, p, tab, omega, u, 0.5 * h, f2, J, aux2, S, E, k1)
+                k1[i] = h * f[i]
+                f2[i] = 0.5 * h * f[i]
+            ok = solve_structured(J, h, k1, S, E)
+            ok = ok and solve_structured(J, 0.5 * h, f2, S, E)
+            for i in range(N_X):
+                xs[i] = x[i] + k1[i]
+                x[i] += f2[i]
             ok = ok and _lie_step(x, p, tab, omega, u, 0.5 * h, f2, J, aux2, S, E, k1)
             for i in range(N_X):
                 x[i] = 2.0 * x[i] - xs[i]
