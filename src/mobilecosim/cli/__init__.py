@@ -17,6 +17,10 @@ def _register() -> None:
     app.add_typer(_engine.app, name="engine", help="Crank-angle Diesel engine model: full-load curve, single points.")
     app.add_typer(_hyd.pump_app, name="pump", help="Load-sensing axial piston pump: steady operating points, maps.")
     app.add_typer(_hyd.hyd_app, name="hydraulics", help="Hydraulic circuit transient tests and solvers.")
+    from mobilecosim.cli import cosim as _cosim
+
+    app.command("simulate")(_cosim.simulate_cmd)
+    app.add_typer(_cosim.gov_app, name="governor", help="Engine speed governor: Ziegler-Nichols tuning, load-step check.")
 
 
 @app.command()

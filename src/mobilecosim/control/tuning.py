@@ -7,6 +7,8 @@ ultimate period Tu), then set a PI controller to Kp = 0.45 Ku, Ti = Tu/1.2.
 The search is automated: :func:`oscillation_growth` measures the growth per period of a P-only response from the
 successive peaks of the deviation, and :func:`find_ultimate_gain` brackets and bisects the gain where the growth is
 one (neither growing nor decaying).
+The growth is measured by fitting a damped sinusoid, so that measurement noise (the firing pulsation left over in
+the speed signal) does not decide it.
 """
 
 from __future__ import annotations
@@ -28,39 +30,69 @@ class Oscillation:
     n_peaks: int
 
 
-def oscillation_growth(t: np.ndarray, y: np.ndarray, t_from: float = 0.0) -> Oscillation:
-    """Growth factor per period and period of the oscillation of ``y``, after ``t_from``.
+def oscillation_growth(t: np.ndarray, y: np.ndarray, t_from: float = 0.0, t_to: float | None = None,
+                       f_max_hz: float | None = None) -> Oscillation:
+    """Growth factor per period and period of the dominant oscillation of ``y`` in [t_from, t_to].
 
-    The extremes of ``y`` between successive crossings of its mean are found (one per half period). The period is
-    the mean spacing of extremes of the same sign; the amplitude is taken peak-to-trough (so that an offset of the
-    mean does not bias it), and the growth per period is exp(slope * period) of a least-squares line through
-    log(amplitude) over time.
+    ``f_max_hz``: only oscillations below this frequency are considered (e.g. below the firing frequency, whose
+    forced residue in a speed signal is not the loop's own oscillation).
+
+    A damped sinusoid y = c + d t + A exp(s t) sin(w t + phi) is fitted by least squares (scipy curve_fit) with
+    the initial frequency from the FFT peak of the detrended signal; growth per period = exp(s 2 pi / w).
+    A fit is robust to the small residue of the firing pulsation that a zero-crossing count is not.
     """
-    sel = t >= t_from
+    from scipy.optimize import curve_fit
+
+    sel = (t >= t_from) & ((t <= t_to) if t_to is not None else True)
     t, y = t[sel], y[sel]
-    d = y - np.mean(y)
-    s = np.signbit(d)
-    cross = np.nonzero(s[1:] != s[:-1])[0] + 1
-    if cross.size < 6:
+    if t.size < 16:
         return Oscillation(0.0, float("nan"), 0)
-    pt, pv = [], []
-    for a, b in zip(cross[:-1], cross[1:]):
-        i = a + int(np.argmax(np.abs(d[a:b])))
-        pt.append(t[i])
-        pv.append(y[i])
-    pt, pv = np.array(pt), np.array(pv)
-    period = float(np.mean(pt[2:] - pt[:-2]))
-    amp = np.abs(np.diff(pv))
-    tm = 0.5 * (pt[1:] + pt[:-1])
-    ok = amp > 0
-    if ok.sum() < 3:
-        return Oscillation(0.0, period, int(ok.sum()))
-    slope = np.polyfit(tm[ok], np.log(amp[ok]), 1)[0]
-    return Oscillation(float(np.exp(slope * period)), period, int(ok.sum()))
+    tt = t - t[0]
+    lin = np.polyfit(tt, y, 1)
+    d = y - np.polyval(lin, tt)
+    if np.max(np.abs(d)) == 0.0:
+        return Oscillation(0.0, float("nan"), 0)
+    dt = float(np.median(np.diff(tt)))
+    spec = np.abs(np.fft.rfft(d * np.hanning(d.size)))
+    freqs = np.fft.rfftfreq(d.size, dt)
+    band = freqs < (f_max_hz if f_max_hz is not None else np.inf)
+    band[0] = False
+    if not band.any():
+        return Oscillation(0.0, float("nan"), 0)
+    k = int(np.argmax(np.where(band, spec, -1.0)))
+    w0 = 2 * np.pi * freqs[k]
+    w_hi = 2 * np.pi * f_max_hz if f_max_hz is not None else np.inf
+    a0 = float(np.max(np.abs(d)))
+
+    def model(x, c, dd, A, s, w, ph):
+        return c + dd * x + A * np.exp(np.clip(s * x, -700.0, 700.0)) * np.sin(w * x + ph)
+
+    best = None
+    for ph0 in (0.0, np.pi / 2, np.pi, 3 * np.pi / 2):
+        for s0 in (-2.0 * w0 / (2 * np.pi), 0.0):
+            try:
+                lo = [-np.inf, -np.inf, -np.inf, -np.inf, 0.0, -np.inf]
+                hi = [np.inf, np.inf, np.inf, np.inf, w_hi, np.inf]
+                popt, _ = curve_fit(model, tt, y, p0=[lin[1], lin[0], a0, s0, min(w0, 0.99 * w_hi), ph0],
+                                    bounds=(lo, hi), maxfev=4000)
+            except (RuntimeError, ValueError):
+                continue
+            r = float(np.sum((model(tt, *popt) - y) ** 2))
+            if best is None or r < best[0]:
+                best = (r, popt)
+    if best is None:
+        return Oscillation(0.0, float("nan"), 0)
+    _, (c, dd, A, s, w, ph) = best
+    w = abs(w)
+    if w <= 0:
+        return Oscillation(0.0, float("nan"), 0)
+    period = 2 * np.pi / w
+    return Oscillation(float(np.exp(s * period)), float(period), int(tt[-1] / period))
 
 
 def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]], k_start: float,
-                       *, t_from: float = 0.0, rel_tol: float = 0.01, max_iter: int = 40) -> tuple[float, float]:
+                       *, t_from: float = 0.0, t_to: float | None = None, f_max_hz: float | None = None,
+                       rel_tol: float = 0.01, max_iter: int = 40) -> tuple[float, float]:
     """Ultimate gain Ku and period Tu of a P-only loop.
 
     ``response(K)`` runs the loop with proportional gain K (a small disturbance excites it) and returns (t, y);
@@ -72,7 +104,7 @@ def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]
             t, y = response(k)
         except SimulationError:       # the loop left its range: it grows
             return float("inf"), float("nan")
-        osc = oscillation_growth(t, y, t_from=t_from)
+        osc = oscillation_growth(t, y, t_from=t_from, t_to=t_to, f_max_hz=f_max_hz)
         return osc.growth_per_period, osc.period_s
 
     lo, hi = None, None
@@ -136,3 +168,19 @@ def load_step_metrics(t: np.ndarray, speed_rpm: np.ndarray, t_step: float, targe
         last = np.nonzero(outside)[0][-1]
         rec = float(ta[min(last + 1, ta.size - 1)] - t_step)
     return LoadStepMetrics(float(over), float(sse), rec, final, ext)
+
+
+def segment_mean(t: np.ndarray, y: np.ndarray, window_s: float) -> np.ndarray:
+    """Mean of ``y`` over the trailing window of ``window_s`` at every sample (exact for piecewise-constant y).
+
+    Used on the shaft speed with the firing interval as the window, it is the segment-time speed an ECU measures
+    (angle travelled / time) and removes the firing pulsation completely. Samples closer than ``window_s`` to the
+    start average over what is there.
+    """
+    h = np.diff(t, append=t[-1] + (t[-1] - t[-2] if t.size > 1 else 1.0))
+    cum = np.concatenate([[0.0], np.cumsum(y * h)])
+    tt = np.concatenate([[t[0]], t + h])
+    t_end = t + h
+    t_start = np.maximum(t_end - window_s, t[0])
+    area = np.interp(t_end, tt, cum) - np.interp(t_start, tt, cum)
+    return area / (t_end - t_start)

@@ -11,9 +11,11 @@ Time is an integer tick count k; t_k = t0 + k*h (never t += h). Per tick, in thi
 5. shaft: omega <- omega + h*(T_eng - T_pump - T_ext)/J;
 6. record one row.
 
-The component kernels are passed as first-class numba functions so that (a) the wiring is data (a test or a later
-FMU wrapper passes other kernels with the same signature), and (b) numba's cache is invalidated when a kernel
-changes (a kernel imported as a global would leave a stale cached loop behind).
+The component kernels are passed as first-class numba functions so that the wiring is data (a test or a later
+FMU wrapper passes other kernels with the same signature). ``run_ticks`` itself is not cached on disk: numba's
+cache index cannot hold signatures that contain dispatcher types across processes ("underlying object has
+vanished"), and a cached loop would not see changes in the kernels it calls. It compiles in about 2 s per process
+(the component kernels themselves are cached).
 """
 
 from __future__ import annotations
@@ -78,7 +80,7 @@ def interp_profile(pt, pv, n, t):
     return pv[lo] + w * (pv[hi] - pv[lo])
 
 
-@njit(cache=True)
+@njit(cache=False)
 def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
               hyd_fn, hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx,
               flfuel_fn, soi_fn,

@@ -15,6 +15,7 @@ from typing import Callable
 import numpy as np
 import xarray as xr
 
+from mobilecosim.control.governor import Governor
 from mobilecosim.cosim import kernel as K
 from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.units import RPM_RAD_S
@@ -108,11 +109,13 @@ class Master:
     def run(self, duration_s: float, omega0_rad_s: float, profiles: list[Profile], *, rack0: float,
             chunk_ticks: int = 500, progress: Callable[[int, int], None] | None = None,
             stop: Callable[[xr.Dataset], bool] | None = None, t0_s: float = 0.0,
-            state: dict | None = None) -> RunResult:
+            state: dict | None = None, omega_history_rad_s: float | None = None) -> RunResult:
         """Run ``duration_s`` of physical time from the given start; returns the recorded signals.
 
         ``stop(ds_so_far)`` is called after each chunk; returning True ends the run early (e.g. steady state reached).
-        ``state`` may carry arrays from a previous run to continue it (keys as in ``RunResult.data.attrs['final']``).
+        ``state`` may carry arrays from a previous run to continue it (keys as in ``RunResult.final_state``).
+        ``omega_history_rad_s``: the mean speed the governor's speed history is filled with (steady running before
+        the start); default ``omega0_rad_s``.
         """
         n_total = int(round(duration_s / self.h))
         if n_total < 1:
@@ -136,7 +139,8 @@ class Master:
             rec_sig = cir.record
             rec_idx = np.array([r[1] for r in rec_sig], dtype=np.int64)
             h_names = cir.acc_names
-        gov_s = np.array(st.get("governor", [rack0]), dtype=float)
+        gov_s = np.array(st["governor"], dtype=float) if "governor" in st else Governor.initial_state(
+            rack0, omega0_rad_s if omega_history_rad_s is None else omega_history_rad_s, self.h)
         shaft = np.array(st.get("shaft", [omega0_rad_s]), dtype=float)
         m_acc = np.zeros(K.MA_SIZE)
         pt, pv, pn, pd = pack_profiles(profiles)

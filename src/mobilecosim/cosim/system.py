@@ -1,0 +1,294 @@
+"""The paper's coupled system (Fig. 13): engine + governor + shaft + load-sensing pump circuit.
+
+:class:`CoupledSystem` assembles the components from parameter sets, hands them to the :class:`Master` as kernel
+blocks, and adds what a user of the coupled model needs: scenario runs with named signals and an energy balance
+(:meth:`simulate`), and runs to a verified steady state at a working point (:meth:`run_steady`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from mobilecosim import __version__
+from mobilecosim.control.governor import Governor
+from mobilecosim.cosim import kernel as CK
+from mobilecosim.cosim.master import CircuitBlock, EngineBlock, Master, Profile
+from mobilecosim.cosim.scenario import Scenario
+from mobilecosim.driveline.shaft import ShaftParams, load_shaft
+from mobilecosim.engine import kernel as EK
+from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, DEFAULT_OUTER_STEP_S, Engine
+from mobilecosim.errors import InputError, SimulationError
+from mobilecosim.hydraulics import kernel as HK
+from mobilecosim.hydraulics.circuit import Circuit
+from mobilecosim.units import BAR_PA, L_MIN_M3_S, MG_KG, RPM_RAD_S
+
+DEG = math.pi / 180.0
+FOUR_PI = 4.0 * math.pi   # crank angle of one four-stroke cycle [rad]
+
+ENGINE_ACC_NAMES = ["fuel_energy_J", "indicated_work_J", "friction_work_J", "wall_heat_J", "exhaust_enthalpy_J",
+                    "fuel_burned_kg", "air_in_kg", "exhaust_out_kg", "time_s", "T_em_dt_K_s", "pmax_Pa", "status",
+                    "fuel_injected_kg", "inner_steps", "brake_work_J", "air_trapped_kg", "manifold_heat_J"]
+HYD_ACC_NAMES = ["shaft_work_J", "hydraulic_work_J", "load_work_J", "valve_loss_J", "pump_loss_J", "pilot_work_J",
+                 "pump_volume_m3", "valve_volume_m3", "steps", "status", "fail_step", "fail_index"]
+HYD_RECORD = [("p_delivery_bar", HK.X_PD, 1.0 / BAR_PA, "bar"), ("p_load_bar", HK.X_PL, 1.0 / BAR_PA, "bar"),
+              ("p_ls_line_bar", HK.X_PLS, 1.0 / BAR_PA, "bar"), ("p_actuator_bar", HK.X_PACT, 1.0 / BAR_PA, "bar"),
+              ("swash_angle_rad", HK.X_ALPHA, 1.0, "rad")]
+
+
+@dataclass
+class SteadyResult:
+    """A (working point, speed) run to a verified steady state; averages over the last window."""
+
+    status: str                 # 'ok' | 'not_settled' | 'infeasible_power'
+    fuel_rate_g_s: float
+    engine_torque_Nm: float
+    pump_torque_Nm: float
+    rack_1: float
+    speed_mean_rpm: float
+    p_delivery_bar: float
+    margin_bar: float
+    delivered_flow_l_min: float
+    shaft_power_kW: float
+    settle_time_s: float        # simulated time at which the criterion was first met
+    sim_time_s: float
+
+
+class CoupledSystem:
+    """Engine, governor, shaft and circuit on one shaft, solved by the multi-rate master.
+
+    h_s: macro step (engine/ECU) [s]; hyd_dt_s: hydraulic step [s] (h_s must be an integer multiple);
+    ca_step_deg: engine inner crank-angle step [deg CA].
+    """
+
+    def __init__(self, engine: Engine, circuit: Circuit, governor: Governor, shaft: ShaftParams, *,
+                 h_s: float = DEFAULT_OUTER_STEP_S, hyd_dt_s: float | None = None,
+                 ca_step_deg: float = DEFAULT_CA_STEP_DEG):
+        self.engine, self.circuit, self.governor, self.shaft = engine, circuit, governor, shaft
+        self.h = float(h_s)
+        dt = circuit.dt_default_s if hyd_dt_s is None else float(hyd_dt_s)
+        n_sub = self.h / dt
+        if dt <= 0 or abs(n_sub - round(n_sub)) > 1e-6 * n_sub or round(n_sub) < 1:
+            raise InputError(f"hyd_dt_s={dt:g} s must divide the macro step h_s={self.h:g} s into whole steps")
+        self.n_sub = int(round(n_sub))
+        if not (0.05 <= ca_step_deg <= 5.0):
+            raise InputError(f"ca_step_deg={ca_step_deg:g} out of range, allowed [0.05, 5] deg CA")
+        self.ca_step_deg = float(ca_step_deg)
+        lo_e, hi_e = engine.speed_range_rpm
+        self.speed_limits_rpm = (max(shaft.speed_min_rpm, 0.0), shaft.speed_max_rpm)
+        self.engine_speed_range_rpm = (lo_e, hi_e)
+
+    @classmethod
+    def default(cls, *, engine: str = "yanmar_4tnv98", pump: str = "casappa_lvp84", circuit: str = "ls_default",
+                fluid: str = "iso_vg46_50C", governor: str = "default", driveline: str = "default",
+                method: str = "rosenbrock_euler", **kw) -> "CoupledSystem":
+        """The built-in system from shipped parameter-set names (or YAML paths)."""
+        return cls(Engine.from_set(engine), Circuit.from_sets(pump, circuit, fluid, method=method),
+                   Governor.from_set(governor), load_shaft(driveline), **kw)
+
+    def with_governor(self, governor: Governor) -> "CoupledSystem":
+        return CoupledSystem(self.engine, self.circuit, governor, self.shaft, h_s=self.h,
+                             hyd_dt_s=self.h / self.n_sub, ca_step_deg=self.ca_step_deg)
+
+    def set_names(self) -> dict:
+        return {"engine_set": self.engine.params.name, "pump_set": self.circuit.pump.name,
+                "circuit_set": self.circuit.circuit.name, "fluid_set": self.circuit.fluid.name,
+                "governor_set": self.governor.params.name, "driveline_set": self.shaft.name,
+                "software_version": __version__, "h_s": self.h, "hyd_dt_s": self.h / self.n_sub,
+                "hyd_method": self.circuit.method, "ca_step_deg": self.ca_step_deg}
+
+    # ---- blocks --------------------------------------------------------------------------------------------
+    def _engine_block(self, state: np.ndarray) -> EngineBlock:
+        p, tab = self.engine.kernel_args()
+        return EngineBlock(EK.engine_advance, p, tab, state, ENGINE_ACC_NAMES, EK.full_load_fuel_kg, EK.soi_rad,
+                           status_index=EK.A_STATUS, ca_step_rad=self.ca_step_deg * DEG)
+
+    def _circuit_block(self, x: np.ndarray, u: np.ndarray) -> CircuitBlock:
+        p, tab = self.circuit.kernel_args()
+        return CircuitBlock(HK.circuit_advance, p, tab, x, u,
+                            {"valve_area_m2": HK.U_VALVE_AREA, "p_load_Pa": HK.U_P_LOAD}, record=HYD_RECORD,
+                            acc_names=HYD_ACC_NAMES, status_index=HK.ACC_STATUS, n_sub=self.n_sub,
+                            state_names=list(self.circuit.state_names))
+
+    def master(self, e_state, x, u, pump: bool = True) -> Master:
+        return Master(self._engine_block(e_state), self._circuit_block(x, u) if pump else None,
+                      self.governor.kernel_args(), self.shaft.inertia_kg_m2, self.speed_limits_rpm, h_s=self.h)
+
+    # ---- initial conditions ----------------------------------------------------------------------------------
+    def engine_state_at(self, speed_rpm: float, torque_Nm: float, *, cycles: int | None = None):
+        """(engine state, fuel mg) of a cyclic-converged engine point giving ``torque_Nm`` at ``speed_rpm``.
+
+        The fuel is found by a secant iteration on run_point torque (brake torque is nearly linear in fuel)."""
+        eng = self.engine
+        fl = eng.full_load_fuel_mg(speed_rpm)
+        f0, f1 = 0.3 * fl, 0.8 * fl
+        r0 = eng.run_point(speed_rpm, f0, ca_step_deg=self.ca_step_deg)
+        r1 = eng.run_point(speed_rpm, f1, ca_step_deg=self.ca_step_deg, state=r0.state)
+        for _ in range(6):
+            if abs(r1.torque_Nm - r0.torque_Nm) < 1e-9:
+                break
+            f2 = f1 + (torque_Nm - r1.torque_Nm) * (f1 - f0) / (r1.torque_Nm - r0.torque_Nm)
+            f2 = min(max(f2, 0.0), fl)
+            r0, r1 = r1, eng.run_point(speed_rpm, f2, ca_step_deg=self.ca_step_deg, state=r1.state)
+            f0, f1 = f1, f2
+            if abs(r1.torque_Nm - torque_Nm) < 1e-3 * max(abs(torque_Nm), 1.0) or f2 in (0.0, fl):
+                break
+        return r1.state, f1
+
+    def phase_corrected_speed(self, e0, x0, u0, omega_mean: float, rack0: float, profiles: list[Profile],
+                              pump: bool = True) -> float:
+        """Initial instantaneous speed [rad/s] whose engine-cycle mean is ``omega_mean``.
+
+        The engine state of a converged point starts at a fixed crank phase, where the instantaneous speed of
+        steady running differs from its cycle mean by the firing ripple. One engine cycle at constant rack
+        (governor gains zero) from ``omega_mean`` measures that offset; starting from the corrected speed
+        the run begins in steady running instead of with a ripple-sized speed step."""
+        m = self.master(e0, x0, u0, pump=pump)
+        gp = m.gov_p.copy()
+        gp[0] = gp[1] = 0.0
+        m.gov_p = gp
+        n = max(2, int(round(FOUR_PI / omega_mean / self.h)))
+        res = m.run(n * self.h, omega_mean, profiles, rack0=rack0, omega_history_rad_s=omega_mean)
+        w = res.data.speed_rpm.values * RPM_RAD_S
+        return float(omega_mean - (np.mean(w) - omega_mean))
+
+    # ---- scenario runs ---------------------------------------------------------------------------------------
+    def _profiles(self, sc: Scenario) -> tuple[list[Profile], float, float, float]:
+        prof = []
+        ts = sc.profile("target_speed_rpm")
+        prof.append(Profile(ts[:, 0], ts[:, 1] * RPM_RAD_S, CK.DEST_TARGET_SPEED))
+        te = sc.profile("external_torque_Nm")
+        prof.append(Profile(te[:, 0], te[:, 1], CK.DEST_EXT_TORQUE))
+        pl = sc.profile("load_pressure_bar")
+        prof.append(Profile(pl[:, 0], pl[:, 1] * BAR_PA, CK.DEST_HYD_U0 + HK.U_P_LOAD))
+        if sc.valve_opening_1 is not None:
+            vo = sc.profile("valve_opening_1")
+            area = vo[:, 1] * self.circuit.circuit.valve_area_max_m2
+        else:
+            vo = sc.profile("flow_demand_l_min") if sc.flow_demand_l_min is not None else np.array([[0.0, 0.0]])
+            area = np.array([self.circuit.valve_area_for_flow(q * L_MIN_M3_S) for q in vo[:, 1]])
+        prof.append(Profile(vo[:, 0], area, CK.DEST_HYD_U0 + HK.U_VALVE_AREA))
+        q0 = float(vo[0, 1]) if sc.valve_opening_1 is None else None
+        return prof, float(ts[0, 1]), float(pl[0, 1]), (q0 if q0 is not None else float(area[0]))
+
+    def simulate(self, sc: Scenario, progress=None) -> xr.Dataset:
+        """Run a scenario from a steady start at its initial conditions; returns named signals with units.
+
+        The start: the circuit at its algebraic steady state for the initial valve and load, the engine at the
+        cyclic-converged point that carries the initial pump (+ external) torque, the governor integrator preset
+        to that fuel (bumpless), the shaft at the initial speed.
+        """
+        prof, n0, pl0_bar, v0 = self._profiles(sc)
+        n_init = sc.initial_speed_rpm or n0
+        lo, hi = self.engine_speed_range_rpm
+        if not (lo <= n_init <= hi):
+            raise InputError(f"initial speed {n_init:g} r/min outside the engine's range [{lo:g}, {hi:g}] r/min")
+        omega0 = n_init * RPM_RAD_S
+        if sc.valve_opening_1 is None:
+            x0, u0 = self.circuit.initial_state(pl0_bar * BAR_PA, v0 * L_MIN_M3_S, omega0)
+        else:
+            u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, valve_area_m2=v0)
+            x0 = self.circuit.solve_steady(u0, omega0)
+        t_pump0 = self.circuit.outputs(x0, omega0, u0)[HK.AUX_TORQUE] if sc.pump else 0.0
+        t_ext0 = float(sc.profile("external_torque_Nm")[0, 1])
+        e0, fuel0 = self.engine_state_at(n_init, t_pump0 + t_ext0)
+        rack0 = fuel0 / self.engine.full_load_fuel_mg(n_init)
+        omega_start = self.phase_corrected_speed(e0, x0, u0, omega0, rack0, prof, pump=sc.pump)
+        m = self.master(e0, x0, u0, pump=sc.pump)
+        res = m.run(sc.duration_s, omega_start, prof, rack0=rack0, progress=progress, omega_history_rad_s=omega0)
+        ds = self._derive(res.data)
+        ds.attrs.update(self.set_names())
+        ds.attrs["scenario"] = sc.model_dump_json()
+        ds.attrs.update(self.energy_balance(ds, e0, res.final_state["engine"], x0, res.final_state["circuit"],
+                                            omega_start, res.final_state["shaft"][0], pump=sc.pump))
+        return ds
+
+    def _derive(self, ds: xr.Dataset) -> xr.Dataset:
+        """Rates and derived signals from the cumulative accumulators."""
+        h = self.h
+
+        def rate(name):
+            v = ds[name].values
+            return np.diff(np.concatenate([[0.0], v])) / h
+
+        ds["fuel_rate_g_s"] = ("time_s", rate("engine_acc_fuel_injected_kg") * 1e3,
+                               {"units": "g/s", "long_name": "fuel mass flow injected"})
+        if "hyd_acc_valve_volume_m3" in ds:
+            ds["flow_l_min"] = ("time_s", rate("hyd_acc_valve_volume_m3") / L_MIN_M3_S,
+                                {"units": "l/min", "long_name": "flow through the control valve to the load"})
+            ds["pump_flow_l_min"] = ("time_s", rate("hyd_acc_pump_volume_m3") / L_MIN_M3_S,
+                                     {"units": "l/min", "long_name": "pump outlet flow"})
+            ds["swash_fraction_1"] = ("time_s", ds.swash_angle_rad.values / self.circuit.pump.alpha_max_rad,
+                                      {"units": "1", "long_name": "swash angle / maximum"})
+            ds["margin_bar"] = ("time_s", ds.p_delivery_bar.values - ds.p_load_bar.values,
+                                {"units": "bar", "long_name": "delivery minus load pressure"})
+        ds["shaft_power_kW"] = ("time_s", ds.pump_torque_Nm.values * ds.speed_rpm.values * RPM_RAD_S / 1e3,
+                                {"units": "kW", "long_name": "pump shaft power"})
+        return ds
+
+    # ---- energy bookkeeping -------------------------------------------------------------------------------------
+    def _engine_content_J(self, st: np.ndarray) -> float:
+        n = self.engine.n_cylinders
+        return float(sum(st[EK.vol_base(v) + EK.V_E] for v in range(2 + n)))
+
+    def _oil_energy_J(self, p_Pa: float) -> float:
+        """Elastic energy in the delivery volume at gauge pressure p: V_D * integral_0^p p'/beta(p') dp' [J]."""
+        from mobilecosim.hydraulics.fluid import Fluid
+
+        grid = np.linspace(0.0, max(p_Pa, 0.0), 2001)
+        beta = Fluid(self.circuit.fluid).bulk_modulus_Pa(grid)
+        return float(self.circuit.circuit.delivery_volume_m3 * np.trapezoid(grid / beta, grid))
+
+    def energy_balance(self, ds: xr.Dataset, e0, e1, x0, x1, omega0, omega1, pump=True) -> dict:
+        """Energy bookkeeping over a run [J] and its closure error (percent of the fuel energy).
+
+        fuel energy released = wall heat + exhaust enthalpy + manifold heat + change of gas internal energy
+                               + indicated work;
+        indicated work = friction + brake;  brake = pump shaft + external + change of shaft kinetic energy;
+        pump shaft = load + valve loss + pilot + pump losses + change of energy stored in the oil volumes.
+        Each link is checked, and the chain from fuel to the sinks is closed in one figure.
+        """
+        last = {k: float(ds[k].values[-1]) for k in ds.data_vars if k.startswith(("engine_acc_", "hyd_acc_"))}
+        q_fuel = last["engine_acc_fuel_energy_J"]
+        w_ind = last["engine_acc_indicated_work_J"]
+        w_fric = last["engine_acc_friction_work_J"]
+        q_wall = last["engine_acc_wall_heat_J"]
+        h_exh = last["engine_acc_exhaust_enthalpy_J"]
+        q_man = last["engine_acc_manifold_heat_J"]
+        w_brake = last["engine_acc_brake_work_J"]
+        du_gas = self._engine_content_J(e1) - self._engine_content_J(e0)
+        J = self.shaft.inertia_kg_m2
+        dke = 0.5 * J * (omega1 ** 2 - omega0 ** 2)
+        w_shaft_eng = ds.attrs["shaft_work_engine_J"]
+        w_shaft_pump = ds.attrs["shaft_work_pump_J"]
+        w_ext = ds.attrs["shaft_work_external_J"]
+        out = {"energy_fuel_J": q_fuel, "energy_indicated_J": w_ind, "energy_friction_J": w_fric,
+               "energy_wall_heat_J": q_wall, "energy_exhaust_J": h_exh, "energy_manifold_heat_J": q_man,
+               "energy_gas_content_change_J": du_gas, "energy_brake_J": w_brake,
+               "energy_pump_shaft_J": w_shaft_pump, "energy_external_J": w_ext,
+               "energy_kinetic_change_J": dke}
+        sinks = q_wall + h_exh + q_man + du_gas + w_fric + w_ext + dke
+        if pump:
+            w_load = last["hyd_acc_load_work_J"]
+            w_valve = last["hyd_acc_valve_loss_J"]
+            w_pilot = last["hyd_acc_pilot_work_J"]
+            w_ploss = last["hyd_acc_pump_loss_J"]
+            w_hyd = last["hyd_acc_hydraulic_work_J"]
+            # energy stored by compressing the oil of the delivery volume, from its pressures at start and end
+            de_oil = self._oil_energy_J(x1[HK.X_PD]) - self._oil_energy_J(x0[HK.X_PD])
+            out.update({"energy_load_J": w_load, "energy_valve_loss_J": w_valve, "energy_pilot_J": w_pilot,
+                        "energy_pump_loss_J": w_ploss, "energy_hydraulic_J": w_hyd,
+                        "energy_oil_storage_J": de_oil})
+            sinks += w_load + w_valve + w_pilot + w_ploss + de_oil
+            out["hydraulic_link_error_pct"] = 100.0 * abs(w_hyd - (w_load + w_valve + w_pilot + de_oil)) / max(abs(w_hyd), 1.0)
+            out["pump_shaft_link_error_pct"] = 100.0 * abs(w_shaft_pump - last["hyd_acc_shaft_work_J"]) / max(abs(w_shaft_pump), 1.0)
+        # links
+        out["engine_link_error_pct"] = 100.0 * abs(q_fuel - (q_wall + h_exh + q_man + du_gas + w_ind)) / max(q_fuel, 1.0)
+        out["brake_link_error_pct"] = 100.0 * abs(w_brake - w_shaft_eng) / max(abs(w_brake), 1.0)
+        out["shaft_link_error_pct"] = 100.0 * abs(w_brake - (w_shaft_pump + w_ext + dke)) / max(abs(w_brake), 1.0)
+        out["energy_balance_error_pct"] = 100.0 * abs(q_fuel - sinks) / max(q_fuel, 1.0)
+        return out

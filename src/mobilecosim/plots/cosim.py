@@ -1,0 +1,96 @@
+"""Time-history figures of a coupled run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from mobilecosim.control.tuning import segment_mean  # noqa: E402
+
+
+def _cycle_mean(ds: xr.Dataset, var: str) -> np.ndarray:
+    """Mean over one engine cycle (720 deg CA at the run's mean speed), to show trends under the firing ripple."""
+    t = ds.time_s.values
+    n = float(np.mean(ds.speed_rpm.values))
+    return segment_mean(t, ds[var].values, 120.0 / max(n, 1.0))
+
+
+def run_figure(ds: xr.Dataset, path: Path, title: str = "") -> Path:
+    """Six panels: speed, torques, fuel rate, pressures, flow, swash fraction. Thin: per tick; thick: cycle mean."""
+    t = ds.time_s.values
+    fig, ax = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
+    a = ax[0, 0]
+    a.plot(t, ds.speed_rpm, lw=0.4, color="C0", alpha=0.5, label="shaft (per tick)")
+    a.plot(t, _cycle_mean(ds, "speed_rpm"), color="C0", label="cycle mean")
+    a.plot(t, ds.target_speed_rpm, "--", color="k", lw=1, label="target")
+    a.set_ylabel("speed [r/min]")
+    a.legend(fontsize=7)
+    a = ax[0, 1]
+    a.plot(t, _cycle_mean(ds, "engine_torque_Nm"), label="engine (cycle mean)")
+    a.plot(t, _cycle_mean(ds, "pump_torque_Nm"), label="pump")
+    if np.any(ds.external_torque_Nm.values != 0):
+        a.plot(t, ds.external_torque_Nm, label="external")
+    a.set_ylabel("torque [N m]")
+    a.legend(fontsize=7)
+    a = ax[1, 0]
+    a.plot(t, _cycle_mean(ds, "fuel_rate_g_s"), label="fuel rate (cycle mean)")
+    a.set_ylabel("fuel [g/s]")
+    a2 = a.twinx()
+    a2.plot(t, ds.rack_1, color="C3", lw=0.6)
+    a2.set_ylabel("rack [-]", color="C3")
+    if "p_delivery_bar" in ds:
+        a = ax[1, 1]
+        a.plot(t, ds.p_delivery_bar, label="delivery")
+        a.plot(t, ds.p_load_bar, label="load")
+        a.set_ylabel("pressure [bar]")
+        a.legend(fontsize=7)
+        a = ax[2, 0]
+        a.plot(t, _cycle_mean(ds, "flow_l_min"), label="to load")
+        a.plot(t, _cycle_mean(ds, "pump_flow_l_min"), label="pump outlet")
+        a.set_ylabel("flow [l/min]")
+        a.legend(fontsize=7)
+        a = ax[2, 1]
+        a.plot(t, ds.swash_fraction_1)
+        a.set_ylabel("swash angle / max [-]")
+    for a in ax[-1]:
+        a.set_xlabel("time [s]")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+def governor_figure(traces: dict[str, xr.Dataset], path: Path, specs: dict) -> Path:
+    """Load rejection and acceptance: measured (segment-time) speed and rack."""
+    fig, ax = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+    for j, (kind, d) in enumerate(traces.items()):
+        t = d.time_s.values
+        a = ax[0, j]
+        a.plot(t, d.speed_rpm, lw=0.3, alpha=0.5, label="shaft (per tick)")
+        a.plot(t, d.speed_measured_rpm, label="measured (segment time)")
+        tgt = float(d.target_speed_rpm.values[0])
+        a.axhline(tgt * (1 + specs["max_overshoot_pct"] / 100), color="C3", ls=":", label="overshoot limit")
+        a.axhspan(tgt * 0.99, tgt * 1.01, color="0.85", label="recovery band +-1 %")
+        a.set_title(f"load {kind}", fontsize=10)
+        a.set_ylabel("speed [r/min]")
+        a.legend(fontsize=7)
+        ax[1, j].plot(t, d.rack_1)
+        ax[1, j].set_ylabel("rack [-]")
+        ax[1, j].set_xlabel("time [s]")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

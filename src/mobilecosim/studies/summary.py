@@ -1,0 +1,24 @@
+"""Summary figures of a coupled run (the `simulate` command's printout)."""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+
+def run_summary(ds: xr.Dataset, wall_s: float) -> dict:
+    """fuel_g, mean shaft power, hydraulic energy to the load, real-time ratio, energy balance error."""
+    t_phys = float(ds.time_s.size * ds.attrs["h_s"])
+    out = {
+        "duration_s": t_phys,
+        "fuel_g": float(ds.engine_acc_fuel_injected_kg.values[-1] * 1e3),
+        "mean_shaft_power_kW": float(ds.attrs.get("energy_pump_shaft_J", 0.0) / t_phys / 1e3),
+        "hydraulic_energy_load_kJ": float(ds.attrs.get("energy_load_J", 0.0) / 1e3),
+        "mean_speed_rpm": float(np.mean(ds.speed_rpm.values)),
+        "realtime_ratio": float(ds.attrs["realtime_ratio"]),
+        "wall_s": float(wall_s),
+        "energy_balance_error_pct": float(ds.attrs["energy_balance_error_pct"]),
+        "shaft_held_speed_residual_pct_of_brake": float(100.0 * ds.attrs["kinetic_energy_residual_J"]
+                                                        / max(abs(ds.attrs["energy_brake_J"]), 1.0)),
+    }
+    return out
