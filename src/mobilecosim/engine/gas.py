@@ -139,13 +139,13 @@ def _coef(th, off, y, T):
     return off + TH_AIR_HIGH, off + TH_D_HIGH
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gas_constant(th, off, y):
     """Specific gas constant [J/(kg K)] of the mixture with burned-fuel fraction y; ``th[off:]`` is the thermo block."""
     return th[off + TH_R_AIR] + y * th[off + TH_D_R]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def h_cp(th, off, y, T):
     """Sensible enthalpy [J/kg] and cp [J/(kg K)] at temperature T [K] and burned-fuel fraction y [-]."""
     a, d = _coef(th, off, y, T)
@@ -164,7 +164,7 @@ NEWTON_DT_TOL_K = 1.0e-3   # stop when the Newton correction is below this; the 
 NEWTON_MAX_IT = 50
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def temperature_from_u(th, off, y, u, T_guess):
     """Temperature [K] at which the sensible internal energy is ``u`` [J/kg] (Newton from ``T_guess``).
 

@@ -191,114 +191,115 @@ def _exchange(cda, pa, Ta, Ra, ga, ya, ha, pb, Tb, Rb, gb, yb, hb, dplam):
     return -md, -md * hb, -md * yb
 
 
-@njit(cache=True, inline="always")
-def _rates(p, nv, ncyl, m, E, F, T, V, aiv, aev, phase, pref, tref, vref, sp, amb,
-           dm, dE, dF, qw, pres, bnd, mdv, hh, RR, gg, yy, Uc, Cv, wpre):
+@njit(cache=True)
+def _rates(p, w, nv, ncyl, om, oE, oF, oT, oV, oaiv, oaev, ophase, opref, otref, ovref, sp, oamb,
+           odm, odE, odF, oqw, opres, obnd, omdv, ohh, oRR, ogg, oyy, oUc, oCv, wpre):
     """Right-hand sides (without the p dV work and combustion sources, which the step applies as increments).
 
-    Fills dm, dE, dF [per s], qw (wall heat rate per cylinder [W]), pres [Pa], bnd = (mdot_af_in, H_af_in,
+    All arrays live in the flat work array ``w`` at the given offsets (one array argument: numba reference
+    counting per array argument and per view costs atomic operations in the hot loop). Fills dm, dE, dF [per s], qw (wall heat rate per cylinder [W]), pres [Pa], bnd = (mdot_af_in, H_af_in,
     mdot_ex_out, H_ex_out, exhaust-manifold heat loss), mdv (intake/exhaust valve flows of cylinder 0). Returns False on a bad state.
     """
     th_off = P_TH
     dplam = p[P_DP_LAM]
     # volume properties
     for v in range(nv):
-        dm[v] = 0.0
-        dE[v] = 0.0
-        dF[v] = 0.0
+        w[odm + v] = 0.0
+        w[odE + v] = 0.0
+        w[odF + v] = 0.0
     ok = True
     for v in range(nv):
-        mv = m[v]
+        mv = w[om + v]
         if not (mv > 0.0):
             return False
-        y = F[v] / mv
+        y = w[oF + v] / mv
         if y < 0.0:
             y = 0.0
-        u = E[v] / mv
+        u = w[oE + v] / mv
         # start Newton from a first-order extrapolation with the cached u and cv of the last solve
-        Tg = T[v] + (u - Uc[v]) / Cv[v]
+        Tg = w[oT + v] + (u - w[oUc + v]) / w[oCv + v]
         if not (Tg > T_MIN_K and Tg < T_MAX_K):
-            Tg = T[v]
+            Tg = w[oT + v]
         Tv, cv, R = temperature_from_u(p, th_off, y, u, Tg)
         if not (Tv > T_MIN_K and Tv < T_MAX_K):
             return False
-        T[v] = Tv
-        Uc[v] = u
-        Cv[v] = cv
-        pres[v] = mv * R * Tv / V[v]
-        hh[v] = u + R * Tv
-        RR[v] = R
-        gg[v] = (cv + R) / cv
-        yy[v] = y
-    p_amb = amb[0]
-    T_amb = amb[1]
-    R_amb = amb[2]
-    g_amb = amb[3]
-    h_amb = amb[4]
+        w[oT + v] = Tv
+        w[oUc + v] = u
+        w[oCv + v] = cv
+        w[opres + v] = mv * R * Tv / w[oV + v]
+        w[ohh + v] = u + R * Tv
+        w[oRR + v] = R
+        w[ogg + v] = (cv + R) / cv
+        w[oyy + v] = y
+    p_amb = w[oamb]
+    T_amb = w[oamb + 1]
+    R_amb = w[oamb + 2]
+    g_amb = w[oamb + 3]
+    h_amb = w[oamb + 4]
     # air filter: ambient -> intake manifold
     md, hd, fd = _exchange(p[P_A_AF], p_amb, T_amb, R_amb, g_amb, 0.0, h_amb,
-                           pres[0], T[0], RR[0], gg[0], yy[0], hh[0], dplam)
-    dm[0] += md
-    dE[0] += hd
-    dF[0] += fd
-    bnd[0] = md
-    bnd[1] = hd
+                           w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0], dplam)
+    w[odm + 0] += md
+    w[odE + 0] += hd
+    w[odF + 0] += fd
+    w[obnd + 0] = md
+    w[obnd + 1] = hd
     # exhaust restriction: exhaust manifold -> ambient
-    md, hd, fd = _exchange(p[P_A_EX], pres[1], T[1], RR[1], gg[1], yy[1], hh[1],
+    md, hd, fd = _exchange(p[P_A_EX], w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1],
                            p_amb, T_amb, R_amb, g_amb, 0.0, h_amb, dplam)
-    dm[1] -= md
-    dE[1] -= hd
-    dF[1] -= fd
-    bnd[2] = md
-    bnd[3] = hd
-    q_em = p[P_UA_EM] * (T[1] - T_amb)
-    dE[1] -= q_em
-    bnd[4] = q_em
+    w[odm + 1] -= md
+    w[odE + 1] -= hd
+    w[odF + 1] -= fd
+    w[obnd + 2] = md
+    w[obnd + 3] = hd
+    q_em = p[P_UA_EM] * (w[oT + 1] - T_amb)
+    w[odE + 1] -= q_em
+    w[obnd + 4] = q_em
     bore = p[P_BORE]
     a_pist = 0.25 * math.pi * bore * bore
     for k in range(ncyl):
         c = 2 + k
-        if aiv[k] > 0.0:
-            md, hd, fd = _exchange(aiv[k], pres[0], T[0], RR[0], gg[0], yy[0], hh[0],
-                                   pres[c], T[c], RR[c], gg[c], yy[c], hh[c], dplam)
-            dm[0] -= md
-            dE[0] -= hd
-            dF[0] -= fd
-            dm[c] += md
-            dE[c] += hd
-            dF[c] += fd
+        if w[oaiv + k] > 0.0:
+            md, hd, fd = _exchange(w[oaiv + k], w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0],
+                                   w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c], dplam)
+            w[odm + 0] -= md
+            w[odE + 0] -= hd
+            w[odF + 0] -= fd
+            w[odm + c] += md
+            w[odE + c] += hd
+            w[odF + c] += fd
             if k == 0:
-                mdv[0] = md
+                w[omdv + 0] = md
         elif k == 0:
-            mdv[0] = 0.0
-        if aev[k] > 0.0:
-            md, hd, fd = _exchange(aev[k], pres[c], T[c], RR[c], gg[c], yy[c], hh[c],
-                                   pres[1], T[1], RR[1], gg[1], yy[1], hh[1], dplam)
-            dm[c] -= md
-            dE[c] -= hd
-            dF[c] -= fd
-            dm[1] += md
-            dE[1] += hd
-            dF[1] += fd
+            w[omdv + 0] = 0.0
+        if w[oaev + k] > 0.0:
+            md, hd, fd = _exchange(w[oaev + k], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c],
+                                   w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1], dplam)
+            w[odm + c] -= md
+            w[odE + c] -= hd
+            w[odF + c] -= fd
+            w[odm + 1] += md
+            w[odE + 1] += hd
+            w[odF + 1] += fd
             if k == 0:
-                mdv[1] = md
+                w[omdv + 1] = md
         elif k == 0:
-            mdv[1] = 0.0
+            w[omdv + 1] = 0.0
         # Woschni wall heat
-        if aiv[k] > 0.0 or aev[k] > 0.0:
+        if w[oaiv + k] > 0.0 or w[oaev + k] > 0.0:
             c1 = p[P_WC1_GX]
             c2 = 0.0
         else:
             c1 = p[P_WC1_CP]
-            c2 = p[P_WC2] if phase[k] > 0.5 else 0.0
-        w = woschni_velocity(c1, c2, sp, p[P_VD_CYL], pres[c], pref[k], tref[k], vref[k], V[c], p[P_NPOLY])
-        hc = p[P_WSCALE] * woschni_h_pre(wpre, pres[c], T[c], w)
-        Tc = T[c]
-        a_lin = 4.0 * V[c] / bore
+            c2 = p[P_WC2] if w[ophase + k] > 0.5 else 0.0
+        wv = woschni_velocity(c1, c2, sp, p[P_VD_CYL], w[opres + c], w[opref + k], w[otref + k], w[ovref + k], w[oV + c], p[P_NPOLY])
+        hc = p[P_WSCALE] * woschni_h_pre(wpre, w[opres + c], w[oT + c], wv)
+        Tc = w[oT + c]
+        a_lin = 4.0 * w[oV + c] / bore
         q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
                   + a_lin * (Tc - p[P_TW_LINER]))
-        qw[k] = q
-        dE[c] -= q
+        w[oqw + k] = q
+        w[odE + c] -= q
     return ok
 
 
@@ -316,124 +317,125 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     dth = total / nstep
     h = dth / omega
     cb0 = S_VOL0 + nv * NV_VOL
-    # one scratch allocation per call (numba array allocation costs ~0.1-0.3 us each), sliced into views
+    # one flat scratch array per call, addressed by offsets o_*: array views and array arguments cost atomic
+    # reference-count operations in numba, which dominated the step time before
     nsmall = 5 + 14
-    work = np.zeros(23 * nv + 12 * ncyl + nsmall)
+    w = np.zeros(23 * nv + 12 * ncyl + nsmall)
     o = 0
-    m = work[o:o + nv]
+    o_m = o
     o += nv
-    E = work[o:o + nv]
+    o_E = o
     o += nv
-    F = work[o:o + nv]
+    o_F = o
     o += nv
-    T = work[o:o + nv]
+    o_T = o
     o += nv
-    Uc = work[o:o + nv]
+    o_Uc = o
     o += nv
-    Cv = work[o:o + nv]
+    o_Cv = o
     o += nv
-    mS = work[o:o + nv]
+    o_mS = o
     o += nv
-    s_h = work[o:o + nv]
+    o_s_h = o
     o += nv
-    s_R = work[o:o + nv]
+    o_s_R = o
     o += nv
-    s_g = work[o:o + nv]
+    o_s_g = o
     o += nv
-    s_y = work[o:o + nv]
+    o_s_y = o
     o += nv
-    ES = work[o:o + nv]
+    o_ES = o
     o += nv
-    FS = work[o:o + nv]
+    o_FS = o
     o += nv
-    dm1 = work[o:o + nv]
+    o_dm1 = o
     o += nv
-    dE1 = work[o:o + nv]
+    o_dE1 = o
     o += nv
-    dF1 = work[o:o + nv]
+    o_dF1 = o
     o += nv
-    dm2 = work[o:o + nv]
+    o_dm2 = o
     o += nv
-    dE2 = work[o:o + nv]
+    o_dE2 = o
     o += nv
-    dF2 = work[o:o + nv]
+    o_dF2 = o
     o += nv
-    p1 = work[o:o + nv]
+    o_p1 = o
     o += nv
-    p2 = work[o:o + nv]
+    o_p2 = o
     o += nv
-    V0 = work[o:o + nv]
+    o_V0 = o
     o += nv
-    V1 = work[o:o + nv]
+    o_V1 = o
     o += nv
-    q1 = work[o:o + ncyl]
+    o_q1 = o
     o += ncyl
-    q2 = work[o:o + ncyl]
+    o_q2 = o
     o += ncyl
-    ai0 = work[o:o + ncyl]
+    o_ai0 = o
     o += ncyl
-    ae0 = work[o:o + ncyl]
+    o_ae0 = o
     o += ncyl
-    ai1 = work[o:o + ncyl]
+    o_ai1 = o
     o += ncyl
-    ae1 = work[o:o + ncyl]
+    o_ae1 = o
     o += ncyl
-    dmb = work[o:o + ncyl]
+    o_dmb = o
     o += ncyl
-    xb_new = work[o:o + ncyl]
+    o_xb_new = o
     o += ncyl
-    phase = work[o:o + ncyl]
+    o_phase = o
     o += ncyl
-    pref = work[o:o + ncyl]
+    o_pref = o
     o += ncyl
-    tref = work[o:o + ncyl]
+    o_tref = o
     o += ncyl
-    vref = work[o:o + ncyl]
+    o_vref = o
     o += ncyl
-    b1 = work[o:o + 5]
+    o_b1 = o
     o += 5
-    b2 = work[o:o + 5]
+    o_b2 = o
     o += 5
-    mv1 = work[o:o + 2]
+    o_mv1 = o
     o += 2
-    mv2 = work[o:o + 2]
+    o_mv2 = o
     o += 2
     # unpack volumes
     for v in range(nv):
         b = S_VOL0 + v * NV_VOL
-        m[v] = state[b + V_M]
-        E[v] = state[b + V_E]
-        F[v] = state[b + V_F]
-        T[v] = state[b + V_T]
+        w[o_m + v] = state[b + V_M]
+        w[o_E + v] = state[b + V_E]
+        w[o_F + v] = state[b + V_F]
+        w[o_T + v] = state[b + V_T]
     # Newton start values: u and cv at the stored temperatures
     for v in range(nv):
-        yv = F[v] / m[v] if m[v] > 0.0 else 0.0
-        hv, cpv = h_cp(p, P_TH, yv, T[v])
+        yv = w[o_F + v] / w[o_m + v] if w[o_m + v] > 0.0 else 0.0
+        hv, cpv = h_cp(p, P_TH, yv, w[o_T + v])
         Rv = p[P_TH + TH_R_AIR] + yv * p[P_TH + TH_D_R]
-        Uc[v] = hv - Rv * T[v]
-        Cv[v] = cpv - Rv
+        w[o_Uc + v] = hv - Rv * w[o_T + v]
+        w[o_Cv + v] = cpv - Rv
     wpre = woschni_prefactor(p[P_BORE])
     # scratch
     bore = p[P_BORE]
     stroke = p[P_STROKE]
     rod = p[P_CONROD]
     rc = p[P_RC]
-    V0[0] = p[P_V_IM]
-    V0[1] = p[P_V_EM]
-    V1[0] = p[P_V_IM]
-    V1[1] = p[P_V_EM]
+    w[o_V0 + 0] = p[P_V_IM]
+    w[o_V0 + 1] = p[P_V_EM]
+    w[o_V1 + 0] = p[P_V_IM]
+    w[o_V1 + 1] = p[P_V_EM]
     sp = stroke * omega / math.pi
     speed_rpm = omega * 30.0 / math.pi
     # ambient gas (air, y = 0)
-    amb = work[o:o + 5]
+    o_amb = o
     o += 5
-    amb[0] = p[P_P_AMB]
-    amb[1] = p[P_T_AMB]
+    w[o_amb + 0] = p[P_P_AMB]
+    w[o_amb + 1] = p[P_T_AMB]
     h_a, cp_a = h_cp(p, P_TH, 0.0, p[P_T_AMB])
     R_a = p[P_TH + TH_R_AIR]
-    amb[2] = R_a
-    amb[3] = cp_a / (cp_a - R_a)
-    amb[4] = h_a
+    w[o_amb + 2] = R_a
+    w[o_amb + 3] = cp_a / (cp_a - R_a)
+    w[o_amb + 4] = h_a
     # friction from the peak pressure of the last completed cycles
     pm = 0.0
     for k in range(ncyl):
@@ -452,10 +454,10 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     theta = state[S_THETA]
     for k in range(ncyl):
         psi = _wrap(theta - k * spacing)
-        V0[2 + k] = cylinder_volume(psi, bore, stroke, rod, rc)
-        ai0[k] = valve_effective_area(valve_lift(_wrap(psi - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
+        w[o_V0 + 2 + k] = cylinder_volume(psi, bore, stroke, rod, rc)
+        w[o_ai0 + k] = valve_effective_area(valve_lift(_wrap(psi - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
                                       p[P_D_IV], p[P_CD0], p[P_CD25])
-        ae0[k] = valve_effective_area(valve_lift(_wrap(psi - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
+        w[o_ae0 + k] = valve_effective_area(valve_lift(_wrap(psi - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
                                       p[P_D_EV], p[P_CD0], p[P_CD25])
     for step in range(nstep):
         # ---- events at the step start and combustion increments over the step
@@ -467,10 +469,10 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             d = _wrap(p[P_IVC] - psi)
             if d < dth:
                 v_ivc = cylinder_volume(p[P_IVC], bore, stroke, rod, rc)
-                pc = m[c] * (th_r + th_dr * F[c] / m[c]) * T[c] / V0[c]
-                ratio = V0[c] / v_ivc
+                pc = w[o_m + c] * (th_r + th_dr * w[o_F + c] / w[o_m + c]) * w[o_T + c] / w[o_V0 + c]
+                ratio = w[o_V0 + c] / v_ivc
                 state[cb + C_P_REF] = pc * ratio ** p[P_NPOLY]
-                state[cb + C_T_REF] = T[c] * ratio ** (p[P_NPOLY] - 1.0)
+                state[cb + C_T_REF] = w[o_T + c] * ratio ** (p[P_NPOLY] - 1.0)
                 state[cb + C_V_REF] = v_ivc
             # exhaust valve opening: close the cycle's bookkeeping
             d = _wrap(p[P_EVO] - psi)
@@ -485,15 +487,15 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             d = _wrap(soi_loc - psi)
             if d < dth and fuel > 0.0 and state[cb + C_COMB] < 0.5:
                 v_soi = cylinder_volume(soi_loc, bore, stroke, rod, rc)
-                Rc = th_r + th_dr * F[c] / m[c]
-                pc = m[c] * Rc * T[c] / V0[c]
-                ratio = V0[c] / v_soi
+                Rc = th_r + th_dr * w[o_F + c] / w[o_m + c]
+                pc = w[o_m + c] * Rc * w[o_T + c] / w[o_V0 + c]
+                ratio = w[o_V0 + c] / v_soi
                 p_s = pc * ratio ** p[P_NPOLY]
-                T_s = T[c] * ratio ** (p[P_NPOLY] - 1.0)
+                T_s = w[o_T + c] * ratio ** (p[P_NPOLY] - 1.0)
                 tau_deg = ignition_delay_deg(p_s, T_s, sp, p[P_CN])
                 tau_ms = tau_deg * tau_unit
-                y = F[c] / m[c]
-                o2 = m[c] * ((1.0 - y) * p[P_YO2_AIR] + y * p[P_NU_O2])
+                y = w[o_F + c] / w[o_m + c]
+                o2 = w[o_m + c] * ((1.0 - y) * p[P_YO2_AIR] + y * p[P_NU_O2])
                 burnable = o2 / (-p[P_NU_O2])
                 fk = fuel
                 if fk > burnable:
@@ -516,8 +518,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     state[cb + C_PHASE] = 1.0
                     acc[A_FUEL_INJ] += fk
                     acc[A_AIR_TRAPPED] += o2 / p[P_YO2_AIR]
-            dmb[k] = 0.0
-            xb_new[k] = 0.0
+            w[o_dmb + k] = 0.0
+            w[o_xb_new + k] = 0.0
             if state[cb + C_COMB] > 0.5:
                 age1 = state[cb + C_AGE] + dth
                 tp1 = (age1 - state[cb + C_TAU]) / wdur
@@ -525,105 +527,105 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                                           state[cb + C_K3], state[cb + C_K4]) / state[cb + C_XNORM]
                 if tp1 >= 1.0:
                     xb1 = 1.0
-                dmb[k] = state[cb + C_FUEL] * (xb1 - state[cb + C_XB])
-                xb_new[k] = xb1
-            phase[k] = state[cb + C_PHASE]
-            pref[k] = state[cb + C_P_REF]
-            tref[k] = state[cb + C_T_REF]
-            vref[k] = state[cb + C_V_REF]
+                w[o_dmb + k] = state[cb + C_FUEL] * (xb1 - state[cb + C_XB])
+                w[o_xb_new + k] = xb1
+            w[o_phase + k] = state[cb + C_PHASE]
+            w[o_pref + k] = state[cb + C_P_REF]
+            w[o_tref + k] = state[cb + C_T_REF]
+            w[o_vref + k] = state[cb + C_V_REF]
             # geometry at the step end
             psi1 = psi + dth
-            V1[c] = cylinder_volume(psi1, bore, stroke, rod, rc)
-            ai1[k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
+            w[o_V1 + c] = cylinder_volume(psi1, bore, stroke, rod, rc)
+            w[o_ai1 + k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
                                           p[P_D_IV], p[P_CD0], p[P_CD25])
-            ae1[k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
+            w[o_ae1 + k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
                                           p[P_D_EV], p[P_CD0], p[P_CD25])
         # ---- stage 1 (Euler predictor)
-        if not _rates(p, nv, ncyl, m, E, F, T, V0, ai0, ae0, phase, pref, tref, vref, sp, amb,
-                      dm1, dE1, dF1, q1, p1, b1, mv1, s_h, s_R, s_g, s_y, Uc, Cv, wpre):
+        if not _rates(p, w, nv, ncyl, o_m, o_E, o_F, o_T, o_V0, o_ai0, o_ae0, o_phase, o_pref, o_tref, o_vref, sp, o_amb,
+                      o_dm1, o_dE1, o_dF1, o_q1, o_p1, o_b1, o_mv1, o_s_h, o_s_R, o_s_g, o_s_y, o_Uc, o_Cv, wpre):
             acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
             return 0.0
         for v in range(nv):
-            mS[v] = m[v] + h * dm1[v]
-            ES[v] = E[v] + h * dE1[v]
-            FS[v] = F[v] + h * dF1[v]
+            w[o_mS + v] = w[o_m + v] + h * w[o_dm1 + v]
+            w[o_ES + v] = w[o_E + v] + h * w[o_dE1 + v]
+            w[o_FS + v] = w[o_F + v] + h * w[o_dF1 + v]
         for k in range(ncyl):
             c = 2 + k
-            mS[c] += dmb[k]
-            FS[c] += dmb[k]
-            ES[c] += p[P_LHV] * dmb[k] - p1[c] * (V1[c] - V0[c])
+            w[o_mS + c] += w[o_dmb + k]
+            w[o_FS + c] += w[o_dmb + k]
+            w[o_ES + c] += p[P_LHV] * w[o_dmb + k] - w[o_p1 + c] * (w[o_V1 + c] - w[o_V0 + c])
         # ---- stage 2 (corrector)
-        if not _rates(p, nv, ncyl, mS, ES, FS, T, V1, ai1, ae1, phase, pref, tref, vref, sp, amb,
-                      dm2, dE2, dF2, q2, p2, b2, mv2, s_h, s_R, s_g, s_y, Uc, Cv, wpre):
+        if not _rates(p, w, nv, ncyl, o_mS, o_ES, o_FS, o_T, o_V1, o_ai1, o_ae1, o_phase, o_pref, o_tref, o_vref, sp, o_amb,
+                      o_dm2, o_dE2, o_dF2, o_q2, o_p2, o_b2, o_mv2, o_s_h, o_s_R, o_s_g, o_s_y, o_Uc, o_Cv, wpre):
             acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
             return 0.0
         hh = 0.5 * h
         for v in range(nv):
-            m[v] += hh * (dm1[v] + dm2[v])
-            E[v] += hh * (dE1[v] + dE2[v])
-            F[v] += hh * (dF1[v] + dF2[v])
+            w[o_m + v] += hh * (w[o_dm1 + v] + w[o_dm2 + v])
+            w[o_E + v] += hh * (w[o_dE1 + v] + w[o_dE2 + v])
+            w[o_F + v] += hh * (w[o_dF1 + v] + w[o_dF2 + v])
         w_step = 0.0
         q_step = 0.0
         fb_step = 0.0
         for k in range(ncyl):
             c = 2 + k
             cb = cb0 + k * NC
-            w = 0.5 * (p1[c] + p2[c]) * (V1[c] - V0[c])
-            m[c] += dmb[k]
-            F[c] += dmb[k]
-            E[c] += p[P_LHV] * dmb[k] - w
-            w_step += w
-            q_step += hh * (q1[k] + q2[k])
-            fb_step += dmb[k]
+            wk = 0.5 * (w[o_p1 + c] + w[o_p2 + c]) * (w[o_V1 + c] - w[o_V0 + c])
+            w[o_m + c] += w[o_dmb + k]
+            w[o_F + c] += w[o_dmb + k]
+            w[o_E + c] += p[P_LHV] * w[o_dmb + k] - wk
+            w_step += wk
+            q_step += hh * (w[o_q1 + k] + w[o_q2 + k])
+            fb_step += w[o_dmb + k]
             if state[cb + C_COMB] > 0.5:
                 state[cb + C_AGE] += dth
-                state[cb + C_XB] = xb_new[k]
-                if xb_new[k] >= 1.0:
+                state[cb + C_XB] = w[o_xb_new + k]
+                if w[o_xb_new + k] >= 1.0:
                     state[cb + C_COMB] = 0.0
-            if p1[c] > state[cb + C_PMAX_CYC]:
-                state[cb + C_PMAX_CYC] = p1[c]
-            if p1[c] > acc[A_PMAX]:
-                acc[A_PMAX] = p1[c]
+            if w[o_p1 + c] > state[cb + C_PMAX_CYC]:
+                state[cb + C_PMAX_CYC] = w[o_p1 + c]
+            if w[o_p1 + c] > acc[A_PMAX]:
+                acc[A_PMAX] = w[o_p1 + c]
         w_ind_total += w_step
         acc[A_IND_WORK] += w_step
         acc[A_WALL_HEAT] += q_step
         acc[A_FUEL_BURNED] += fb_step
         acc[A_FUEL_ENERGY] += p[P_LHV] * fb_step
-        acc[A_AIR_IN] += hh * (b1[0] + b2[0])
-        acc[A_EXH_OUT] += hh * (b1[2] + b2[2])
-        acc[A_EXH_ENTH] += hh * (b1[3] + b2[3]) - hh * (b1[1] + b2[1])
-        acc[A_MAN_HEAT] += hh * (b1[4] + b2[4])
-        acc[A_TEM_DT] += h * T[1]
+        acc[A_AIR_IN] += hh * (w[o_b1 + 0] + w[o_b2 + 0])
+        acc[A_EXH_OUT] += hh * (w[o_b1 + 2] + w[o_b2 + 2])
+        acc[A_EXH_ENTH] += hh * (w[o_b1 + 3] + w[o_b2 + 3]) - hh * (w[o_b1 + 1] + w[o_b2 + 1])
+        acc[A_MAN_HEAT] += hh * (w[o_b1 + 4] + w[o_b2 + 4])
+        acc[A_TEM_DT] += h * w[o_T + 1]
         # trace
         row = int(acc[A_NSTEPS])
         if row < trace.shape[0]:
             trace[row, TR_ANGLE] = _wrap(theta + dth)
-            trace[row, TR_P] = 0.5 * (p1[2] + p2[2])
-            trace[row, TR_V] = V1[2]
-            trace[row, TR_T] = T[2]
-            trace[row, TR_HRR] = p[P_LHV] * dmb[0]
-            trace[row, TR_QW] = hh * (q1[0] + q2[0])
-            trace[row, TR_MDOT_IV] = 0.5 * (mv1[0] + mv2[0])
-            trace[row, TR_MDOT_EV] = 0.5 * (mv1[1] + mv2[1])
-            trace[row, TR_P_IM] = p2[0]
-            trace[row, TR_P_EM] = p2[1]
-            trace[row, TR_T_EM] = T[1]
+            trace[row, TR_P] = 0.5 * (w[o_p1 + 2] + w[o_p2 + 2])
+            trace[row, TR_V] = w[o_V1 + 2]
+            trace[row, TR_T] = w[o_T + 2]
+            trace[row, TR_HRR] = p[P_LHV] * w[o_dmb + 0]
+            trace[row, TR_QW] = hh * (w[o_q1 + 0] + w[o_q2 + 0])
+            trace[row, TR_MDOT_IV] = 0.5 * (w[o_mv1 + 0] + w[o_mv2 + 0])
+            trace[row, TR_MDOT_EV] = 0.5 * (w[o_mv1 + 1] + w[o_mv2 + 1])
+            trace[row, TR_P_IM] = w[o_p2 + 0]
+            trace[row, TR_P_EM] = w[o_p2 + 1]
+            trace[row, TR_T_EM] = w[o_T + 1]
             trace[row, TR_TORQUE_IND] = w_step / dth
         acc[A_NSTEPS] += 1.0
         # advance the angle; step-end geometry becomes the next start
         theta = _wrap(theta + dth)
         for k in range(ncyl):
-            V0[2 + k] = V1[2 + k]
-            ai0[k] = ai1[k]
-            ae0[k] = ae1[k]
+            w[o_V0 + 2 + k] = w[o_V1 + 2 + k]
+            w[o_ai0 + k] = w[o_ai1 + k]
+            w[o_ae0 + k] = w[o_ae1 + k]
     # store back
     state[S_THETA] = theta
     for v in range(nv):
         b = S_VOL0 + v * NV_VOL
-        state[b + V_M] = m[v]
-        state[b + V_E] = E[v]
-        state[b + V_F] = F[v]
-        state[b + V_T] = T[v]
+        state[b + V_M] = w[o_m + v]
+        state[b + V_E] = w[o_E + v]
+        state[b + V_F] = w[o_F + v]
+        state[b + V_T] = w[o_T + v]
     w_fric = t_fric * total
     acc[A_FRIC_WORK] += w_fric
     acc[A_BRAKE_WORK] += w_ind_total - w_fric
