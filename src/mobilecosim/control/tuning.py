@@ -184,3 +184,19 @@ def segment_mean(t: np.ndarray, y: np.ndarray, window_s: float) -> np.ndarray:
     t_start = np.maximum(t_end - window_s, t[0])
     area = np.interp(t_end, tt, cum) - np.interp(t_start, tt, cum)
     return area / (t_end - t_start)
+
+
+def angle_window_mean(t: np.ndarray, y: np.ndarray, omega_rad_s: np.ndarray, window_rad: float) -> np.ndarray:
+    """Mean of ``y`` over the trailing window of ``window_rad`` of shaft travel, at every sample.
+
+    ``y`` and ``omega_rad_s`` are held over each sample interval (the master's ticks); the window start is found
+    on the shaft angle Theta = integral of omega dt, so the window follows the speed (one engine cycle is 4 pi).
+    Samples closer to the start than the window average over what is there.
+    """
+    h = np.diff(t, append=t[-1] + (t[-1] - t[-2] if t.size > 1 else 1.0))
+    tt = np.concatenate([[t[0]], t + h])
+    theta = np.concatenate([[0.0], np.cumsum(omega_rad_s * h)])
+    cum = np.concatenate([[0.0], np.cumsum(y * h)])
+    t_start = np.interp(np.maximum(theta[1:] - window_rad, 0.0), theta, tt)
+    area = cum[1:] - np.interp(t_start, tt, cum)
+    return area / (tt[1:] - t_start)

@@ -11,14 +11,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from mobilecosim.control.tuning import segment_mean  # noqa: E402
+from mobilecosim.control.tuning import angle_window_mean  # noqa: E402
+
+ENGINE_CYCLE_RAD = 4.0 * np.pi   # four-stroke cycle
 
 
 def _cycle_mean(ds: xr.Dataset, var: str) -> np.ndarray:
-    """Mean over one engine cycle (720 deg CA at the run's mean speed), to show trends under the firing ripple."""
-    t = ds.time_s.values
-    n = float(np.mean(ds.speed_rpm.values))
-    return segment_mean(t, ds[var].values, 120.0 / max(n, 1.0))
+    """Mean over the last engine cycle (720 deg CA of shaft travel), to show trends under the firing ripple."""
+    return angle_window_mean(ds.time_s.values, ds[var].values, ds.speed_rpm.values * np.pi / 30.0,
+                             ENGINE_CYCLE_RAD)
 
 
 def run_figure(ds: xr.Dataset, path: Path, title: str = "") -> Path:
