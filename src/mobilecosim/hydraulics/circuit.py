@@ -7,7 +7,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from numba import njit
 
 from mobilecosim.errors import InputError, SimulationError, check_range
 from mobilecosim.hydraulics import kernel as K
@@ -338,7 +337,7 @@ class Circuit:
         A = np.empty((n_rec, K.N_AUX))
         acc = self.new_acc()
         x = np.array(x0, float)
-        _run_schedule(x, self._p, self._tab, float(omega_rad_s), np.ascontiguousarray(u_rows, dtype=float),
+        K.run_schedule(x, self._p, self._tab, float(omega_rad_s), np.ascontiguousarray(u_rows, dtype=float),
                       np.asarray(seg_end_steps, dtype=np.int64), float(dt_s), int(rec_stride), X, A, acc)
         if acc[K.ACC_STATUS] != K.STATUS_OK:
             self.check_status(x, acc, float(acc[K.ACC_STEPS]) * dt_s - (acc[K.ACC_FAIL_STEP] + 1) * dt_s, dt_s)
@@ -394,29 +393,3 @@ class Circuit:
             hydraulic_power_load_kW=p_L * q_v / KW_W, valve_loss_kW=(p_D - p_L) * q_v / KW_W,
             max_flow_l_min=self.max_flow_m3_s(speed_rpm, p_L) / L_MIN_M3_S,
             saturated=bool(x[K.X_ALPHA] > self.pump.alpha_max_rad), method=method)
-
-
-@njit(cache=True)
-def _run_schedule(x, p, tab, omega, U, seg_end, dt, stride, X, A, acc):
-    aux = np.empty(K.N_AUX)
-    rec = 0
-    X[0, :] = x
-    K.outputs(x.copy(), p, tab, omega, U[0], aux)
-    A[0, :] = aux
-    rec = 1
-    step = 0
-    for s in range(seg_end.shape[0]):
-        u = U[s]
-        while step < seg_end[s]:
-            n = stride - (step % stride)
-            if step + n > seg_end[s]:
-                n = seg_end[s] - step
-            K.circuit_advance(x, p, tab, omega, u, dt, n, acc)
-            if acc[K.ACC_STATUS] != K.STATUS_OK:
-                return
-            step += n
-            if step % stride == 0 and rec < X.shape[0]:
-                X[rec, :] = x
-                K.outputs(x.copy(), p, tab, omega, u, aux)
-                A[rec, :] = aux
-                rec += 1

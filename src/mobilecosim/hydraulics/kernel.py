@@ -648,3 +648,31 @@ def steady_newton(x, p, tab, omega, u, limits, tols, max_iter):
         for i in range(N_X):
             x[i] = xt[i]
     return -3
+
+
+@njit(cache=True)
+def run_schedule(x, p, tab, omega, U, seg_end, dt, stride, X, A, acc):
+    """Run input segments (U[s] until step seg_end[s]) by circuit_advance, recording x and the outputs every
+    ``stride`` steps into X, A (row 0 = start). Stops at the first non-OK status (see acc)."""
+    aux = np.empty(N_AUX)
+    rec = 0
+    X[0, :] = x
+    outputs(x.copy(), p, tab, omega, U[0], aux)
+    A[0, :] = aux
+    rec = 1
+    step = 0
+    for s in range(seg_end.shape[0]):
+        u = U[s]
+        while step < seg_end[s]:
+            n = stride - (step % stride)
+            if step + n > seg_end[s]:
+                n = seg_end[s] - step
+            circuit_advance(x, p, tab, omega, u, dt, n, acc)
+            if acc[ACC_STATUS] != STATUS_OK:
+                return
+            step += n
+            if step % stride == 0 and rec < X.shape[0]:
+                X[rec, :] = x
+                outputs(x.copy(), p, tab, omega, u, aux)
+                A[rec, :] = aux
+                rec += 1
