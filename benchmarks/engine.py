@@ -32,35 +32,39 @@ def _loop(state, p, tables, omega, n_steps, dt, dth, acc):
     return s / n_steps
 
 
-def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=10.0, outer_step_s=2e-3, repeats=3):
+def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=4.0, outer_step_s=2e-3, repeats=9):
     eng = Engine.from_set()
     p, tables = eng.kernel_args()
     omega = speed_rpm * math.pi / 30.0
     st = eng.initial_state()
     acc = np.zeros(K.N_ACC)
     n = int(round(physical_s / outer_step_s))
-    _loop(st, p, tables, omega, 50, outer_step_s, math.radians(ca_step_deg), acc)  # compile + warm up
-    best = math.inf
+    _loop(st, p, tables, omega, int(round(2.0 / outer_step_s)), outer_step_s, math.radians(ca_step_deg), acc)  # warm up 2 s
+    walls = []
     torque = 0.0
     for _ in range(repeats):
         acc[:] = 0.0
         t0 = time.perf_counter()
         torque = _loop(st, p, tables, omega, n, outer_step_s, math.radians(ca_step_deg), acc)
-        best = min(best, time.perf_counter() - t0)
+        walls.append(time.perf_counter() - t0)
+    best = min(walls)              # the machine is shared: the fastest repeat is the least disturbed one
+    median = float(np.median(walls))
     steps = acc[K.A_NSTEPS]
     cyl_deg = eng.n_cylinders * math.degrees(omega * physical_s)
     return {
         "speed_rpm": speed_rpm, "ca_step_deg": ca_step_deg, "outer_step_s": outer_step_s,
         "physical_s": physical_s, "wall_s": best, "real_time_factor": physical_s / best,
+        "real_time_factor_median": physical_s / median, "repeats": repeats,
         "ns_per_cylinder_degree": best / cyl_deg * 1e9, "inner_steps": int(steps),
         "mean_torque_Nm": torque,
     }
 
 
 def main():
-    rows = [bench(), bench(ca_step_deg=0.5, physical_s=5.0), bench(speed_rpm=1000.0, physical_s=10.0)]
+    rows = [bench(), bench(ca_step_deg=0.5, physical_s=2.0), bench(speed_rpm=1000.0)]
     for r in rows:
         print(f"{r['speed_rpm']:6.0f} r/min  {r['ca_step_deg']:4.2f} deg CA: real-time factor {r['real_time_factor']:7.1f}"
+              f" (median {r['real_time_factor_median']:6.1f})"
               f"  ({r['ns_per_cylinder_degree']:6.1f} ns per cylinder-degree, torque {r['mean_torque_Nm']:.2f} N m)")
     doc = {"benchmark": "engine kernel, full load, compiled 2 ms outer loop, one core",
            "cpu": platform.processor() or platform.machine(), "affinity": sorted(os.sched_getaffinity(0)),
