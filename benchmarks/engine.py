@@ -1,4 +1,4 @@
-"""Engine kernel benchmark: real-time factor (physical seconds per wall second, one core) at 2200 r/min full load,
+"""Engine kernel benchmark (windows of whole engine cycles, so the mean torque is the cycle mean): real-time factor (physical seconds per wall second, one core) at 2200 r/min full load,
 1 deg CA inner step, 2 ms outer steps called from a compiled loop as the co-simulation master does.
 
 Run:  taskset -c 0 python benchmarks/engine.py     (prints figures, writes benchmarks/results/engine.json)
@@ -32,7 +32,7 @@ def _loop(state, p, tables, omega, n_steps, dt, dth, acc):
     return s / n_steps
 
 
-def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=4.0, outer_step_s=2e-3, repeats=9):
+def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=3.0, outer_step_s=2e-3, repeats=9):
     eng = Engine.from_set()
     p, tables = eng.kernel_args()
     omega = speed_rpm * math.pi / 30.0
@@ -61,7 +61,7 @@ def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=4.0, outer_step_s=2e-3, 
 
 
 def main():
-    rows = [bench(), bench(ca_step_deg=0.5, physical_s=2.0), bench(speed_rpm=1000.0)]
+    rows = [bench(), bench(ca_step_deg=0.5, physical_s=1.2), bench(speed_rpm=1000.0)]
     for r in rows:
         print(f"{r['speed_rpm']:6.0f} r/min  {r['ca_step_deg']:4.2f} deg CA: real-time factor {r['real_time_factor']:7.1f}"
               f" (median {r['real_time_factor_median']:6.1f})"
