@@ -1,5 +1,6 @@
-"""Engine kernel benchmark (windows of whole engine cycles, so the mean torque is the cycle mean): real-time factor (physical seconds per wall second, one core) at 2200 r/min full load,
-1 deg CA inner step, 2 ms outer steps called from a compiled loop as the co-simulation master does.
+"""Engine kernel benchmark: real-time factor (physical seconds per wall second, one core) at 2200 r/min full load,
+1 deg CA inner step, 2 ms outer steps called from a compiled loop as the co-simulation master does. Timed windows
+are whole engine cycles, so the printed mean torque is the cycle mean.
 
 Run:  taskset -c 0 python benchmarks/engine.py     (prints figures, writes benchmarks/results/engine.json)
 """

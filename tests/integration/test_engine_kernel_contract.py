@@ -72,3 +72,14 @@ def test_zero_speed_is_a_no_op():
     acc = np.zeros(K.N_ACC)
     assert K.engine_advance(st, p, tables, 0.0, 4e-5, 0.2, 2e-3, 0.0175, acc) == 0.0
     assert np.array_equal(st, st0)
+
+
+def test_unphysical_state_sets_status_and_never_returns_nan():
+    eng = Engine.from_set()
+    p, tables = eng.kernel_args()
+    st = eng.initial_state()
+    st[K.vol_base(2) + K.V_E] = -1.0e6          # internal energy of cylinder 0 far below any valid temperature
+    acc = np.zeros(K.N_ACC)
+    tq = K.engine_advance(st, p, tables, 230.0, 4e-5, 0.2, 2e-3, math.radians(1.0), acc)
+    assert tq == 0.0 and int(acc[K.A_STATUS]) & K.STATUS_BAD_STATE
+    assert np.all(np.isfinite(st))
