@@ -59,7 +59,8 @@ class PointResult:
     mass_balance_error: float
     cycles: int
     ca_step_deg: float
-    state: np.ndarray = field(repr=False)
+    exhaust_mole_fractions: dict = field(default_factory=dict)
+    state: np.ndarray = field(repr=False, default=None)
     trace: np.ndarray | None = field(default=None, repr=False)
 
     _FULL_LOAD_KEYS = ("speed_rpm", "torque_Nm", "power_kW", "bsfc_g_kWh", "soi_deg_btdc", "fuel_mg_per_cycle",
@@ -75,6 +76,8 @@ class PointResult:
         for k in keys:
             v = self.lambda_ if k == "lambda" else getattr(self, k)
             out[k] = float(v) if not isinstance(v, int) else v
+        if balance:
+            out["exhaust_mole_fractions"] = {k: float(v) for k, v in self.exhaust_mole_fractions.items()}
         return out
 
 
@@ -225,6 +228,36 @@ class Engine:
             names += [f"cyl{k}.{c}" for c in cyl]
         return names
 
+    def describe_state(self, state: np.ndarray) -> dict[str, Any]:
+        """Named physical view of a state array: crank angle [deg], and per volume (intake_manifold,
+        exhaust_manifold, cyl0..) mass [kg], temperature [K], pressure [Pa], volume [m^3], burned-fuel mass
+        fraction [-] and species mole fractions."""
+        q = self.params
+        n = self.n_cylinders
+        st = np.asarray(state, dtype=np.float64)
+        out: dict[str, Any] = {"theta_deg": math.degrees(st[K.S_THETA])}
+        vols = ["intake_manifold", "exhaust_manifold"] + [f"cyl{k}" for k in range(n)]
+        geo = (q.bore_m, q.stroke_m, q.conrod_m, q.compression_ratio_1)
+        for v, name in enumerate(vols):
+            b = K.vol_base(v)
+            m, F, T = st[b + K.V_M], st[b + K.V_F], st[b + K.V_T]
+            if v == 0:
+                V = q.intake_manifold_volume_m3
+            elif v == 1:
+                V = q.exhaust_manifold_volume_m3
+            else:
+                V = cylinder_volume((st[K.S_THETA] - (v - 2) * 4.0 * math.pi / n) % (4.0 * math.pi), *geo)
+            y = F / m if m > 0 else 0.0
+            out[name] = {"m_kg": m, "T_K": T, "p_Pa": m * gas.gas_constant(self._p, K.P_TH, y) * T / V,
+                         "V_m3": V, "y_burned": y, "mole_fractions": self.mole_fractions(y)}
+        return out
+
+    def mole_fractions(self, y_burned: float) -> dict[str, float]:
+        """Species mole fractions of air + complete-combustion products at burned-fuel mass fraction y [-]."""
+        Y = gas.mass_fractions(y_burned, self.params.fuel_hc_ratio_1)
+        n = Y / gas.MOLAR_MASS_KG_KMOL
+        return {s: float(x) for s, x in zip(gas.SPECIES, n / n.sum())}
+
     def _u_s(self, T: float, y: float = 0.0) -> float:
         h, _ = gas.h_cp(self._p, K.P_TH, y, T)
         return h - gas.gas_constant(self._p, K.P_TH, y) * T
@@ -369,7 +402,8 @@ class Engine:
             fuel_energy_J=q_f, indicated_work_J=w_i, brake_work_J=w_b, friction_work_J=w_f, wall_heat_J=q_w,
             manifold_heat_J=q_m,
             exhaust_enthalpy_net_J=h_x, energy_balance_error=e_err, mass_balance_error=m_err, cycles=cycles,
-            ca_step_deg=float(ca_step_deg), state=st, trace=tr)
+            ca_step_deg=float(ca_step_deg), state=st, trace=tr,
+            exhaust_mole_fractions=self.mole_fractions(st[K.vol_base(1) + K.V_F] / st[K.vol_base(1) + K.V_M]))
         for k, v in res.to_dict().items():
             if isinstance(v, float) and not math.isfinite(v):
                 raise SimulationError(f"engine point {speed_rpm:g} r/min: result '{k}' is not finite")
