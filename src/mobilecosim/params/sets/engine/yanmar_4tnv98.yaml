@@ -141,10 +141,10 @@ parameters:
     value: 0.25
     source: Watson, Pilley & Marzouk 1980 (Heywood 1988 eq. 14.43-14.44; correlations.md)
   watson_duration_deg:
-    value: 166.5086
+    value: 166.4999
     source: calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration)
   cf_a_Pa:
-    value: 55162.27
+    value: 55168.33
     source: calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration)
   cf_b_1:
     value: 0.005
@@ -166,8 +166,8 @@ parameters:
     source: 'assumed: latest injection considered (10 deg ATDC)'
   soi_max_deg_btdc:
     value: 30.0
-    source: 'assumed: earliest injection considered; earlier than 30 deg BTDC the Hardenberg-Hase delay at the SOI
-      state (below 15 bar) exceeds the combustion window at low speed'
+    source: 'assumed: earliest injection considered; earlier than 30 deg BTDC the Hardenberg-Hase delay at the SOI state (below
+      15 bar) exceeds the combustion window at low speed'
   table_speed_rpm:
     value:
     - 1000.0
@@ -188,41 +188,41 @@ parameters:
     source: full-load sweep of issue 2 (1000..2400 r/min step 100)
   full_load_fuel_mg_per_cycle:
     value:
-    - 45.92266
-    - 46.21878
-    - 46.42979
-    - 46.52632
-    - 46.50952
-    - 46.38305
-    - 46.13984
-    - 45.77532
-    - 45.29391
-    - 44.68051
-    - 43.94419
-    - 43.07963
+    - 45.92944
+    - 46.21877
+    - 46.42978
+    - 46.5263
+    - 46.5095
+    - 46.38303
+    - 46.13982
+    - 45.7753
+    - 45.2939
+    - 44.6805
+    - 43.94418
+    - 43.07962
     - 42.08885
-    - 40.97521
-    - 39.73437
+    - 40.97522
+    - 39.73439
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration):
       fuel for which the model gives target_torque_Nm at MBT; at 2200 r/min = data-sheet 240 g/kWh x 46.3 kW (paper Table
       1)'
   mbt_soi_deg_btdc:
     value:
-    - 5.999
-    - 6.996
-    - 7.684
-    - 8.345
-    - 8.975
-    - 9.566
+    - 6.256
+    - 6.997
+    - 7.682
+    - 8.343
+    - 8.973
+    - 9.567
     - 10.118
-    - 10.682
-    - 11.171
+    - 10.686
+    - 11.172
     - 11.598
     - 12.089
-    - 12.553
-    - 13.0
-    - 13.472
-    - 13.946
+    - 12.551
+    - 12.999
+    - 13.473
+    - 13.945
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-13 (paper sec. 2.1.1 procedure, see engine.calibration):
       minimum advance for maximum torque (MBT); 13 deg at 2200 r/min by the Watson tuning'
   target_torque_Nm:
