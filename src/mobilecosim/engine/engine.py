@@ -29,6 +29,8 @@ DEG = math.pi / 180.0
 CONV_REL_TOL = 1.0e-4            # cyclic convergence: relative cycle-to-cycle change of work and air mass
 MIN_CYCLES = 4                   # at least this many cycles before convergence is tested
 MAX_CYCLES = 80                  # a point that has not converged by then raises SimulationError
+WORK_SCALE_FUEL_SHARE = 0.1      # convergence scale of the indicated work: at least this share of the fuel energy
+WORK_SCALE_MIN_J = 1.0           # ... and at least 1 J (motored points have small net work)
 
 
 @dataclass
@@ -354,7 +356,7 @@ class Engine:
             raise InputError(f"state has shape {st.shape}, expected ({K.state_size(self.n_cylinders)},)")
         period = 4.0 * math.pi / omega
         dth = ca_step_deg * DEG
-        n_steps = int(math.ceil(4.0 * math.pi / dth - 1e-9))
+        n_steps = int(math.ceil(4.0 * math.pi / dth - K.STEP_COUNT_RTOL))
         tr = np.zeros((n_steps if trace else 0, K.N_TR))
         fuel_kg = fuel_mg_per_cycle * MG_KG
         prev = None
@@ -368,7 +370,8 @@ class Engine:
             self._check_status(acc, speed_rpm, fuel_mg_per_cycle, soi)
             cur = np.array([acc[K.A_IND_WORK], acc[K.A_AIR_IN], acc[K.A_TEM_DT]])
             if prev is not None and cycles >= MIN_CYCLES:
-                scale = np.array([max(abs(cur[0]), acc[K.A_FUEL_ENERGY] * 0.1, 1.0), abs(cur[1]), abs(cur[2])])
+                scale = np.array([max(abs(cur[0]), acc[K.A_FUEL_ENERGY] * WORK_SCALE_FUEL_SHARE, WORK_SCALE_MIN_J),
+                                  abs(cur[1]), abs(cur[2])])
                 if np.all(np.abs(cur - prev) <= rel_tol * scale):
                     converged = True
                     break

@@ -33,6 +33,7 @@ FOUR_PI = 4.0 * math.pi
 OMEGA_MIN_RAD_S = 1.0          # below this the engine is not advanced (no cranking model) [rad/s]
 T_MIN_K = 150.0                # state validity window for the status check [K]
 T_MAX_K = 3500.0               # upper end of the GRI-Mech polynomial range used [K]
+STEP_COUNT_RTOL = 1e-9         # omega*dt/dtheta_max within this of an integer is that integer (rounding noise)
 X_B_MIN_AT_EVO = 0.99          # burned fraction that must be reached at exhaust opening (else: status, rest dropped);
                                # ours: the Watson tail beyond it (<1 % of the fuel) may finish during the exhaust stroke
 
@@ -311,7 +312,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     if not (omega >= OMEGA_MIN_RAD_S) or not (dt > 0.0) or not (dth_max > 0.0):
         return 0.0
     total = omega * dt
-    nstep = int(math.ceil(total / dth_max - 1e-9))
+    nstep = int(math.ceil(total / dth_max - STEP_COUNT_RTOL))
     if nstep < 1:
         nstep = 1
     dth = total / nstep
@@ -425,7 +426,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     w[o_V1 + 0] = p[P_V_IM]
     w[o_V1 + 1] = p[P_V_EM]
     sp = stroke * omega / math.pi
-    speed_rpm = omega * 30.0 / math.pi
+    speed_rpm = omega * 30.0 / math.pi              # r/min (the Watson K1 correlation uses r/min)
     # ambient gas (air, y = 0)
     o_amb = o
     o += 5
@@ -447,7 +448,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     soi_loc = _wrap(-soi)
     spacing = FOUR_PI / ncyl
     wdur = p[P_WDUR]
-    tau_unit = 1000.0 / (6.0 * speed_rpm)          # ms per deg CA at this speed
+    tau_unit = 1000.0 / (6.0 * speed_rpm)          # ms per deg CA: 1 r/min = 6 deg/s, 1000 ms/s
     th_r = p[P_TH + TH_R_AIR]
     th_dr = p[P_TH + TH_D_R]
     # initial geometry
