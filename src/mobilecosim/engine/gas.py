@@ -164,14 +164,13 @@ NEWTON_DT_TOL_K = 1.0e-3   # stop when the Newton correction is below this; the 
 NEWTON_MAX_IT = 50
 
 
-@njit(cache=True, inline="always")
-def temperature_from_u(th, off, y, u, T_guess):
-    """Temperature [K] at which the sensible internal energy is ``u`` [J/kg] (Newton from ``T_guess``).
-
-    Returns (T, cv, R). The mixture coefficients are formed once per polynomial range; from the previous step's
-    temperature two or three iterations reach an error below 1e-9 K.
-    """
-    R = th[off + TH_R_AIR] + y * th[off + TH_D_R]
+@njit(cache=True)
+def temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
+                              ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess):
+    """Scalar-argument core of :func:`temperature_from_u` for the kernel's hot loop (no array argument, hence no
+    reference counting). l*/h* = low/high range; *a* = air, *d* = (nu - air) coefficients 1..6 of the thermo block;
+    R_air, dR [J/(kg K)]. Returns (T [K], cv [J/(kg K)], R [J/(kg K)])."""
+    R = R_air + y * dR
     T = T_guess
     cv = 0.0
     rng = -1
@@ -180,14 +179,12 @@ def temperature_from_u(th, off, y, u, T_guess):
         r = 0 if T < T_MID_K else 1
         if r != rng:
             rng = r
-            a = off + (TH_AIR_LOW if r == 0 else TH_AIR_HIGH)
-            d = off + (TH_D_LOW if r == 0 else TH_D_HIGH)
-            c0 = th[a] + y * th[d] - R
-            c1 = th[a + 1] + y * th[d + 1]
-            c2 = th[a + 2] + y * th[d + 2]
-            c3 = th[a + 3] + y * th[d + 3]
-            c4 = th[a + 4] + y * th[d + 4]
-            c5 = th[a + 5] + y * th[d + 5]
+            if r == 0:
+                c0, c1, c2 = la0 + y * ld0 - R, la1 + y * ld1, la2 + y * ld2
+                c3, c4, c5 = la3 + y * ld3, la4 + y * ld4, la5 + y * ld5
+            else:
+                c0, c1, c2 = ha0 + y * hd0 - R, ha1 + y * hd1, ha2 + y * hd2
+                c3, c4, c5 = ha3 + y * hd3, ha4 + y * hd4, ha5 + y * hd5
         cv = c0 + T * (c1 + T * (c2 + T * (c3 + T * c4)))
         uu = T * (c0 + T * (0.5 * c1 + T * (c2 * (1.0 / 3.0) + T * (0.25 * c3 + T * 0.2 * c4)))) + c5
         dT = (uu - u) / cv
@@ -195,3 +192,19 @@ def temperature_from_u(th, off, y, u, T_guess):
         if abs(dT) < NEWTON_DT_TOL_K:
             break
     return T, cv, R
+
+
+@njit(cache=True)
+def temperature_from_u(th, off, y, u, T_guess):
+    """Temperature [K] at which the sensible internal energy is ``u`` [J/kg] (Newton from ``T_guess``), for a
+    burned-fuel fraction y [-]; ``th[off:]`` is the thermo block. Returns (T, cv, R). From the previous step's
+    temperature two or three iterations reach an error below 1e-9 K."""
+    a = off + TH_AIR_LOW
+    d = off + TH_D_LOW
+    b = off + TH_AIR_HIGH
+    e = off + TH_D_HIGH
+    return temperature_from_u_coeffs(th[a], th[a + 1], th[a + 2], th[a + 3], th[a + 4], th[a + 5],
+                                     th[d], th[d + 1], th[d + 2], th[d + 3], th[d + 4], th[d + 5],
+                                     th[b], th[b + 1], th[b + 2], th[b + 3], th[b + 4], th[b + 5],
+                                     th[e], th[e + 1], th[e + 2], th[e + 3], th[e + 4], th[e + 5],
+                                     th[off + TH_R_AIR], th[off + TH_D_R], y, u, T_guess)

@@ -24,7 +24,8 @@ from numba import njit
 
 from mobilecosim.engine.combustion import ignition_delay_deg, watson_constants, watson_fraction_raw
 from mobilecosim.engine.friction import chen_flynn_fmep
-from mobilecosim.engine.gas import TH_D_R, TH_R_AIR, h_cp, temperature_from_u
+from mobilecosim.engine.gas import (TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW, TH_D_R, TH_R_AIR, h_cp,
+                                    temperature_from_u_coeffs)
 from mobilecosim.engine.heat_transfer import woschni_h_pre, woschni_prefactor, woschni_velocity
 from mobilecosim.engine.kinematics import cylinder_volume
 from mobilecosim.engine.valves import orifice_mass_flow, valve_effective_area, valve_lift
@@ -193,118 +194,6 @@ def _exchange(cda, pa, Ta, Ra, ga, ya, ha, pb, Tb, Rb, gb, yb, hb, dplam):
 
 
 @njit(cache=True)
-def _rates(p, w, nv, ncyl, om, oE, oF, oT, oV, oaiv, oaev, ophase, opref, otref, ovref, sp, oamb,
-           odm, odE, odF, oqw, opres, obnd, omdv, ohh, oRR, ogg, oyy, oUc, oCv, wpre):
-    """Right-hand sides (without the p dV work and combustion sources, which the step applies as increments).
-
-    All arrays live in the flat work array ``w`` at the given offsets (one array argument: numba reference
-    counting per array argument and per view costs atomic operations in the hot loop). Fills dm, dE, dF [per s], qw (wall heat rate per cylinder [W]), pres [Pa], bnd = (mdot_af_in, H_af_in,
-    mdot_ex_out, H_ex_out, exhaust-manifold heat loss), mdv (intake/exhaust valve flows of cylinder 0). Returns False on a bad state.
-    """
-    th_off = P_TH
-    dplam = p[P_DP_LAM]
-    # volume properties
-    for v in range(nv):
-        w[odm + v] = 0.0
-        w[odE + v] = 0.0
-        w[odF + v] = 0.0
-    ok = True
-    for v in range(nv):
-        mv = w[om + v]
-        if not (mv > 0.0):
-            return False
-        y = w[oF + v] / mv
-        if y < 0.0:
-            y = 0.0
-        u = w[oE + v] / mv
-        # start Newton from a first-order extrapolation with the cached u and cv of the last solve
-        Tg = w[oT + v] + (u - w[oUc + v]) / w[oCv + v]
-        if not (Tg > T_MIN_K and Tg < T_MAX_K):
-            Tg = w[oT + v]
-        Tv, cv, R = temperature_from_u(p, th_off, y, u, Tg)
-        if not (Tv > T_MIN_K and Tv < T_MAX_K):
-            return False
-        w[oT + v] = Tv
-        w[oUc + v] = u
-        w[oCv + v] = cv
-        w[opres + v] = mv * R * Tv / w[oV + v]
-        w[ohh + v] = u + R * Tv
-        w[oRR + v] = R
-        w[ogg + v] = (cv + R) / cv
-        w[oyy + v] = y
-    p_amb = w[oamb]
-    T_amb = w[oamb + 1]
-    R_amb = w[oamb + 2]
-    g_amb = w[oamb + 3]
-    h_amb = w[oamb + 4]
-    # air filter: ambient -> intake manifold
-    md, hd, fd = _exchange(p[P_A_AF], p_amb, T_amb, R_amb, g_amb, 0.0, h_amb,
-                           w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0], dplam)
-    w[odm + 0] += md
-    w[odE + 0] += hd
-    w[odF + 0] += fd
-    w[obnd + 0] = md
-    w[obnd + 1] = hd
-    # exhaust restriction: exhaust manifold -> ambient
-    md, hd, fd = _exchange(p[P_A_EX], w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1],
-                           p_amb, T_amb, R_amb, g_amb, 0.0, h_amb, dplam)
-    w[odm + 1] -= md
-    w[odE + 1] -= hd
-    w[odF + 1] -= fd
-    w[obnd + 2] = md
-    w[obnd + 3] = hd
-    q_em = p[P_UA_EM] * (w[oT + 1] - T_amb)
-    w[odE + 1] -= q_em
-    w[obnd + 4] = q_em
-    bore = p[P_BORE]
-    a_pist = 0.25 * math.pi * bore * bore
-    for k in range(ncyl):
-        c = 2 + k
-        if w[oaiv + k] > 0.0:
-            md, hd, fd = _exchange(w[oaiv + k], w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0],
-                                   w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c], dplam)
-            w[odm + 0] -= md
-            w[odE + 0] -= hd
-            w[odF + 0] -= fd
-            w[odm + c] += md
-            w[odE + c] += hd
-            w[odF + c] += fd
-            if k == 0:
-                w[omdv + 0] = md
-        elif k == 0:
-            w[omdv + 0] = 0.0
-        if w[oaev + k] > 0.0:
-            md, hd, fd = _exchange(w[oaev + k], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c],
-                                   w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1], dplam)
-            w[odm + c] -= md
-            w[odE + c] -= hd
-            w[odF + c] -= fd
-            w[odm + 1] += md
-            w[odE + 1] += hd
-            w[odF + 1] += fd
-            if k == 0:
-                w[omdv + 1] = md
-        elif k == 0:
-            w[omdv + 1] = 0.0
-        # Woschni wall heat
-        if w[oaiv + k] > 0.0 or w[oaev + k] > 0.0:
-            c1 = p[P_WC1_GX]
-            c2 = 0.0
-        else:
-            c1 = p[P_WC1_CP]
-            c2 = p[P_WC2] if w[ophase + k] > 0.5 else 0.0
-        wv = woschni_velocity(c1, c2, sp, p[P_VD_CYL], w[opres + c], w[opref + k], w[otref + k], w[ovref + k], w[oV + c], p[P_NPOLY])
-        hc = p[P_WSCALE] * woschni_h_pre(wpre, w[opres + c], w[oT + c], wv)
-        Tc = w[oT + c]
-        a_lin = 4.0 * w[oV + c] / bore
-        q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
-                  + a_lin * (Tc - p[P_TW_LINER]))
-        w[oqw + k] = q
-        w[odE + c] -= q
-    return ok
-
-
-@njit(cache=True)
 def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     """Engine advance with an optional per-step trace (rows written at acc[A_NSTEPS] while they fit)."""
     ncyl = int(p[P_NCYL])
@@ -416,6 +305,19 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         w[o_Uc + v] = hv - Rv * w[o_T + v]
         w[o_Cv + v] = cpv - Rv
     wpre = woschni_prefactor(p[P_BORE])
+    th_off = P_TH
+    dplam = p[P_DP_LAM]
+    a_pist = 0.25 * math.pi * p[P_BORE] * p[P_BORE]
+    ta = th_off + TH_AIR_LOW
+    td = th_off + TH_D_LOW
+    tb = th_off + TH_AIR_HIGH
+    te = th_off + TH_D_HIGH
+    la0, la1, la2, la3, la4, la5 = p[ta], p[ta + 1], p[ta + 2], p[ta + 3], p[ta + 4], p[ta + 5]
+    ld0, ld1, ld2, ld3, ld4, ld5 = p[td], p[td + 1], p[td + 2], p[td + 3], p[td + 4], p[td + 5]
+    ha0, ha1, ha2, ha3, ha4, ha5 = p[tb], p[tb + 1], p[tb + 2], p[tb + 3], p[tb + 4], p[tb + 5]
+    hd0, hd1, hd2, hd3, hd4, hd5 = p[te], p[te + 1], p[te + 2], p[te + 3], p[te + 4], p[te + 5]
+    r_air = p[th_off + TH_R_AIR]
+    d_r = p[th_off + TH_D_R]
     # scratch
     bore = p[P_BORE]
     stroke = p[P_STROKE]
@@ -541,25 +443,129 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                                           p[P_D_IV], p[P_CD0], p[P_CD25])
             w[o_ae1 + k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
                                           p[P_D_EV], p[P_CD0], p[P_CD25])
-        # ---- stage 1 (Euler predictor)
-        if not _rates(p, w, nv, ncyl, o_m, o_E, o_F, o_T, o_V0, o_ai0, o_ae0, o_phase, o_pref, o_tref, o_vref, sp, o_amb,
-                      o_dm1, o_dE1, o_dF1, o_q1, o_p1, o_b1, o_mv1, o_s_h, o_s_R, o_s_g, o_s_y, o_Uc, o_Cv, wpre):
-            acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
-            return 0.0
-        for v in range(nv):
-            w[o_mS + v] = w[o_m + v] + h * w[o_dm1 + v]
-            w[o_ES + v] = w[o_E + v] + h * w[o_dE1 + v]
-            w[o_FS + v] = w[o_F + v] + h * w[o_dF1 + v]
-        for k in range(ncyl):
-            c = 2 + k
-            w[o_mS + c] += w[o_dmb + k]
-            w[o_FS + c] += w[o_dmb + k]
-            w[o_ES + c] += p[P_LHV] * w[o_dmb + k] - w[o_p1 + c] * (w[o_V1 + c] - w[o_V0 + c])
-        # ---- stage 2 (corrector)
-        if not _rates(p, w, nv, ncyl, o_mS, o_ES, o_FS, o_T, o_V1, o_ai1, o_ae1, o_phase, o_pref, o_tref, o_vref, sp, o_amb,
-                      o_dm2, o_dE2, o_dF2, o_q2, o_p2, o_b2, o_mv2, o_s_h, o_s_R, o_s_g, o_s_y, o_Uc, o_Cv, wpre):
-            acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
-            return 0.0
+        # ---- the two Heun stages: right-hand sides (flows, wall heat) at the step start (stage 0) and at the
+        # predictor (stage 1), written in place (no function call: numba reference-counts array arguments with
+        # atomic operations, which were a large share of the step time)
+        for stage in range(2):
+            if stage == 0:
+                om, oE, oF, oV, oaiv, oaev = o_m, o_E, o_F, o_V0, o_ai0, o_ae0
+                odm, odE, odF, oqw, opres, obnd, omdv = o_dm1, o_dE1, o_dF1, o_q1, o_p1, o_b1, o_mv1
+            else:
+                om, oE, oF, oV, oaiv, oaev = o_mS, o_ES, o_FS, o_V1, o_ai1, o_ae1
+                odm, odE, odF, oqw, opres, obnd, omdv = o_dm2, o_dE2, o_dF2, o_q2, o_p2, o_b2, o_mv2
+            oT, ophase, opref, otref, ovref, oamb = o_T, o_phase, o_pref, o_tref, o_vref, o_amb
+            ohh, oRR, ogg, oyy, oUc, oCv = o_s_h, o_s_R, o_s_g, o_s_y, o_Uc, o_Cv
+
+            # volume properties
+            for v in range(nv):
+                w[odm + v] = 0.0
+                w[odE + v] = 0.0
+                w[odF + v] = 0.0
+            for v in range(nv):
+                mv = w[om + v]
+                if not (mv > 0.0):
+                    acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
+                    return 0.0
+                y = w[oF + v] / mv
+                if y < 0.0:
+                    y = 0.0
+                u = w[oE + v] / mv
+                # start Newton from a first-order extrapolation with the cached u and cv of the last solve
+                Tg = w[oT + v] + (u - w[oUc + v]) / w[oCv + v]
+                if not (Tg > T_MIN_K and Tg < T_MAX_K):
+                    Tg = w[oT + v]
+                Tv, cv, R = temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
+                                                      ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5,
+                                                      r_air, d_r, y, u, Tg)
+                if not (Tv > T_MIN_K and Tv < T_MAX_K):
+                    acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
+                    return 0.0
+                w[oT + v] = Tv
+                w[oUc + v] = u
+                w[oCv + v] = cv
+                w[opres + v] = mv * R * Tv / w[oV + v]
+                w[ohh + v] = u + R * Tv
+                w[oRR + v] = R
+                w[ogg + v] = (cv + R) / cv
+                w[oyy + v] = y
+            p_amb = w[oamb]
+            T_amb = w[oamb + 1]
+            R_amb = w[oamb + 2]
+            g_amb = w[oamb + 3]
+            h_amb = w[oamb + 4]
+            # air filter: ambient -> intake manifold
+            md, hd, fd = _exchange(p[P_A_AF], p_amb, T_amb, R_amb, g_amb, 0.0, h_amb,
+                                   w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0], dplam)
+            w[odm + 0] += md
+            w[odE + 0] += hd
+            w[odF + 0] += fd
+            w[obnd + 0] = md
+            w[obnd + 1] = hd
+            # exhaust restriction: exhaust manifold -> ambient
+            md, hd, fd = _exchange(p[P_A_EX], w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1],
+                                   p_amb, T_amb, R_amb, g_amb, 0.0, h_amb, dplam)
+            w[odm + 1] -= md
+            w[odE + 1] -= hd
+            w[odF + 1] -= fd
+            w[obnd + 2] = md
+            w[obnd + 3] = hd
+            q_em = p[P_UA_EM] * (w[oT + 1] - T_amb)
+            w[odE + 1] -= q_em
+            w[obnd + 4] = q_em
+            for k in range(ncyl):
+                c = 2 + k
+                if w[oaiv + k] > 0.0:
+                    md, hd, fd = _exchange(w[oaiv + k], w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0],
+                                           w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c], dplam)
+                    w[odm + 0] -= md
+                    w[odE + 0] -= hd
+                    w[odF + 0] -= fd
+                    w[odm + c] += md
+                    w[odE + c] += hd
+                    w[odF + c] += fd
+                    if k == 0:
+                        w[omdv + 0] = md
+                elif k == 0:
+                    w[omdv + 0] = 0.0
+                if w[oaev + k] > 0.0:
+                    md, hd, fd = _exchange(w[oaev + k], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c],
+                                           w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1], dplam)
+                    w[odm + c] -= md
+                    w[odE + c] -= hd
+                    w[odF + c] -= fd
+                    w[odm + 1] += md
+                    w[odE + 1] += hd
+                    w[odF + 1] += fd
+                    if k == 0:
+                        w[omdv + 1] = md
+                elif k == 0:
+                    w[omdv + 1] = 0.0
+                # Woschni wall heat
+                if w[oaiv + k] > 0.0 or w[oaev + k] > 0.0:
+                    c1 = p[P_WC1_GX]
+                    c2 = 0.0
+                else:
+                    c1 = p[P_WC1_CP]
+                    c2 = p[P_WC2] if w[ophase + k] > 0.5 else 0.0
+                wv = woschni_velocity(c1, c2, sp, p[P_VD_CYL], w[opres + c], w[opref + k], w[otref + k], w[ovref + k], w[oV + c], p[P_NPOLY])
+                hc = p[P_WSCALE] * woschni_h_pre(wpre, w[opres + c], w[oT + c], wv)
+                Tc = w[oT + c]
+                a_lin = 4.0 * w[oV + c] / bore
+                q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
+                          + a_lin * (Tc - p[P_TW_LINER]))
+                w[oqw + k] = q
+                w[odE + c] -= q
+            if stage == 0:
+                # Euler predictor
+                for v in range(nv):
+                    w[o_mS + v] = w[o_m + v] + h * w[o_dm1 + v]
+                    w[o_ES + v] = w[o_E + v] + h * w[o_dE1 + v]
+                    w[o_FS + v] = w[o_F + v] + h * w[o_dF1 + v]
+                for k in range(ncyl):
+                    c = 2 + k
+                    w[o_mS + c] += w[o_dmb + k]
+                    w[o_FS + c] += w[o_dmb + k]
+                    w[o_ES + c] += p[P_LHV] * w[o_dmb + k] - w[o_p1 + c] * (w[o_V1 + c] - w[o_V0 + c])
         hh = 0.5 * h
         for v in range(nv):
             w[o_m + v] += hh * (w[o_dm1 + v] + w[o_dm2 + v])
