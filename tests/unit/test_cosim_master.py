@@ -66,7 +66,10 @@ def test_profile_interpolation_matches_numpy_and_steps():
 
 
 def test_open_loop_shaft_ramp_closed_form():
-    """Constant rack, no pump, constant external torque: omega(t) = omega0 + (T_e - T_ext)/J * t, exactly."""
+    """Constant rack, no pump, constant external torque: omega(t) = omega0 + (T_e - T_ext)/J * t.
+
+    The shaft update is energy-consistent (J/2 dw^2 = dT w h), first order in h: per tick it differs from the
+    linear update by dw^2/(2w), here 0.25^2/400 = 1.6e-4 rad/s, 0.08 rad/s (2.4e-4 relative) over the run."""
     eng, _ = _blocks(pump=False)
     J, rack, text = 0.8, 0.5, 20.0
     m = Master(eng, None, _gov(0.0, 0.0), J, (100.0, 5000.0))
@@ -76,13 +79,18 @@ def test_open_loop_shaft_ramp_closed_form():
     te = TORQUE_PER_KG * rack * FL_FUEL_KG
     t_end = ds.time_s.values[-1] + m.h
     w_end = res.final_state["shaft"][0]
-    assert w_end == pytest.approx(w0 + (te - text) / J * t_end, rel=1e-12)
+    assert w_end == pytest.approx(w0 + (te - text) / J * t_end, rel=1e-3)
     # ticks are t0 + k h on integers, not accumulated
     assert np.array_equal(ds.time_s.values, np.arange(500) * m.h)
-    # work bookkeeping closes exactly with the O(h^2) residual
+    # the kinetic energy changes by exactly the work exchanged at the held speed
     dke = 0.5 * J * (w_end ** 2 - w0 ** 2)
     work = ds.attrs["shaft_work_engine_J"] - ds.attrs["shaft_work_external_J"]
-    assert dke == pytest.approx(work + ds.attrs["kinetic_energy_residual_J"], rel=1e-10)
+    assert dke == pytest.approx(work, rel=1e-10)
+    # the momentum residual is second order: sum over ticks of -J dw^2/(2 w_k), dw = (T_e - T_ext) h / J
+    dw = (te - text) * m.h / J
+    w_k = ds.speed_rpm.values * np.pi / 30
+    expected = -J * dw ** 2 / 2 * np.sum(1.0 / w_k)
+    assert ds.attrs["shaft_momentum_residual_N_m_s"] == pytest.approx(expected, rel=0.01)
 
 
 def test_pi_closed_loop_matches_continuous_reference():

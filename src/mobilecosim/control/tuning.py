@@ -108,16 +108,17 @@ def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]
         return osc.growth_per_period, osc.period_s
 
     lo, hi = None, None
+    lo_period = float("nan")
     k = k_start
     for _ in range(max_iter):
-        g, _ = growth(k)
+        g, per = growth(k)
         if g > 1.0:
             hi = k
             if lo is not None:
                 break
             k /= 2.0
         else:
-            lo = k
+            lo, lo_period = k, per
             if hi is not None:
                 break
             k *= 2.0
@@ -126,13 +127,17 @@ def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]
                               f"(bracket lo={lo}, hi={hi})")
     while hi / lo > 1.0 + rel_tol:
         mid = np.sqrt(lo * hi)
-        g, _ = growth(mid)
+        g, per = growth(mid)
         if g > 1.0:
             hi = mid
         else:
-            lo = mid
+            lo, lo_period = mid, per
     ku = np.sqrt(lo * hi)
-    _, tu = growth(ku)
+    # the period is that of the highest gain still decaying (within rel_tol of Ku): a run past Ku may have
+    # been stopped by saturation before its period could be measured
+    tu = lo_period
+    if not np.isfinite(tu):
+        raise SimulationError(f"Ziegler-Nichols search: no oscillation period measured at K={lo:g}")
     return float(ku), float(tu)
 
 

@@ -8,7 +8,8 @@ Time is an integer tick count k; t_k = t0 + k*h (never t += h). Per tick, in thi
    SOI from the engine's MBT table at omega;
 3. engine: ``eng_fn`` advances one outer step h at constant omega (crank-angle inner steps), returns mean torque;
 4. hydraulics: ``hyd_fn`` advances ``n_sub`` fixed steps of h/n_sub at constant omega, returns mean pump torque;
-5. shaft: omega <- omega + h*(T_eng - T_pump - T_ext)/J;
+5. shaft, energy-consistent: J/2 (omega_{k+1}^2 - omega_k^2) = (T_eng - T_pump - T_ext) omega_k h, so that the
+   kinetic energy changes by exactly the work the components report for the tick (docs/theory/cosim.md);
 6. record one row.
 
 The component kernels are passed as first-class numba functions so that the wiring is data (a test or a later
@@ -35,7 +36,7 @@ SP_J, SP_OMEGA_MIN, SP_OMEGA_MAX = 0, 1, 2
 SP_SIZE = 3
 
 # master accumulators [J]
-MA_W_ENGINE, MA_W_PUMP, MA_W_EXT, MA_KE_RESID = 0, 1, 2, 3
+MA_W_ENGINE, MA_W_PUMP, MA_W_EXT, MA_KE_RESID = 0, 1, 2, 3   # [J], [J], [J], MA_KE_RESID: momentum residual [N m s]
 MA_SIZE = 4
 
 # fixed record columns, then hydraulic state entries, then cumulative engine acc, then cumulative hydraulic acc
@@ -138,12 +139,16 @@ def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
             return ST_HYD_NONFINITE, r
         if hyd_status_idx >= 0 and hyd_acc[hyd_status_idx] != 0.0:
             return ST_HYD_STATUS, r
-        domega = h * (te - tp - t_ext) / J
+        # energy-consistent update: the kinetic energy changes by exactly the work the components exchanged
+        # over the tick at the held speed, J/2 (w1^2 - w0^2) = (Te - Tp - Text) w0 h
+        w_net = (te - tp - t_ext) * omega * h
         m_acc[MA_W_ENGINE] += te * omega * h
         m_acc[MA_W_PUMP] += tp * omega * h
         m_acc[MA_W_EXT] += t_ext * omega * h
-        m_acc[MA_KE_RESID] += 0.5 * J * domega * domega
-        omega_new = omega + domega
+        w2 = omega * omega + 2.0 * w_net / J
+        omega_new = np.sqrt(w2) if w2 > 0.0 else 0.0
+        # angular-momentum residual of this update against J dw = (Te - Tp - Text) h (first order, diagnostic)
+        m_acc[MA_KE_RESID] += J * (omega_new - omega) - (te - tp - t_ext) * h
         shaft_state[0] = omega_new
         if not (omega_new >= shaft_p[SP_OMEGA_MIN] and omega_new <= shaft_p[SP_OMEGA_MAX]):
             return ST_SHAFT_RANGE, r

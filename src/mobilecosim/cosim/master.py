@@ -108,11 +108,14 @@ class Master:
 
     def run(self, duration_s: float, omega0_rad_s: float, profiles: list[Profile], *, rack0: float,
             chunk_ticks: int = 500, progress: Callable[[int, int], None] | None = None,
-            stop: Callable[[xr.Dataset], bool] | None = None, t0_s: float = 0.0,
-            state: dict | None = None, omega_history_rad_s: float | None = None) -> RunResult:
+            stop: Callable[[np.ndarray, dict], bool] | None = None, t0_s: float = 0.0,
+            state: dict | None = None, omega_history_rad_s: float | None = None,
+            as_dataset: bool = True) -> RunResult:
         """Run ``duration_s`` of physical time from the given start; returns the recorded signals.
 
-        ``stop(ds_so_far)`` is called after each chunk; returning True ends the run early (e.g. steady state reached).
+        ``stop(rec_so_far, columns)`` is called after each chunk with the raw record (rows = ticks) and the column
+        index of every signal name; returning True ends the run early (e.g. steady state reached).
+        ``as_dataset=False`` skips building the xarray Dataset (``RunResult.data`` is None; use ``rec``/``columns``).
         ``state`` may carry arrays from a previous run to continue it (keys as in ``RunResult.final_state``).
         ``omega_history_rad_s``: the mean speed the governor's speed history is filled with (steady running before
         the start); default ``omega0_rad_s``.
@@ -146,6 +149,7 @@ class Master:
         pt, pv, pn, pd = pack_profiles(profiles)
         n_cols = K.RC_FIXED + rec_idx.size + e_acc.size + h_acc.size
         rec = np.empty((n_total, n_cols))
+        columns = self.columns(rec_sig, eng.acc_names, h_names)
         k, status, row = 0, K.ST_OK, 0
         wall0 = time.perf_counter()
         while k < n_total:
@@ -161,12 +165,14 @@ class Master:
             k += n
             if progress is not None:
                 progress(k, n_total)
-            if stop is not None and stop(self._dataset(rec[:k], rec_sig, eng.acc_names, h_names, m_acc)):
+            if stop is not None and stop(rec[:k], columns):
                 break
         wall = time.perf_counter() - wall0
-        ds = self._dataset(rec[:k], rec_sig, eng.acc_names, h_names, m_acc)
-        ds.attrs["wall_s"] = wall
-        ds.attrs["realtime_ratio"] = wall / max(k * self.h, 1e-300)
+        ds = None
+        if as_dataset:
+            ds = self._dataset(rec[:k], rec_sig, eng.acc_names, h_names, m_acc)
+            ds.attrs["wall_s"] = wall
+            ds.attrs["realtime_ratio"] = wall / max(k * self.h, 1e-300)
         final = {"engine": e_state, "circuit": h_x, "governor": gov_s, "shaft": shaft}
         msg = ""
         if status != K.ST_OK:
@@ -175,7 +181,26 @@ class Master:
             raise SimulationError(msg)
         res = RunResult(ds, wall, status, msg)
         res.final_state = final  # type: ignore[attr-defined]
+        res.rec, res.columns, res.m_acc = rec[:k], columns, m_acc  # type: ignore[attr-defined]
         return res
+
+    @staticmethod
+    def columns(rec_sig, e_names, h_names) -> dict[str, int]:
+        """Column index of every recorded signal (fixed columns, circuit states, engine acc, hydraulic acc)."""
+        cols = {"t": K.RC_T, "omega": K.RC_OMEGA, "omega_target": K.RC_OMEGA_TARGET, "rack": K.RC_RACK,
+                "fuel_kg": K.RC_FUEL_KG, "soi_rad": K.RC_SOI_RAD, "torque_engine": K.RC_T_ENG,
+                "torque_pump": K.RC_T_PUMP, "torque_ext": K.RC_T_EXT}
+        c = K.RC_FIXED
+        for name, *_ in rec_sig:
+            cols[name] = c
+            c += 1
+        for name in e_names:
+            cols[f"engine_acc_{name}"] = c
+            c += 1
+        for name in h_names:
+            cols[f"hyd_acc_{name}"] = c
+            c += 1
+        return cols
 
     def _failure_message(self, status, t, row, omega, h_x, rec_sig) -> str:
         if status == K.ST_SHAFT_RANGE:
@@ -216,5 +241,5 @@ class Master:
         ds = xr.Dataset({k: ("time_s", v, {"units": u, "long_name": d}) for k, (v, u, d) in dv.items()}, coords=coords)
         ds.attrs.update({"h_s": self.h, "shaft_work_engine_J": m_acc[K.MA_W_ENGINE],
                          "shaft_work_pump_J": m_acc[K.MA_W_PUMP], "shaft_work_external_J": m_acc[K.MA_W_EXT],
-                         "kinetic_energy_residual_J": m_acc[K.MA_KE_RESID]})
+                         "shaft_momentum_residual_N_m_s": m_acc[K.MA_KE_RESID]})
         return ds

@@ -29,7 +29,12 @@ SPEC_MAX_RECOVERY_TIME_S = 6.0
 RATED_SPEED_RPM = 2200.0            # paper Table 1
 RECOVERY_BAND_PCT = 1.0             # recovery: back inside +-1 % of the final speed (docs/theory/governor.md)
 
-ZN_LOAD_FRACTION = 0.0              # ZN test at no load (pump at stand-by): the smallest ultimate gain of the range
+# The ZN test runs where the loop is most critical over the working range: no load (pump at stand-by) and the
+# lowest speed of the study (paper: 1200 r/min). The loop's delays (firing interval, speed window) scale with
+# 1/speed, so its ultimate gain falls with speed (measured: 0.175 at 1200, 0.214 at 1600, 0.290 at 2200 r/min);
+# one PI tuned there is stable over the whole range.
+ZN_SPEED_RPM = 1200.0
+ZN_LOAD_FRACTION = 0.0
 ZN_EXCITATION_RPM = 2.0             # initial speed offset that excites the P-only loop, at most ...
 ZN_EXCITATION_RACK_SHARE = 0.5      # ... half the distance of the rack from its nearer bound (no saturation)
 ZN_DURATION_S = 1.0
@@ -87,7 +92,7 @@ class TuneResult:
     tracking_time_s: float
 
 
-def tune_governor(system: CoupledSystem, speed_rpm: float = RATED_SPEED_RPM) -> TuneResult:
+def tune_governor(system: CoupledSystem, speed_rpm: float = ZN_SPEED_RPM) -> TuneResult:
     """Ziegler–Nichols closed-loop tuning on the coupled model (docs/theory/governor.md).
 
     P-only loop at ``speed_rpm`` and no load (pump at stand-by), excited by a small initial speed offset; a run

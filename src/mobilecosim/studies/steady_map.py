@@ -217,9 +217,9 @@ def run_task(method: str, cfg_json: str, task: Task, partial_dir: str) -> tuple[
 
 def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path, *, workers: int | None = None,
               scheduler: str | None = None, progress: Callable[[int, int], None] | None = None,
-              in_process: bool = False) -> dict[str, dict]:
-    """Run every task not already saved under ``out_dir/partial``; returns all results (saved + new)."""
-    partial = Path(out_dir) / "partial"
+              in_process: bool = False, partial_name: str = "partial") -> dict[str, dict]:
+    """Run every task not already saved under ``out_dir/<partial_name>``; returns all results (saved + new)."""
+    partial = Path(out_dir) / partial_name
     partial.mkdir(parents=True, exist_ok=True)
     done = load_partials(partial)
     todo = [t for t in tasks if t.key not in done]
@@ -263,3 +263,88 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path, *
         if cluster is not None:
             cluster.close()
     return done
+
+
+# ------------------------------------------------------------------------------------------------------------
+# the whole study
+# ------------------------------------------------------------------------------------------------------------
+FIG15_POINT = (50.0, 90.0)          # paper Fig. 15: fuel vs speed at 90 l/min, 50 bar (p_ls_bar, flow_l_min)
+FAST_CHECK_SAMPLE = 12              # points of the simulated study re-evaluated by the fast path
+
+
+def run_steady_map(cfg: StudyConfig, out_dir: Path, *, method: str = "simulated", workers: int | None = None,
+                   scheduler: str | None = None, progress: Callable[[int, int], None] | None = None,
+                   in_process: bool | None = None, figures: bool = True) -> tuple[xr.Dataset, dict]:
+    """Run the study (resuming from ``out_dir/partial``), write ``steady_map.nc``, figures and ``report.md``.
+
+    Returns (Dataset, summary dict with headline numbers and timings).
+    """
+    from mobilecosim import __version__
+    from mobilecosim.cosim.recorder import write_netcdf
+    from mobilecosim.cosim.system import CoupledSystem
+
+    out_dir = Path(out_dir)
+    system = CoupledSystem.default()
+    cfg.check_engine_range(*system.engine.speed_range_rpm)
+    tasks = all_tasks(cfg, extra_points=[FIG15_POINT])
+    part = out_dir / ("partial" if method == "simulated" else f"partial_{method}")
+    t0 = time.perf_counter()
+    if in_process is None:
+        in_process = method == "fast" and scheduler is None
+    results = run_tasks(method, cfg, tasks, out_dir, workers=workers, scheduler=scheduler, progress=progress,
+                        in_process=in_process, partial_name=part.name)
+    wall = time.perf_counter() - t0
+    attrs = {"software_version": __version__, **system.set_names()}
+    ds = assemble(cfg, results, method=method, attrs=attrs)
+    head = headline(ds, cfg)
+    sim_s = float(np.nansum(ds.sim_time_s.values))
+    timing = {"wall_s": wall, "tasks": len(tasks), "simulated_time_s": sim_s,
+              "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
+              "tasks_failed": int((ds.status.values == STATUS_FAILED).sum())}
+    ds.attrs.update({f"headline_{k}": v for k, v in head.items()})
+    out_dir.mkdir(parents=True, exist_ok=True)
+    nc = write_netcdf(ds, out_dir / ("steady_map.nc" if method == "simulated" else f"steady_map_{method}.nc"))
+    check = None
+    if method == "simulated":
+        check = fast_vs_simulated(cfg, ds, results)
+    summary = {"headline": head, "timing": timing, "netcdf": str(nc)}
+    if check:
+        summary["fast_check"] = check
+    if figures:
+        from mobilecosim.plots.study import fuel_vs_speed, study_figures
+        figs = study_figures(ds, out_dir)
+        sp = cfg.speed_grid_rpm()
+        f15 = np.array([results.get(task_key(*FIG15_POINT, n), {}).get("fuel_rate_g_s", np.nan)
+                        if results.get(task_key(*FIG15_POINT, n), {}).get("status") == STATUS_OK else np.nan
+                        for n in sp], dtype=float)
+        n_opt, f_opt = refine_minimum(sp, f15)
+        figs = {"fuel_vs_speed": fuel_vs_speed(sp, f15, *FIG15_POINT, n_opt, f_opt,
+                                               out_dir / "fig15_fuel_vs_speed.png"), **figs}
+        summary["fig15_optimal_speed_rpm"] = n_opt
+        from mobilecosim.studies.report import write_report
+        summary["report"] = str(write_report(ds, head, figs, out_dir, timing=timing, check=check))
+    return ds, summary
+
+
+def fast_vs_simulated(cfg: StudyConfig, ds: xr.Dataset, results: dict[str, dict]) -> dict:
+    """Re-evaluate a sample of simulated (point, speed) results with the fast path; fuel-rate differences."""
+    from mobilecosim.studies.evaluators import FastEvaluator
+
+    ok = [(k, r) for k, r in sorted(results.items()) if r.get("status") == STATUS_OK]
+    if not ok:
+        return {}
+    idx = np.linspace(0, len(ok) - 1, min(FAST_CHECK_SAMPLE, len(ok))).round().astype(int)
+    fast = FastEvaluator(cfg)
+    rows = []
+    for i in idx:
+        key, r = ok[i]
+        p, q, n = (float(x[1:]) for x in key.split("_"))
+        f = fast(p, q, n)
+        if f.get("status") != STATUS_OK:
+            continue
+        rows.append((p, q, n, r["fuel_rate_g_s"], f["fuel_rate_g_s"]))
+    d = np.array([100.0 * (b - a) / a for *_, a, b in rows])
+    return {"n_sampled": len(rows), "max_abs_fuel_diff_pct": float(np.max(np.abs(d))) if d.size else float("nan"),
+            "mean_abs_fuel_diff_pct": float(np.mean(np.abs(d))) if d.size else float("nan"),
+            "points": [{"p_ls_bar": p, "flow_l_min": q, "speed_rpm": n, "fuel_sim_g_s": a, "fuel_fast_g_s": b}
+                       for p, q, n, a, b in rows]}

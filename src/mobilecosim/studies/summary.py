@@ -18,7 +18,6 @@ def run_summary(ds: xr.Dataset, wall_s: float) -> dict:
         "realtime_ratio": float(ds.attrs["realtime_ratio"]),
         "wall_s": float(wall_s),
         "energy_balance_error_pct": float(ds.attrs["energy_balance_error_pct"]),
-        "shaft_held_speed_residual_pct_of_brake": float(100.0 * ds.attrs["kinetic_energy_residual_J"]
-                                                        / max(abs(ds.attrs["energy_brake_J"]), 1.0)),
+        "shaft_momentum_residual_N_m_s": float(ds.attrs["shaft_momentum_residual_N_m_s"]),
     }
     return out

@@ -3,13 +3,13 @@ name: default
 description: PI speed governor, gains from `mobilecosim governor tune` (Ziegler-Nichols)
 parameters:
   kp_1_per_rad_s:
-    value: 0.1304189180677832
+    value: 0.0801085511931941
     source: Ziegler-Nichols closed-loop test on the coupled model (mobilecosim governor tune, 2026-12-13)
   ki_1_per_rad:
-    value: 2.815102318262151
+    value: 1.081668626333031
     source: Ziegler-Nichols closed-loop test on the coupled model (mobilecosim governor tune, 2026-12-13)
   tracking_time_s:
-    value: 0.04632830473753252
+    value: 0.07406015968566122
     source: Ziegler-Nichols closed-loop test on the coupled model (mobilecosim governor tune, 2026-12-13)
   rack_min_1:
     value: 0.0
@@ -24,8 +24,8 @@ parameters:
     value: 180.0
     source: 'assumed: segment-time speed over one firing interval of the 4-cylinder engine (720/4 deg CA)'
   ultimate_gain_1_per_rad_s:
-    value: 0.28981981792840705
+    value: 0.17801900265154244
     source: Ziegler-Nichols closed-loop test on the coupled model (mobilecosim governor tune, 2026-12-13)
   ultimate_period_s:
-    value: 0.05559396568503903
+    value: 0.08887219162279346
     source: Ziegler-Nichols closed-loop test on the coupled model (mobilecosim governor tune, 2026-12-13)
