@@ -23,7 +23,7 @@ from mobilecosim.engine import kernel as K
 OUT = Path(__file__).with_name("results") / "engine.json"
 
 
-@njit(cache=True)
+@njit  # not cached: numba's cache would keep a stale copy of the kernel it calls after the kernel changes
 def _loop(state, p, tables, omega, n_steps, dt, dth, acc):
     fuel = K.full_load_fuel_kg(tables, omega)
     soi = K.soi_rad(tables, omega)
