@@ -83,3 +83,33 @@ def test_unphysical_state_sets_status_and_never_returns_nan():
     tq = K.engine_advance(st, p, tables, 230.0, 4e-5, 0.2, 2e-3, math.radians(1.0), acc)
     assert tq == 0.0 and int(acc[K.A_STATUS]) & K.STATUS_BAD_STATE
     assert np.all(np.isfinite(st))
+
+
+@njit
+def _ramp(state, p, tables, n_steps, dt, dth, acc, w0, w1):
+    tq = np.empty(n_steps)
+    for i in range(n_steps):
+        omega = w0 + (w1 - w0) * i / (n_steps - 1)
+        fuel = K.full_load_fuel_kg(tables, omega) * (0.3 + 0.7 * (i % 200) / 199.0)
+        tq[i] = K.engine_advance(state, p, tables, omega, fuel, K.soi_rad(tables, omega), dt, dth, acc)
+    return tq
+
+
+def test_speed_and_fuel_changing_every_outer_step():
+    """Transient use by the master: speed ramps 900 -> 2500 r/min in 2 s while the fuel saw-tooths between 30 and
+    100 % of full load; the kernel stays valid and the energy balance over the run still closes."""
+    eng = Engine.from_set()
+    p, tables = eng.kernel_args()
+    st = eng.initial_state()
+    acc = np.zeros(K.N_ACC)
+    rpm = math.pi / 30
+    tq = _ramp(st, p, tables, 1000, 2e-3, math.radians(1.0), acc, 900 * rpm, 2500 * rpm)
+    assert acc[K.A_STATUS] == 0.0
+    assert np.all(np.isfinite(tq)) and np.all(np.isfinite(st))
+    assert 0.0 < tq[200:].mean() < 260.0
+    e_in = acc[K.A_FUEL_ENERGY]
+    e_out = acc[K.A_IND_WORK] + acc[K.A_WALL_HEAT] + acc[K.A_MAN_HEAT] + acc[K.A_EXH_ENTH]
+    # stored energy of the engine changes between start (ambient) and end (hot): bounded by a few cycles' worth
+    u = [st[K.vol_base(v) + K.V_E] for v in range(6)]
+    assert abs(e_in - e_out - (sum(u) - sum(eng.initial_state()[K.vol_base(v) + K.V_E] for v in range(6)))) \
+        < 1e-6 * e_in
