@@ -21,6 +21,9 @@ def _register() -> None:
 
     app.command("simulate")(_cosim.simulate_cmd)
     app.add_typer(_cosim.gov_app, name="governor", help="Engine speed governor: Ziegler-Nichols tuning, load-step check.")
+    from mobilecosim.cli import study as _study
+
+    app.add_typer(_study.study_app, name="study", help="Studies: the steady-state fuel map (optimal engine speed).")
 
 
 @app.command()

@@ -35,7 +35,8 @@ def _contour(ds: xr.Dataset, var: str, title: str, path: Path, *, levels=None, c
         ax.contour(Q, P, infeas.astype(float), levels=[0.5], colors="0.4", linewidths=0.8)
     if np.isfinite(z).sum() >= 4:
         zm = np.ma.masked_invalid(z)
-        cf = ax.contourf(Q, P, zm, levels=levels or 12, cmap=cmap)
+        cf = ax.contourf(Q, P, zm, levels=levels if levels is not None else 12, cmap=cmap, extend="max"
+                         if levels is not None else "neither")
         cs = ax.contour(Q, P, zm, levels=cf.levels, colors="k", linewidths=0.5)
         ax.clabel(cs, fmt=fmt, fontsize=7)
         fig.colorbar(cf, ax=ax, label=ds[var].attrs.get("units", ""))
@@ -76,6 +77,21 @@ def fuel_vs_speed(speeds_rpm: np.ndarray, fuel_g_s: np.ndarray, p_ls_bar: float,
     return _save(fig, path)
 
 
+SFC_LEVELS_MAX_G_KWH = 2000.0   # above this the map is one colour (points where the load power is tiny)
+
+
+def _sfc_levels(z: np.ndarray):
+    """Contour levels: fine (linear) over the lowest 40 % above the least SFC, where the optimum region is, then
+    geometric up to SFC_LEVELS_MAX_G_KWH (the SFC spans two decades towards low load power)."""
+    finite = z[np.isfinite(z)]
+    if finite.size < 4:
+        return None
+    lo = float(np.floor(finite.min() / 10.0) * 10.0)
+    mid = 1.4 * lo
+    hi = max(mid * 1.5, min(SFC_LEVELS_MAX_G_KWH, float(finite.max())))
+    return list(np.linspace(lo, mid, 8)) + list(np.geomspace(mid, hi, 7)[1:])
+
+
 def study_figures(ds: xr.Dataset, out_dir: Path) -> dict[str, Path]:
     """All contour figures of the study into ``out_dir``; returns {name: path}."""
     out_dir = Path(out_dir)
@@ -83,10 +99,7 @@ def study_figures(ds: xr.Dataset, out_dir: Path) -> dict[str, Path]:
             "optimal_speed": _contour(ds, "optimal_speed_rpm", "Optimal engine speed [r/min] (paper Fig. 16)",
                                       out_dir / "fig16_optimal_speed.png"),
             "system_sfc": _contour(ds, "system_sfc_g_kWh", "System specific fuel consumption [g/kWh] (paper Fig. 17)",
-                                   out_dir / "fig17_system_sfc.png",
-                                   levels=list(np.unique(np.clip(np.nanpercentile(ds.system_sfc_g_kWh.values,
-                                                                                 np.linspace(0, 95, 13)), 0, None)))
-                                   if np.isfinite(ds.system_sfc_g_kWh.values).sum() > 13 else None)}
+                                   out_dir / "fig17_system_sfc.png", levels=_sfc_levels(ds.system_sfc_g_kWh.values))}
     for name, fig_no in (("1500", 18), ("2000", 19)):
         var = f"improvement_vs_{name}_pct"
         if var in ds:

@@ -1,0 +1,48 @@
+"""`mobilecosim study steady-map` : the steady-state fuel study (paper sections 3-4)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from mobilecosim.cli._common import cli_errors, emit_json, print_table
+
+study_app = typer.Typer(no_args_is_help=True)
+
+
+@study_app.command("steady-map")
+@cli_errors
+def steady_map(config: Path = typer.Option(None, "--config", help="study config YAML (default: the paper's grid)"),
+               out: Path = typer.Option(..., "--out", help="output folder: steady_map.nc, figures, report.md"),
+               fast: bool = typer.Option(False, "--fast", help="fast path: engine map + algebraic pump steady state"),
+               workers: int = typer.Option(None, "--workers", min=1, help="local worker processes (default: cores)"),
+               scheduler: str = typer.Option(None, "--scheduler", help="address of a Dask distributed scheduler"),
+               as_json: bool = typer.Option(False, "--json", help="print the summary as JSON")) -> None:
+    """Fuel-optimal engine speed over the pump's working range; resumes an interrupted run in OUT."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from mobilecosim.studies.config import StudyConfig
+    from mobilecosim.studies.steady_map import run_steady_map
+
+    cfg = StudyConfig.from_yaml(config) if config else StudyConfig()
+    method = "fast" if fast else "simulated"
+    cols = (TextColumn(f"steady map ({method})"), BarColumn(), MofNCompleteColumn(), TextColumn("(point, speed)"),
+            TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn())
+    with Progress(*cols, transient=False, disable=as_json) as prog:
+        task = prog.add_task("study", total=None)
+
+        def progress(done, total):
+            prog.update(task, completed=done, total=total)
+
+        ds, summ = run_steady_map(cfg, out, method=method, workers=workers, scheduler=scheduler, progress=progress)
+    if as_json:
+        emit_json(summ)
+        return
+    print_table([{"figure": k, "value": v} for k, v in summ["headline"].items()], title="headline")
+    print_table([{"figure": k, "value": v} for k, v in summ["timing"].items()], title="run")
+    if "fast_check" in summ:
+        fc = summ["fast_check"]
+        print_table([{"figure": k, "value": v} for k, v in fc.items() if k != "points"],
+                    title="fast path vs simulation (sampled)")
+    typer.echo(f"written: {summ['netcdf']}, {summ.get('report', '')}")
