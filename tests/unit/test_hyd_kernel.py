@@ -81,7 +81,7 @@ def test_structured_solve_equals_dense_solve(circ):
             S = np.empty((4, 4))
             E = np.empty((K.N_X, 4))
             got = r.copy()
-            assert K.solve_structured(J.copy(), g, got, S, E)
+            assert K.solve_structured(J.copy(), g, got)
             np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12 * np.max(np.abs(ref)))
 
 

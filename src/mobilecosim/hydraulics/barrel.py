@@ -263,18 +263,18 @@ def pack_table(degrees, p_ref_Pa, n_ref_rpm, alpha_max_rad, coeffs_Pa) -> np.nda
 
 
 @njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
-def pact_eval(tab, p_D, alpha, omega):
-    """p_act [Pa] of the packed surface and its derivatives d/dp_D [-] and d/dalpha [Pa/rad]."""
-    dp = int(tab[0])
-    da = int(tab[1])
-    dn = int(tab[2])
-    P = p_D / tab[3]
-    A = alpha / tab[5]
-    N = omega / tab[4]
+def pact_eval_at(tab, off, p_D, alpha, omega):
+    """p_act [Pa] of the surface packed at tab[off:], and its derivatives d/dp_D [-] and d/dalpha [Pa/rad]."""
+    dp = int(tab[off])
+    da = int(tab[off + 1])
+    dn = int(tab[off + 2])
+    P = p_D / tab[off + 3]
+    A = alpha / tab[off + 5]
+    N = omega / tab[off + 4]
     val = 0.0
     dP = 0.0
     dA = 0.0
-    idx = 6
+    idx = off + TAB_C0
     Pi = 1.0
     dPi = 0.0
     for i in range(dp + 1):
@@ -294,4 +294,10 @@ def pact_eval(tab, p_D, alpha, omega):
             Aj *= A
         dPi = dPi * P + Pi
         Pi *= P
-    return val, dP / tab[3], dA / tab[5]
+    return val, dP / tab[off + 3], dA / tab[off + 5]
+
+
+@njit(cache=True)
+def pact_eval(tab, p_D, alpha, omega):
+    """p_act [Pa] of the packed surface and its derivatives d/dp_D [-] and d/dalpha [Pa/rad]."""
+    return pact_eval_at(tab, 0, p_D, alpha, omega)

@@ -31,9 +31,10 @@ import math
 import numpy as np
 from numba import njit
 
-from mobilecosim.hydraulics.barrel import pact_eval
+from mobilecosim.hydraulics.barrel import pact_eval_at
 from mobilecosim.hydraulics.fluid import bulk_modulus, orifice
-from mobilecosim.hydraulics.pump import L_EL, L_AIR, L_NPOLY, L_PATM, L_PABSMIN, L_PIN, N_LOSS, pump_flow, pump_torque
+from mobilecosim.hydraulics.pump import (L_AIR, L_CF, L_CH, L_CS, L_CV, L_D, L_D53, L_EL, L_MU, L_NPOLY, L_PABSMIN,
+                                         L_PATM, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_flow_s, pump_torque_s)
 
 # ---- state ------------------------------------------------------------------------------------------------
 X_PD, X_PL, X_PLS, X_PACT, X_ALPHA, X_OMEGA, X_XFC, X_VFC, X_XPC, X_VPC = range(10)
@@ -78,6 +79,22 @@ N_AUX = 9
 # fast-math flags without nnan/ninf, so that non-finite states are still detected by the guards
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
+# ---- flat layouts used inside the hot loop (see rhs_jac_flat) --------------------------------------------------
+P_U0 = N_P              # inputs u start here in the packed parameter vector
+P_TAB0 = N_P + N_U      # the p_act surface table starts here
+W_X = 0                 # work array: state being stepped
+W_F = W_X + N_X         # right-hand side
+W_J = W_F + N_X         # Jacobian, row-major N_X x N_X
+W_AUX = W_J + N_X * N_X  # auxiliary outputs
+W_XS = W_AUX + N_AUX    # stage / full-step states and increments
+W_XE = W_XS + N_X
+W_K1 = W_XE + N_X
+W_K2 = W_K1 + N_X
+W_AUX0 = W_K2 + N_X     # outputs at the start of the step (for the accumulators)
+W_S = W_AUX0 + N_AUX    # 4x4 pressure Schur complement
+W_E = W_S + 16          # N_X x 4 eliminated mechanical rows
+N_W = W_E + N_X * 4
+
 SPOOL_RANGE_FACTOR = 10.0   # a spool beyond this many strokes from centre is reported as out of range
 ALPHA_RANGE_RAD = 0.5       # swash angle more than this beyond its stops is reported as out of range
 
@@ -92,19 +109,55 @@ def _contact(z, v, lo, hi, k, c):
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True)
+def pack_flat(p, tab, u):
+    """Packed parameter vector for the flat kernels: p, then u at P_U0, then the p_act table at P_TAB0."""
+    out = np.empty(P_TAB0 + tab.shape[0])
+    for i in range(N_P):
+        out[i] = p[i]
+    for i in range(N_U):
+        out[P_U0 + i] = u[i]
+    for i in range(tab.shape[0]):
+        out[P_TAB0 + i] = tab[i]
+    return out
+
+
+@njit(cache=True)
 def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
-    """Right-hand side f = dx/dt of the circuit, its exact Jacobian J (if want_jac) and auxiliary outputs."""
-    p_D = x[X_PD]
-    p_L = x[X_PL]
-    p_ls = x[X_PLS]
-    p_a = x[X_PACT]
-    al = x[X_ALPHA]
-    om = x[X_OMEGA]
-    xf = x[X_XFC]
-    vf = x[X_VFC]
-    xp = x[X_XPC]
-    vp = x[X_VPC]
+    """Right-hand side f = dx/dt of the circuit, its exact Jacobian J (if want_jac, fully overwritten) and the
+    auxiliary outputs aux, at state x (convenience form of :func:`rhs_jac_flat`, not for hot loops)."""
+    pf = pack_flat(p, tab, u)
+    w = np.zeros(N_W)
+    for i in range(N_X):
+        w[W_X + i] = x[i]
+    rhs_jac_flat(w, pf, W_X, omega, want_jac)
+    for i in range(N_X):
+        f[i] = w[W_F + i]
+    for i in range(N_AUX):
+        aux[i] = w[W_AUX + i]
+    if want_jac:
+        for i in range(N_X):
+            for j in range(N_X):
+                J[i, j] = w[W_J + i * N_X + j]
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def rhs_jac_flat(w, p, ox, omega, want_jac):
+    """Right-hand side, exact Jacobian (if want_jac) and auxiliary outputs on flat arrays (no array views or
+    extra array arguments: numba reference counting of those costs more than the arithmetic). Reads the state
+    at w[ox:ox+N_X]; writes f at w[W_F:], J row-major at w[W_J:] (only structural non-zeros: that region must
+    start zeroed), outputs at w[W_AUX:]. p is the packed parameter vector with the inputs u at p[P_U0:] and the
+    p_act surface at p[P_TAB0:] (see pack_flat)."""
+    p_D = w[ox + X_PD]
+    p_L = w[ox + X_PL]
+    p_ls = w[ox + X_PLS]
+    p_a = w[ox + X_PACT]
+    al = w[ox + X_ALPHA]
+    om = w[ox + X_OMEGA]
+    xf = w[ox + X_XFC]
+    vf = w[ox + X_VFC]
+    xp = w[ox + X_XPC]
+    vp = w[ox + X_VPC]
     K = p[P_K_OR]
     tr = p[P_DP_TR]
     El = p[L_EL]
@@ -112,7 +165,7 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     npol = p[L_NPOLY]
     patm = p[L_PATM]
     pmin = p[L_PABSMIN]
-    volume_mode = u[U_LOAD_MODE] > 0.5
+    volume_mode = p[P_U0 + U_LOAD_MODE] > 0.5
 
     E_D, dE_D = bulk_modulus(p_D, El, air, npol, patm, pmin)
     E_L, dE_L = bulk_modulus(p_L, El, air, npol, patm, pmin)
@@ -123,8 +176,10 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     ta = math.tan(al)
     xd = ta / p[P_TAN_AMAX]
     dxd = (1.0 + ta * ta) / p[P_TAN_AMAX]
-    Qp, dQp_dp, dQp_dx, Qth = pump_flow(p, xd, p_D, omega)
-    T, Tth = pump_torque(p, xd, p_D, omega)
+    Qp, dQp_dp, dQp_dx, Qth = pump_flow_s(p[L_D], p[L_CS], p[L_VR], p[L_MU], p[L_PIN], El, air, npol, patm, pmin,
+                                          xd, p_D, omega)
+    T, Tth = pump_torque_s(p[L_D], p[L_CV], p[L_CF], p[L_CH], p[L_TC], p[L_MU], p[L_RHO], p[L_D53], p[L_PIN],
+                           xd, p_D, omega)
 
     # flow-control valve with load-holding check (area ramps open over 0..DP_CHK)
     dpv = p_D - p_L
@@ -136,8 +191,8 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
             dchk = 1.0 / p[P_DP_CHK]
         else:
             chk = 1.0
-    Qv, dQv, qav = orifice(K, u[U_VALVE_AREA] * chk, dpv, tr)
-    dQv = dQv + qav * u[U_VALVE_AREA] * dchk
+    Qv, dQv, qav = orifice(K, p[P_U0 + U_VALVE_AREA] * chk, dpv, tr)
+    dQv = dQv + qav * p[P_U0 + U_VALVE_AREA] * dchk
 
     # flow compensator (feed p_D -> act for x > -u, drain act -> tank for x < u); openings end at the stops
     z_max = p[P_U_FC] + p[P_S_FC]
@@ -175,7 +230,7 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     Qlo = 0.0
     dQlo = 0.0
     if volume_mode:
-        Qlo, dQlo, _ = orifice(K, u[U_A_LOAD], p_L - u[U_P_LOAD], tr)
+        Qlo, dQlo, _ = orifice(K, p[P_U0 + U_A_LOAD], p_L - p[P_U0 + U_P_LOAD], tr)
 
     A_FC = p[P_A_FC]
     A_PC = p[P_A_PC]
@@ -190,86 +245,88 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     cL = E_L / p[P_V_L]
     cs = E_s / p[P_V_LS]
     ca = E_a / V_a
-    f[X_PD] = cD * S_D
-    f[X_PL] = cL * S_L if volume_mode else 0.0
-    f[X_PLS] = cs * S_s
-    f[X_PACT] = ca * S_a
+    w[W_F + X_PD] = cD * S_D
+    w[W_F + X_PL] = cL * S_L if volume_mode else 0.0
+    w[W_F + X_PLS] = cs * S_s
+    w[W_F + X_PACT] = ca * S_a
     # swash plate (Eq. 2, 3): J a'' + c a' = p_act_fit*A*d - p_act*A*d + T_stop
-    pb, dpb_dp, dpb_da = pact_eval(tab, p_D, al, omega)
+    pb, dpb_dp, dpb_da = pact_eval_at(p, P_TAB0, p_D, al, omega)
     Fs, dFs_dz, dFs_dv = _contact(al, om, 0.0, p[P_ALPHA_MAX], p[P_K_STOP_SW], p[P_C_STOP_SW])
     invJ = 1.0 / p[P_J_SW]
-    f[X_ALPHA] = om
-    f[X_OMEGA] = (AD * (pb - p_a) + Fs - p[P_C_SW] * om) * invJ
+    w[W_F + X_ALPHA] = om
+    w[W_F + X_OMEGA] = (AD * (pb - p_a) + Fs - p[P_C_SW] * om) * invJ
     # compensator spools
     Ff, dFf_dz, dFf_dv = _contact(xf, vf, -p[P_S_FC], p[P_S_FC], p[P_K_STOP_SP], p[P_C_STOP_SP])
     invMf = 1.0 / p[P_M_FC]
-    f[X_XFC] = vf
-    f[X_VFC] = ((p_D - p_ls) * A_FC - p[P_F0_FC] - p[P_K_FC] * xf - p[P_C_FC] * vf + Ff) * invMf
+    w[W_F + X_XFC] = vf
+    w[W_F + X_VFC] = ((p_D - p_ls) * A_FC - p[P_F0_FC] - p[P_K_FC] * xf - p[P_C_FC] * vf + Ff) * invMf
     Fp, dFp_dz, dFp_dv = _contact(xp, vp, 0.0, p[P_S_PC], p[P_K_STOP_SP], p[P_C_STOP_SP])
     invMp = 1.0 / p[P_M_PC]
-    f[X_XPC] = vp
-    f[X_VPC] = (p_D * A_PC - p[P_F0_PC] - p[P_K_PC] * xp - p[P_C_PC] * vp + Fp) * invMp
+    w[W_F + X_XPC] = vp
+    w[W_F + X_VPC] = (p_D * A_PC - p[P_F0_PC] - p[P_K_PC] * xp - p[P_C_PC] * vp + Fp) * invMp
 
-    aux[AUX_Q_PUMP] = Qp
-    aux[AUX_Q_VALVE] = Qv
-    aux[AUX_Q_PILOT] = Qfi + Qpi
-    aux[AUX_Q_LOAD_OUT] = Qlo
-    aux[AUX_TORQUE] = T
-    aux[AUX_TORQUE_TH] = Tth
-    aux[AUX_Q_TH] = Qth
-    aux[AUX_XD] = xd
-    aux[AUX_Q_DRAIN] = Qfo
+    w[W_AUX + AUX_Q_PUMP] = Qp
+    w[W_AUX + AUX_Q_VALVE] = Qv
+    w[W_AUX + AUX_Q_PILOT] = Qfi + Qpi
+    w[W_AUX + AUX_Q_LOAD_OUT] = Qlo
+    w[W_AUX + AUX_TORQUE] = T
+    w[W_AUX + AUX_TORQUE_TH] = Tth
+    w[W_AUX + AUX_Q_TH] = Qth
+    w[W_AUX + AUX_XD] = xd
+    w[W_AUX + AUX_Q_DRAIN] = Qfo
 
     if not want_jac:
         return
     # only the structurally non-zero entries are written: J must start as zeros (np.zeros) and is only ever
     # written here, so the other entries stay zero
     # delivery node
-    J[X_PD, X_PD] = dE_D / p[P_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
-    J[X_PD, X_PL] = cD * dQv
-    J[X_PD, X_PACT] = cD * (dQfi + dQpi)
-    J[X_PD, X_ALPHA] = cD * dQp_dx * dxd
-    J[X_PD, X_XFC] = -cD * qafi * dA_fi
-    J[X_PD, X_VFC] = -cD * A_FC
-    J[X_PD, X_XPC] = -cD * qapi * dA_pi
-    J[X_PD, X_VPC] = -cD * A_PC
+    w[W_J + X_PD * N_X + X_PD] = dE_D / p[P_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
+    w[W_J + X_PD * N_X + X_PL] = cD * dQv
+    w[W_J + X_PD * N_X + X_PACT] = cD * (dQfi + dQpi)
+    w[W_J + X_PD * N_X + X_ALPHA] = cD * dQp_dx * dxd
+    w[W_J + X_PD * N_X + X_XFC] = -cD * qafi * dA_fi
+    w[W_J + X_PD * N_X + X_VFC] = -cD * A_FC
+    w[W_J + X_PD * N_X + X_XPC] = -cD * qapi * dA_pi
+    w[W_J + X_PD * N_X + X_VPC] = -cD * A_PC
     # load node
     if volume_mode:
-        J[X_PL, X_PD] = cL * dQv
-        J[X_PL, X_PL] = dE_L / p[P_V_L] * S_L - cL * (dQv + dQlo + dQls)
-        J[X_PL, X_PLS] = cL * dQls
+        w[W_J + X_PL * N_X + X_PD] = cL * dQv
+        w[W_J + X_PL * N_X + X_PL] = dE_L / p[P_V_L] * S_L - cL * (dQv + dQlo + dQls)
+        w[W_J + X_PL * N_X + X_PLS] = cL * dQls
     else:
-        J[X_PL, X_PD] = 0.0
-        J[X_PL, X_PL] = 0.0
-        J[X_PL, X_PLS] = 0.0
+        w[W_J + X_PL * N_X + X_PD] = 0.0
+        w[W_J + X_PL * N_X + X_PL] = 0.0
+        w[W_J + X_PL * N_X + X_PLS] = 0.0
     # LS line
-    J[X_PLS, X_PL] = cs * dQls
-    J[X_PLS, X_PLS] = dE_s / p[P_V_LS] * S_s - cs * dQls
-    J[X_PLS, X_VFC] = cs * A_FC
+    w[W_J + X_PLS * N_X + X_PL] = cs * dQls
+    w[W_J + X_PLS * N_X + X_PLS] = dE_s / p[P_V_LS] * S_s - cs * dQls
+    w[W_J + X_PLS * N_X + X_VFC] = cs * A_FC
     # actuator chamber
-    J[X_PACT, X_PD] = ca * (dQfi + dQpi)
-    J[X_PACT, X_PACT] = dE_a / V_a * S_a - ca * (dQfi + dQpi + dQfo)
-    J[X_PACT, X_ALPHA] = ca * S_a * AD / V_a
-    J[X_PACT, X_OMEGA] = ca * AD
-    J[X_PACT, X_XFC] = ca * (qafi * dA_fi - qafo * dA_fo)
-    J[X_PACT, X_XPC] = ca * qapi * dA_pi
+    w[W_J + X_PACT * N_X + X_PD] = ca * (dQfi + dQpi)
+    w[W_J + X_PACT * N_X + X_PACT] = dE_a / V_a * S_a - ca * (dQfi + dQpi + dQfo)
+    w[W_J + X_PACT * N_X + X_ALPHA] = ca * S_a * AD / V_a
+    w[W_J + X_PACT * N_X + X_OMEGA] = ca * AD
+    w[W_J + X_PACT * N_X + X_XFC] = ca * (qafi * dA_fi - qafo * dA_fo)
+    w[W_J + X_PACT * N_X + X_XPC] = ca * qapi * dA_pi
     # swash plate
-    J[X_ALPHA, X_OMEGA] = 1.0
-    J[X_OMEGA, X_PD] = AD * dpb_dp * invJ
-    J[X_OMEGA, X_PACT] = -AD * invJ
-    J[X_OMEGA, X_ALPHA] = (AD * dpb_da + dFs_dz) * invJ
-    J[X_OMEGA, X_OMEGA] = (dFs_dv - p[P_C_SW]) * invJ
+    w[W_J + X_ALPHA * N_X + X_OMEGA] = 1.0
+    w[W_J + X_OMEGA * N_X + X_PD] = AD * dpb_dp * invJ
+    w[W_J + X_OMEGA * N_X + X_PACT] = -AD * invJ
+    w[W_J + X_OMEGA * N_X + X_ALPHA] = (AD * dpb_da + dFs_dz) * invJ
+    w[W_J + X_OMEGA * N_X + X_OMEGA] = (dFs_dv - p[P_C_SW]) * invJ
     # FC spool
-    J[X_XFC, X_VFC] = 1.0
-    J[X_VFC, X_PD] = A_FC * invMf
-    J[X_VFC, X_PLS] = -A_FC * invMf
-    J[X_VFC, X_XFC] = (dFf_dz - p[P_K_FC]) * invMf
-    J[X_VFC, X_VFC] = (dFf_dv - p[P_C_FC]) * invMf
+    w[W_J + X_XFC * N_X + X_VFC] = 1.0
+    w[W_J + X_VFC * N_X + X_PD] = A_FC * invMf
+    w[W_J + X_VFC * N_X + X_PLS] = -A_FC * invMf
+    w[W_J + X_VFC * N_X + X_XFC] = (dFf_dz - p[P_K_FC]) * invMf
+    w[W_J + X_VFC * N_X + X_VFC] = (dFf_dv - p[P_C_FC]) * invMf
     # PC spool
-    J[X_XPC, X_VPC] = 1.0
-    J[X_VPC, X_PD] = A_PC * invMp
-    J[X_VPC, X_XPC] = (dFp_dz - p[P_K_PC]) * invMp
-    J[X_VPC, X_VPC] = (dFp_dv - p[P_C_PC]) * invMp
+    w[W_J + X_XPC * N_X + X_VPC] = 1.0
+    w[W_J + X_VPC * N_X + X_PD] = A_PC * invMp
+    w[W_J + X_VPC * N_X + X_XPC] = (dFp_dz - p[P_K_PC]) * invMp
+    w[W_J + X_VPC * N_X + X_VPC] = (dFp_dv - p[P_C_PC]) * invMp
+
+
 
 
 @njit(cache=True)
@@ -333,21 +390,21 @@ MECH_BLOCKS = (X_ALPHA, X_XFC, X_XPC)
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def solve_structured(J, g, r, S, E):
-    """Solve (I - g J) d = r in place of r, exactly, using the block structure of the circuit Jacobian: the three
-    2x2 mechanical blocks are eliminated analytically (Schur complement) and the 4x4 pressure system is solved
-    by Gaussian elimination with partial pivoting. S (4x4) and E (N_X x 4) are work arrays; J is not changed.
-    False if singular."""
+def solve_structured_flat(w, g, orr):
+    """Solve (I - g J) d = r exactly, J at w[W_J:] (row-major), r at w[orr:orr+N_X] overwritten by d, using the
+    block structure of the circuit Jacobian: the three 2x2 mechanical blocks are eliminated analytically (Schur
+    complement) and the 4x4 pressure system is solved by Gaussian elimination with partial pivoting (work space
+    w[W_S:], w[W_E:]). J is not changed. Returns False if singular."""
     for i in range(N_PRESS):
         for j in range(N_PRESS):
-            S[i, j] = -g * J[i, j]
-        S[i, i] += 1.0
+            w[W_S + i * 4 + j] = -g * w[W_J + i * N_X + j]
+        w[W_S + i * 4 + i] += 1.0
     for a in MECH_BLOCKS:
         b = a + 1
-        m00 = 1.0 - g * J[a, a]
-        m01 = -g * J[a, b]
-        m10 = -g * J[b, a]
-        m11 = 1.0 - g * J[b, b]
+        m00 = 1.0 - g * w[W_J + a * N_X + a]
+        m01 = -g * w[W_J + a * N_X + b]
+        m10 = -g * w[W_J + b * N_X + a]
+        m11 = 1.0 - g * w[W_J + b * N_X + b]
         det = m00 * m11 - m01 * m10
         if det == 0.0:
             return False
@@ -356,85 +413,100 @@ def solve_structured(J, g, r, S, E):
         i01 = -m01 * idet
         i10 = -m10 * idet
         i11 = m00 * idet
-        e0 = i00 * r[a] + i01 * r[b]
-        e1 = i10 * r[a] + i11 * r[b]
+        ra = w[orr + a]
+        rb = w[orr + b]
+        e0 = i00 * ra + i01 * rb
+        e1 = i10 * ra + i11 * rb
         for j in range(N_PRESS):
-            d0 = -g * J[a, j]
-            d1 = -g * J[b, j]
-            E[a, j] = i00 * d0 + i01 * d1
-            E[b, j] = i10 * d0 + i11 * d1
+            d0 = -g * w[W_J + a * N_X + j]
+            d1 = -g * w[W_J + b * N_X + j]
+            w[W_E + a * 4 + j] = i00 * d0 + i01 * d1
+            w[W_E + b * 4 + j] = i10 * d0 + i11 * d1
         for i in range(N_PRESS):
-            c0 = -g * J[i, a]
-            c1 = -g * J[i, b]
+            c0 = -g * w[W_J + i * N_X + a]
+            c1 = -g * w[W_J + i * N_X + b]
             if c0 != 0.0 or c1 != 0.0:
                 for j in range(N_PRESS):
-                    S[i, j] -= c0 * E[a, j] + c1 * E[b, j]
-                r[i] -= c0 * e0 + c1 * e1
-        r[a] = e0
-        r[b] = e1
-    # 4x4 pressure system
+                    w[W_S + i * 4 + j] -= c0 * w[W_E + a * 4 + j] + c1 * w[W_E + b * 4 + j]
+                w[orr + i] -= c0 * e0 + c1 * e1
+        w[orr + a] = e0
+        w[orr + b] = e1
     for k in range(N_PRESS):
         imax = k
-        vmax = abs(S[k, k])
+        vmax = abs(w[W_S + k * 4 + k])
         for i in range(k + 1, N_PRESS):
-            if abs(S[i, k]) > vmax:
-                vmax = abs(S[i, k])
+            if abs(w[W_S + i * 4 + k]) > vmax:
+                vmax = abs(w[W_S + i * 4 + k])
                 imax = i
         if vmax == 0.0:
             return False
         if imax != k:
             for j in range(N_PRESS):
-                t = S[k, j]
-                S[k, j] = S[imax, j]
-                S[imax, j] = t
-            t = r[k]
-            r[k] = r[imax]
-            r[imax] = t
-        inv = 1.0 / S[k, k]
+                t = w[W_S + k * 4 + j]
+                w[W_S + k * 4 + j] = w[W_S + imax * 4 + j]
+                w[W_S + imax * 4 + j] = t
+            t = w[orr + k]
+            w[orr + k] = w[orr + imax]
+            w[orr + imax] = t
+        inv = 1.0 / w[W_S + k * 4 + k]
         for i in range(k + 1, N_PRESS):
-            m = S[i, k] * inv
+            m = w[W_S + i * 4 + k] * inv
             if m != 0.0:
                 for j in range(k + 1, N_PRESS):
-                    S[i, j] -= m * S[k, j]
-                r[i] -= m * r[k]
+                    w[W_S + i * 4 + j] -= m * w[W_S + k * 4 + j]
+                w[orr + i] -= m * w[orr + k]
     for i in range(N_PRESS - 1, -1, -1):
-        s = r[i]
+        sm = w[orr + i]
         for j in range(i + 1, N_PRESS):
-            s -= S[i, j] * r[j]
-        r[i] = s / S[i, i]
-    # mechanical unknowns: d_b = e - E dp
+            sm -= w[W_S + i * 4 + j] * w[orr + j]
+        w[orr + i] = sm / w[W_S + i * 4 + i]
     for a in MECH_BLOCKS:
         b = a + 1
-        s0 = r[a]
-        s1 = r[b]
+        s0 = w[orr + a]
+        s1 = w[orr + b]
         for j in range(N_PRESS):
-            s0 -= E[a, j] * r[j]
-            s1 -= E[b, j] * r[j]
-        r[a] = s0
-        r[b] = s1
+            s0 -= w[W_E + a * 4 + j] * w[orr + j]
+            s1 -= w[W_E + b * 4 + j] * w[orr + j]
+        w[orr + a] = s0
+        w[orr + b] = s1
     return True
 
 
 @njit(cache=True)
-def _check_state(x, p, acc, k):
+def solve_structured(J, g, r):
+    """Solve (I - g J) d = r in place of r with :func:`solve_structured_flat` (2-D convenience form)."""
+    w = np.zeros(N_W)
     for i in range(N_X):
-        if not math.isfinite(x[i]):
+        w[W_K1 + i] = r[i]
+        for j in range(N_X):
+            w[W_J + i * N_X + j] = J[i, j]
+    ok = solve_structured_flat(w, g, W_K1)
+    for i in range(N_X):
+        r[i] = w[W_K1 + i]
+    return ok
+
+
+@njit(cache=True)
+def _check_state(w, ox, p, acc, k):
+    """Status check of the state at w[ox:]: sets ACC_STATUS/ACC_FAIL_* and returns False on a bad state."""
+    for i in range(N_X):
+        if not math.isfinite(w[ox + i]):
             acc[ACC_STATUS] = STATUS_NONFINITE
             acc[ACC_FAIL_STEP] = k
             acc[ACC_FAIL_INDEX] = i
             return False
     for i in range(4):
-        if x[i] > p[P_P_GUARD] or x[i] < -p[L_PATM]:
+        if w[ox + i] > p[P_P_GUARD] or w[ox + i] < -p[L_PATM]:
             acc[ACC_STATUS] = STATUS_OUT_OF_RANGE
             acc[ACC_FAIL_STEP] = k
             acc[ACC_FAIL_INDEX] = i
             return False
     bad = -1
-    if x[X_ALPHA] < -ALPHA_RANGE_RAD or x[X_ALPHA] > p[P_ALPHA_MAX] + ALPHA_RANGE_RAD:
+    if w[ox + X_ALPHA] < -ALPHA_RANGE_RAD or w[ox + X_ALPHA] > p[P_ALPHA_MAX] + ALPHA_RANGE_RAD:
         bad = X_ALPHA
-    elif abs(x[X_XFC]) > SPOOL_RANGE_FACTOR * p[P_S_FC]:
+    elif abs(w[ox + X_XFC]) > SPOOL_RANGE_FACTOR * p[P_S_FC]:
         bad = X_XFC
-    elif abs(x[X_XPC]) > SPOOL_RANGE_FACTOR * p[P_S_PC]:
+    elif abs(w[ox + X_XPC]) > SPOOL_RANGE_FACTOR * p[P_S_PC]:
         bad = X_XPC
     if bad >= 0:
         acc[ACC_STATUS] = STATUS_OUT_OF_RANGE
@@ -445,106 +517,110 @@ def _check_state(x, p, acc, k):
 
 
 @njit(cache=True)
-def _lie_step(x, p, tab, omega, u, h, f, J, aux, S, E, k1):
-    """One linearly implicit Euler step of size h in place: (I - h J) dx = h f. False if singular."""
-    rhs_jac(x, p, tab, omega, u, f, J, aux, True)
-    for i in range(N_X):
-        k1[i] = h * f[i]
-    if not solve_structured(J, h, k1, S, E):
-        return False
-    for i in range(N_X):
-        x[i] += k1[i]
-    return True
-
-
-@njit(cache=True)
 def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     """Advance the circuit state x in place by n_steps fixed steps of dt [s] at shaft speed omega [rad/s].
 
     Returns the mean pump shaft torque over the steps [N m] (over the steps done, if stopped by a status).
-    Energies are accumulated with the start-of-step flows, pressures and torque (left rectangle rule)."""
-    f = np.empty(N_X)
-    f2 = np.empty(N_X)
-    xs = np.empty(N_X)
-    k1 = np.empty(N_X)
-    J = np.zeros((N_X, N_X))
-    S = np.empty((N_PRESS, N_PRESS))
-    E = np.empty((N_X, N_PRESS))
-    aux = np.empty(N_AUX)
-    aux2 = np.empty(N_AUX)
+    Energies are accumulated with the start-of-step flows, pressures and torque (left rectangle rule).
+    Inside, the state lives in one flat work array and the parameters, inputs and p_act table in one packed
+    vector, so that the hot loop passes two arrays per call (numba reference counting costs per array)."""
+    pf = pack_flat(p, tab, u)
+    w = np.zeros(N_W)
+    for i in range(N_X):
+        w[W_X + i] = x[i]
     method = p[P_METHOD]
     volume_mode = u[U_LOAD_MODE] > 0.5
     if not volume_mode:
-        x[X_PL] = u[U_P_LOAD]
-    if acc[ACC_STATUS] != STATUS_OK:
-        return 0.0
-    if not _check_state(x, p, acc, 0):
+        w[W_X + X_PL] = u[U_P_LOAD]
+    if acc[ACC_STATUS] != STATUS_OK or not _check_state(w, W_X, pf, acc, 0):
+        for i in range(N_X):
+            x[i] = w[W_X + i]
         return 0.0
     torque_sum = 0.0
     p_in = p[L_PIN]
     h = dt
     done = 0
     for k in range(n_steps):
-        p_D0 = x[X_PD]
-        p_L0 = x[X_PL]
+        p_D0 = w[W_X + X_PD]
+        p_L0 = w[W_X + X_PL]
         ok = True
         if method == METHOD_EULER:
-            rhs_jac(x, p, tab, omega, u, f, J, aux, False)
+            rhs_jac_flat(w, pf, W_X, omega, False)
+            for i in range(N_AUX):
+                w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
-                x[i] += h * f[i]
+                w[W_X + i] += h * w[W_F + i]
         elif method == METHOD_ROSENBROCK_EULER:
-            ok = _lie_step(x, p, tab, omega, u, h, f, J, aux, S, E, k1)
+            rhs_jac_flat(w, pf, W_X, omega, True)
+            for i in range(N_AUX):
+                w[W_AUX0 + i] = w[W_AUX + i]
+            for i in range(N_X):
+                w[W_K1 + i] = h * w[W_F + i]
+            ok = solve_structured_flat(w, h, W_K1)
+            for i in range(N_X):
+                w[W_X + i] += w[W_K1 + i]
         elif method == METHOD_EXTRAPOLATED:
-            # one h step and the first h/2 step share f and J at the start of the step
-            rhs_jac(x, p, tab, omega, u, f, J, aux, True)
+            # x_a = LIE(h)(x_n) and the first LIE(h/2) share f, J at x_n; then LIE(h/2) from the half point
+            rhs_jac_flat(w, pf, W_X, omega, True)
+            for i in range(N_AUX):
+                w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
-                k1[i] = h * f[i]
-                f2[i] = 0.5 * h * f[i]
-            ok = solve_structured(J, h, k1, S, E)
-            ok = ok and solve_structured(J, 0.5 * h, f2, S, E)
+                w[W_K1 + i] = h * w[W_F + i]
+                w[W_K2 + i] = 0.5 * h * w[W_F + i]
+            ok = solve_structured_flat(w, h, W_K1)
+            ok = solve_structured_flat(w, 0.5 * h, W_K2) and ok
             for i in range(N_X):
-                xs[i] = x[i] + k1[i]
-                x[i] += f2[i]
-            ok = ok and _lie_step(x, p, tab, omega, u, 0.5 * h, f2, J, aux2, S, E, k1)
+                w[W_XS + i] = w[W_X + i] + w[W_K1 + i]
+                w[W_XE + i] = w[W_X + i] + w[W_K2 + i]
+            rhs_jac_flat(w, pf, W_XE, omega, True)
             for i in range(N_X):
-                x[i] = 2.0 * x[i] - xs[i]
+                w[W_K2 + i] = 0.5 * h * w[W_F + i]
+            ok = solve_structured_flat(w, 0.5 * h, W_K2) and ok
+            for i in range(N_X):
+                w[W_X + i] = 2.0 * (w[W_XE + i] + w[W_K2 + i]) - w[W_XS + i]
         else:  # ROS2
-            rhs_jac(x, p, tab, omega, u, f, J, aux, True)
             g = ROS2_GAMMA * h
+            rhs_jac_flat(w, pf, W_X, omega, True)
+            for i in range(N_AUX):
+                w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
-                k1[i] = f[i]
-            ok = solve_structured(J, g, k1, S, E)
+                w[W_K1 + i] = w[W_F + i]
+            ok = solve_structured_flat(w, g, W_K1)
             for i in range(N_X):
-                xs[i] = x[i] + h * k1[i]
-            rhs_jac(xs, p, tab, omega, u, f2, J, aux2, False)
+                w[W_XE + i] = w[W_X + i] + h * w[W_K1 + i]
+            rhs_jac_flat(w, pf, W_XE, omega, False)
             for i in range(N_X):
-                f2[i] -= 2.0 * k1[i]
-            ok = ok and solve_structured(J, g, f2, S, E)
+                w[W_K2 + i] = w[W_F + i] - 2.0 * w[W_K1 + i]
+            ok = solve_structured_flat(w, g, W_K2) and ok
             for i in range(N_X):
-                x[i] += 1.5 * h * k1[i] + 0.5 * h * f2[i]
+                w[W_X + i] += 1.5 * h * w[W_K1 + i] + 0.5 * h * w[W_K2 + i]
         if not ok:
             acc[ACC_STATUS] = STATUS_NONFINITE
             acc[ACC_FAIL_STEP] = k
             acc[ACC_FAIL_INDEX] = -1
             break
         if not volume_mode:
-            x[X_PL] = u[U_P_LOAD]
-        T = aux[AUX_TORQUE]
+            w[W_X + X_PL] = u[U_P_LOAD]
+        T = w[W_AUX0 + AUX_TORQUE]
+        q_pump = w[W_AUX0 + AUX_Q_PUMP]
+        q_valve = w[W_AUX0 + AUX_Q_VALVE]
         torque_sum += T
         w_shaft = h * T * omega
-        w_hyd = h * aux[AUX_Q_PUMP] * (p_D0 - p_in)
+        w_hyd = h * q_pump * (p_D0 - p_in)
         acc[ACC_W_SHAFT] += w_shaft
         acc[ACC_W_HYD] += w_hyd
         acc[ACC_W_PUMP_LOSS] += w_shaft - w_hyd
-        acc[ACC_W_LOAD] += h * p_L0 * aux[AUX_Q_VALVE]
-        acc[ACC_W_VALVE] += h * (p_D0 - p_L0) * aux[AUX_Q_VALVE]
-        acc[ACC_W_PILOT] += h * (p_D0 - p_in) * aux[AUX_Q_PILOT]
-        acc[ACC_V_PUMP] += h * aux[AUX_Q_PUMP]
-        acc[ACC_V_VALVE] += h * aux[AUX_Q_VALVE]
+        acc[ACC_W_LOAD] += h * p_L0 * q_valve
+        acc[ACC_W_VALVE] += h * (p_D0 - p_L0) * q_valve
+        acc[ACC_W_PILOT] += h * (p_D0 - p_in) * w[W_AUX0 + AUX_Q_PILOT]
+        acc[ACC_V_PUMP] += h * q_pump
+        acc[ACC_V_VALVE] += h * q_valve
         acc[ACC_STEPS] += 1.0
         done = k + 1
-        if not _check_state(x, p, acc, k):
+        if not _check_state(w, W_X, pf, acc, k):
             break
+    for i in range(N_X):
+        x[i] = w[W_X + i]
     return torque_sum / done if done > 0 else 0.0
 
 

@@ -36,29 +36,40 @@ N_LOSS = 16
 
 
 @njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
-def pump_flow(lp, x, p_D, omega):
-    """Pump outlet flow Q [m^3/s] at displacement fraction x [-], delivery gauge pressure p_D [Pa] and shaft
-    speed omega [rad/s]; returns (Q, dQ/dp_D, dQ/dx, Q_th)."""
-    D = lp[L_D]
-    dp = p_D - lp[L_PIN]
-    E, dE = bulk_modulus(p_D, lp[L_EL], lp[L_AIR], lp[L_NPOLY], lp[L_PATM], lp[L_PABSMIN])
-    geo = lp[L_VR] + 0.5 * (1.0 + x)
+def pump_flow_s(D, Cs, Vr, mu, p_in, El, air, npoly, patm, pmin, x, p_D, omega):
+    """Scalar form of :func:`pump_flow` (no array argument: cheap to call from the circuit kernel)."""
+    dp = p_D - p_in
+    E, dE = bulk_modulus(p_D, El, air, npoly, patm, pmin)
+    geo = Vr + 0.5 * (1.0 + x)
     q_th = x * D * omega
-    q_l = lp[L_CS] * D * dp / lp[L_MU] + dp * omega * D * geo / E
-    dq_l_dp = lp[L_CS] * D / lp[L_MU] + omega * D * geo / E - dp * omega * D * geo * dE / (E * E)
+    q_l = Cs * D * dp / mu + dp * omega * D * geo / E
+    dq_l_dp = Cs * D / mu + omega * D * geo / E - dp * omega * D * geo * dE / (E * E)
     dq_l_dx = dp * omega * D * 0.5 / E
     return q_th - q_l, -dq_l_dp, D * omega - dq_l_dx, q_th
 
 
 @njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
+def pump_torque_s(D, Cv, Cf, Ch, Tc, mu, rho, D53, p_in, x, p_D, omega):
+    """Scalar form of :func:`pump_torque`."""
+    dp = p_D - p_in
+    t_th = x * D * dp
+    t_l = Cv * mu * D * abs(omega) + Cf * D * abs(dp) + Ch * rho * D53 * omega * omega + Tc
+    return t_th + t_l, t_th
+
+
+@njit(cache=True)
+def pump_flow(lp, x, p_D, omega):
+    """Pump outlet flow Q [m^3/s] at displacement fraction x [-], delivery gauge pressure p_D [Pa] and shaft
+    speed omega [rad/s]; returns (Q, dQ/dp_D, dQ/dx, Q_th). lp: loss vector of :func:`pack_loss`."""
+    return pump_flow_s(lp[L_D], lp[L_CS], lp[L_VR], lp[L_MU], lp[L_PIN], lp[L_EL], lp[L_AIR], lp[L_NPOLY],
+                       lp[L_PATM], lp[L_PABSMIN], x, p_D, omega)
+
+
+@njit(cache=True)
 def pump_torque(lp, x, p_D, omega):
     """Pump shaft torque T [N m] and the theoretical torque x D dp [N m] (Eq. 5: eta_hm = T_th / T)."""
-    D = lp[L_D]
-    dp = p_D - lp[L_PIN]
-    t_th = x * D * dp
-    t_l = (lp[L_CV] * lp[L_MU] * D * abs(omega) + lp[L_CF] * D * abs(dp)
-           + lp[L_CH] * lp[L_RHO] * lp[L_D53] * omega * omega + lp[L_TC])
-    return t_th + t_l, t_th
+    return pump_torque_s(lp[L_D], lp[L_CV], lp[L_CF], lp[L_CH], lp[L_TC], lp[L_MU], lp[L_RHO], lp[L_D53],
+                         lp[L_PIN], x, p_D, omega)
 
 
 def pack_loss(pump, fluid) -> np.ndarray:
