@@ -134,3 +134,16 @@ def test_cli_fit_losses_malformed_csv(tmp_path):
     f.write_text("p_bar,speed_rpm\n1,2\n")
     res = CliRunner().invoke(app, ["pump", "fit-losses", "--csv", str(f)])
     assert res.exit_code == 2 and "missing column" in res.output
+
+
+def test_cli_step_test_divergence_names_time_and_state():
+    # explicit Euler far above its stability limit: a clear error with time and state, exit 2, no NaN output
+    res = CliRunner().invoke(app, ["hydraulics", "step-test", "--solver", "euler", "--dt", "1e-4", "--t-end", "0.1",
+                                   "--json"])
+    assert res.exit_code == 2
+    assert "diverged at t=" in res.output and "state:" in res.output and "NaN" not in res.output
+
+
+def test_cli_step_test_bad_dt():
+    res = CliRunner().invoke(app, ["hydraulics", "step-test", "--dt", "3e-3"])
+    assert res.exit_code == 2 and "does not divide" in res.output

@@ -65,7 +65,8 @@ def run_fixed(circuit: Circuit, sc: Scenario, dt_s: float, record_dt_s: float = 
     stride = max(1, int(round(record_dt_s / dt_s)))
     seg_end = np.rint(sc.t_ends / dt_s).astype(np.int64)
     if np.any(np.abs(seg_end * dt_s - sc.t_ends) > 1e-9 * max(1.0, sc.t_ends.max())):
-        raise InputError(f"dt={dt_s:g} s does not divide the scenario event times {list(sc.t_ends)}")
+        raise InputError(f"dt={dt_s:g} s does not divide the scenario event times "
+                         f"{[float(t) for t in sc.t_ends]} s")
     # compile (cached) and warm up outside the timed call
     circuit.run_schedule(sc.x0, sc.omega_rad_s, sc.u_rows[:1], np.array([stride]), dt_s, stride)
     w0 = time.perf_counter()
