@@ -66,7 +66,8 @@ def watson_fraction_raw(tp, beta, k1, k2, k3, k4):
         return 0.0
     if tp > 1.0:
         tp = 1.0
-    u = math.exp(k1 * math.log(tp))
+    ln_tp = math.log(tp)
+    u = math.exp(k1 * ln_tp)
     f1 = 1.0 - math.exp(k2 * math.log1p(-u)) if u < 1.0 else 1.0
-    f2 = 1.0 - math.exp(-k3 * math.exp(k4 * math.log(tp)))
+    f2 = 1.0 - math.exp(-k3 * math.exp(k4 * ln_tp))
     return beta * f1 + (1.0 - beta) * f2

@@ -27,13 +27,15 @@ from mobilecosim.engine.friction import chen_flynn_fmep
 from mobilecosim.engine.gas import (TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW, TH_D_R, TH_R_AIR, h_cp,
                                     temperature_from_u_coeffs)
 from mobilecosim.engine.heat_transfer import woschni_h_pre, woschni_prefactor, woschni_velocity
-from mobilecosim.engine.kinematics import cylinder_volume
+from mobilecosim.engine.kinematics import cylinder_volume, cylinder_volume_sc
 from mobilecosim.engine.valves import orifice_mass_flow, valve_effective_area, valve_lift
 
 FOUR_PI = 4.0 * math.pi
 OMEGA_MIN_RAD_S = 1.0          # below this the engine is not advanced (no cranking model) [rad/s]
 T_MIN_K = 150.0                # state validity window for the status check [K]
 T_MAX_K = 3500.0               # upper end of the GRI-Mech polynomial range used [K]
+DTHETA_CAP_RAD = math.radians(10.0)   # inner steps are never longer than 10 deg CA (keeps the angle wrapping
+                                      # of the hot loop valid; the physics needs about 1 deg anyway)
 STEP_COUNT_RTOL = 1e-9         # omega*dt/dtheta_max within this of an integer is that integer (rounding noise)
 X_B_MIN_AT_EVO = 0.99          # burned fraction that must be reached at exhaust opening (else: status, rest dropped);
                                # ours: the Watson tail beyond it (<1 % of the fuel) may finish during the exhaust stroke
@@ -180,7 +182,18 @@ def cyl_base(n_cyl: int, k: int) -> int:
 
 @njit(cache=True)
 def _wrap(a):
+    """Angle a [rad] mapped into [0, 4 pi)."""
     return a - FOUR_PI * math.floor(a / FOUR_PI)
+
+
+@njit(cache=True)
+def _wrap_near(a):
+    """Like _wrap for -4 pi <= a < 8 pi (two compares instead of a floor and a division, for the hot loop)."""
+    if a < 0.0:
+        a += FOUR_PI
+    if a >= FOUR_PI:
+        a -= FOUR_PI
+    return a
 
 
 @njit(cache=True)
@@ -200,6 +213,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     nv = 2 + ncyl
     if not (omega >= OMEGA_MIN_RAD_S) or not (dt > 0.0) or not (dth_max > 0.0):
         return 0.0
+    if dth_max > DTHETA_CAP_RAD:
+        dth_max = DTHETA_CAP_RAD
     total = omega * dt
     nstep = int(math.ceil(total / dth_max - STEP_COUNT_RTOL))
     if nstep < 1:
@@ -210,7 +225,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     # one flat scratch array per call, addressed by offsets o_*: array views and array arguments cost atomic
     # reference-count operations in numba, which dominated the step time before
     nsmall = 5 + 14
-    w = np.zeros(23 * nv + 12 * ncyl + nsmall)
+    w = np.zeros(23 * nv + 20 * ncyl + nsmall)
     o = 0
     o_m = o
     o += nv
@@ -274,6 +289,12 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     o += ncyl
     o_xb_new = o
     o += ncyl
+    o_sin = o           # sin and cos of each cylinder's local angle at the step start (advanced by rotation)
+    o += ncyl
+    o_cos = o
+    o += ncyl
+    o_lv = o            # per cylinder and valve (intake 0, exhaust 1): sin, cos of the lift phase, valid flag
+    o += 6 * ncyl
     o_phase = o
     o += ncyl
     o_pref = o
@@ -353,11 +374,19 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     tau_unit = 1000.0 / (6.0 * speed_rpm)          # ms per deg CA: 1 r/min = 6 deg/s, 1000 ms/s
     th_r = p[P_TH + TH_R_AIR]
     th_dr = p[P_TH + TH_D_R]
+    cos_dth = math.cos(dth)
+    sin_dth = math.sin(dth)
+    cos_iv = math.cos(math.pi * dth / p[P_IV_DUR])     # lift-phase rotation per step, intake and exhaust
+    sin_iv = math.sin(math.pi * dth / p[P_IV_DUR])
+    cos_ev = math.cos(math.pi * dth / p[P_EV_DUR])
+    sin_ev = math.sin(math.pi * dth / p[P_EV_DUR])
     # initial geometry
-    theta = state[S_THETA]
+    theta = _wrap(state[S_THETA])
     for k in range(ncyl):
         psi = _wrap(theta - k * spacing)
-        w[o_V0 + 2 + k] = cylinder_volume(psi, bore, stroke, rod, rc)
+        w[o_sin + k] = math.sin(psi)
+        w[o_cos + k] = math.cos(psi)
+        w[o_V0 + 2 + k] = cylinder_volume_sc(w[o_sin + k], w[o_cos + k], bore, stroke, rod, rc)
         w[o_ai0 + k] = valve_effective_area(valve_lift(_wrap(psi - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
                                       p[P_D_IV], p[P_CD0], p[P_CD25])
         w[o_ae0 + k] = valve_effective_area(valve_lift(_wrap(psi - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
@@ -367,9 +396,9 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         for k in range(ncyl):
             cb = cb0 + k * NC
             c = 2 + k
-            psi = _wrap(theta - k * spacing)
+            psi = _wrap_near(theta - k * spacing)
             # intake valve closing: Woschni reference state (polytropic shift to the exact angle)
-            d = _wrap(p[P_IVC] - psi)
+            d = _wrap_near(p[P_IVC] - psi)
             if d < dth:
                 v_ivc = cylinder_volume(p[P_IVC], bore, stroke, rod, rc)
                 pc = w[o_m + c] * (th_r + th_dr * w[o_F + c] / w[o_m + c]) * w[o_T + c] / w[o_V0 + c]
@@ -378,7 +407,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 state[cb + C_T_REF] = w[o_T + c] * ratio ** (p[P_NPOLY] - 1.0)
                 state[cb + C_V_REF] = v_ivc
             # exhaust valve opening: close the cycle's bookkeeping
-            d = _wrap(p[P_EVO] - psi)
+            d = _wrap_near(p[P_EVO] - psi)
             if d < dth:
                 if state[cb + C_COMB] > 0.5 and state[cb + C_XB] < X_B_MIN_AT_EVO:
                     state[cb + C_COMB] = 0.0
@@ -387,7 +416,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 state[cb + C_PMAX_CYC] = 0.0
                 state[cb + C_PHASE] = 0.0
             # start of injection: latch fuel, ignition delay at the (polytropically shifted) SOI state
-            d = _wrap(soi_loc - psi)
+            d = _wrap_near(soi_loc - psi)
             if d < dth and fuel > 0.0 and state[cb + C_COMB] < 0.5:
                 v_soi = cylinder_volume(soi_loc, bore, stroke, rod, rc)
                 Rc = th_r + th_dr * w[o_F + c] / w[o_m + c]
@@ -438,11 +467,43 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             w[o_vref + k] = state[cb + C_V_REF]
             # geometry at the step end
             psi1 = psi + dth
-            w[o_V1 + c] = cylinder_volume(psi1, bore, stroke, rod, rc)
-            w[o_ai1 + k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
-                                          p[P_D_IV], p[P_CD0], p[P_CD25])
-            w[o_ae1 + k] = valve_effective_area(valve_lift(_wrap(psi1 - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
-                                          p[P_D_EV], p[P_CD0], p[P_CD25])
+            # rotate (sin, cos) by dtheta: exact identity, round-off only (re-initialised every call)
+            s0 = w[o_sin + k]
+            c0 = w[o_cos + k]
+            s1 = s0 * cos_dth + c0 * sin_dth
+            c1 = c0 * cos_dth - s0 * sin_dth
+            w[o_sin + k] = s1
+            w[o_cos + k] = c1
+            w[o_V1 + c] = cylinder_volume_sc(s1, c1, bore, stroke, rod, rc)
+            # valve lifts L sin^2(pi d / duration): the phase is advanced by rotation while the valve stays open
+            for iv in range(2):
+                lb = o_lv + 6 * k + 3 * iv
+                if iv == 0:
+                    t_open, dur, lmax, dia = p[P_IVO], p[P_IV_DUR], p[P_L_IV], p[P_D_IV]
+                    cr, sr = cos_iv, sin_iv
+                else:
+                    t_open, dur, lmax, dia = p[P_EVO], p[P_EV_DUR], p[P_L_EV], p[P_D_EV]
+                    cr, sr = cos_ev, sin_ev
+                d1 = _wrap_near(psi1 - t_open)
+                lift = 0.0
+                if d1 > 0.0 and d1 < dur:
+                    if w[lb + 2] > 0.5:
+                        sp0 = w[lb]
+                        cp0 = w[lb + 1]
+                        w[lb] = sp0 * cr + cp0 * sr
+                        w[lb + 1] = cp0 * cr - sp0 * sr
+                    else:
+                        w[lb] = math.sin(math.pi * d1 / dur)
+                        w[lb + 1] = math.cos(math.pi * d1 / dur)
+                        w[lb + 2] = 1.0
+                    lift = lmax * w[lb] * w[lb]
+                else:
+                    w[lb + 2] = 0.0
+                area = valve_effective_area(lift, dia, p[P_CD0], p[P_CD25])
+                if iv == 0:
+                    w[o_ai1 + k] = area
+                else:
+                    w[o_ae1 + k] = area
         # ---- the two Heun stages: right-hand sides (flows, wall heat) at the step start (stage 0) and at the
         # predictor (stage 1), written in place (no function call: numba reference-counts array arguments with
         # atomic operations, which were a large share of the step time)
@@ -620,7 +681,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             trace[row, TR_TORQUE_IND] = w_step / dth
         acc[A_NSTEPS] += 1.0
         # advance the angle; step-end geometry becomes the next start
-        theta = _wrap(theta + dth)
+        theta = _wrap_near(theta + dth)
         for k in range(ncyl):
             w[o_V0 + 2 + k] = w[o_V1 + 2 + k]
             w[o_ai0 + k] = w[o_ai1 + k]

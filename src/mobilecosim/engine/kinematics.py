@@ -26,3 +26,13 @@ def piston_position(theta_rad, stroke_m, conrod_m):
     a = 0.5 * stroke_m
     s = math.sin(theta_rad)
     return conrod_m + a - a * math.cos(theta_rad) - math.sqrt(conrod_m * conrod_m - a * a * s * s)
+
+
+@njit(cache=True)
+def cylinder_volume_sc(sin_theta, cos_theta, bore_m, stroke_m, conrod_m, compression_ratio):
+    """Cylinder volume [m^3] from sin and cos of the crank angle (the kernel advances them by rotation)."""
+    a = 0.5 * stroke_m
+    area = 0.25 * math.pi * bore_m * bore_m
+    v_c = area * stroke_m / (compression_ratio - 1.0)
+    x = conrod_m + a - a * cos_theta - math.sqrt(conrod_m * conrod_m - a * a * sin_theta * sin_theta)
+    return v_c + area * x
