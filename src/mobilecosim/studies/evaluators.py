@@ -27,6 +27,7 @@ from mobilecosim.studies.steady_map import (STATUS_FAILED, STATUS_INFEASIBLE_FLO
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
 FOUR_PI = 4.0 * math.pi
+REFERENCE_FUEL_FRACTION = 0.5   # warm-start state of each speed: converged at half of the full-load fuel
 RACK_SATURATED = 0.999      # a run whose mean rack exceeds this while below the target speed is power-limited
 
 
@@ -90,6 +91,18 @@ class SimulatedEvaluator:
         self.fast = FastEvaluator(cfg, self.system)
         self._warm: dict[float, np.ndarray] = {}
 
+    def _reference_state(self, speed_rpm: float) -> np.ndarray:
+        """A converged engine state at half load at this speed, computed once from the cold start: the warm start
+        of every task at this speed, the same whatever tasks this worker ran before (results do not depend on the
+        order of the tasks, so that a resumed study equals an uninterrupted one bit for bit)."""
+        st = self._warm.get(speed_rpm)
+        if st is None:
+            eng = self.system.engine
+            st = eng.run_point(speed_rpm, REFERENCE_FUEL_FRACTION * eng.full_load_fuel_mg(speed_rpm),
+                               ca_step_deg=self.system.ca_step_deg).state
+            self._warm[speed_rpm] = st
+        return st
+
     def _fuel_rate_kg_s(self, rows: np.ndarray, cols: dict) -> float:
         """Mean fuel mass flow over ``rows`` [kg/s]: the commanded fuel per cylinder and cycle times the injection
         rate n_cyl * omega / (4 pi). (Counting injected fuel over a window that is not a whole number of engine
@@ -114,10 +127,9 @@ class SimulatedEvaluator:
         eng = sysm.engine
         fl = eng.full_load_fuel_mg(speed_rpm)
         try:
-            r = eng.run_point(speed_rpm, frac * fl, ca_step_deg=sysm.ca_step_deg, state=self._warm.get(speed_rpm))
+            r = eng.run_point(speed_rpm, frac * fl, ca_step_deg=sysm.ca_step_deg, state=self._reference_state(speed_rpm))
         except MobilecosimError as exc:
             return {"status": STATUS_FAILED, "reason": f"engine start point: {exc}"}
-        self._warm[speed_rpm] = r.state
         e0 = r.state
         prof = [Profile(np.array([0.0]), np.array([omega]), CK.DEST_TARGET_SPEED),
                 Profile(np.array([0.0]), np.array([0.0]), CK.DEST_EXT_TORQUE),

@@ -13,6 +13,7 @@ Tasks run on a Dask distributed cluster (a LocalCluster on the local cores by de
 from __future__ import annotations
 
 import json
+import logging
 import os
 import time
 from dataclasses import dataclass
@@ -221,7 +222,9 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path, *
     """Run every task not already saved under ``out_dir/<partial_name>``; returns all results (saved + new)."""
     partial = Path(out_dir) / partial_name
     partial.mkdir(parents=True, exist_ok=True)
-    done = load_partials(partial)
+    keys = {t.key for t in tasks}
+    done = {k: v for k, v in load_partials(partial).items() if k in keys}
+    run_tasks.last_loaded = len(done)  # type: ignore[attr-defined]
     todo = [t for t in tasks if t.key not in done]
     n_total, n_done = len(tasks), len(tasks) - len(todo)
     if progress:
@@ -245,7 +248,7 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path, *
     else:
         n = workers or os.cpu_count() or 1
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs="error")
+                               silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
         # order tasks so that each point's speeds are adjacent: load is even and partial maps fill point by point
@@ -298,7 +301,8 @@ def run_steady_map(cfg: StudyConfig, out_dir: Path, *, method: str = "simulated"
     ds = assemble(cfg, results, method=method, attrs=attrs)
     head = headline(ds, cfg)
     sim_s = float(np.nansum(ds.sim_time_s.values))
-    timing = {"wall_s": wall, "tasks": len(tasks), "simulated_time_s": sim_s,
+    timing = {"wall_s": wall, "tasks": len(tasks), "tasks_loaded_from_previous_run": run_tasks.last_loaded,
+              "simulated_time_s": sim_s,
               "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
               "tasks_failed": int((ds.status.values == STATUS_FAILED).sum())}
     ds.attrs.update({f"headline_{k}": v for k, v in head.items()})

@@ -1,0 +1,102 @@
+"""The steady-state fuel study: fast path vs simulation, resume after a kill, Dask cluster, config errors."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from mobilecosim.studies.config import StudyConfig
+from mobilecosim.studies.steady_map import STATUS_OK, all_tasks, assemble, run_steady_map, run_tasks
+
+SMALL = dict(p_ls_min_bar=30.0, p_ls_max_bar=200.0, n_p_ls=2, flow_min_l_min=40.0, flow_max_l_min=120.0, n_flow=2,
+             speed_min_rpm=1500.0, speed_max_rpm=2200.0, speed_step_rpm=350.0)
+
+
+def test_fast_path_agrees_with_simulation_within_1pct(tmp_path):
+    """Acceptance: the fast path (engine map + algebraic pump) and the coupled simulation agree on fuel rate
+    within 1 % (the crank-angle engine runs at a rippling speed in the coupled model, the map at constant speed)."""
+    cfg = StudyConfig(**SMALL)
+    tasks = all_tasks(cfg)
+    sim = run_tasks("simulated", cfg, tasks, tmp_path / "s", in_process=True)
+    fast = run_tasks("fast", cfg, tasks, tmp_path / "f", in_process=True)
+    n_ok = 0
+    for t in tasks:
+        a, b = sim[t.key], fast[t.key]
+        assert a["status"] == b["status"], (t, a, b)
+        if a["status"] == STATUS_OK:
+            n_ok += 1
+            assert abs(b["fuel_rate_g_s"] - a["fuel_rate_g_s"]) <= 0.01 * a["fuel_rate_g_s"], (t, a, b)
+            # the governor holds the target speed and the FC the margin
+            assert a["speed_mean_rpm"] == pytest.approx(t.speed_rpm, rel=1e-3)
+            assert a["margin_bar"] == pytest.approx(cfg.margin_bar, abs=0.5)
+            assert a["delivered_flow_l_min"] == pytest.approx(t.flow_l_min, rel=0.01)
+    assert n_ok >= 8   # the check did compare a useful number of points
+
+
+def _write_cfg(path, **kw):
+    path.write_text(yaml.safe_dump(kw))
+    return path
+
+
+RESUME = dict(p_ls_min_bar=20.0, p_ls_max_bar=220.0, n_p_ls=4, flow_min_l_min=30.0, flow_max_l_min=150.0, n_flow=4,
+              speed_min_rpm=1200.0, speed_max_rpm=2200.0, speed_step_rpm=125.0)
+
+
+def test_killed_study_resumes_to_the_same_dataset(tmp_path):
+    """Kill a running study (SIGKILL to its process group), restart it: nothing recomputed, same Dataset."""
+    cfg_file = _write_cfg(tmp_path / "cfg.yaml", **RESUME)
+    cfg = StudyConfig(**RESUME)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file), "--out",
+           str(out), "--workers", "1", "--json"]
+    n_total = len(all_tasks(cfg, extra_points=[(50.0, 90.0)]))
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    n_at_kill = 0
+    deadline = time.time() + 240
+    while time.time() < deadline and proc.poll() is None:
+        n_at_kill = len(list((out / "partial").glob("*.json"))) if (out / "partial").exists() else 0
+        if n_at_kill >= 20:
+            os.killpg(proc.pid, signal.SIGKILL)
+            break
+        time.sleep(0.02)
+    proc.wait(timeout=60)
+    assert 20 <= n_at_kill < n_total, f"the kill did not land mid-run ({n_at_kill} of {n_total})"
+    saved = len(list((out / "partial").glob("*.json")))
+    ds_resumed, summ = run_steady_map(cfg, out, method="simulated", in_process=True, figures=False)
+    assert summ["timing"]["tasks_loaded_from_previous_run"] == saved
+    ds_full, _ = run_steady_map(cfg, tmp_path / "full", method="simulated", in_process=True, figures=False)
+    for v in ("fuel_rate_g_s", "status", "optimal_speed_rpm", "improvement_vs_1500_pct", "improvement_vs_2000_pct"):
+        np.testing.assert_array_equal(ds_resumed[v].values, ds_full[v].values, err_msg=v)
+
+
+def test_runs_on_a_dask_cluster(tmp_path):
+    """--scheduler path: the same results from an external Dask LocalCluster as in-process."""
+    from dask.distributed import LocalCluster
+
+    cfg = StudyConfig(**SMALL)
+    tasks = all_tasks(cfg)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        remote = run_tasks("fast", cfg, tasks, tmp_path / "d", scheduler=cluster.scheduler_address)
+    local = run_tasks("fast", cfg, tasks, tmp_path / "l", in_process=True)
+    a = assemble(cfg, remote, method="fast")
+    b = assemble(cfg, local, method="fast")
+    np.testing.assert_array_equal(a.fuel_rate_g_s.values, b.fuel_rate_g_s.values)
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"p_ls_min_bar": 300}, "p_ls range reversed"),
+    ({"margin_bar": 0}, "margin_bar=0"),
+    ({"speed_min_rpm": 500}, "speed_min_rpm=500 r/min is outside the engine's range"),
+    ({"n_flows": 3}, "did you mean 'n_flow'"),
+])
+def test_invalid_config_is_a_clear_error(tmp_path, bad, message):
+    cfg_file = _write_cfg(tmp_path / "bad.yaml", **bad)
+    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file),
+                        "--out", str(tmp_path / "o"), "--fast"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert message in r.stderr and "Traceback" not in r.stderr
