@@ -67,11 +67,10 @@ def test_algebraic_steady_equals_run_to_steady(circ, p, q, n):
     assert r.swash_fraction == pytest.approx(a.swash_fraction, abs=1e-4)
 
 
-@pytest.mark.parametrize("speed_rpm", [1200.0, 1800.0])
+@pytest.mark.parametrize("speed_rpm", [1200.0, 1800.0, 2300.0])
 def test_pressure_compensator_caps_delivery(circ, speed_rpm):
     # load volume behind a restriction with a back pressure above the setting: the valve's check closes,
-    # the PC destrokes the pump and holds the delivery pressure at its setting (known limit: above about
-    # 2000 r/min the PC regulation of these parameters has a limit cycle, docs/theory/hydraulics.md)
+    # the PC destrokes the pump and holds the delivery pressure at its setting
     w = speed_rpm * RPM_RAD_S
     x, u = circ.initial_state(200e5, 60 * L_MIN_M3_S, w, load_mode="volume")
     u2 = u.copy()

@@ -20,12 +20,12 @@ parameters:
   pc_mass_kg: {value: 0.01, source: "assumed (hydraulics.md: 10-30 g)"}
   pc_spring_N_m: {value: 1.0e4, source: "assumed (hydraulics.md: 1e4-5e4 N/m); preload = setting * area"}
   pc_damping_Ns_m: {value: 3.0, source: "assumed light spool damping (more damping adds phase lag and destabilises the PC loop)"}
-  pc_width_m: {value: 5.0e-4, source: "assumed metering notch width; low flow gain keeps the PC regulation stable up to about 1800 r/min (limit cycle at 2300 r/min, see docs/theory/hydraulics.md)"}
+  pc_width_m: {value: 5.0e-4, source: "assumed metering notch width; low flow gain keeps the PC regulation stable"}
   pc_overlap_m: {value: 5.0e-6, source: "assumed small overlap before the feed edge opens"}
   pc_stroke_m: {value: 1.0e-3, source: "assumed stroke"}
   spool_stop_stiffness_N_m: {value: 1.0e6, source: "assumed compliant stop (shoulder + spring seat): 50 um deflection at 50 N; contact resolved by 1e-4 s steps"}
   spool_stop_damping_Ns_m: {value: 300.0, source: "assumed, about critical damping of the contact (no bounce)"}
-  delivery_volume_m3: {value: 5.0e-4, source: "assumed (hydraulics.md: delivery line 1e-4 to 2e-3 m3)"}
+  delivery_volume_m3: {value: 1.0e-3, source: "assumed 1 L pump delivery line (hydraulics.md: 1e-4 to 2e-3 m3; the prototype scenario used 1 L); with 0.5 L the PC regulation had a limit cycle at 2300 r/min"}
   load_volume_m3: {value: 5.0e-3, source: "assumed cylinder chamber + hoses of a mid-size machine (5 L)"}
   ls_volume_m3: {value: 2.0e-5, source: "assumed (hydraulics.md: LS line 1e-5 to 1e-4 m3)"}
   ls_orifice_area_m2: {value: 7.85e-7, source: "assumed 1 mm LS damping orifice"}
@@ -33,5 +33,5 @@ parameters:
   check_crack_dp_Pa: {value: 3.0e4, source: "assumed load-holding check fully open above 0.3 bar"}
   load_restriction_area_m2: {value: 5.0e-5, source: "assumed: about 10 bar at 100 l/min"}
   p_tank_Pa: {value: 0.0, source: "tank at atmospheric pressure"}
-  dt_default_s: {value: 1.0e-4, source: "issue 3 (steps around 1e-4 s); step test with the extrapolated linearly implicit Euler: 0.44 bar, 0.09 % vs Radau (docs/theory/hydraulics.md)"}
+  dt_default_s: {value: 1.0e-4, source: "issue 3 (steps around 1e-4 s); step test with the extrapolated linearly implicit Euler: 0.31 bar, 0.10 % vs Radau (docs/theory/hydraulics.md)"}
   p_guard_max_Pa: {value: 1.0e9, source: "divergence guard (10 kbar is far beyond any physical state)"}
