@@ -146,3 +146,12 @@ def test_cli_step_test_divergence_names_time_and_state():
 def test_cli_step_test_bad_dt():
     res = CliRunner().invoke(app, ["hydraulics", "step-test", "--dt", "3e-3"])
     assert res.exit_code == 2 and "does not divide" in res.output
+
+
+def test_grid_check_and_cli_check_agree_with_acceptance(circ):
+    from mobilecosim.hydraulics.circuit import study_grid_check
+
+    d = study_grid_check(circ, p_ls_bar=(5.0, 250.0), flow_l_min=(15.0, 180.0), speed_rpm=(1200.0, 2200.0))
+    assert d["points_unsaturated"] + d["points_saturated"] == 8 and d["points_saturated"] >= 2
+    assert d["max_margin_deviation_bar"] < 0.5 and d["max_flow_deviation_pct"] < 1.0
+    assert d["max_eq5_torque_deviation_pct"] < 0.1

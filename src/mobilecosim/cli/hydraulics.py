@@ -32,6 +32,22 @@ def steady(p_ls: float = typer.Option(..., "--p-ls", help="load-sensing (load) p
         print_table([{"quantity": k, "value": v} for k, v in d.items()], title="pump steady point")
 
 
+@pump_app.command("check")
+@cli_errors
+def check(method: str = typer.Option("algebraic", help="steady points by 'algebraic' solve or 'run'"),
+          as_json: bool = typer.Option(False, "--json")) -> None:
+    """Acceptance checks: steady points over the study grid (margin, flow, Eq. 5) and the PC cap at 3 speeds."""
+    from mobilecosim.hydraulics.circuit import Circuit, pc_cap_check, study_grid_check
+
+    c = Circuit.from_sets()
+    d = {"study_grid": study_grid_check(c, method=method), "pc_cap": [pc_cap_check(c, n) for n in (1200.0, 1800.0, 2300.0)]}
+    if as_json:
+        emit_json(d)
+    else:
+        print_table([d["study_grid"]], title="study grid")
+        print_table(d["pc_cap"], title="pressure compensator")
+
+
 @pump_app.command("max-flow")
 @cli_errors
 def max_flow(speed: float = typer.Option(..., "--speed", help="pump shaft speed [r/min]"),

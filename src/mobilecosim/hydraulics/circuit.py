@@ -393,3 +393,47 @@ class Circuit:
             hydraulic_power_load_kW=p_L * q_v / KW_W, valve_loss_kW=(p_D - p_L) * q_v / KW_W,
             max_flow_l_min=self.max_flow_m3_s(speed_rpm, p_L) / L_MIN_M3_S,
             saturated=bool(x[K.X_ALPHA] > self.pump.alpha_max_rad), method=method)
+
+
+def study_grid_check(circuit: Circuit, p_ls_bar=(5.0, 25.0, 50.0, 100.0, 150.0, 200.0, 250.0),
+                     flow_l_min=(15.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0),
+                     speed_rpm=(1200.0, 1450.0, 1700.0, 1950.0, 2200.0), method: str = "algebraic") -> dict:
+    """Steady points over a grid of the paper's study range; for the unsaturated ones the largest deviations of
+    the margin from 15 bar [bar], of the delivered flow from the demand [%] and of the torque from Eq. 5 with the
+    reported eta_hm [%]."""
+    dm = dq = de = 0.0
+    n = n_sat = 0
+    V = circuit.pump.displacement_max_m3_rev
+    margin_bar = circuit.circuit.margin_setting_Pa / BAR_PA
+    for p in p_ls_bar:
+        for q in flow_l_min:
+            for s in speed_rpm:
+                pt = circuit.steady_state(p, q, s, method=method)
+                if pt.saturated:
+                    n_sat += 1
+                    continue
+                n += 1
+                dm = max(dm, abs(pt.margin_bar - margin_bar))
+                dq = max(dq, abs(pt.flow_l_min - q) / q * 100.0)
+                t5 = ((pt.p_delivery_bar * BAR_PA - circuit.pump.p_inlet_Pa) * pt.swash_fraction * V
+                      / (2.0 * math.pi) / pt.eta_hm)
+                de = max(de, abs(pt.torque_Nm - t5) / t5 * 100.0)
+    return {"method": method, "points_unsaturated": n, "points_saturated": n_sat,
+            "max_margin_deviation_bar": dm, "max_flow_deviation_pct": dq, "max_eq5_torque_deviation_pct": de}
+
+
+def pc_cap_check(circuit: Circuit, speed_rpm: float, p_back_bar: float = 320.0, settle_s: float = 1.0) -> dict:
+    """Pressure-compensator check: load volume behind its restriction with a back pressure above the setting,
+    run for ``settle_s`` [s], then 0.1 s more; returns the final delivery pressure and its range [bar]."""
+    w = speed_rpm * RPM_RAD_S
+    x, u = circuit.initial_state(200e5, 60 * L_MIN_M3_S, w, load_mode="volume")
+    u[K.U_P_LOAD] = p_back_bar * BAR_PA
+    dt = circuit.dt_default_s
+    circuit.advance(x, w, u, dt, int(round(settle_s / dt)))
+    hist = []
+    for _ in range(20):
+        circuit.advance(x, w, u, dt, int(round(0.005 / dt)))
+        hist.append(x[K.X_PD] / BAR_PA)
+    return {"speed_rpm": speed_rpm, "p_back_bar": p_back_bar, "setting_bar": circuit.circuit.pc_setting_Pa / BAR_PA,
+            "p_delivery_bar": hist[-1], "p_delivery_range_bar": max(hist) - min(hist),
+            "swash_fraction": float(circuit.outputs(x, w, u)[K.AUX_XD])}
