@@ -324,7 +324,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         hv, cpv = h_cp(p, P_TH, yv, w[o_T + v])
         Rv = p[P_TH + TH_R_AIR] + yv * p[P_TH + TH_D_R]
         w[o_Uc + v] = hv - Rv * w[o_T + v]
-        w[o_Cv + v] = cpv - Rv
+        w[o_Cv + v] = 1.0 / (cpv - Rv)      # cached 1/cv
     wpre = woschni_prefactor(p[P_BORE])
     th_off = P_TH
     dplam = p[P_DP_LAM]
@@ -527,12 +527,13 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 if not (mv > 0.0):
                     acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
                     return 0.0
-                y = w[oF + v] / mv
+                inv_m = 1.0 / mv
+                y = w[oF + v] * inv_m
                 if y < 0.0:
                     y = 0.0
-                u = w[oE + v] / mv
-                # start Newton from a first-order extrapolation with the cached u and cv of the last solve
-                Tg = w[oT + v] + (u - w[oUc + v]) / w[oCv + v]
+                u = w[oE + v] * inv_m
+                # start Newton from a first-order extrapolation with the cached u and 1/cv of the last solve
+                Tg = w[oT + v] + (u - w[oUc + v]) * w[oCv + v]
                 if not (Tg > T_MIN_K and Tg < T_MAX_K):
                     Tg = w[oT + v]
                 Tv, cv, R = temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
@@ -543,11 +544,12 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     return 0.0
                 w[oT + v] = Tv
                 w[oUc + v] = u
-                w[oCv + v] = cv
+                inv_cv = 1.0 / cv
+                w[oCv + v] = inv_cv
                 w[opres + v] = mv * R * Tv / w[oV + v]
                 w[ohh + v] = u + R * Tv
                 w[oRR + v] = R
-                w[ogg + v] = (cv + R) / cv
+                w[ogg + v] = 1.0 + R * inv_cv
                 w[oyy + v] = y
             p_amb = w[oamb]
             T_amb = w[oamb + 1]
