@@ -15,6 +15,14 @@ from mobilecosim.cli._common import cli_errors, emit_json, print_table
 app = typer.Typer(no_args_is_help=True)
 
 _SET_HELP = "engine parameter set: shipped name or YAML path"
+# short column headers of the human-readable full-load table (the JSON keeps the full names)
+_SHORT = {"speed_rpm": "n r/min", "torque_Nm": "T N m", "power_kW": "P kW", "bsfc_g_kWh": "bsfc g/kWh",
+          "soi_deg_btdc": "SOI deg", "fuel_mg_per_cycle": "fuel mg", "imep_bar": "imep bar", "pmax_bar": "pmax bar",
+          "lambda": "lambda", "volumetric_efficiency": "vol.eff", "exhaust_temperature_K": "T_exh K"}
+
+
+def _short_rows(rows):
+    return [{_SHORT.get(k, k): v for k, v in r.items()} for r in rows]
 
 
 @app.command("full-load")
@@ -37,7 +45,7 @@ def full_load(
     if json_out:
         emit_json(rows)
     else:
-        print_table(rows, title=f"full load, engine set '{eng.params.name}'")
+        print_table(_short_rows(rows), title=f"full load, engine set '{eng.params.name}'")
     if plot is not None:
         from mobilecosim.plots.engine import write_engine_figures
 
@@ -103,7 +111,7 @@ def report(
     eng = Engine.from_set(param_set)
     pts = eng.full_load()
     rows = [p.to_dict(balance=False) for p in pts]
-    print_table(rows, title=f"full load, engine set '{eng.params.name}'")
+    print_table(_short_rows(rows), title=f"full load, engine set '{eng.params.name}'")
     out_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out_dir / "full_load.json", to_json_text(rows))
     files = write_engine_figures(eng, out_dir, full_load=pts)
