@@ -21,7 +21,7 @@ from mobilecosim.hydraulics.steptest import step_scenario, step_test
 from mobilecosim.params.schema import atomic_write_text
 
 SIM_TIME_S = 2.0          # simulated time per timing run (circuit alone, steady-state start, one long call)
-REPEATS = 3               # best of
+REPEATS = 5               # best of (the machine may be shared)
 
 
 def time_circuit(circ: Circuit, dt: float, sim_time: float) -> dict:

@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from mobilecosim.hydraulics.barrel import pact_eval_at
+from mobilecosim.hydraulics.barrel import TAB_C0
 from mobilecosim.hydraulics.fluid import bulk_modulus, orifice
 from mobilecosim.hydraulics.pump import (L_AIR, L_CF, L_CH, L_CS, L_CV, L_D, L_D53, L_EL, L_MU, L_NPOLY, L_PABSMIN,
                                          L_PATM, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_flow_s, pump_torque_s)
@@ -250,7 +250,38 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
     w[W_F + X_PLS] = cs * S_s
     w[W_F + X_PACT] = ca * S_a
     # swash plate (Eq. 2, 3): J a'' + c a' = p_act_fit*A*d - p_act*A*d + T_stop
-    pb, dpb_dp, dpb_da = pact_eval_at(p, P_TAB0, p_D, al, omega)
+    # p_act surface (barrel.pact_eval_at, written out here: a call with an array argument costs refcount atomics)
+    pt_dp = int(p[P_TAB0])
+    pt_da = int(p[P_TAB0 + 1])
+    pt_dn = int(p[P_TAB0 + 2])
+    pt_P = p_D / p[P_TAB0 + 3]
+    pt_A = al / p[P_TAB0 + 5]
+    pt_N = omega / p[P_TAB0 + 4]
+    pb = 0.0
+    dpb_dp = 0.0
+    dpb_da = 0.0
+    pt_idx = P_TAB0 + TAB_C0
+    pt_Pi = 1.0
+    pt_dPi = 0.0
+    for pt_i in range(pt_dp + 1):
+        pt_Aj = 1.0
+        pt_dAj = 0.0
+        for pt_j in range(pt_da + 1):
+            pt_s = 0.0
+            pt_Nk = 1.0
+            for pt_k in range(pt_dn + 1):
+                pt_s += p[pt_idx] * pt_Nk
+                pt_Nk *= pt_N
+                pt_idx += 1
+            pb += pt_s * pt_Pi * pt_Aj
+            dpb_dp += pt_s * pt_dPi * pt_Aj
+            dpb_da += pt_s * pt_Pi * pt_dAj
+            pt_dAj = pt_dAj * pt_A + pt_Aj
+            pt_Aj *= pt_A
+        pt_dPi = pt_dPi * pt_P + pt_Pi
+        pt_Pi *= pt_P
+    dpb_dp /= p[P_TAB0 + 3]
+    dpb_da /= p[P_TAB0 + 5]
     Fs, dFs_dz, dFs_dv = _contact(al, om, 0.0, p[P_ALPHA_MAX], p[P_K_STOP_SW], p[P_C_STOP_SW])
     invJ = 1.0 / p[P_J_SW]
     w[W_F + X_ALPHA] = om
@@ -538,6 +569,11 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         return 0.0
     torque_sum = 0.0
     p_in = p[L_PIN]
+    p_guard = p[P_P_GUARD]
+    p_atm = p[L_PATM]
+    alpha_hi = p[P_ALPHA_MAX] + ALPHA_RANGE_RAD
+    xfc_hi = SPOOL_RANGE_FACTOR * p[P_S_FC]
+    xpc_hi = SPOOL_RANGE_FACTOR * p[P_S_PC]
     h = dt
     done = 0
     for k in range(n_steps):
@@ -617,7 +653,30 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         acc[ACC_V_VALVE] += h * q_valve
         acc[ACC_STEPS] += 1.0
         done = k + 1
-        if not _check_state(w, W_X, pf, acc, k):
+        # state check (as _check_state, written out: no call with array arguments in the hot loop)
+        bad = -1
+        status = STATUS_OUT_OF_RANGE
+        for i in range(N_X):
+            if not math.isfinite(w[W_X + i]):
+                bad = i
+                status = STATUS_NONFINITE
+                break
+        if bad < 0:
+            for i in range(4):
+                if w[W_X + i] > p_guard or w[W_X + i] < -p_atm:
+                    bad = i
+                    break
+        if bad < 0:
+            if w[W_X + X_ALPHA] < -ALPHA_RANGE_RAD or w[W_X + X_ALPHA] > alpha_hi:
+                bad = X_ALPHA
+            elif abs(w[W_X + X_XFC]) > xfc_hi:
+                bad = X_XFC
+            elif abs(w[W_X + X_XPC]) > xpc_hi:
+                bad = X_XPC
+        if bad >= 0:
+            acc[ACC_STATUS] = status
+            acc[ACC_FAIL_STEP] = k
+            acc[ACC_FAIL_INDEX] = bad
             break
     for i in range(N_X):
         x[i] = w[W_X + i]
