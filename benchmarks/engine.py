@@ -40,7 +40,8 @@ def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=3.0, outer_step_s=2e-3, 
     st = eng.initial_state()
     acc = np.zeros(K.N_ACC)
     n = int(round(physical_s / outer_step_s))
-    _loop(st, p, tables, omega, int(round(2.0 / outer_step_s)), outer_step_s, math.radians(ca_step_deg), acc)  # warm up 2 s
+    n_warm = int(round(2.0 / outer_step_s))                                         # compile + 2 s warm-up
+    _loop(st, p, tables, omega, n_warm, outer_step_s, math.radians(ca_step_deg), acc)
     walls = []
     torque = 0.0
     for _ in range(repeats):
@@ -64,7 +65,8 @@ def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=3.0, outer_step_s=2e-3, 
 def main():
     rows = [bench(), bench(ca_step_deg=0.5, physical_s=1.2), bench(speed_rpm=1000.0)]
     for r in rows:
-        print(f"{r['speed_rpm']:6.0f} r/min  {r['ca_step_deg']:4.2f} deg CA: real-time factor {r['real_time_factor']:7.1f}"
+        print(f"{r['speed_rpm']:6.0f} r/min  {r['ca_step_deg']:4.2f} deg CA: "
+              f"real-time factor {r['real_time_factor']:7.1f}"
               f" (median {r['real_time_factor_median']:6.1f})"
               f"  ({r['ns_per_cylinder_degree']:6.1f} ns per cylinder-degree, torque {r['mean_torque_Nm']:.2f} N m)")
     doc = {"benchmark": "engine kernel, full load, compiled 2 ms outer loop, one core",

@@ -25,7 +25,7 @@ def test_slider_crank_volume_end_points_and_displacement():
     # long-rod expansion: x = a (1 - cos theta) + a^2 sin^2(theta) / (2 l) + O(a^4 / l^3)
     th, rod, a = 1.0, 10.0, S / 2
     x = a * (1 - math.cos(th)) + a ** 2 * math.sin(th) ** 2 / (2 * rod)
-    assert cylinder_volume(th, B, S, rod, RC) == pytest.approx(vc + math.pi / 4 * B ** 2 * x, rel=1e-7)  # next term ~2e-8
+    assert cylinder_volume(th, B, S, rod, RC) == pytest.approx(vc + math.pi / 4 * B ** 2 * x, rel=1e-7)  # next: 2e-8
 
 
 def test_orifice_choked_and_incompressible_limits():

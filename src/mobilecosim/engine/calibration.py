@@ -154,7 +154,8 @@ def write_calibrated_set(base, res: CalibrationResult, path: str | Path) -> None
                                 "201.0 N m at 2200 r/min (46.3 kW); values at other speeds assumed typical")
     srcs["full_load_fuel_mg_per_cycle"] = (src + ": fuel for which the model gives target_torque_Nm at MBT; at "
                                            "2200 r/min = data-sheet 240 g/kWh x 46.3 kW (paper Table 1)")
-    srcs["mbt_soi_deg_btdc"] = src + ": minimum advance for maximum torque (MBT); 13 deg at 2200 r/min by the Watson tuning"
+    srcs["mbt_soi_deg_btdc"] = (src + ": minimum advance for maximum torque (MBT); 13 deg at 2200 r/min by the "
+                                "Watson tuning")
     new = type(new).from_values(new.model_dump(), sources=srcs, name=new.name, origin=str(path),
                                 description=base._description)
     atomic_write_text(path, new.to_yaml_text())

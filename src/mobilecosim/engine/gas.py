@@ -22,8 +22,6 @@ Cantera 3 (``gri30.yaml``), copied here so that the package does not need Canter
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 

@@ -578,8 +578,9 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             for k in range(ncyl):
                 c = 2 + k
                 if w[oaiv + k] > 0.0:
-                    md, hd, fd = _exchange(w[oaiv + k], w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0],
-                                           w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c], dplam)
+                    md, hd, fd = _exchange(w[oaiv + k], w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0],
+                                           w[ohh + 0], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c],
+                                           w[ohh + c], dplam)
                     w[odm + 0] -= md
                     w[odE + 0] -= hd
                     w[odF + 0] -= fd
@@ -591,8 +592,9 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 elif k == 0:
                     w[omdv + 0] = 0.0
                 if w[oaev + k] > 0.0:
-                    md, hd, fd = _exchange(w[oaev + k], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c], w[ohh + c],
-                                           w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1], dplam)
+                    md, hd, fd = _exchange(w[oaev + k], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c],
+                                           w[ohh + c], w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1],
+                                           w[ohh + 1], dplam)
                     w[odm + c] -= md
                     w[odE + c] -= hd
                     w[odF + c] -= fd
@@ -610,7 +612,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 else:
                     c1 = p[P_WC1_CP]
                     c2 = p[P_WC2] if w[ophase + k] > 0.5 else 0.0
-                wv = woschni_velocity(c1, c2, sp, p[P_VD_CYL], w[opres + c], w[opref + k], w[otref + k], w[ovref + k], w[oV + c], p[P_NPOLY])
+                wv = woschni_velocity(c1, c2, sp, p[P_VD_CYL], w[opres + c], w[opref + k], w[otref + k],
+                                      w[ovref + k], w[oV + c], p[P_NPOLY])
                 hc = p[P_WSCALE] * woschni_h_pre(wpre, w[opres + c], w[oT + c], wv)
                 Tc = w[oT + c]
                 a_lin = 4.0 * w[oV + c] / bore

@@ -41,8 +41,10 @@ class EngineParams(ParameterSet):
     ivc_deg_abdc: float = P(unit="deg CA", doc="intake valve closing after BDC", ge=0.0, le=90.0)
     evo_deg_bbdc: float = P(unit="deg CA", doc="exhaust valve opening before BDC", ge=0.0, le=90.0)
     evc_deg_atdc: float = P(unit="deg CA", doc="exhaust valve closing after gas-exchange TDC", ge=-20.0, le=60.0)
-    valve_cd_low_lift_1: float = P(unit="1", doc="valve discharge coefficient at L/D -> 0 (curtain area)", gt=0.2, le=1.0)
-    valve_cd_ld025_1: float = P(unit="1", doc="valve discharge coefficient at L/D = 0.25 (curtain area)", gt=0.2, le=1.0)
+    valve_cd_low_lift_1: float = P(unit="1", doc="valve discharge coefficient at L/D -> 0 (curtain area)",
+                                   gt=0.2, le=1.0)
+    valve_cd_ld025_1: float = P(unit="1", doc="valve discharge coefficient at L/D = 0.25 (curtain area)",
+                                gt=0.2, le=1.0)
 
     # wall heat transfer
     woschni_c1_gas_exchange_1: float = P(unit="1", doc="Woschni C1 during gas exchange", gt=0.0, le=20.0)

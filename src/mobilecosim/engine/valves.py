@@ -64,7 +64,8 @@ def valve_lift(angle_since_open_rad, duration_rad, max_lift_m):
 
 @njit(cache=True)
 def valve_effective_area(lift_m, diameter_m, cd_low, cd_ld025):
-    """Effective flow area Cd * pi D L [m^2]; Cd falls linearly with L/D from ``cd_low`` (L=0) to ``cd_ld025`` (L/D=0.25)."""
+    """Effective flow area Cd * pi D L [m^2]; Cd falls linearly with L/D from ``cd_low`` (L = 0) to ``cd_ld025``
+    (L/D = 0.25)."""
     if lift_m <= 0.0:
         return 0.0
     ld = lift_m / diameter_m

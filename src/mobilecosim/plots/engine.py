@@ -4,7 +4,6 @@ angle. Every file is written atomically (temporary file + rename)."""
 
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 from pathlib import Path
