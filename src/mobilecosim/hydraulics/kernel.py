@@ -20,8 +20,13 @@ Solvers (P_METHOD): METHOD_EXTRAPOLATED (default: Richardson-extrapolated linear
     L-stable: x = 2 LIE(h/2)∘LIE(h/2) - LIE(h), exact Jacobian), METHOD_ROSENBROCK_EULER (linearly implicit Euler,
     exact Jacobian each step), METHOD_ROS2 (2-stage L-stable Rosenbrock, Verwer et al. 1999; inaccurate at the
     non-smooth events of this circuit, kept for comparison), METHOD_EULER (explicit Euler, the paper's).
-Linear systems (I - g J) d = r are solved by :func:`solve_structured` (Schur complement of the 2x2 mechanical
-    blocks, 4x4 pressure system), exact for the sparsity of this Jacobian.
+Linear systems (I - g J) d = r are solved by :func:`solve_structured_flat` (Schur complement of the 2x2
+    mechanical blocks, 4x4 pressure system), exact for the sparsity of this Jacobian.
+Inside circuit_advance the state, right-hand side, Jacobian and work space live in one flat array (W_* offsets)
+    and p, u and the p_act table in one packed vector (P_U0, P_TAB0): numba reference-counts every array argument
+    of a call with atomic instructions, which cost ~40 % of the step before this layout (perf).
+Note for callers compiling their own loop with cache=True: numba's cache does not notice changes in this file
+    from another file; clear __pycache__/*.nbi,*.nbc after updating the package.
 """
 
 from __future__ import annotations
