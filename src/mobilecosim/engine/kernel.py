@@ -715,7 +715,7 @@ def engine_advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad
     brake torque [N m] over the step; ``acc`` (length ``N_ACC``) accumulates energies, masses and a status field.
     """
     return _advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad_btdc, dt_s, dtheta_max_rad, acc,
-                    np.zeros((0, N_TR)))
+                    acc[:0].reshape((0, N_TR)))   # empty trace: a view, no allocation
 
 
 # ---- table helpers for the governor / master (callable from @njit code) --------------------------------------
