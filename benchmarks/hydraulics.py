@@ -31,17 +31,22 @@ def time_circuit(circ: Circuit, dt: float, sim_time: float) -> dict:
     u = sc.u_rows[1].copy()            # load step at t = 0: a transient, not a resting state
     n = int(round(sim_time / dt))
     best = float("inf")
+    best_cpu = float("inf")
     for _ in range(REPEATS + 1):
         x = sc.x0.copy()
         acc = np.zeros(K.N_ACC)
         t0 = time.perf_counter()
+        c0 = time.process_time()
         K.circuit_advance(x, p, tab, sc.omega_rad_s, u, dt, n, acc)
         w = time.perf_counter() - t0
+        c = time.process_time() - c0
         if acc[K.ACC_STATUS] != K.STATUS_OK:
             raise RuntimeError(f"{circ.method} dt={dt} diverged")
         best = min(best, w)
-    return {"method": circ.method, "dt_s": dt, "steps": n, "wall_s": best, "ns_per_step": best / n * 1e9,
-            "realtime_factor": sim_time / best}
+        best_cpu = min(best_cpu, c)
+    return {"method": circ.method, "dt_s": dt, "steps": n, "wall_s": best, "cpu_s": best_cpu,
+            "ns_per_step": best / n * 1e9, "realtime_factor": sim_time / best,
+            "realtime_factor_cpu": sim_time / best_cpu, "load_average_1min": os.getloadavg()[0]}
 
 
 def main() -> None:
@@ -58,7 +63,8 @@ def main() -> None:
         r = time_circuit(base.with_method(method), dt, sim if method != "euler" else min(sim, 0.2))
         rt.append(r)
         print(f"real time  {method:17s} dt={dt:8.1e} s  {r['ns_per_step']:8.1f} ns/step  "
-              f"real-time factor {r['realtime_factor']:9.2f}")
+              f"real-time factor {r['realtime_factor']:9.2f} (CPU time: {r['realtime_factor_cpu']:9.2f}; "
+              f"load average {r['load_average_1min']:.2f})")
     table = []
     cache: dict = {}
     cases = [("default", None, 0.5), ("extrapolated", 5e-5, 0.5), ("extrapolated", 2e-4, 0.5),
