@@ -30,9 +30,9 @@ def _psi(pr, gamma):
 def orifice_mass_flow(cda_m2, p_up_Pa, T_up_K, R_up, gamma_up, p_down_Pa, dp_lam_Pa):
     """Mass flow [kg/s] from 'up' to 'down' through an orifice of effective area ``cda_m2`` [m^2].
 
-    Positive when p_up > p_down. The caller passes the properties of the gas on the side it calls 'up'; when the
-    flow turns out reversed, this function returns a negative value computed with those same properties, so the
-    caller must order the two sides by pressure (``orifice_flow_between`` does it).
+    ``p_up_Pa`` [Pa], ``T_up_K`` [K], ``R_up`` [J/(kg K)] and ``gamma_up`` [-] describe the upstream gas; returns a
+    flow >= 0, and 0 when p_up <= p_down. Reverse flow is handled by the caller, which orders the two sides by
+    pressure and passes the properties of the higher-pressure side (``mobilecosim.engine.kernel._exchange``).
     """
     dp = p_up_Pa - p_down_Pa
     if cda_m2 <= 0.0 or dp <= 0.0:
