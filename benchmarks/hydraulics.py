@@ -68,7 +68,8 @@ def main() -> None:
     table = []
     cache: dict = {}
     cases = [("default", None, 0.5), ("extrapolated", 5e-5, 0.5), ("extrapolated", 2e-4, 0.5),
-             ("extrapolated", 2.5e-4, 0.5), ("extrapolated", 5e-4, 0.5), ("rosenbrock_euler", 2.5e-5, 0.5), ("rosenbrock_euler", 1e-4, 0.5),
+             ("extrapolated", 2.5e-4, 0.5), ("extrapolated", 5e-4, 0.5), ("rosenbrock_euler", 2.5e-5, 0.5),
+             ("rosenbrock_euler", 1e-4, 0.5),
              ("rosenbrock_euler", 5e-4, 0.5), ("ros2", 1e-4, 0.5), ("euler", None, 0.1)]
     for solver, dt, t_end in cases:
         try:

@@ -99,6 +99,7 @@ W_AUX0 = W_K2 + N_X     # outputs at the start of the step (for the accumulators
 W_S = W_AUX0 + N_AUX    # 4x4 pressure Schur complement
 W_E = W_S + 16          # N_X x 4 eliminated mechanical rows
 N_W = W_E + N_X * 4
+W_P = N_W              # the packed parameter vector follows the work space
 
 SPOOL_RANGE_FACTOR = 10.0   # a spool beyond this many strokes from centre is reported as out of range
 ALPHA_RANGE_RAD = 0.5       # swash angle more than this beyond its stops is reported as out of range
@@ -132,10 +133,12 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     """Right-hand side f = dx/dt of the circuit, its exact Jacobian J (if want_jac, fully overwritten) and the
     auxiliary outputs aux, at state x (convenience form of :func:`rhs_jac_flat`, not for hot loops)."""
     pf = pack_flat(p, tab, u)
-    w = np.zeros(N_W)
+    w = np.zeros(W_P + pf.shape[0])
+    for i in range(pf.shape[0]):
+        w[W_P + i] = pf[i]
     for i in range(N_X):
         w[W_X + i] = x[i]
-    rhs_jac_flat(w, pf, W_X, omega, want_jac)
+    rhs_jac_flat(w, W_X, omega, want_jac)
     for i in range(N_X):
         f[i] = w[W_F + i]
     for i in range(N_AUX):
@@ -147,12 +150,12 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def rhs_jac_flat(w, p, ox, omega, want_jac):
+def rhs_jac_flat(w, ox, omega, want_jac):
     """Right-hand side, exact Jacobian (if want_jac) and auxiliary outputs on flat arrays (no array views or
     extra array arguments: numba reference counting of those costs more than the arithmetic). Reads the state
     at w[ox:ox+N_X]; writes f at w[W_F:], J row-major at w[W_J:] (only structural non-zeros: that region must
-    start zeroed), outputs at w[W_AUX:]. p is the packed parameter vector with the inputs u at p[P_U0:] and the
-    p_act surface at p[P_TAB0:] (see pack_flat)."""
+    start zeroed), outputs at w[W_AUX:]. The packed parameter vector (pack_flat: p, inputs u at P_U0, p_act surface at
+    P_TAB0) is stored at w[W_P:]."""
     p_D = w[ox + X_PD]
     p_L = w[ox + X_PL]
     p_ls = w[ox + X_PLS]
@@ -163,14 +166,14 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
     vf = w[ox + X_VFC]
     xp = w[ox + X_XPC]
     vp = w[ox + X_VPC]
-    K = p[P_K_OR]
-    tr = p[P_DP_TR]
-    El = p[L_EL]
-    air = p[L_AIR]
-    npol = p[L_NPOLY]
-    patm = p[L_PATM]
-    pmin = p[L_PABSMIN]
-    volume_mode = p[P_U0 + U_LOAD_MODE] > 0.5
+    K = w[W_P + P_K_OR]
+    tr = w[W_P + P_DP_TR]
+    El = w[W_P + L_EL]
+    air = w[W_P + L_AIR]
+    npol = w[W_P + L_NPOLY]
+    patm = w[W_P + L_PATM]
+    pmin = w[W_P + L_PABSMIN]
+    volume_mode = w[W_P + P_U0 + U_LOAD_MODE] > 0.5
 
     E_D, dE_D = bulk_modulus(p_D, El, air, npol, patm, pmin)
     E_L, dE_L = bulk_modulus(p_L, El, air, npol, patm, pmin)
@@ -179,11 +182,11 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
 
     # pump
     ta = math.tan(al)
-    xd = ta / p[P_TAN_AMAX]
-    dxd = (1.0 + ta * ta) / p[P_TAN_AMAX]
-    Qp, dQp_dp, dQp_dx, Qth = pump_flow_s(p[L_D], p[L_CS], p[L_VR], p[L_MU], p[L_PIN], El, air, npol, patm, pmin,
+    xd = ta / w[W_P + P_TAN_AMAX]
+    dxd = (1.0 + ta * ta) / w[W_P + P_TAN_AMAX]
+    Qp, dQp_dp, dQp_dx, Qth = pump_flow_s(w[W_P + L_D], w[W_P + L_CS], w[W_P + L_VR], w[W_P + L_MU], w[W_P + L_PIN], El, air, npol, patm, pmin,
                                           xd, p_D, omega)
-    T, Tth = pump_torque_s(p[L_D], p[L_CV], p[L_CF], p[L_CH], p[L_TC], p[L_MU], p[L_RHO], p[L_D53], p[L_PIN],
+    T, Tth = pump_torque_s(w[W_P + L_D], w[W_P + L_CV], w[W_P + L_CF], w[W_P + L_CH], w[W_P + L_TC], w[W_P + L_MU], w[W_P + L_RHO], w[W_P + L_D53], w[W_P + L_PIN],
                            xd, p_D, omega)
 
     # flow-control valve with load-holding check (area ramps open over 0..DP_CHK)
@@ -191,64 +194,64 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
     chk = 0.0
     dchk = 0.0
     if dpv > 0.0:
-        if dpv < p[P_DP_CHK]:
-            chk = dpv / p[P_DP_CHK]
-            dchk = 1.0 / p[P_DP_CHK]
+        if dpv < w[W_P + P_DP_CHK]:
+            chk = dpv / w[W_P + P_DP_CHK]
+            dchk = 1.0 / w[W_P + P_DP_CHK]
         else:
             chk = 1.0
-    Qv, dQv, qav = orifice(K, p[P_U0 + U_VALVE_AREA] * chk, dpv, tr)
-    dQv = dQv + qav * p[P_U0 + U_VALVE_AREA] * dchk
+    Qv, dQv, qav = orifice(K, w[W_P + P_U0 + U_VALVE_AREA] * chk, dpv, tr)
+    dQv = dQv + qav * w[W_P + P_U0 + U_VALVE_AREA] * dchk
 
     # flow compensator (feed p_D -> act for x > -u, drain act -> tank for x < u); openings end at the stops
-    z_max = p[P_U_FC] + p[P_S_FC]
-    zi = p[P_U_FC] + xf
+    z_max = w[W_P + P_U_FC] + w[W_P + P_S_FC]
+    zi = w[W_P + P_U_FC] + xf
     A_fi = 0.0
     dA_fi = 0.0
     if zi > z_max:
-        A_fi = p[P_W_FC] * z_max
+        A_fi = w[W_P + P_W_FC] * z_max
     elif zi > 0.0:
-        A_fi = p[P_W_FC] * zi
-        dA_fi = p[P_W_FC]
-    zo = p[P_U_FC] - xf
+        A_fi = w[W_P + P_W_FC] * zi
+        dA_fi = w[W_P + P_W_FC]
+    zo = w[W_P + P_U_FC] - xf
     A_fo = 0.0
     dA_fo = 0.0
     if zo > z_max:
-        A_fo = p[P_W_FC] * z_max
+        A_fo = w[W_P + P_W_FC] * z_max
     elif zo > 0.0:
-        A_fo = p[P_W_FC] * zo
-        dA_fo = -p[P_W_FC]
+        A_fo = w[W_P + P_W_FC] * zo
+        dA_fo = -w[W_P + P_W_FC]
     Qfi, dQfi, qafi = orifice(K, A_fi, p_D - p_a, tr)
-    Qfo, dQfo, qafo = orifice(K, A_fo, p_a - p[P_P_TANK], tr)
+    Qfo, dQfo, qafo = orifice(K, A_fo, p_a - w[W_P + P_P_TANK], tr)
     # pressure compensator (feed p_D -> act once past its overlap)
-    zp = xp - p[P_U_PC]
-    zp_max = p[P_S_PC] - p[P_U_PC]
+    zp = xp - w[W_P + P_U_PC]
+    zp_max = w[W_P + P_S_PC] - w[W_P + P_U_PC]
     A_pi = 0.0
     dA_pi = 0.0
     if zp > zp_max:
-        A_pi = p[P_W_PC] * zp_max
+        A_pi = w[W_P + P_W_PC] * zp_max
     elif zp > 0.0:
-        A_pi = p[P_W_PC] * zp
-        dA_pi = p[P_W_PC]
+        A_pi = w[W_P + P_W_PC] * zp
+        dA_pi = w[W_P + P_W_PC]
     Qpi, dQpi, qapi = orifice(K, A_pi, p_D - p_a, tr)
     # LS line and load
-    Qls, dQls, _ = orifice(K, p[P_A_LS], p_L - p_ls, tr)
+    Qls, dQls, _ = orifice(K, w[W_P + P_A_LS], p_L - p_ls, tr)
     Qlo = 0.0
     dQlo = 0.0
     if volume_mode:
-        Qlo, dQlo, _ = orifice(K, p[P_U0 + U_A_LOAD], p_L - p[P_U0 + U_P_LOAD], tr)
+        Qlo, dQlo, _ = orifice(K, w[W_P + P_U0 + U_A_LOAD], p_L - w[W_P + P_U0 + U_P_LOAD], tr)
 
-    A_FC = p[P_A_FC]
-    A_PC = p[P_A_PC]
-    AD = p[P_AD_ACT]
-    V_a = p[P_V_ACT0] + AD * (p[P_ALPHA_MAX] - al)
+    A_FC = w[W_P + P_A_FC]
+    A_PC = w[W_P + P_A_PC]
+    AD = w[W_P + P_AD_ACT]
+    V_a = w[W_P + P_V_ACT0] + AD * (w[W_P + P_ALPHA_MAX] - al)
 
     S_D = Qp - Qv - Qfi - Qpi - A_FC * vf - A_PC * vp
     S_L = Qv - Qlo - Qls
     S_s = Qls + A_FC * vf
     S_a = Qfi + Qpi - Qfo + AD * om
-    cD = E_D / p[P_V_D]
-    cL = E_L / p[P_V_L]
-    cs = E_s / p[P_V_LS]
+    cD = E_D / w[W_P + P_V_D]
+    cL = E_L / w[W_P + P_V_L]
+    cs = E_s / w[W_P + P_V_LS]
     ca = E_a / V_a
     w[W_F + X_PD] = cD * S_D
     w[W_F + X_PL] = cL * S_L if volume_mode else 0.0
@@ -256,12 +259,12 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
     w[W_F + X_PACT] = ca * S_a
     # swash plate (Eq. 2, 3): J a'' + c a' = p_act_fit*A*d - p_act*A*d + T_stop
     # p_act surface (barrel.pact_eval_at, written out here: a call with an array argument costs refcount atomics)
-    pt_dp = int(p[P_TAB0])
-    pt_da = int(p[P_TAB0 + 1])
-    pt_dn = int(p[P_TAB0 + 2])
-    pt_P = p_D / p[P_TAB0 + 3]
-    pt_A = al / p[P_TAB0 + 5]
-    pt_N = omega / p[P_TAB0 + 4]
+    pt_dp = int(w[W_P + P_TAB0])
+    pt_da = int(w[W_P + P_TAB0 + 1])
+    pt_dn = int(w[W_P + P_TAB0 + 2])
+    pt_P = p_D / w[W_P + P_TAB0 + 3]
+    pt_A = al / w[W_P + P_TAB0 + 5]
+    pt_N = omega / w[W_P + P_TAB0 + 4]
     pb = 0.0
     dpb_dp = 0.0
     dpb_da = 0.0
@@ -275,7 +278,7 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
             pt_s = 0.0
             pt_Nk = 1.0
             for pt_k in range(pt_dn + 1):
-                pt_s += p[pt_idx] * pt_Nk
+                pt_s += w[W_P + pt_idx] * pt_Nk
                 pt_Nk *= pt_N
                 pt_idx += 1
             pb += pt_s * pt_Pi * pt_Aj
@@ -285,21 +288,21 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
             pt_Aj *= pt_A
         pt_dPi = pt_dPi * pt_P + pt_Pi
         pt_Pi *= pt_P
-    dpb_dp /= p[P_TAB0 + 3]
-    dpb_da /= p[P_TAB0 + 5]
-    Fs, dFs_dz, dFs_dv = _contact(al, om, 0.0, p[P_ALPHA_MAX], p[P_K_STOP_SW], p[P_C_STOP_SW])
-    invJ = 1.0 / p[P_J_SW]
+    dpb_dp /= w[W_P + P_TAB0 + 3]
+    dpb_da /= w[W_P + P_TAB0 + 5]
+    Fs, dFs_dz, dFs_dv = _contact(al, om, 0.0, w[W_P + P_ALPHA_MAX], w[W_P + P_K_STOP_SW], w[W_P + P_C_STOP_SW])
+    invJ = 1.0 / w[W_P + P_J_SW]
     w[W_F + X_ALPHA] = om
-    w[W_F + X_OMEGA] = (AD * (pb - p_a) + Fs - p[P_C_SW] * om) * invJ
+    w[W_F + X_OMEGA] = (AD * (pb - p_a) + Fs - w[W_P + P_C_SW] * om) * invJ
     # compensator spools
-    Ff, dFf_dz, dFf_dv = _contact(xf, vf, -p[P_S_FC], p[P_S_FC], p[P_K_STOP_SP], p[P_C_STOP_SP])
-    invMf = 1.0 / p[P_M_FC]
+    Ff, dFf_dz, dFf_dv = _contact(xf, vf, -w[W_P + P_S_FC], w[W_P + P_S_FC], w[W_P + P_K_STOP_SP], w[W_P + P_C_STOP_SP])
+    invMf = 1.0 / w[W_P + P_M_FC]
     w[W_F + X_XFC] = vf
-    w[W_F + X_VFC] = ((p_D - p_ls) * A_FC - p[P_F0_FC] - p[P_K_FC] * xf - p[P_C_FC] * vf + Ff) * invMf
-    Fp, dFp_dz, dFp_dv = _contact(xp, vp, 0.0, p[P_S_PC], p[P_K_STOP_SP], p[P_C_STOP_SP])
-    invMp = 1.0 / p[P_M_PC]
+    w[W_F + X_VFC] = ((p_D - p_ls) * A_FC - w[W_P + P_F0_FC] - w[W_P + P_K_FC] * xf - w[W_P + P_C_FC] * vf + Ff) * invMf
+    Fp, dFp_dz, dFp_dv = _contact(xp, vp, 0.0, w[W_P + P_S_PC], w[W_P + P_K_STOP_SP], w[W_P + P_C_STOP_SP])
+    invMp = 1.0 / w[W_P + P_M_PC]
     w[W_F + X_XPC] = vp
-    w[W_F + X_VPC] = (p_D * A_PC - p[P_F0_PC] - p[P_K_PC] * xp - p[P_C_PC] * vp + Fp) * invMp
+    w[W_F + X_VPC] = (p_D * A_PC - w[W_P + P_F0_PC] - w[W_P + P_K_PC] * xp - w[W_P + P_C_PC] * vp + Fp) * invMp
 
     w[W_AUX + AUX_Q_PUMP] = Qp
     w[W_AUX + AUX_Q_VALVE] = Qv
@@ -316,7 +319,7 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
     # only the structurally non-zero entries are written: J must start as zeros (np.zeros) and is only ever
     # written here, so the other entries stay zero
     # delivery node
-    w[W_J + X_PD * N_X + X_PD] = dE_D / p[P_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
+    w[W_J + X_PD * N_X + X_PD] = dE_D / w[W_P + P_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
     w[W_J + X_PD * N_X + X_PL] = cD * dQv
     w[W_J + X_PD * N_X + X_PACT] = cD * (dQfi + dQpi)
     w[W_J + X_PD * N_X + X_ALPHA] = cD * dQp_dx * dxd
@@ -327,7 +330,7 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
     # load node
     if volume_mode:
         w[W_J + X_PL * N_X + X_PD] = cL * dQv
-        w[W_J + X_PL * N_X + X_PL] = dE_L / p[P_V_L] * S_L - cL * (dQv + dQlo + dQls)
+        w[W_J + X_PL * N_X + X_PL] = dE_L / w[W_P + P_V_L] * S_L - cL * (dQv + dQlo + dQls)
         w[W_J + X_PL * N_X + X_PLS] = cL * dQls
     else:
         w[W_J + X_PL * N_X + X_PD] = 0.0
@@ -335,7 +338,7 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
         w[W_J + X_PL * N_X + X_PLS] = 0.0
     # LS line
     w[W_J + X_PLS * N_X + X_PL] = cs * dQls
-    w[W_J + X_PLS * N_X + X_PLS] = dE_s / p[P_V_LS] * S_s - cs * dQls
+    w[W_J + X_PLS * N_X + X_PLS] = dE_s / w[W_P + P_V_LS] * S_s - cs * dQls
     w[W_J + X_PLS * N_X + X_VFC] = cs * A_FC
     # actuator chamber
     w[W_J + X_PACT * N_X + X_PD] = ca * (dQfi + dQpi)
@@ -349,18 +352,18 @@ def rhs_jac_flat(w, p, ox, omega, want_jac):
     w[W_J + X_OMEGA * N_X + X_PD] = AD * dpb_dp * invJ
     w[W_J + X_OMEGA * N_X + X_PACT] = -AD * invJ
     w[W_J + X_OMEGA * N_X + X_ALPHA] = (AD * dpb_da + dFs_dz) * invJ
-    w[W_J + X_OMEGA * N_X + X_OMEGA] = (dFs_dv - p[P_C_SW]) * invJ
+    w[W_J + X_OMEGA * N_X + X_OMEGA] = (dFs_dv - w[W_P + P_C_SW]) * invJ
     # FC spool
     w[W_J + X_XFC * N_X + X_VFC] = 1.0
     w[W_J + X_VFC * N_X + X_PD] = A_FC * invMf
     w[W_J + X_VFC * N_X + X_PLS] = -A_FC * invMf
-    w[W_J + X_VFC * N_X + X_XFC] = (dFf_dz - p[P_K_FC]) * invMf
-    w[W_J + X_VFC * N_X + X_VFC] = (dFf_dv - p[P_C_FC]) * invMf
+    w[W_J + X_VFC * N_X + X_XFC] = (dFf_dz - w[W_P + P_K_FC]) * invMf
+    w[W_J + X_VFC * N_X + X_VFC] = (dFf_dv - w[W_P + P_C_FC]) * invMf
     # PC spool
     w[W_J + X_XPC * N_X + X_VPC] = 1.0
     w[W_J + X_VPC * N_X + X_PD] = A_PC * invMp
-    w[W_J + X_VPC * N_X + X_XPC] = (dFp_dz - p[P_K_PC]) * invMp
-    w[W_J + X_VPC * N_X + X_VPC] = (dFp_dv - p[P_C_PC]) * invMp
+    w[W_J + X_VPC * N_X + X_XPC] = (dFp_dz - w[W_P + P_K_PC]) * invMp
+    w[W_J + X_VPC * N_X + X_VPC] = (dFp_dv - w[W_P + P_C_PC]) * invMp
 
 
 
@@ -561,7 +564,9 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     Inside, the state lives in one flat work array and the parameters, inputs and p_act table in one packed
     vector, so that the hot loop passes two arrays per call (numba reference counting costs per array)."""
     pf = pack_flat(p, tab, u)
-    w = np.zeros(N_W)
+    w = np.zeros(W_P + pf.shape[0])
+    for i in range(pf.shape[0]):
+        w[W_P + i] = pf[i]
     for i in range(N_X):
         w[W_X + i] = x[i]
     method = p[P_METHOD]
@@ -586,13 +591,13 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         p_L0 = w[W_X + X_PL]
         ok = True
         if method == METHOD_EULER:
-            rhs_jac_flat(w, pf, W_X, omega, False)
+            rhs_jac_flat(w, W_X, omega, False)
             for i in range(N_AUX):
                 w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
                 w[W_X + i] += h * w[W_F + i]
         elif method == METHOD_ROSENBROCK_EULER:
-            rhs_jac_flat(w, pf, W_X, omega, True)
+            rhs_jac_flat(w, W_X, omega, True)
             for i in range(N_AUX):
                 w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
@@ -602,7 +607,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
                 w[W_X + i] += w[W_K1 + i]
         elif method == METHOD_EXTRAPOLATED:
             # x_a = LIE(h)(x_n) and the first LIE(h/2) share f, J at x_n; then LIE(h/2) from the half point
-            rhs_jac_flat(w, pf, W_X, omega, True)
+            rhs_jac_flat(w, W_X, omega, True)
             for i in range(N_AUX):
                 w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
@@ -613,7 +618,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
             for i in range(N_X):
                 w[W_XS + i] = w[W_X + i] + w[W_K1 + i]
                 w[W_XE + i] = w[W_X + i] + w[W_K2 + i]
-            rhs_jac_flat(w, pf, W_XE, omega, True)
+            rhs_jac_flat(w, W_XE, omega, True)
             for i in range(N_X):
                 w[W_K2 + i] = 0.5 * h * w[W_F + i]
             ok = solve_structured_flat(w, 0.5 * h, W_K2) and ok
@@ -621,7 +626,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
                 w[W_X + i] = 2.0 * (w[W_XE + i] + w[W_K2 + i]) - w[W_XS + i]
         else:  # ROS2
             g = ROS2_GAMMA * h
-            rhs_jac_flat(w, pf, W_X, omega, True)
+            rhs_jac_flat(w, W_X, omega, True)
             for i in range(N_AUX):
                 w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
@@ -629,7 +634,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
             ok = solve_structured_flat(w, g, W_K1)
             for i in range(N_X):
                 w[W_XE + i] = w[W_X + i] + h * w[W_K1 + i]
-            rhs_jac_flat(w, pf, W_XE, omega, False)
+            rhs_jac_flat(w, W_XE, omega, False)
             for i in range(N_X):
                 w[W_K2 + i] = w[W_F + i] - 2.0 * w[W_K1 + i]
             ok = solve_structured_flat(w, g, W_K2) and ok
