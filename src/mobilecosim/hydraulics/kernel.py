@@ -199,7 +199,10 @@ def rhs_jac_flat(w, ox, omega, want_jac):
             dchk = 1.0 / w[W_P + P_DP_CHK]
         else:
             chk = 1.0
-    Qv, dQv, qav = orifice(K, w[W_P + P_U0 + U_VALVE_AREA] * chk, dpv, tr)
+    A_v = w[W_P + P_U0 + U_VALVE_AREA] * chk
+    Qv = dQv = qav = 0.0
+    if A_v > 0.0:
+        Qv, dQv, qav = orifice(K, A_v, dpv, tr)
     dQv = dQv + qav * w[W_P + P_U0 + U_VALVE_AREA] * dchk
 
     # flow compensator (feed p_D -> act for x > -u, drain act -> tank for x < u); openings end at the stops
@@ -220,8 +223,13 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     elif zo > 0.0:
         A_fo = w[W_P + P_W_FC] * zo
         dA_fo = -w[W_P + P_W_FC]
-    Qfi, dQfi, qafi = orifice(K, A_fi, p_D - p_a, tr)
-    Qfo, dQfo, qafo = orifice(K, A_fo, p_a - w[W_P + P_P_TANK], tr)
+    # closed openings (area 0) are skipped: their flow and both derivatives are zero (dA is 0 there too)
+    Qfi = dQfi = qafi = 0.0
+    if A_fi > 0.0:
+        Qfi, dQfi, qafi = orifice(K, A_fi, p_D - p_a, tr)
+    Qfo = dQfo = qafo = 0.0
+    if A_fo > 0.0:
+        Qfo, dQfo, qafo = orifice(K, A_fo, p_a - w[W_P + P_P_TANK], tr)
     # pressure compensator (feed p_D -> act once past its overlap)
     zp = xp - w[W_P + P_U_PC]
     zp_max = w[W_P + P_S_PC] - w[W_P + P_U_PC]
@@ -232,7 +240,9 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     elif zp > 0.0:
         A_pi = w[W_P + P_W_PC] * zp
         dA_pi = w[W_P + P_W_PC]
-    Qpi, dQpi, qapi = orifice(K, A_pi, p_D - p_a, tr)
+    Qpi = dQpi = qapi = 0.0
+    if A_pi > 0.0:
+        Qpi, dQpi, qapi = orifice(K, A_pi, p_D - p_a, tr)
     # LS line and load
     Qls, dQls, _ = orifice(K, w[W_P + P_A_LS], p_L - p_ls, tr)
     Qlo = 0.0
