@@ -13,15 +13,12 @@ interpolated, with a step written as two points at the same time::
 
 from __future__ import annotations
 
-import difflib
-from pathlib import Path
 from typing import Union
 
 import numpy as np
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from mobilecosim.errors import InputError
+from mobilecosim.params.validation import read_yaml, validate_mapping
 
 Profile = Union[float, list[tuple[float, float]]]
 
@@ -106,31 +103,9 @@ class Scenario(BaseModel):
     @classmethod
     def from_dict(cls, d: dict, origin: str = "<dict>") -> "Scenario":
         """Validate a mapping; raises InputError naming the field, value and what is allowed."""
-        if not isinstance(d, dict):
-            raise InputError(f"scenario {origin}: expected a mapping, got {type(d).__name__}")
-        unknown = [k for k in d if k not in cls.model_fields]
-        if unknown:
-            close = difflib.get_close_matches(unknown[0], list(cls.model_fields), n=1, cutoff=0.5)
-            hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(cls.model_fields)}"
-            raise InputError(f"scenario {origin}: unknown key '{unknown[0]}'{hint}")
-        try:
-            return cls.model_validate(d)
-        except ValidationError as exc:
-            msgs = []
-            for e in exc.errors():
-                loc = ".".join(str(x) for x in e["loc"] if not isinstance(x, int)) or "<scenario>"
-                msg = e["msg"].removeprefix("Value error, ")
-                msgs.append(f"{loc}: {msg}" + (f" (got {e['input']!r})" if e["type"] != "value_error" and "input" in e else ""))
-            raise InputError(f"scenario {origin}: " + "; ".join(msgs)) from None
+        return validate_mapping(cls, d, f"scenario {origin}")
 
     @classmethod
     def from_yaml(cls, path) -> "Scenario":
         """Load and validate a scenario YAML file."""
-        path = Path(path)
-        try:
-            d = yaml.safe_load(path.read_text())
-        except FileNotFoundError:
-            raise InputError(f"scenario file not found: {path}") from None
-        except yaml.YAMLError as exc:
-            raise InputError(f"scenario file {path} is not valid YAML: {exc}") from None
-        return cls.from_dict(d, origin=str(path))
+        return cls.from_dict(read_yaml(path, "scenario file"), origin=str(path))

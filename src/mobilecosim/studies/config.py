@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import difflib
-from pathlib import Path
-
 import numpy as np
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mobilecosim.errors import InputError
+from mobilecosim.params.validation import read_yaml, validate_mapping
 
 # Study defaults: paper_targets.yaml "study" (p_LS 5-250 bar, Q 15-180 l/min, speeds 1200-2200 r/min, margin 15 bar,
 # baselines 1500 and 2000 r/min); the grid counts are the issue's minimum (15 x 12), speed spacing <= 50 r/min.
@@ -83,31 +80,10 @@ class StudyConfig(BaseModel):
 
     @classmethod
     def from_dict(cls, d: dict | None, origin: str = "<dict>") -> "StudyConfig":
-        d = d or {}
-        if not isinstance(d, dict):
-            raise InputError(f"study config {origin}: expected a mapping")
-        unknown = [k for k in d if k not in cls.model_fields]
-        if unknown:
-            close = difflib.get_close_matches(unknown[0], list(cls.model_fields), n=1, cutoff=0.5)
-            hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(cls.model_fields)}"
-            raise InputError(f"study config {origin}: unknown key '{unknown[0]}'{hint}")
-        try:
-            return cls.model_validate(d)
-        except ValidationError as exc:
-            msgs = []
-            for e in exc.errors():
-                loc = ".".join(str(x) for x in e["loc"]) or "<config>"
-                msg = e["msg"].removeprefix("Value error, ")
-                msgs.append(f"{loc}: {msg}" + (f" (got {e['input']!r})" if e["type"] != "value_error" else ""))
-            raise InputError(f"study config {origin}: " + "; ".join(msgs)) from None
+        """Validate a mapping (None = all defaults); InputError naming the field, value and what is allowed."""
+        return validate_mapping(cls, d or {}, f"study config {origin}")
 
     @classmethod
     def from_yaml(cls, path) -> "StudyConfig":
-        path = Path(path)
-        try:
-            d = yaml.safe_load(path.read_text())
-        except FileNotFoundError:
-            raise InputError(f"study config not found: {path}") from None
-        except yaml.YAMLError as exc:
-            raise InputError(f"study config {path} is not valid YAML: {exc}") from None
-        return cls.from_dict(d, origin=str(path))
+        """Load and validate a study config YAML file."""
+        return cls.from_dict(read_yaml(path, "study config"), origin=str(path))
