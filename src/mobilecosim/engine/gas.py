@@ -162,7 +162,7 @@ NEWTON_DT_TOL_K = 1.0e-3   # stop when the Newton correction is below this; the 
 NEWTON_MAX_IT = 50
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract", "arcp", "nsz"})   # see kernel.SAFE_FASTMATH
 def temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
                               ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess):
     """Scalar-argument core of :func:`temperature_from_u` for the kernel's hot loop (no array argument, hence no
