@@ -4,7 +4,6 @@ validation, and the CLI."""
 import json
 import math
 
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 

@@ -7,7 +7,7 @@ import pytest
 from mobilecosim.errors import SimulationError
 from mobilecosim.hydraulics import kernel as K
 from mobilecosim.hydraulics.circuit import Circuit
-from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
+from mobilecosim.units import L_MIN_M3_S, RPM_RAD_S
 
 SCALES = np.array([20.0, 20.0, 20.0, 20.0, 1e-7, 1e-4, 1e-9, 1e-6, 1e-9, 1e-6])   # FD perturbation per state
 

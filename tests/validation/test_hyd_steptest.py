@@ -6,7 +6,7 @@ import pytest
 
 from mobilecosim.hydraulics import kernel as K
 from mobilecosim.hydraulics.circuit import Circuit
-from mobilecosim.hydraulics.steptest import run_fixed, run_reference, step_scenario, step_test
+from mobilecosim.hydraulics.steptest import run_reference, step_scenario, step_test
 
 
 @pytest.fixture(scope="module")
