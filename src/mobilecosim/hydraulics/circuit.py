@@ -330,7 +330,8 @@ class Circuit:
     def run_schedule(self, x0: np.ndarray, omega_rad_s: float, u_rows: np.ndarray, seg_end_steps: np.ndarray,
                      dt_s: float, rec_stride: int):
         """Run input segments (u_rows[i] until step seg_end_steps[i]) in one compiled call, recording the
-        state and outputs every rec_stride steps. Returns (t [s], X, AUX, acc, wall-free); raises on divergence."""
+        state and outputs every rec_stride steps. Returns (t [s], X (states), AUX (kernel.AUX_* outputs), acc);
+        raises SimulationError on divergence."""
         n_total = int(seg_end_steps[-1])
         n_rec = n_total // rec_stride + 1
         X = np.empty((n_rec, K.N_X))
