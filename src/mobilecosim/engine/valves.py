@@ -18,12 +18,12 @@ PR_NEVER_CHOKED = 0.6   # pressure ratio above which no gas with gamma >= 1.1 is
 
 
 @njit(cache=True)
-def _psi(pr, gamma):
-    """Flow function for a subcritical pressure ratio: with a = pr^(1/gamma),
+def _psi2(pr, gamma):
+    """Square of the flow function for a subcritical pressure ratio: with a = pr^(1/gamma),
     pr^(2/gamma) - pr^((gamma+1)/gamma) = a^2 - pr a (one exp and one log)."""
     a = math.exp(math.log(pr) / gamma)
     v = 2.0 * gamma / (gamma - 1.0) * (a * a - pr * a)
-    return math.sqrt(v) if v > 0.0 else 0.0
+    return v if v > 0.0 else 0.0
 
 
 @njit(cache=True)
@@ -39,18 +39,20 @@ def orifice_mass_flow(cda_m2, p_up_Pa, T_up_K, R_up, gamma_up, p_down_Pa, dp_lam
         return 0.0
     g = gamma_up
     if dp < dp_lam_Pa:
-        psi = _psi(1.0 - dp_lam_Pa / p_up_Pa, g) * dp / dp_lam_Pa
+        s = dp / dp_lam_Pa
+        psi2 = _psi2(1.0 - dp_lam_Pa / p_up_Pa, g) * s * s
     else:
         pr = p_down_Pa / p_up_Pa
         if pr > PR_NEVER_CHOKED:
-            psi = _psi(pr, g)
+            psi2 = _psi2(pr, g)
         else:
             ln_c = math.log(2.0 / (g + 1.0))
             if math.log(pr) < g / (g - 1.0) * ln_c:
-                psi = math.sqrt(g) * math.exp((g + 1.0) / (2.0 * (g - 1.0)) * ln_c)
+                psi2 = g * math.exp((g + 1.0) / (g - 1.0) * ln_c)
             else:
-                psi = _psi(pr, g)
-    return cda_m2 * p_up_Pa / math.sqrt(R_up * T_up_K) * psi
+                psi2 = _psi2(pr, g)
+    # Cd A p0 / sqrt(R T0) * Psi with a single square root
+    return cda_m2 * math.sqrt(p_up_Pa * p_up_Pa * psi2 / (R_up * T_up_K))
 
 
 @njit(cache=True)
