@@ -498,6 +498,7 @@ def solve_structured_flat(w, g, orr):
             w[orr + k] = w[orr + imax]
             w[orr + imax] = t
         inv = 1.0 / w[W_S + k * 4 + k]
+        w[W_S + k * 4 + k] = inv          # keep the reciprocal pivot: the back substitution multiplies
         for i in range(k + 1, N_PRESS):
             m = w[W_S + i * 4 + k] * inv
             if m != 0.0:
@@ -508,7 +509,7 @@ def solve_structured_flat(w, g, orr):
         sm = w[orr + i]
         for j in range(i + 1, N_PRESS):
             sm -= w[W_S + i * 4 + j] * w[orr + j]
-        w[orr + i] = sm / w[W_S + i * 4 + i]
+        w[orr + i] = sm * w[W_S + i * 4 + i]
     for a in MECH_BLOCKS:
         b = a + 1
         s0 = w[orr + a]
