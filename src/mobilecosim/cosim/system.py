@@ -85,9 +85,12 @@ class CoupledSystem:
     @classmethod
     def default(cls, *, engine: str = "yanmar_4tnv98", pump: str = "casappa_lvp84", circuit: str = "ls_default",
                 fluid: str = "iso_vg46_50C", governor: str = "default", driveline: str = "default",
-                method: str = "rosenbrock_euler", **kw) -> "CoupledSystem":
-        """The built-in system from shipped parameter-set names (or YAML paths)."""
-        return cls(Engine.from_set(engine), Circuit.from_sets(pump, circuit, fluid, method=method),
+                method: str | None = None, **kw) -> "CoupledSystem":
+        """The built-in system from shipped parameter-set names (or YAML paths); ``method``: the hydraulic
+        fixed-step method (default: the circuit's own default)."""
+        circ = Circuit.from_sets(pump, circuit, fluid) if method is None else Circuit.from_sets(pump, circuit, fluid,
+                                                                                                   method=method)
+        return cls(Engine.from_set(engine), circ,
                    Governor.from_set(governor), load_shaft(driveline), **kw)
 
     def with_governor(self, governor: Governor) -> "CoupledSystem":
