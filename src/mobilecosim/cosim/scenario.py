@@ -16,25 +16,30 @@ from __future__ import annotations
 from typing import Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from mobilecosim.params.validation import read_yaml, validate_mapping
 
 Profile = Union[float, list[tuple[float, float]]]
 
+# allowed value range of each profile, in the field's unit (the engine's and the circuit's validated ranges)
+PROFILE_RANGES = {"target_speed_rpm": (600.0, 2600.0), "flow_demand_l_min": (0.0, 250.0),
+                  "valve_opening_1": (0.0, 1.0), "load_pressure_bar": (0.0, 400.0),
+                  "external_torque_Nm": (-500.0, 1000.0)}
+
 
 def _check_profile(name: str, v, lo: float, hi: float):
     pts = [(0.0, float(v))] if isinstance(v, (int, float)) else [(float(a), float(b)) for a, b in v]
     if not pts:
-        raise ValueError(f"{name}: empty profile")
+        raise ValueError("empty profile")
     ts = [p[0] for p in pts]
     if any(b < a for a, b in zip(ts, ts[1:])):
-        raise ValueError(f"{name}: profile times must be non-decreasing, got {ts}")
+        raise ValueError(f"profile times must be non-decreasing, got {ts}")
     if ts[0] < 0:
-        raise ValueError(f"{name}: profile time {ts[0]} s < 0")
+        raise ValueError(f"profile time {ts[0]} s < 0")
     for t, val in pts:
         if not (lo <= val <= hi) or not np.isfinite(val):
-            raise ValueError(f"{name}: value {val:g} at t={t:g} s out of range, allowed [{lo:g}, {hi:g}]")
+            raise ValueError(f"value {val:g} at t={t:g} s out of range, allowed [{lo:g}, {hi:g}]")
     return pts
 
 
@@ -54,36 +59,11 @@ class Scenario(BaseModel):
     external_torque_Nm: Profile = Field(default=0.0, description="extra load torque on the shaft [N m]")
     pump: bool = Field(default=True, description="pump connected (false: engine on the shaft alone)")
 
-    @field_validator("target_speed_rpm")
+    @field_validator(*PROFILE_RANGES)
     @classmethod
-    def _v_speed(cls, v):
-        _check_profile("target_speed_rpm", v, 600.0, 2600.0)
-        return v
-
-    @field_validator("flow_demand_l_min")
-    @classmethod
-    def _v_flow(cls, v):
+    def _v_profiles(cls, v, info: ValidationInfo):
         if v is not None:
-            _check_profile("flow_demand_l_min", v, 0.0, 250.0)
-        return v
-
-    @field_validator("valve_opening_1")
-    @classmethod
-    def _v_open(cls, v):
-        if v is not None:
-            _check_profile("valve_opening_1", v, 0.0, 1.0)
-        return v
-
-    @field_validator("load_pressure_bar")
-    @classmethod
-    def _v_pls(cls, v):
-        _check_profile("load_pressure_bar", v, 0.0, 400.0)
-        return v
-
-    @field_validator("external_torque_Nm")
-    @classmethod
-    def _v_text(cls, v):
-        _check_profile("external_torque_Nm", v, -500.0, 1000.0)
+            _check_profile(info.field_name, v, *PROFILE_RANGES[info.field_name])
         return v
 
     @model_validator(mode="after")
