@@ -218,14 +218,17 @@ def run_task(method: str, cfg_json: str, task: Task, partial_dir: str) -> tuple[
 
 def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path, *, workers: int | None = None,
               scheduler: str | None = None, progress: Callable[[int, int], None] | None = None,
-              in_process: bool = False, partial_name: str = "partial") -> dict[str, dict]:
-    """Run every task not already saved under ``out_dir/<partial_name>``; returns all results (saved + new)."""
+              in_process: bool = False, partial_name: str = "partial", stats: dict | None = None) -> dict[str, dict]:
+    """Run every task not already saved under ``out_dir/<partial_name>``; returns all results (saved + new).
+
+    ``stats``, if given, receives ``loaded`` (results taken from a previous run) and ``computed``."""
     partial = Path(out_dir) / partial_name
     partial.mkdir(parents=True, exist_ok=True)
     keys = {t.key for t in tasks}
     done = {k: v for k, v in load_partials(partial).items() if k in keys}
-    run_tasks.last_loaded = len(done)  # type: ignore[attr-defined]
     todo = [t for t in tasks if t.key not in done]
+    if stats is not None:
+        stats.update(loaded=len(done), computed=len(todo))
     n_total, n_done = len(tasks), len(tasks) - len(todo)
     if progress:
         progress(n_done, n_total)
@@ -294,14 +297,15 @@ def run_steady_map(cfg: StudyConfig, out_dir: Path, *, method: str = "simulated"
     t0 = time.perf_counter()
     if in_process is None:
         in_process = method == "fast" and scheduler is None
+    stats: dict = {}
     results = run_tasks(method, cfg, tasks, out_dir, workers=workers, scheduler=scheduler, progress=progress,
-                        in_process=in_process, partial_name=part.name)
+                        in_process=in_process, partial_name=part.name, stats=stats)
     wall = time.perf_counter() - t0
     attrs = {"software_version": __version__, **system.set_names()}
     ds = assemble(cfg, results, method=method, attrs=attrs)
     head = headline(ds, cfg)
     sim_s = float(np.nansum(ds.sim_time_s.values))
-    timing = {"wall_s": wall, "tasks": len(tasks), "tasks_loaded_from_previous_run": run_tasks.last_loaded,
+    timing = {"wall_s": wall, "tasks": len(tasks), "tasks_loaded_from_previous_run": stats["loaded"],
               "simulated_time_s": sim_s,
               "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
               "tasks_failed": int((ds.status.values == STATUS_FAILED).sum())}
