@@ -100,3 +100,25 @@ def test_invalid_config_is_a_clear_error(tmp_path, bad, message):
                         "--out", str(tmp_path / "o"), "--fast"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     assert message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_fast_cli_json_figures_and_report(tmp_path):
+    """The CLI on the fast path: JSON summary (NaN-free), NetCDF with units, the paper's figures and the report."""
+    import json
+
+    import xarray as xr
+
+    cfg_file = _write_cfg(tmp_path / "cfg.yaml", **SMALL)
+    out = tmp_path / "fast"
+    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file),
+                        "--out", str(out), "--fast", "--json"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    summ = json.loads(r.stdout)
+    assert summ["headline"]["n_points"] == 4 and summ["timing"]["tasks"] > 0
+    ds = xr.open_dataset(out / "steady_map_fast.nc")
+    assert ds.fuel_rate_g_s.dims == ("p_ls_bar", "flow_l_min", "speed_rpm")
+    assert ds.system_sfc_g_kWh.attrs["units"] == "g/kWh" and "software_version" in ds.attrs
+    for f in ("fig14_working_points", "fig15_fuel_vs_speed", "fig16_optimal_speed", "fig17_system_sfc",
+              "fig18_improvement_vs_1500", "fig19_improvement_vs_2000"):
+        assert (out / f"{f}.png").stat().st_size > 5_000, f
+    assert "Headline" in (out / "report.md").read_text()

@@ -80,4 +80,5 @@ def print_table(rows: list[dict[str, Any]], title: str | None = None) -> None:
         t.add_column(k, justify="right")
     for r in rows:
         t.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in r.values()])
-    Console(file=sys.stdout).print(t)
+    # in a terminal rich uses its width; redirected output gets room for wide tables instead of 80 columns
+    Console(file=sys.stdout, width=None if sys.stdout.isatty() else 160).print(t)

@@ -40,6 +40,7 @@ def steady_map(config: Path = typer.Option(None, "--config", help="study config 
         emit_json(summ)
         return
     print_table([{"figure": k, "value": v} for k, v in summ["headline"].items()], title="headline")
+    print_table(summ["improvement_by_load_power"], title="improvement [%] by load power")
     print_table([{"figure": k, "value": v} for k, v in summ["timing"].items()], title="run")
     if "fast_check" in summ:
         fc = summ["fast_check"]

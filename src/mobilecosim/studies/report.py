@@ -12,7 +12,7 @@ PAPER_HEADLINE = "variable speed reduces the overall specific fuel consumption b
 
 
 def write_report(ds: xr.Dataset, head: dict, figs: dict[str, Path], out_dir: Path, *,
-                 timing: dict | None = None, check: dict | None = None) -> Path:
+                 timing: dict | None = None, check: dict | None = None, by_power: list[dict] | None = None) -> Path:
     """Write ``report.md`` in ``out_dir`` (atomically) and return its path."""
     out_dir = Path(out_dir)
     L = ["# Steady-state fuel study", "",
@@ -27,13 +27,22 @@ def write_report(ds: xr.Dataset, head: dict, figs: dict[str, Path], out_dir: Pat
     for k, v in head.items():
         L.append(f"| {k} | {v:.2f} |" if isinstance(v, float) else f"| {k} | {v} |")
     L += ["", f"Paper (section 5): {PAPER_HEADLINE}.", ""]
+    if by_power:
+        keys = list(by_power[0])
+        L += ["### Improvement by load power p_LS·Q (served points)", "", "| " + " | ".join(keys) + " |",
+              "|" + "---|" * len(keys)]
+        for r in by_power:
+            L.append("| " + " | ".join(f"{r[k]:.1f}" if isinstance(r[k], float) else ("–" if r[k] is None else str(r[k]))
+                                       for k in keys) + " |")
+        L.append("")
     if timing:
         L += ["## Run", "", "| figure | value |", "|---|---|"]
         L += [f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in timing.items()]
         L.append("")
     if check:
         L += ["## Fast path vs simulation (sampled points)", "", "| figure | value |", "|---|---|"]
-        L += [f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in check.items()]
+        L += [f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in check.items()
+              if k != "points"]
         L.append("")
     L += ["## Figures", ""]
     for name, p in figs.items():

@@ -175,6 +175,26 @@ def derive_maps(ds: xr.Dataset, cfg: StudyConfig) -> None:
         ds[f"baseline_{tag}_feasible"] = (d2, np.isfinite(fb).astype(np.int8), {"units": "1"})
 
 
+POWER_BINS_KW = (0.0, 5.0, 10.0, 20.0, 30.0, 50.0)   # load-power bins of the improvement table
+
+
+def improvement_by_power(ds: xr.Dataset, cfg: StudyConfig) -> list[dict]:
+    """Mean and max improvement against each baseline per bin of load power p_LS*Q (served points only)."""
+    P = ds.load_power_kW.values
+    rows = []
+    for lo, hi in zip(POWER_BINS_KW[:-1], POWER_BINS_KW[1:]):
+        row = {"load_power_kW": f"{lo:g}-{hi:g}"}
+        for b in cfg.baselines_rpm:
+            tag = f"{int(round(b))}"
+            imp = ds[f"improvement_vs_{tag}_pct"].values
+            sel = np.isfinite(imp) & (P >= lo) & (P < hi)
+            row[f"points_{tag}"] = int(sel.sum())
+            row[f"mean_vs_{tag}_pct"] = float(np.mean(imp[sel])) if sel.any() else None   # no point in the bin
+            row[f"max_vs_{tag}_pct"] = float(np.max(imp[sel])) if sel.any() else None
+        rows.append(row)
+    return rows
+
+
 def headline(ds: xr.Dataset, cfg: StudyConfig) -> dict:
     """Headline numbers: mean and max improvement against each baseline, share of points each baseline cannot serve."""
     out = {"n_points": int(ds.p_ls_bar.size * ds.flow_l_min.size),
@@ -184,8 +204,8 @@ def headline(ds: xr.Dataset, cfg: StudyConfig) -> dict:
         tag = f"{int(round(b))}"
         imp = ds[f"improvement_vs_{tag}_pct"].values
         served = np.isfinite(imp) & feas
-        out[f"improvement_vs_{tag}_mean_pct"] = float(np.mean(imp[served])) if served.any() else float("nan")
-        out[f"improvement_vs_{tag}_max_pct"] = float(np.max(imp[served])) if served.any() else float("nan")
+        out[f"improvement_vs_{tag}_mean_pct"] = float(np.mean(imp[served])) if served.any() else None
+        out[f"improvement_vs_{tag}_max_pct"] = float(np.max(imp[served])) if served.any() else None
         out[f"share_not_served_by_{tag}_pct"] = float(100.0 * (feas & ~served).sum() / max(feas.sum(), 1))
     return out
 
@@ -309,13 +329,14 @@ def run_steady_map(cfg: StudyConfig, out_dir: Path, *, method: str = "simulated"
               "simulated_time_s": sim_s,
               "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
               "tasks_failed": int((ds.status.values == STATUS_FAILED).sum())}
-    ds.attrs.update({f"headline_{k}": v for k, v in head.items()})
+    ds.attrs.update({f"headline_{k}": v for k, v in head.items() if v is not None})
     out_dir.mkdir(parents=True, exist_ok=True)
     nc = write_netcdf(ds, out_dir / ("steady_map.nc" if method == "simulated" else f"steady_map_{method}.nc"))
     check = None
     if method == "simulated":
         check = fast_vs_simulated(cfg, ds, results)
-    summary = {"headline": head, "timing": timing, "netcdf": str(nc)}
+    summary = {"headline": head, "timing": timing, "netcdf": str(nc),
+               "improvement_by_load_power": improvement_by_power(ds, cfg)}
     if check:
         summary["fast_check"] = check
     if figures:
@@ -326,11 +347,18 @@ def run_steady_map(cfg: StudyConfig, out_dir: Path, *, method: str = "simulated"
                         if results.get(task_key(*FIG15_POINT, n), {}).get("status") == STATUS_OK else np.nan
                         for n in sp], dtype=float)
         n_opt, f_opt = refine_minimum(sp, f15)
+        f15_fast = None
+        if method == "simulated":
+            from mobilecosim.studies.evaluators import FastEvaluator
+            fe = FastEvaluator(cfg, system)
+            rr = [fe(*FIG15_POINT, float(n)) for n in sp]
+            f15_fast = np.array([r["fuel_rate_g_s"] if r["status"] == STATUS_OK else np.nan for r in rr])
         figs = {"fuel_vs_speed": fuel_vs_speed(sp, f15, *FIG15_POINT, n_opt, f_opt,
-                                               out_dir / "fig15_fuel_vs_speed.png"), **figs}
-        summary["fig15_optimal_speed_rpm"] = n_opt
+                                               out_dir / "fig15_fuel_vs_speed.png", fuel_fast_g_s=f15_fast), **figs}
+        summary["fig15_optimal_speed_rpm"] = n_opt if np.isfinite(n_opt) else None
         from mobilecosim.studies.report import write_report
-        summary["report"] = str(write_report(ds, head, figs, out_dir, timing=timing, check=check))
+        summary["report"] = str(write_report(ds, head, figs, out_dir, timing=timing, check=check,
+                                             by_power=summary["improvement_by_load_power"]))
     return ds, summary
 
 
@@ -352,7 +380,7 @@ def fast_vs_simulated(cfg: StudyConfig, ds: xr.Dataset, results: dict[str, dict]
             continue
         rows.append((p, q, n, r["fuel_rate_g_s"], f["fuel_rate_g_s"]))
     d = np.array([100.0 * (b - a) / a for *_, a, b in rows])
-    return {"n_sampled": len(rows), "max_abs_fuel_diff_pct": float(np.max(np.abs(d))) if d.size else float("nan"),
-            "mean_abs_fuel_diff_pct": float(np.mean(np.abs(d))) if d.size else float("nan"),
+    return {"n_sampled": len(rows), "max_abs_fuel_diff_pct": float(np.max(np.abs(d))) if d.size else None,
+            "mean_abs_fuel_diff_pct": float(np.mean(np.abs(d))) if d.size else None,
             "points": [{"p_ls_bar": p, "flow_l_min": q, "speed_rpm": n, "fuel_sim_g_s": a, "fuel_fast_g_s": b}
                        for p, q, n, a, b in rows]}
