@@ -56,7 +56,7 @@ def working_points(ds: xr.Dataset, path: Path) -> Path:
     ax.set_xlabel("pump flow Q [l/min]")
     ax.set_ylabel("load-sensing pressure p_LS [bar]")
     ax.set_title("Steady-state working points (paper Fig. 14)", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
     return _save(fig, path)
 
 
