@@ -35,6 +35,10 @@ class EngineBlock:
     status_index: int = -1
     ca_step_rad: float = np.deg2rad(1.0)
     name: str = "engine"
+    # interface declaration (what the kernel reads and returns; its step is the master's macro step)
+    inputs: tuple[str, ...] = ("omega_rad_s", "fuel_kg_per_cyl_cycle", "soi_rad_btdc")
+    outputs: tuple[str, ...] = ("brake_torque_Nm",)
+    state_names: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -50,9 +54,15 @@ class CircuitBlock:
     record: list[tuple[str, int, float, str]] = field(default_factory=list)  # (signal, state index, scale, unit)
     acc_names: list[str] = field(default_factory=list)
     status_index: int = -1
-    n_sub: int = 20               # hydraulic steps per master tick
+    n_sub: int = 20               # hydraulic steps per master tick (its own step is h / n_sub)
     state_names: list[str] = field(default_factory=list)
     name: str = "hydraulics"
+    outputs: tuple[str, ...] = ("pump_torque_Nm",)
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        """Inputs: the shaft speed and the named entries of ``u``."""
+        return ("omega_rad_s", *self.input_index)
 
 
 @dataclass

@@ -108,7 +108,8 @@ class CoupledSystem:
     def _engine_block(self, state: np.ndarray) -> EngineBlock:
         p, tab = self.engine.kernel_args()
         return EngineBlock(EK.engine_advance, p, tab, state, ENGINE_ACC_NAMES, EK.full_load_fuel_kg, EK.soi_rad,
-                           status_index=EK.A_STATUS, ca_step_rad=self.ca_step_deg * DEG)
+                           status_index=EK.A_STATUS, ca_step_rad=self.ca_step_deg * DEG,
+                           state_names=list(self.engine.state_names))
 
     def _circuit_block(self, x: np.ndarray, u: np.ndarray) -> CircuitBlock:
         p, tab = self.circuit.kernel_args()
