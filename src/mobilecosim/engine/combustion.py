@@ -33,7 +33,7 @@ PA_PER_BAR = 1.0e5                  # Pa per bar
 DEG_PER_RAD = 180.0 / math.pi       # degrees per radian
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ignition_delay_deg(p_Pa, T_K, mean_piston_speed_m_s, cetane_number):
     """Hardenberg-Hase ignition delay [deg CA] at cylinder pressure p [Pa] and temperature T [K] at SOI."""
     p_bar = p_Pa / PA_PER_BAR
@@ -45,7 +45,7 @@ def ignition_delay_deg(p_Pa, T_K, mean_piston_speed_m_s, cetane_number):
     return (HH_SP_CONST + HH_SP_COEF * mean_piston_speed_m_s) * math.exp(arg)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def watson_constants(tau_id_ms, phi, speed_rpm, a, b, c, k1c, k1e, k3c, k3e, k4c, k4e):
     """Watson shape constants (beta, K1, K3, K4) from the delay [ms], equivalence ratio [-] and speed [r/min]."""
     beta = 1.0 - a * phi ** b / tau_id_ms ** c
@@ -59,7 +59,7 @@ def watson_constants(tau_id_ms, phi, speed_rpm, a, b, c, k1c, k1e, k3c, k3e, k4c
     return beta, k1, k3, k4
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def watson_fraction_raw(tp, beta, k1, k2, k3, k4):
     """Un-normalised Watson burned fraction at normalised time t' (clamped to [0, 1])."""
     if tp <= 0.0:
@@ -67,7 +67,13 @@ def watson_fraction_raw(tp, beta, k1, k2, k3, k4):
     if tp > 1.0:
         tp = 1.0
     ln_tp = math.log(tp)
-    u = math.exp(k1 * ln_tp)
-    f1 = 1.0 - math.exp(k2 * math.log1p(-u)) if u < 1.0 else 1.0
-    f2 = 1.0 - math.exp(-k3 * math.exp(k4 * ln_tp))
+    # beta clamps to exactly 0 (all-diffusion burn, the usual case at full load) or 1; the vanishing term is then
+    # skipped: 0 * f + g == g exactly for the finite f in [0, 1], so the result is bit-identical
+    f1 = 0.0
+    if beta != 0.0:
+        u = math.exp(k1 * ln_tp)
+        f1 = 1.0 - math.exp(k2 * math.log1p(-u)) if u < 1.0 else 1.0
+    f2 = 0.0
+    if beta != 1.0:
+        f2 = 1.0 - math.exp(-k3 * math.exp(k4 * ln_tp))
     return beta * f1 + (1.0 - beta) * f2

@@ -6,7 +6,7 @@
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def chen_flynn_fmep(p_max_Pa, sp_m_s, a_Pa, b_1, c_Pa_s_m, d_Pa_s2_m2):
     """Friction mean effective pressure [Pa] from peak cylinder pressure [Pa] and mean piston speed [m/s]."""
     return a_Pa + b_1 * p_max_Pa + c_Pa_s_m * sp_m_s + d_Pa_s2_m2 * sp_m_s * sp_m_s

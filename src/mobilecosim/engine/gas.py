@@ -129,7 +129,7 @@ def pack_thermo(hc_ratio: float) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------------------------ compiled
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _coef(th, off, y, T):
     """Coefficient base offset for the range of T: returns (base_air, base_delta)."""
     if T < T_MID_K:
@@ -137,13 +137,13 @@ def _coef(th, off, y, T):
     return off + TH_AIR_HIGH, off + TH_D_HIGH
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def gas_constant(th, off, y):
     """Specific gas constant [J/(kg K)] of the mixture with burned-fuel fraction y; ``th[off:]`` is the thermo block."""
     return th[off + TH_R_AIR] + y * th[off + TH_D_R]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def h_cp(th, off, y, T):
     """Sensible enthalpy [J/kg] and cp [J/(kg K)] at temperature T [K] and burned-fuel fraction y [-]."""
     a, d = _coef(th, off, y, T)
@@ -162,15 +162,15 @@ NEWTON_DT_TOL_K = 1.0e-3   # stop when the Newton correction is below this; the 
 NEWTON_MAX_IT = 50
 
 
-@njit(cache=True, fastmath={"contract", "arcp", "nsz"})   # see kernel.SAFE_FASTMATH
-def temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
-                              ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess):
-    """Scalar-argument core of :func:`temperature_from_u` for the kernel's hot loop (no array argument, hence no
-    reference counting). l*/h* = low/high range; *a* = air, *d* = (nu - air) coefficients 1..6 of the thermo block;
-    R_air, dR [J/(kg K)]. Returns (T [K], cv [J/(kg K)], R [J/(kg K)])."""
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract", "arcp", "nsz"})   # see kernel.SAFE_FASTMATH
+def newton_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
+                    ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess):
+    """Newton core of :func:`temperature_from_u_coeffs`; returns (T, cv, 1/cv, R). One division per iteration: the
+    reciprocal of cv serves both the correction and the caller (which caches 1/cv for the next start value)."""
     R = R_air + y * dR
     T = T_guess
     cv = 0.0
+    rcv = 0.0
     rng = -1
     c0 = c1 = c2 = c3 = c4 = c5 = 0.0
     for _ in range(NEWTON_MAX_IT):
@@ -185,14 +185,26 @@ def temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, 
                 c3, c4, c5 = ha3 + y * hd3, ha4 + y * hd4, ha5 + y * hd5
         cv = c0 + T * (c1 + T * (c2 + T * (c3 + T * c4)))
         uu = T * (c0 + T * (0.5 * c1 + T * (c2 * (1.0 / 3.0) + T * (0.25 * c3 + T * 0.2 * c4)))) + c5
-        dT = (uu - u) / cv
+        rcv = 1.0 / cv
+        dT = (uu - u) * rcv
         T -= dT
         if abs(dT) < NEWTON_DT_TOL_K:
             break
+    return T, cv, rcv, R
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract", "arcp", "nsz"})   # see kernel.SAFE_FASTMATH
+def temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
+                              ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess):
+    """Scalar-argument core of :func:`temperature_from_u` for the kernel's hot loop (no array argument, hence no
+    reference counting). l*/h* = low/high range; *a* = air, *d* = (nu - air) coefficients 1..6 of the thermo block;
+    R_air, dR [J/(kg K)]. Returns (T [K], cv [J/(kg K)], R [J/(kg K)])."""
+    T, cv, rcv, R = newton_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
+                                    ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess)
     return T, cv, R
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def temperature_from_u(th, off, y, u, T_guess):
     """Temperature [K] at which the sensible internal energy is ``u`` [J/kg] (Newton from ``T_guess``), for a
     burned-fuel fraction y [-]; ``th[off:]`` is the thermo block. Returns (T, cv, R). From the previous step's

@@ -16,13 +16,13 @@ WOSCHNI_W_EXP = 0.8            # Woschni: velocity exponent
 PA_PER_KPA = 1.0e3             # Pa per kPa
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def woschni_prefactor(bore_m):
     """Bore-dependent factor 3.26 B^-0.2 of the Woschni correlation (computed once per kernel call)."""
     return WOSCHNI_CONST * bore_m ** WOSCHNI_B_EXP
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def woschni_h_pre(pre, p_Pa, T_K, w_m_s):
     """Woschni coefficient [W/(m^2 K)] from the prefactor of :func:`woschni_prefactor`."""
     if w_m_s <= 0.0:
@@ -30,13 +30,13 @@ def woschni_h_pre(pre, p_Pa, T_K, w_m_s):
     return pre * math.exp(WOSCHNI_P_EXP * math.log(p_Pa / PA_PER_KPA * w_m_s) + WOSCHNI_T_EXP * math.log(T_K))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def woschni_h(bore_m, p_Pa, T_K, w_m_s):
     """Woschni heat-transfer coefficient [W/(m^2 K)] for characteristic gas velocity ``w_m_s`` [m/s]."""
     return woschni_h_pre(woschni_prefactor(bore_m), p_Pa, T_K, w_m_s)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def woschni_velocity(c1, c2, sp_m_s, vd_m3, p_Pa, p_ref_Pa, T_ref_K, V_ref_m3, V_m3, n_poly):
     """Woschni characteristic velocity w [m/s] with the motored pressure polytropic from the reference state."""
     w = c1 * sp_m_s

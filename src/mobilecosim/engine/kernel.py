@@ -25,7 +25,7 @@ from numba import njit
 from mobilecosim.engine.combustion import ignition_delay_deg, watson_constants, watson_fraction_raw
 from mobilecosim.engine.friction import chen_flynn_fmep
 from mobilecosim.engine.gas import (TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW, TH_D_R, TH_R_AIR, h_cp,
-                                    temperature_from_u_coeffs)
+                                    newton_u_coeffs)
 from mobilecosim.engine.heat_transfer import woschni_h_pre, woschni_prefactor, woschni_velocity
 from mobilecosim.engine.kinematics import cylinder_volume, cylinder_volume_sc
 from mobilecosim.engine.valves import orifice_mass_flow, valve_effective_area, valve_lift
@@ -183,13 +183,13 @@ def cyl_base(n_cyl: int, k: int) -> int:
     return S_VOL0 + (2 + n_cyl) * NV_VOL + k * NC
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wrap(a):
     """Angle a [rad] mapped into [0, 4 pi)."""
     return a - FOUR_PI * math.floor(a / FOUR_PI)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _wrap_near(a):
     """Like _wrap for -4 pi <= a < 8 pi (two compares instead of a floor and a division, for the hot loop)."""
     if a < 0.0:
@@ -199,7 +199,7 @@ def _wrap_near(a):
     return a
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _exchange(cda, pa, Ta, Ra, ga, ya, ha, pb, Tb, Rb, gb, yb, hb, dplam):
     """Flow a -> b through an orifice (signed): returns (mdot, enthalpy flow, burned-fraction flow)."""
     if pa >= pb:
@@ -209,7 +209,7 @@ def _exchange(cda, pa, Ta, Ra, ga, ya, ha, pb, Tb, Rb, gb, yb, hb, dplam):
     return -md, -md * hb, -md * yb
 
 
-@njit(cache=True, fastmath=SAFE_FASTMATH)
+@njit(cache=True, error_model="numpy", fastmath=SAFE_FASTMATH)
 def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     """Engine advance with an optional per-step trace (rows written at acc[A_NSTEPS] while they fit)."""
     ncyl = int(p[P_NCYL])
@@ -539,15 +539,14 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 Tg = w[oT + v] + (u - w[oUc + v]) * w[oCv + v]
                 if not (Tg > T_MIN_K and Tg < T_MAX_K):
                     Tg = w[oT + v]
-                Tv, cv, R = temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
-                                                      ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5,
-                                                      r_air, d_r, y, u, Tg)
+                Tv, cv, inv_cv, R = newton_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
+                                                    ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5,
+                                                    r_air, d_r, y, u, Tg)
                 if not (Tv > T_MIN_K and Tv < T_MAX_K):
                     acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
                     return 0.0
                 w[oT + v] = Tv
                 w[oUc + v] = u
-                inv_cv = 1.0 / cv
                 w[oCv + v] = inv_cv
                 w[opres + v] = mv * R * Tv / w[oV + v]
                 w[ohh + v] = u + R * Tv
@@ -709,7 +708,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     return (w_ind_total - w_fric) / total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def engine_advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad_btdc, dt_s, dtheta_max_rad, acc):
     """Advance the engine ``state`` in place by ``dt_s`` [s] at constant speed ``omega_rad_s`` [rad/s].
 
@@ -727,7 +726,7 @@ TB_N = 0
 TB_DATA = 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interp_table(tables, col, omega):
     n = int(tables[TB_N])
     xs = TB_DATA
@@ -750,13 +749,13 @@ def _interp_table(tables, col, omega):
     return tables[ys + lo] * (1.0 - w) + tables[ys + hi] * w
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def full_load_fuel_kg(tables, omega_rad_s):
     """Full-load fuel mass per cylinder and cycle [kg] at speed ``omega_rad_s`` [rad/s] (linear, clamped)."""
     return _interp_table(tables, 1, omega_rad_s)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def soi_rad(tables, omega_rad_s):
     """Calibrated (MBT) start of injection [rad BTDC] at speed ``omega_rad_s`` [rad/s] (linear, clamped)."""
     return _interp_table(tables, 2, omega_rad_s)

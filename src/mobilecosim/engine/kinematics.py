@@ -9,7 +9,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cylinder_volume(theta_rad, bore_m, stroke_m, conrod_m, compression_ratio):
     """Cylinder volume [m^3] at crank angle ``theta_rad`` [rad, 0 = TDC]."""
     a = 0.5 * stroke_m
@@ -20,7 +20,7 @@ def cylinder_volume(theta_rad, bore_m, stroke_m, conrod_m, compression_ratio):
     return v_c + area * x
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def piston_position(theta_rad, stroke_m, conrod_m):
     """Distance of the piston from its TDC position [m] at crank angle ``theta_rad`` [rad]."""
     a = 0.5 * stroke_m
@@ -28,7 +28,7 @@ def piston_position(theta_rad, stroke_m, conrod_m):
     return conrod_m + a - a * math.cos(theta_rad) - math.sqrt(conrod_m * conrod_m - a * a * s * s)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def cylinder_volume_sc(sin_theta, cos_theta, bore_m, stroke_m, conrod_m, compression_ratio):
     """Cylinder volume [m^3] from sin and cos of the crank angle (the kernel advances them by rotation)."""
     a = 0.5 * stroke_m

@@ -17,16 +17,22 @@ from numba import njit
 PR_NEVER_CHOKED = 0.6   # pressure ratio above which no gas with gamma >= 1.1 is choked ((2/2.1)^11 = 0.585)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _psi2(pr, gamma):
     """Square of the flow function for a subcritical pressure ratio: with a = pr^(1/gamma),
     pr^(2/gamma) - pr^((gamma+1)/gamma) = a^2 - pr a (one exp and one log)."""
-    a = math.exp(math.log(pr) / gamma)
+    return _psi2_ln(pr, math.log(pr), gamma)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _psi2_ln(pr, ln_pr, gamma):
+    """:func:`_psi2` with the logarithm of the pressure ratio already known (``ln_pr = log(pr)``)."""
+    a = math.exp(ln_pr / gamma)
     v = 2.0 * gamma / (gamma - 1.0) * (a * a - pr * a)
     return v if v > 0.0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def orifice_mass_flow(cda_m2, p_up_Pa, T_up_K, R_up, gamma_up, p_down_Pa, dp_lam_Pa):
     """Mass flow [kg/s] from 'up' to 'down' through an orifice of effective area ``cda_m2`` [m^2].
 
@@ -47,15 +53,16 @@ def orifice_mass_flow(cda_m2, p_up_Pa, T_up_K, R_up, gamma_up, p_down_Pa, dp_lam
             psi2 = _psi2(pr, g)
         else:
             ln_c = math.log(2.0 / (g + 1.0))
-            if math.log(pr) < g / (g - 1.0) * ln_c:
+            ln_pr = math.log(pr)
+            if ln_pr < g / (g - 1.0) * ln_c:
                 psi2 = g * math.exp((g + 1.0) / (g - 1.0) * ln_c)
             else:
-                psi2 = _psi2(pr, g)
+                psi2 = _psi2_ln(pr, ln_pr, g)     # the same log(pr), computed once
     # Cd A p0 / sqrt(R T0) * Psi with a single square root
     return cda_m2 * math.sqrt(p_up_Pa * p_up_Pa * psi2 / (R_up * T_up_K))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def valve_lift(angle_since_open_rad, duration_rad, max_lift_m):
     """Valve lift [m]: L_max sin^2(pi * angle / duration) for 0 <= angle <= duration, else 0."""
     if angle_since_open_rad <= 0.0 or angle_since_open_rad >= duration_rad:
@@ -64,7 +71,7 @@ def valve_lift(angle_since_open_rad, duration_rad, max_lift_m):
     return max_lift_m * s * s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def valve_effective_area(lift_m, diameter_m, cd_low, cd_ld025):
     """Effective flow area Cd * pi D L [m^2]; Cd falls linearly with L/D from ``cd_low`` (L = 0) to ``cd_ld025``
     (L/D = 0.25)."""
