@@ -21,10 +21,14 @@ Solvers (P_METHOD): METHOD_EXTRAPOLATED (default: Richardson-extrapolated linear
     exact Jacobian each step), METHOD_ROS2 (2-stage L-stable Rosenbrock, Verwer et al. 1999; inaccurate at the
     non-smooth events of this circuit, kept for comparison), METHOD_EULER (explicit Euler, the paper's).
 Linear systems (I - g J) d = r are solved by :func:`solve_structured_flat` (Schur complement of the 2x2
-    mechanical blocks, 4x4 pressure system), exact for the sparsity of this Jacobian.
+    mechanical blocks, 4x4 pressure system), exact for the sparsity of this Jacobian (JAC_PATTERN; the body is
+    unrolled for it by hydraulics/solve_gen.py).
 Inside circuit_advance the state, right-hand side, Jacobian and work space live in one flat array (W_* offsets)
     and p, u and the p_act table in one packed vector (P_U0, P_TAB0): numba reference-counts every array argument
-    of a call with atomic instructions, which cost ~40 % of the step before this layout (perf).
+    of a call with atomic instructions, which cost ~40 % of the step before this layout (perf). The default
+    method inlines the right-hand side and the solver (numba inline="always": no call, no reference counting;
+    they then compile with circuit_advance's FASTMATH flags, the flags they had as functions), and the
+    right-hand side multiplies by reciprocals of parameters computed once per call (W_R).
 Note for callers compiling their own loop with cache=True: numba's cache does not notice changes in this file
     from another file; clear __pycache__/*.nbi,*.nbc after updating the package.
 """
@@ -37,9 +41,9 @@ import numpy as np
 from numba import njit
 
 from mobilecosim.hydraulics.barrel import TAB_C0
-from mobilecosim.hydraulics.fluid import bulk_modulus, orifice
+from mobilecosim.hydraulics import fluid as _fluid
 from mobilecosim.hydraulics.pump import (L_AIR, L_CF, L_CH, L_CS, L_CV, L_D, L_D53, L_EL, L_MU, L_NPOLY, L_PABSMIN,
-                                         L_PATM, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_flow_s, pump_torque_s)
+                                         L_PATM, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_torque_s)
 
 # ---- state ------------------------------------------------------------------------------------------------
 X_PD, X_PL, X_PLS, X_PACT, X_ALPHA, X_OMEGA, X_XFC, X_VFC, X_XPC, X_VPC = range(10)
@@ -84,6 +88,26 @@ N_AUX = 9
 # fast-math flags without nnan/ninf, so that non-finite states are still detected by the guards
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
+# inline copies (numba IR inlining: no call, no reference counting; they compile with the caller's flags, and
+# every caller here uses FASTMATH, the flags of hydraulics.fluid)
+bulk_modulus = njit(inline="always")(_fluid.bulk_modulus.py_func)
+orifice = njit(inline="always")(_fluid.orifice.py_func)
+_pump_torque = njit(inline="always")(pump_torque_s.py_func)
+
+
+@njit(inline="always")
+def _pump_flow_E(D, Cs, Vr, inv_mu, p_in, E, dE, x, p_D, omega):
+    """hydraulics.pump.pump_flow_s with the bulk modulus E(p_D), dE/dp already evaluated and 1/mu given
+    (same expressions, one division)."""
+    dp = p_D - p_in
+    geo = Vr + 0.5 * (1.0 + x)
+    q_th = x * D * omega
+    iE = 1.0 / E
+    q_l = Cs * D * dp * inv_mu + dp * omega * D * geo * iE
+    dq_l_dp = Cs * D * inv_mu + omega * D * geo * iE - dp * omega * D * geo * dE * (iE * iE)
+    dq_l_dx = dp * omega * D * 0.5 * iE
+    return q_th - q_l, -dq_l_dp, D * omega - dq_l_dx, q_th
+
 # ---- flat layouts used inside the hot loop (see rhs_jac_flat) --------------------------------------------------
 P_U0 = N_P              # inputs u start here in the packed parameter vector
 P_TAB0 = N_P + N_U      # the p_act surface table starts here
@@ -96,16 +120,18 @@ W_XE = W_XS + N_X
 W_K1 = W_XE + N_X
 W_K2 = W_K1 + N_X
 W_AUX0 = W_K2 + N_X     # outputs at the start of the step (for the accumulators)
-W_S = W_AUX0 + N_AUX    # 4x4 pressure Schur complement
-W_E = W_S + 16          # N_X x 4 eliminated mechanical rows
-N_W = W_E + N_X * 4
+W_R = W_AUX0 + N_AUX    # reciprocals of parameters (fill_recip), so that the right-hand side multiplies
+(R_MU, R_TAN_AMAX, R_DP_CHK, R_V_D, R_V_L, R_V_LS, R_TAB_P, R_TAB_N, R_TAB_A, R_J_SW, R_M_FC,
+ R_M_PC) = range(12)
+N_R = 12
+N_W = W_R + N_R
 W_P = N_W              # the packed parameter vector follows the work space
 
 SPOOL_RANGE_FACTOR = 10.0   # a spool beyond this many strokes from centre is reported as out of range
 ALPHA_RANGE_RAD = 0.5       # swash angle more than this beyond its stops is reported as out of range
 
 
-@njit(cache=True)
+@njit(inline="always")
 def _contact(z, v, lo, hi, k, c):
     """End-stop contact force (penalty spring-damper) and its derivatives d/dz, d/dv."""
     if z < lo:
@@ -128,7 +154,25 @@ def pack_flat(p, tab, u):
     return out
 
 
-@njit(cache=True)
+@njit(inline="always")
+def fill_recip(w):
+    """Reciprocals of the parameters the right-hand side divides by, at w[W_R:] (from the packed vector at
+    w[W_P:]; call after storing it)."""
+    w[W_R + R_MU] = 1.0 / w[W_P + L_MU]
+    w[W_R + R_TAN_AMAX] = 1.0 / w[W_P + P_TAN_AMAX]
+    w[W_R + R_DP_CHK] = 1.0 / w[W_P + P_DP_CHK]
+    w[W_R + R_V_D] = 1.0 / w[W_P + P_V_D]
+    w[W_R + R_V_L] = 1.0 / w[W_P + P_V_L]
+    w[W_R + R_V_LS] = 1.0 / w[W_P + P_V_LS]
+    w[W_R + R_TAB_P] = 1.0 / w[W_P + P_TAB0 + 3]
+    w[W_R + R_TAB_N] = 1.0 / w[W_P + P_TAB0 + 4]
+    w[W_R + R_TAB_A] = 1.0 / w[W_P + P_TAB0 + 5]
+    w[W_R + R_J_SW] = 1.0 / w[W_P + P_J_SW]
+    w[W_R + R_M_FC] = 1.0 / w[W_P + P_M_FC]
+    w[W_R + R_M_PC] = 1.0 / w[W_P + P_M_PC]
+
+
+@njit(cache=True, fastmath=FASTMATH)
 def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     """Right-hand side f = dx/dt of the circuit, its exact Jacobian J (if want_jac, fully overwritten) and the
     auxiliary outputs aux, at state x (convenience form of :func:`rhs_jac_flat`, not for hot loops)."""
@@ -136,6 +180,7 @@ def rhs_jac(x, p, tab, omega, u, f, J, aux, want_jac):
     w = np.zeros(W_P + pf.shape[0])
     for i in range(pf.shape[0]):
         w[W_P + i] = pf[i]
+    fill_recip(w)
     for i in range(N_X):
         w[W_X + i] = x[i]
     rhs_jac_flat(w, W_X, omega, want_jac)
@@ -182,12 +227,12 @@ def rhs_jac_flat(w, ox, omega, want_jac):
 
     # pump
     ta = math.tan(al)
-    xd = ta / w[W_P + P_TAN_AMAX]
-    dxd = (1.0 + ta * ta) / w[W_P + P_TAN_AMAX]
-    Qp, dQp_dp, dQp_dx, Qth = pump_flow_s(w[W_P + L_D], w[W_P + L_CS], w[W_P + L_VR], w[W_P + L_MU], w[W_P + L_PIN], El, air, npol, patm, pmin,
-                                          xd, p_D, omega)
-    T, Tth = pump_torque_s(w[W_P + L_D], w[W_P + L_CV], w[W_P + L_CF], w[W_P + L_CH], w[W_P + L_TC], w[W_P + L_MU], w[W_P + L_RHO], w[W_P + L_D53], w[W_P + L_PIN],
-                           xd, p_D, omega)
+    xd = ta * w[W_R + R_TAN_AMAX]
+    dxd = (1.0 + ta * ta) * w[W_R + R_TAN_AMAX]
+    Qp, dQp_dp, dQp_dx, Qth = _pump_flow_E(w[W_P + L_D], w[W_P + L_CS], w[W_P + L_VR], w[W_R + R_MU],
+                                           w[W_P + L_PIN], E_D, dE_D, xd, p_D, omega)
+    T, Tth = _pump_torque(w[W_P + L_D], w[W_P + L_CV], w[W_P + L_CF], w[W_P + L_CH], w[W_P + L_TC],
+                          w[W_P + L_MU], w[W_P + L_RHO], w[W_P + L_D53], w[W_P + L_PIN], xd, p_D, omega)
 
     # flow-control valve with load-holding check (area ramps open over 0..DP_CHK)
     dpv = p_D - p_L
@@ -195,8 +240,8 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     dchk = 0.0
     if dpv > 0.0:
         if dpv < w[W_P + P_DP_CHK]:
-            chk = dpv / w[W_P + P_DP_CHK]
-            dchk = 1.0 / w[W_P + P_DP_CHK]
+            chk = dpv * w[W_R + R_DP_CHK]
+            dchk = w[W_R + R_DP_CHK]
         else:
             chk = 1.0
     A_v = w[W_P + P_U0 + U_VALVE_AREA] * chk
@@ -259,10 +304,11 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     S_L = Qv - Qlo - Qls
     S_s = Qls + A_FC * vf
     S_a = Qfi + Qpi - Qfo + AD * om
-    cD = E_D / w[W_P + P_V_D]
-    cL = E_L / w[W_P + P_V_L]
-    cs = E_s / w[W_P + P_V_LS]
-    ca = E_a / V_a
+    iV_a = 1.0 / V_a
+    cD = E_D * w[W_R + R_V_D]
+    cL = E_L * w[W_R + R_V_L]
+    cs = E_s * w[W_R + R_V_LS]
+    ca = E_a * iV_a
     w[W_F + X_PD] = cD * S_D
     w[W_F + X_PL] = cL * S_L if volume_mode else 0.0
     w[W_F + X_PLS] = cs * S_s
@@ -272,9 +318,9 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     pt_dp = int(w[W_P + P_TAB0])
     pt_da = int(w[W_P + P_TAB0 + 1])
     pt_dn = int(w[W_P + P_TAB0 + 2])
-    pt_P = p_D / w[W_P + P_TAB0 + 3]
-    pt_A = al / w[W_P + P_TAB0 + 5]
-    pt_N = omega / w[W_P + P_TAB0 + 4]
+    pt_P = p_D * w[W_R + R_TAB_P]
+    pt_A = al * w[W_R + R_TAB_A]
+    pt_N = omega * w[W_R + R_TAB_N]
     pb = 0.0
     dpb_dp = 0.0
     dpb_da = 0.0
@@ -298,19 +344,19 @@ def rhs_jac_flat(w, ox, omega, want_jac):
             pt_Aj *= pt_A
         pt_dPi = pt_dPi * pt_P + pt_Pi
         pt_Pi *= pt_P
-    dpb_dp /= w[W_P + P_TAB0 + 3]
-    dpb_da /= w[W_P + P_TAB0 + 5]
+    dpb_dp *= w[W_R + R_TAB_P]
+    dpb_da *= w[W_R + R_TAB_A]
     Fs, dFs_dz, dFs_dv = _contact(al, om, 0.0, w[W_P + P_ALPHA_MAX], w[W_P + P_K_STOP_SW], w[W_P + P_C_STOP_SW])
-    invJ = 1.0 / w[W_P + P_J_SW]
+    invJ = w[W_R + R_J_SW]
     w[W_F + X_ALPHA] = om
     w[W_F + X_OMEGA] = (AD * (pb - p_a) + Fs - w[W_P + P_C_SW] * om) * invJ
     # compensator spools
     Ff, dFf_dz, dFf_dv = _contact(xf, vf, -w[W_P + P_S_FC], w[W_P + P_S_FC], w[W_P + P_K_STOP_SP], w[W_P + P_C_STOP_SP])
-    invMf = 1.0 / w[W_P + P_M_FC]
+    invMf = w[W_R + R_M_FC]
     w[W_F + X_XFC] = vf
     w[W_F + X_VFC] = ((p_D - p_ls) * A_FC - w[W_P + P_F0_FC] - w[W_P + P_K_FC] * xf - w[W_P + P_C_FC] * vf + Ff) * invMf
     Fp, dFp_dz, dFp_dv = _contact(xp, vp, 0.0, w[W_P + P_S_PC], w[W_P + P_K_STOP_SP], w[W_P + P_C_STOP_SP])
-    invMp = 1.0 / w[W_P + P_M_PC]
+    invMp = w[W_R + R_M_PC]
     w[W_F + X_XPC] = vp
     w[W_F + X_VPC] = (p_D * A_PC - w[W_P + P_F0_PC] - w[W_P + P_K_PC] * xp - w[W_P + P_C_PC] * vp + Fp) * invMp
 
@@ -329,7 +375,7 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     # only the structurally non-zero entries are written: J must start as zeros (np.zeros) and is only ever
     # written here, so the other entries stay zero
     # delivery node
-    w[W_J + X_PD * N_X + X_PD] = dE_D / w[W_P + P_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
+    w[W_J + X_PD * N_X + X_PD] = dE_D * w[W_R + R_V_D] * S_D + cD * (dQp_dp - dQv - dQfi - dQpi)
     w[W_J + X_PD * N_X + X_PL] = cD * dQv
     w[W_J + X_PD * N_X + X_PACT] = cD * (dQfi + dQpi)
     w[W_J + X_PD * N_X + X_ALPHA] = cD * dQp_dx * dxd
@@ -340,7 +386,7 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     # load node
     if volume_mode:
         w[W_J + X_PL * N_X + X_PD] = cL * dQv
-        w[W_J + X_PL * N_X + X_PL] = dE_L / w[W_P + P_V_L] * S_L - cL * (dQv + dQlo + dQls)
+        w[W_J + X_PL * N_X + X_PL] = dE_L * w[W_R + R_V_L] * S_L - cL * (dQv + dQlo + dQls)
         w[W_J + X_PL * N_X + X_PLS] = cL * dQls
     else:
         w[W_J + X_PL * N_X + X_PD] = 0.0
@@ -348,12 +394,12 @@ def rhs_jac_flat(w, ox, omega, want_jac):
         w[W_J + X_PL * N_X + X_PLS] = 0.0
     # LS line
     w[W_J + X_PLS * N_X + X_PL] = cs * dQls
-    w[W_J + X_PLS * N_X + X_PLS] = dE_s / w[W_P + P_V_LS] * S_s - cs * dQls
+    w[W_J + X_PLS * N_X + X_PLS] = dE_s * w[W_R + R_V_LS] * S_s - cs * dQls
     w[W_J + X_PLS * N_X + X_VFC] = cs * A_FC
     # actuator chamber
     w[W_J + X_PACT * N_X + X_PD] = ca * (dQfi + dQpi)
-    w[W_J + X_PACT * N_X + X_PACT] = dE_a / V_a * S_a - ca * (dQfi + dQpi + dQfo)
-    w[W_J + X_PACT * N_X + X_ALPHA] = ca * S_a * AD / V_a
+    w[W_J + X_PACT * N_X + X_PACT] = dE_a * iV_a * S_a - ca * (dQfi + dQpi + dQfo)
+    w[W_J + X_PACT * N_X + X_ALPHA] = ca * S_a * AD * iV_a
     w[W_J + X_PACT * N_X + X_OMEGA] = ca * AD
     w[W_J + X_PACT * N_X + X_XFC] = ca * (qafi * dA_fi - qafo * dA_fo)
     w[W_J + X_PACT * N_X + X_XPC] = ca * qapi * dA_pi
@@ -438,102 +484,311 @@ N_PRESS = 4
 MECH_BLOCKS = (X_ALPHA, X_XFC, X_XPC)
 
 
+# structurally non-zero entries of the Jacobian written by rhs_jac_flat (row: columns); every other entry is
+# exactly zero. solve_structured_flat is unrolled for this pattern (hydraulics/solve_gen.py writes its body);
+# solve_structured refuses a Jacobian outside it, so the dense-solve unit test also checks the pattern.
+JAC_PATTERN = ((0, 1, 3, 4, 6, 7, 8, 9), (0, 1, 2), (1, 2, 7), (0, 3, 4, 5, 6, 8),
+               (5,), (0, 3, 4, 5), (7,), (0, 2, 6, 7), (9,), (0, 8, 9))
+JAC_MASK = np.zeros((N_X, N_X), dtype=np.bool_)
+for _i, _cols in enumerate(JAC_PATTERN):
+    JAC_MASK[_i, list(_cols)] = True
+
+
 @njit(cache=True, fastmath=FASTMATH)
 def solve_structured_flat(w, g, orr):
     """Solve (I - g J) d = r exactly, J at w[W_J:] (row-major), r at w[orr:orr+N_X] overwritten by d, using the
-    block structure of the circuit Jacobian: the three 2x2 mechanical blocks are eliminated analytically (Schur
-    complement) and the 4x4 pressure system is solved by Gaussian elimination with partial pivoting (work space
-    w[W_S:], w[W_E:]). J is not changed. Returns False if singular."""
-    for i in range(N_PRESS):
-        for j in range(N_PRESS):
-            w[W_S + i * 4 + j] = -g * w[W_J + i * N_X + j]
-        w[W_S + i * 4 + i] += 1.0
-    for a in MECH_BLOCKS:
-        b = a + 1
-        m00 = 1.0 - g * w[W_J + a * N_X + a]
-        m01 = -g * w[W_J + a * N_X + b]
-        m10 = -g * w[W_J + b * N_X + a]
-        m11 = 1.0 - g * w[W_J + b * N_X + b]
-        det = m00 * m11 - m01 * m10
-        if det == 0.0:
-            return False
-        idet = 1.0 / det
-        i00 = m11 * idet
-        i01 = -m01 * idet
-        i10 = -m10 * idet
-        i11 = m00 * idet
-        ra = w[orr + a]
-        rb = w[orr + b]
-        e0 = i00 * ra + i01 * rb
-        e1 = i10 * ra + i11 * rb
-        for j in range(N_PRESS):
-            d0 = -g * w[W_J + a * N_X + j]
-            d1 = -g * w[W_J + b * N_X + j]
-            w[W_E + a * 4 + j] = i00 * d0 + i01 * d1
-            w[W_E + b * 4 + j] = i10 * d0 + i11 * d1
-        for i in range(N_PRESS):
-            c0 = -g * w[W_J + i * N_X + a]
-            c1 = -g * w[W_J + i * N_X + b]
-            if c0 != 0.0 or c1 != 0.0:
-                for j in range(N_PRESS):
-                    w[W_S + i * 4 + j] -= c0 * w[W_E + a * 4 + j] + c1 * w[W_E + b * 4 + j]
-                w[orr + i] -= c0 * e0 + c1 * e1
-        w[orr + a] = e0
-        w[orr + b] = e1
-    for k in range(N_PRESS):
-        imax = k
-        vmax = abs(w[W_S + k * 4 + k])
-        for i in range(k + 1, N_PRESS):
-            if abs(w[W_S + i * 4 + k]) > vmax:
-                vmax = abs(w[W_S + i * 4 + k])
-                imax = i
-        if vmax == 0.0:
-            return False
-        if imax != k:
-            for j in range(N_PRESS):
-                t = w[W_S + k * 4 + j]
-                w[W_S + k * 4 + j] = w[W_S + imax * 4 + j]
-                w[W_S + imax * 4 + j] = t
-            t = w[orr + k]
-            w[orr + k] = w[orr + imax]
-            w[orr + imax] = t
-        inv = 1.0 / w[W_S + k * 4 + k]
-        w[W_S + k * 4 + k] = inv          # keep the reciprocal pivot: the back substitution multiplies
-        for i in range(k + 1, N_PRESS):
-            m = w[W_S + i * 4 + k] * inv
-            if m != 0.0:
-                for j in range(k + 1, N_PRESS):
-                    w[W_S + i * 4 + j] -= m * w[W_S + k * 4 + j]
-                w[orr + i] -= m * w[orr + k]
-    for i in range(N_PRESS - 1, -1, -1):
-        sm = w[orr + i]
-        for j in range(i + 1, N_PRESS):
-            sm -= w[W_S + i * 4 + j] * w[orr + j]
-        w[orr + i] = sm * w[W_S + i * 4 + i]
-    for a in MECH_BLOCKS:
-        b = a + 1
-        s0 = w[orr + a]
-        s1 = w[orr + b]
-        for j in range(N_PRESS):
-            s0 -= w[W_E + a * 4 + j] * w[orr + j]
-            s1 -= w[W_E + b * 4 + j] * w[orr + j]
-        w[orr + a] = s0
-        w[orr + b] = s1
+    block structure of the circuit Jacobian: the three 2x2 mechanical blocks (MECH_BLOCKS) are eliminated
+    analytically (Schur complement) and the 4x4 pressure system is solved by Gaussian elimination with partial
+    pivoting. J is not changed. Returns False if singular.
+
+    Generated by :mod:`mobilecosim.hydraulics.solve_gen` for JAC_PATTERN: the loops over blocks, rows and
+    columns are unrolled, products with structurally zero entries of J are left out (they are exactly zero),
+    and the Schur complement, the eliminated rows and r live in local variables (registers) instead of the
+    work array. Same operations as the loop form, in the same order (about 2.5x faster than the loop form,
+    whose stores to the work array LLVM could not remove)."""
+    # pressure block of I - g J and the right-hand side in locals (registers); structural zeros are 0.0
+    s00 = -g * w[W_J + 0] + 1.0
+    s01 = -g * w[W_J + 1]
+    s02 = 0.0
+    s03 = -g * w[W_J + 3]
+    s10 = -g * w[W_J + 10]
+    s11 = -g * w[W_J + 11] + 1.0
+    s12 = -g * w[W_J + 12]
+    s13 = 0.0
+    s20 = 0.0
+    s21 = -g * w[W_J + 21]
+    s22 = -g * w[W_J + 22] + 1.0
+    s23 = 0.0
+    s30 = -g * w[W_J + 30]
+    s31 = 0.0
+    s32 = 0.0
+    s33 = -g * w[W_J + 33] + 1.0
+    r0 = w[orr + 0]
+    r1 = w[orr + 1]
+    r2 = w[orr + 2]
+    r3 = w[orr + 3]
+    r4 = w[orr + 4]
+    r5 = w[orr + 5]
+    r6 = w[orr + 6]
+    r7 = w[orr + 7]
+    r8 = w[orr + 8]
+    r9 = w[orr + 9]
+    # mechanical block (4, 5)
+    m00 = 1.0
+    m01 = -g * w[W_J + 45]
+    m10 = -g * w[W_J + 54]
+    m11 = 1.0 - g * w[W_J + 55]
+    det = m00 * m11 - m01 * m10
+    if det == 0.0:
+        return False
+    idet = 1.0 / det
+    i00 = m11 * idet
+    i01 = -m01 * idet
+    i10 = -m10 * idet
+    i11 = m00 * idet
+    e0 = i00 * r4 + i01 * r5
+    e1 = i10 * r4 + i11 * r5
+    d1 = -g * w[W_J + 50]
+    E40 = i01 * d1
+    E50 = i11 * d1
+    d1 = -g * w[W_J + 53]
+    E43 = i01 * d1
+    E53 = i11 * d1
+    c0 = -g * w[W_J + 4]
+    s00 -= c0 * E40
+    s03 -= c0 * E43
+    r0 -= c0 * e0
+    c0 = -g * w[W_J + 34]
+    c1 = -g * w[W_J + 35]
+    s30 -= c0 * E40 + c1 * E50
+    s33 -= c0 * E43 + c1 * E53
+    r3 -= c0 * e0 + c1 * e1
+    r4 = e0
+    r5 = e1
+    # mechanical block (6, 7)
+    m00 = 1.0
+    m01 = -g * w[W_J + 67]
+    m10 = -g * w[W_J + 76]
+    m11 = 1.0 - g * w[W_J + 77]
+    det = m00 * m11 - m01 * m10
+    if det == 0.0:
+        return False
+    idet = 1.0 / det
+    i00 = m11 * idet
+    i01 = -m01 * idet
+    i10 = -m10 * idet
+    i11 = m00 * idet
+    e0 = i00 * r6 + i01 * r7
+    e1 = i10 * r6 + i11 * r7
+    d1 = -g * w[W_J + 70]
+    E60 = i01 * d1
+    E70 = i11 * d1
+    d1 = -g * w[W_J + 72]
+    E62 = i01 * d1
+    E72 = i11 * d1
+    c0 = -g * w[W_J + 6]
+    c1 = -g * w[W_J + 7]
+    s00 -= c0 * E60 + c1 * E70
+    s02 -= c0 * E62 + c1 * E72
+    r0 -= c0 * e0 + c1 * e1
+    c1 = -g * w[W_J + 27]
+    s20 -= c1 * E70
+    s22 -= c1 * E72
+    r2 -= c1 * e1
+    c0 = -g * w[W_J + 36]
+    s30 -= c0 * E60
+    s32 -= c0 * E62
+    r3 -= c0 * e0
+    r6 = e0
+    r7 = e1
+    # mechanical block (8, 9)
+    m00 = 1.0
+    m01 = -g * w[W_J + 89]
+    m10 = -g * w[W_J + 98]
+    m11 = 1.0 - g * w[W_J + 99]
+    det = m00 * m11 - m01 * m10
+    if det == 0.0:
+        return False
+    idet = 1.0 / det
+    i00 = m11 * idet
+    i01 = -m01 * idet
+    i10 = -m10 * idet
+    i11 = m00 * idet
+    e0 = i00 * r8 + i01 * r9
+    e1 = i10 * r8 + i11 * r9
+    d1 = -g * w[W_J + 90]
+    E80 = i01 * d1
+    E90 = i11 * d1
+    c0 = -g * w[W_J + 8]
+    c1 = -g * w[W_J + 9]
+    s00 -= c0 * E80 + c1 * E90
+    r0 -= c0 * e0 + c1 * e1
+    c0 = -g * w[W_J + 38]
+    s30 -= c0 * E80
+    r3 -= c0 * e0
+    r8 = e0
+    r9 = e1
+    # 4x4 Gaussian elimination with partial pivoting (rows swapped by constant-index branches)
+    vmax = abs(s00)
+    imax = 0
+    if abs(s10) > vmax:
+        vmax = abs(s10)
+        imax = 1
+    if abs(s20) > vmax:
+        vmax = abs(s20)
+        imax = 2
+    if abs(s30) > vmax:
+        vmax = abs(s30)
+        imax = 3
+    if vmax == 0.0:
+        return False
+    if imax == 1:
+        s00, s10 = s10, s00
+        s01, s11 = s11, s01
+        s02, s12 = s12, s02
+        s03, s13 = s13, s03
+        r0, r1 = r1, r0
+    if imax == 2:
+        s00, s20 = s20, s00
+        s01, s21 = s21, s01
+        s02, s22 = s22, s02
+        s03, s23 = s23, s03
+        r0, r2 = r2, r0
+    if imax == 3:
+        s00, s30 = s30, s00
+        s01, s31 = s31, s01
+        s02, s32 = s32, s02
+        s03, s33 = s33, s03
+        r0, r3 = r3, r0
+    inv = 1.0 / s00
+    s00 = inv
+    m = s10 * inv
+    if m != 0.0:
+        s11 -= m * s01
+        s12 -= m * s02
+        s13 -= m * s03
+        r1 -= m * r0
+    m = s20 * inv
+    if m != 0.0:
+        s21 -= m * s01
+        s22 -= m * s02
+        s23 -= m * s03
+        r2 -= m * r0
+    m = s30 * inv
+    if m != 0.0:
+        s31 -= m * s01
+        s32 -= m * s02
+        s33 -= m * s03
+        r3 -= m * r0
+    vmax = abs(s11)
+    imax = 1
+    if abs(s21) > vmax:
+        vmax = abs(s21)
+        imax = 2
+    if abs(s31) > vmax:
+        vmax = abs(s31)
+        imax = 3
+    if vmax == 0.0:
+        return False
+    if imax == 2:
+        s11, s21 = s21, s11
+        s12, s22 = s22, s12
+        s13, s23 = s23, s13
+        r1, r2 = r2, r1
+    if imax == 3:
+        s11, s31 = s31, s11
+        s12, s32 = s32, s12
+        s13, s33 = s33, s13
+        r1, r3 = r3, r1
+    inv = 1.0 / s11
+    s11 = inv
+    m = s21 * inv
+    if m != 0.0:
+        s22 -= m * s12
+        s23 -= m * s13
+        r2 -= m * r1
+    m = s31 * inv
+    if m != 0.0:
+        s32 -= m * s12
+        s33 -= m * s13
+        r3 -= m * r1
+    vmax = abs(s22)
+    imax = 2
+    if abs(s32) > vmax:
+        vmax = abs(s32)
+        imax = 3
+    if vmax == 0.0:
+        return False
+    if imax == 3:
+        s22, s32 = s32, s22
+        s23, s33 = s33, s23
+        r2, r3 = r3, r2
+    inv = 1.0 / s22
+    s22 = inv
+    m = s32 * inv
+    if m != 0.0:
+        s33 -= m * s23
+        r3 -= m * r2
+    vmax = abs(s33)
+    imax = 3
+    if vmax == 0.0:
+        return False
+    inv = 1.0 / s33
+    s33 = inv
+    sm = r3
+    r3 = sm * s33
+    sm = r2
+    sm -= s23 * r3
+    r2 = sm * s22
+    sm = r1
+    sm -= s12 * r2
+    sm -= s13 * r3
+    r1 = sm * s11
+    sm = r0
+    sm -= s01 * r1
+    sm -= s02 * r2
+    sm -= s03 * r3
+    r0 = sm * s00
+    # back substitution of the mechanical pairs
+    r4 -= E40 * r0 + E43 * r3
+    r5 -= E50 * r0 + E53 * r3
+    r6 -= E60 * r0 + E62 * r2
+    r7 -= E70 * r0 + E72 * r2
+    r8 -= E80 * r0
+    r9 -= E90 * r0
+    w[orr + 0] = r0
+    w[orr + 1] = r1
+    w[orr + 2] = r2
+    w[orr + 3] = r3
+    w[orr + 4] = r4
+    w[orr + 5] = r5
+    w[orr + 6] = r6
+    w[orr + 7] = r7
+    w[orr + 8] = r8
+    w[orr + 9] = r9
     return True
 
 
 @njit(cache=True)
 def solve_structured(J, g, r):
-    """Solve (I - g J) d = r in place of r with :func:`solve_structured_flat` (2-D convenience form)."""
+    """Solve (I - g J) d = r in place of r with :func:`solve_structured_flat` (2-D convenience form); returns
+    False if singular or if J has a non-zero outside JAC_PATTERN."""
     w = np.zeros(N_W)
     for i in range(N_X):
         w[W_K1 + i] = r[i]
         for j in range(N_X):
+            if J[i, j] != 0.0 and not JAC_MASK[i, j]:
+                return False      # outside the pattern solve_structured_flat is unrolled for
             w[W_J + i * N_X + j] = J[i, j]
     ok = solve_structured_flat(w, g, W_K1)
     for i in range(N_X):
         r[i] = w[W_K1 + i]
     return ok
+
+
+# inline copies for circuit_advance (compiled with its FASTMATH flags, the flags of the originals)
+_rhs_jac_inl = njit(inline="always")(rhs_jac_flat.py_func)
+_solve_inl = njit(inline="always")(solve_structured_flat.py_func)
 
 
 @njit(cache=True)
@@ -566,7 +821,7 @@ def _check_state(w, ox, p, acc, k):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     """Advance the circuit state x in place by n_steps fixed steps of dt [s] at shaft speed omega [rad/s].
 
@@ -578,6 +833,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     w = np.zeros(W_P + pf.shape[0])
     for i in range(pf.shape[0]):
         w[W_P + i] = pf[i]
+    fill_recip(w)
     for i in range(N_X):
         w[W_X + i] = x[i]
     method = p[P_METHOD]
@@ -617,22 +873,24 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
             for i in range(N_X):
                 w[W_X + i] += w[W_K1 + i]
         elif method == METHOD_EXTRAPOLATED:
-            # x_a = LIE(h)(x_n) and the first LIE(h/2) share f, J at x_n; then LIE(h/2) from the half point
-            rhs_jac_flat(w, W_X, omega, True)
-            for i in range(N_AUX):
-                w[W_AUX0 + i] = w[W_AUX + i]
-            for i in range(N_X):
-                w[W_K1 + i] = h * w[W_F + i]
-                w[W_K2 + i] = 0.5 * h * w[W_F + i]
-            ok = solve_structured_flat(w, h, W_K1)
-            ok = solve_structured_flat(w, 0.5 * h, W_K2) and ok
-            for i in range(N_X):
-                w[W_XS + i] = w[W_X + i] + w[W_K1 + i]
-                w[W_XE + i] = w[W_X + i] + w[W_K2 + i]
-            rhs_jac_flat(w, W_XE, omega, True)
-            for i in range(N_X):
-                w[W_K2 + i] = 0.5 * h * w[W_F + i]
-            ok = solve_structured_flat(w, 0.5 * h, W_K2) and ok
+            # x_a = LIE(h)(x_n) and the first LIE(h/2) share f, J at x_n (stage 0); then LIE(h/2) from the half
+            # point x_e (stage 1). One loop body, so that the inlined right-hand side is compiled once.
+            for stage in range(2):
+                ox = W_X if stage == 0 else W_XE
+                _rhs_jac_inl(w, ox, omega, True)
+                if stage == 0:
+                    for i in range(N_AUX):
+                        w[W_AUX0 + i] = w[W_AUX + i]
+                    for i in range(N_X):
+                        w[W_K1 + i] = h * w[W_F + i]
+                    ok = _solve_inl(w, h, W_K1)
+                for i in range(N_X):
+                    w[W_K2 + i] = 0.5 * h * w[W_F + i]
+                ok = _solve_inl(w, 0.5 * h, W_K2) and ok
+                if stage == 0:
+                    for i in range(N_X):
+                        w[W_XS + i] = w[W_X + i] + w[W_K1 + i]
+                        w[W_XE + i] = w[W_X + i] + w[W_K2 + i]
             for i in range(N_X):
                 w[W_X + i] = 2.0 * (w[W_XE + i] + w[W_K2 + i]) - w[W_XS + i]
         else:  # ROS2
