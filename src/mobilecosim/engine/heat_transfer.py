@@ -30,6 +30,19 @@ def woschni_h_pre(pre, p_Pa, T_K, w_m_s):
     return pre * math.exp(WOSCHNI_P_EXP * math.log(p_Pa / PA_PER_KPA * w_m_s) + WOSCHNI_T_EXP * math.log(T_K))
 
 
+# p^0.8 T^-0.55 = (p/T)^0.8 T^0.25: with the exponents summing to 1/4, T^0.25 = sqrt(sqrt(T)) replaces a logarithm
+assert abs(WOSCHNI_P_EXP + WOSCHNI_T_EXP - 0.25) < 1e-12
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def woschni_h_pre_pt(pre, p_over_T, T_K, w_m_s):
+    """:func:`woschni_h_pre` rearranged as pre (p/T [Pa/K] / 1000 w)^0.8 T^0.25: one logarithm and two square
+    roots instead of two logarithms (the same value to round-off; the kernel's hot loop)."""
+    if w_m_s <= 0.0:
+        return 0.0
+    return pre * math.exp(WOSCHNI_P_EXP * math.log(p_over_T / PA_PER_KPA * w_m_s)) * math.sqrt(math.sqrt(T_K))
+
+
 @njit(cache=True, error_model="numpy")
 def woschni_h(bore_m, p_Pa, T_K, w_m_s):
     """Woschni heat-transfer coefficient [W/(m^2 K)] for characteristic gas velocity ``w_m_s`` [m/s]."""

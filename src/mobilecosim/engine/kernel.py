@@ -26,7 +26,7 @@ from mobilecosim.engine.combustion import ignition_delay_deg, watson_constants, 
 from mobilecosim.engine.friction import chen_flynn_fmep
 from mobilecosim.engine.gas import (TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW, TH_D_R, TH_R_AIR, h_cp,
                                     newton_u_coeffs)
-from mobilecosim.engine.heat_transfer import woschni_h_pre, woschni_prefactor, woschni_velocity
+from mobilecosim.engine.heat_transfer import woschni_h_pre_pt, woschni_prefactor, woschni_velocity
 from mobilecosim.engine.kinematics import cylinder_volume, cylinder_volume_sc
 from mobilecosim.engine.valves import orifice_mass_flow, valve_effective_area, valve_lift
 
@@ -616,7 +616,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     c2 = p[P_WC2] if w[ophase + k] > 0.5 else 0.0
                 wv = woschni_velocity(c1, c2, sp, p[P_VD_CYL], w[opres + c], w[opref + k], w[otref + k],
                                       w[ovref + k], w[oV + c], p[P_NPOLY])
-                hc = p[P_WSCALE] * woschni_h_pre(wpre, w[opres + c], w[oT + c], wv)
+                hc = p[P_WSCALE] * woschni_h_pre_pt(wpre, w[opres + c] / w[oT + c], w[oT + c], wv)
                 Tc = w[oT + c]
                 a_lin = 4.0 * w[oV + c] / bore
                 q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
