@@ -155,6 +155,36 @@ def pack_flat(p, tab, u):
 
 
 @njit(inline="always")
+def _pact_poly(w, pt_P, pt_A, pt_N, pt_dp, pt_da, pt_dn):
+    """p_act surface (barrel.pact_eval_at) and its derivatives in the scaled p_D and alpha, from the packed table
+    in w (inlined: with literal degrees the loops unroll)."""
+    pb = 0.0
+    dpb_dp = 0.0
+    dpb_da = 0.0
+    pt_idx = P_TAB0 + TAB_C0
+    pt_Pi = 1.0
+    pt_dPi = 0.0
+    for pt_i in range(pt_dp + 1):
+        pt_Aj = 1.0
+        pt_dAj = 0.0
+        for pt_j in range(pt_da + 1):
+            pt_s = 0.0
+            pt_Nk = 1.0
+            for pt_k in range(pt_dn + 1):
+                pt_s += w[W_P + pt_idx] * pt_Nk
+                pt_Nk *= pt_N
+                pt_idx += 1
+            pb += pt_s * pt_Pi * pt_Aj
+            dpb_dp += pt_s * pt_dPi * pt_Aj
+            dpb_da += pt_s * pt_Pi * pt_dAj
+            pt_dAj = pt_dAj * pt_A + pt_Aj
+            pt_Aj *= pt_A
+        pt_dPi = pt_dPi * pt_P + pt_Pi
+        pt_Pi *= pt_P
+    return pb, dpb_dp, dpb_da
+
+
+@njit(inline="always")
 def fill_recip(w):
     """Reciprocals of the parameters the right-hand side divides by, at w[W_R:] (from the packed vector at
     w[W_P:]; call after storing it)."""
@@ -321,29 +351,10 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     pt_P = p_D * w[W_R + R_TAB_P]
     pt_A = al * w[W_R + R_TAB_A]
     pt_N = omega * w[W_R + R_TAB_N]
-    pb = 0.0
-    dpb_dp = 0.0
-    dpb_da = 0.0
-    pt_idx = P_TAB0 + TAB_C0
-    pt_Pi = 1.0
-    pt_dPi = 0.0
-    for pt_i in range(pt_dp + 1):
-        pt_Aj = 1.0
-        pt_dAj = 0.0
-        for pt_j in range(pt_da + 1):
-            pt_s = 0.0
-            pt_Nk = 1.0
-            for pt_k in range(pt_dn + 1):
-                pt_s += w[W_P + pt_idx] * pt_Nk
-                pt_Nk *= pt_N
-                pt_idx += 1
-            pb += pt_s * pt_Pi * pt_Aj
-            dpb_dp += pt_s * pt_dPi * pt_Aj
-            dpb_da += pt_s * pt_Pi * pt_dAj
-            pt_dAj = pt_dAj * pt_A + pt_Aj
-            pt_Aj *= pt_A
-        pt_dPi = pt_dPi * pt_P + pt_Pi
-        pt_Pi *= pt_P
+    if pt_dp == 2 and pt_da == 2 and pt_dn == 2:      # the shipped tensor quadratic: constant trip counts
+        pb, dpb_dp, dpb_da = _pact_poly(w, pt_P, pt_A, pt_N, 2, 2, 2)
+    else:
+        pb, dpb_dp, dpb_da = _pact_poly(w, pt_P, pt_A, pt_N, pt_dp, pt_da, pt_dn)
     dpb_dp *= w[W_R + R_TAB_P]
     dpb_da *= w[W_R + R_TAB_A]
     Fs, dFs_dz, dFs_dv = _contact(al, om, 0.0, w[W_P + P_ALPHA_MAX], w[W_P + P_K_STOP_SW], w[W_P + P_C_STOP_SW])
