@@ -47,15 +47,27 @@ RESUME = dict(p_ls_min_bar=20.0, p_ls_max_bar=220.0, n_p_ls=4, flow_min_l_min=30
               speed_min_rpm=1200.0, speed_max_rpm=2200.0, speed_step_rpm=125.0)
 
 
+def _cli_study(cfg_file, out, *extra):
+    return [sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file), "--out",
+            str(out), "--workers", "1", "--json", *extra]
+
+
 def test_killed_study_resumes_to_the_same_dataset(tmp_path):
-    """Kill a running study (SIGKILL to its process group), restart it: nothing recomputed, same Dataset."""
+    """Kill a running study (SIGKILL to its process group), restart it: nothing recomputed, same Dataset.
+
+    Every run goes through the CLI with a warm numba cache, as a user's runs after the first do: kernels compiled
+    in the running process and kernels loaded from numba's cache were seen to differ in the last bits for a few
+    tasks (2 of 176 fuel rates, 2e-14 relative), a finding of its own and not what this test is about."""
+    import xarray as xr
+
     cfg_file = _write_cfg(tmp_path / "cfg.yaml", **RESUME)
+    tiny = _write_cfg(tmp_path / "tiny.yaml", **{**RESUME, "n_p_ls": 1, "n_flow": 1, "speed_step_rpm": 500.0})
+    subprocess.run(_cli_study(tiny, tmp_path / "warm"), capture_output=True, timeout=600, check=True)
     cfg = StudyConfig(**RESUME)
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file), "--out",
-           str(out), "--workers", "1", "--json"]
     n_total = len(all_tasks(cfg, extra_points=[(50.0, 90.0)]))
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(_cli_study(cfg_file, out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
     n_at_kill = 0
     deadline = time.time() + 240
     while time.time() < deadline and proc.poll() is None:
@@ -67,9 +79,15 @@ def test_killed_study_resumes_to_the_same_dataset(tmp_path):
     proc.wait(timeout=60)
     assert 20 <= n_at_kill < n_total, f"the kill did not land mid-run ({n_at_kill} of {n_total})"
     saved = len(list((out / "partial").glob("*.json")))
-    ds_resumed, summ = run_steady_map(cfg, out, method="simulated", in_process=True, figures=False)
-    assert summ["timing"]["tasks_loaded_from_previous_run"] == saved
-    ds_full, _ = run_steady_map(cfg, tmp_path / "full", method="simulated", in_process=True, figures=False)
+    r = subprocess.run(_cli_study(cfg_file, out), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    import json
+
+    assert json.loads(r.stdout)["timing"]["tasks_loaded_from_previous_run"] == saved
+    r = subprocess.run(_cli_study(cfg_file, tmp_path / "full"), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    ds_resumed = xr.open_dataset(out / "steady_map.nc")
+    ds_full = xr.open_dataset(tmp_path / "full" / "steady_map.nc")
     for v in ("fuel_rate_g_s", "status", "optimal_speed_rpm", "improvement_vs_1500_pct", "improvement_vs_2000_pct"):
         np.testing.assert_array_equal(ds_resumed[v].values, ds_full[v].values, err_msg=v)
 

@@ -2,7 +2,8 @@
 
 Each node is a cyclic-converged :meth:`Engine.run_point` at constant speed with the calibrated MBT SOI; the
 nodes of one speed are run from low to high fuel, each warm-started from the previous state. The map is cached
-on disk keyed by a hash of the engine parameter set and the grid, so that the fast path runs in seconds.
+on disk keyed by a hash of the engine parameter set, the grid and the engine model's source code, so that the fast
+path runs in seconds and a changed model never reads a stale map.
 """
 
 from __future__ import annotations
@@ -81,9 +82,20 @@ class EngineMap:
                    np.asarray(d["torque_Nm"]), int(d["n_cylinders"]))
 
 
+def _engine_code_hash() -> str:
+    """Hash of the engine model's source files: a cached map is stale when the model's code changes."""
+    import mobilecosim.engine as pkg
+
+    h = hashlib.sha256()
+    for f in sorted(Path(pkg.__file__).parent.glob("*.py")):
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def _key(engine: Engine, speeds, fracs, ca_step_deg) -> str:
     blob = json.dumps({"p": engine.params.model_dump(), "n": list(map(float, speeds)),
-                       "f": list(map(float, fracs)), "ca": ca_step_deg}, sort_keys=True, default=str)
+                       "f": list(map(float, fracs)), "ca": ca_step_deg, "code": _engine_code_hash()},
+                      sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
