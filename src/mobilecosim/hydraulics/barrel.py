@@ -262,19 +262,14 @@ def pack_table(degrees, p_ref_Pa, n_ref_rpm, alpha_max_rad, coeffs_Pa) -> np.nda
                            np.asarray(coeffs_Pa, float)]).astype(np.float64)
 
 
-@njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
-def pact_eval_at(tab, off, p_D, alpha, omega):
-    """p_act [Pa] of the surface packed at tab[off:], and its derivatives d/dp_D [-] and d/dalpha [Pa/rad]."""
-    dp = int(tab[off])
-    da = int(tab[off + 1])
-    dn = int(tab[off + 2])
-    P = p_D / tab[off + 3]
-    A = alpha / tab[off + 5]
-    N = omega / tab[off + 4]
+@njit(inline="always")
+def pact_poly(arr, idx, P, A, N, dp, da, dn):
+    """Tensor polynomial sum_ijk c_ijk P^i A^j N^k with coefficients arr[idx:] (k fastest), and its derivatives in
+    the scaled P and A. Shared by :func:`pact_eval_at` and the circuit kernel (inlined: with literal degrees the
+    loops unroll)."""
     val = 0.0
     dP = 0.0
     dA = 0.0
-    idx = off + TAB_C0
     Pi = 1.0
     dPi = 0.0
     for i in range(dp + 1):
@@ -284,7 +279,7 @@ def pact_eval_at(tab, off, p_D, alpha, omega):
             s = 0.0
             Nk = 1.0
             for k in range(dn + 1):
-                s += tab[idx] * Nk
+                s += arr[idx] * Nk
                 Nk *= N
                 idx += 1
             val += s * Pi * Aj
@@ -294,6 +289,19 @@ def pact_eval_at(tab, off, p_D, alpha, omega):
             Aj *= A
         dPi = dPi * P + Pi
         Pi *= P
+    return val, dP, dA
+
+
+@njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
+def pact_eval_at(tab, off, p_D, alpha, omega):
+    """p_act [Pa] of the surface packed at tab[off:], and its derivatives d/dp_D [-] and d/dalpha [Pa/rad]."""
+    dp = int(tab[off])
+    da = int(tab[off + 1])
+    dn = int(tab[off + 2])
+    P = p_D / tab[off + 3]
+    A = alpha / tab[off + 5]
+    N = omega / tab[off + 4]
+    val, dP, dA = pact_poly(tab, off + TAB_C0, P, A, N, dp, da, dn)
     return val, dP / tab[off + 3], dA / tab[off + 5]
 
 

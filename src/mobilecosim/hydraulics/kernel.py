@@ -40,7 +40,7 @@ import math
 import numpy as np
 from numba import njit
 
-from mobilecosim.hydraulics.barrel import TAB_C0
+from mobilecosim.hydraulics.barrel import TAB_C0, pact_poly
 from mobilecosim.hydraulics import fluid as _fluid
 from mobilecosim.hydraulics.pump import (L_AIR, L_CF, L_CH, L_CS, L_CV, L_D, L_D53, L_EL, L_MU, L_NPOLY, L_PABSMIN,
                                          L_PATM, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_torque_s)
@@ -156,32 +156,9 @@ def pack_flat(p, tab, u):
 
 @njit(inline="always")
 def _pact_poly(w, pt_P, pt_A, pt_N, pt_dp, pt_da, pt_dn):
-    """p_act surface (barrel.pact_eval_at) and its derivatives in the scaled p_D and alpha, from the packed table
+    """p_act surface (barrel.pact_poly) and its derivatives in the scaled p_D and alpha, from the packed table
     in w (inlined: with literal degrees the loops unroll)."""
-    pb = 0.0
-    dpb_dp = 0.0
-    dpb_da = 0.0
-    pt_idx = P_TAB0 + TAB_C0
-    pt_Pi = 1.0
-    pt_dPi = 0.0
-    for pt_i in range(pt_dp + 1):
-        pt_Aj = 1.0
-        pt_dAj = 0.0
-        for pt_j in range(pt_da + 1):
-            pt_s = 0.0
-            pt_Nk = 1.0
-            for pt_k in range(pt_dn + 1):
-                pt_s += w[W_P + pt_idx] * pt_Nk
-                pt_Nk *= pt_N
-                pt_idx += 1
-            pb += pt_s * pt_Pi * pt_Aj
-            dpb_dp += pt_s * pt_dPi * pt_Aj
-            dpb_da += pt_s * pt_Pi * pt_dAj
-            pt_dAj = pt_dAj * pt_A + pt_Aj
-            pt_Aj *= pt_A
-        pt_dPi = pt_dPi * pt_P + pt_Pi
-        pt_Pi *= pt_P
-    return pb, dpb_dp, dpb_da
+    return pact_poly(w, W_P + P_TAB0 + TAB_C0, pt_P, pt_A, pt_N, pt_dp, pt_da, pt_dn)
 
 
 @njit(inline="always")
