@@ -20,6 +20,35 @@ from mobilecosim.engine.valves import valve_effective_area, valve_lift
 N_RPM = 1500.0
 
 
+def _gas_exchange(p, q, amb, P, psi):
+    """Mass, enthalpy and burned-fraction rates of the three volumes (intake manifold 0, exhaust manifold 1,
+    cylinder 2) through the air filter, exhaust restriction and both valves, plus the exhaust-manifold heat loss;
+    d[10] is the air-filter mass flow. Returns (d, intake valve area, exhaust valve area)."""
+    d = np.zeros(12)
+
+    def flow(area, a, b, ia, ib):
+        md, H, Fd = K._exchange(area, *a, *b, p[K.P_DP_LAM])
+        for idx, sgn in ((ia, -1.0), (ib, 1.0)):
+            if idx is not None:
+                d[3 * idx] += sgn * md
+                d[3 * idx + 1] += sgn * H
+                d[3 * idx + 2] += sgn * Fd
+        return md
+
+    d[10] = flow(p[K.P_A_AF], amb, P[0], None, 0)
+    flow(p[K.P_A_EX], P[1], amb, 1, None)
+    d[4] -= p[K.P_UA_EM] * (P[1][1] - q.T_ambient_K)
+    ai = valve_effective_area(valve_lift((psi - p[K.P_IVO]) % (4 * math.pi), p[K.P_IV_DUR], p[K.P_L_IV]),
+                              p[K.P_D_IV], p[K.P_CD0], p[K.P_CD25])
+    ae = valve_effective_area(valve_lift((psi - p[K.P_EVO]) % (4 * math.pi), p[K.P_EV_DUR], p[K.P_L_EV]),
+                              p[K.P_D_EV], p[K.P_CD0], p[K.P_CD25])
+    if ai > 0:
+        flow(ai, P[0], P[2], 0, 2)
+    if ae > 0:
+        flow(ae, P[2], P[1], 2, 1)
+    return d, ai, ae
+
+
 def _reference(eng, st0, omega, t_end):
     p, _ = eng.kernel_args()
     q = eng.params
@@ -44,28 +73,7 @@ def _reference(eng, st0, omega, t_end):
         dVdt = (cylinder_volume(psi + eps, *geo) - cylinder_volume(psi - eps, *geo)) / (2 * eps) * omega
         vols = (q.intake_manifold_volume_m3, q.exhaust_manifold_volume_m3, V)
         P = [props(i, x[3 * i], x[3 * i + 1], x[3 * i + 2], vols[i]) for i in range(3)]
-        d = np.zeros(12)
-
-        def flow(area, a, b, ia, ib):
-            md, H, Fd = K._exchange(area, *a, *b, p[K.P_DP_LAM])
-            for idx, sgn in ((ia, -1.0), (ib, 1.0)):
-                if idx is not None:
-                    d[3 * idx] += sgn * md
-                    d[3 * idx + 1] += sgn * H
-                    d[3 * idx + 2] += sgn * Fd
-            return md
-
-        d[10] = flow(p[K.P_A_AF], amb, P[0], None, 0)
-        flow(p[K.P_A_EX], P[1], amb, 1, None)
-        d[4] -= p[K.P_UA_EM] * (P[1][1] - q.T_ambient_K)
-        ai = valve_effective_area(valve_lift((psi - p[K.P_IVO]) % (4 * math.pi), p[K.P_IV_DUR], p[K.P_L_IV]),
-                                  p[K.P_D_IV], p[K.P_CD0], p[K.P_CD25])
-        ae = valve_effective_area(valve_lift((psi - p[K.P_EVO]) % (4 * math.pi), p[K.P_EV_DUR], p[K.P_L_EV]),
-                                  p[K.P_D_EV], p[K.P_CD0], p[K.P_CD25])
-        if ai > 0:
-            flow(ai, P[0], P[2], 0, 2)
-        if ae > 0:
-            flow(ae, P[2], P[1], 2, 1)
+        d, ai, ae = _gas_exchange(p, q, amb, P, psi)
         c1 = p[K.P_WC1_GX] if (ai > 0 or ae > 0) else p[K.P_WC1_CP]
         w = woschni_velocity(c1, 0.0, sp, p[K.P_VD_CYL], P[2][0], 1.0, 1.0, 1.0, V, 1.0)   # motored: C2 term off
         hc = q.woschni_scale_1 * woschni_h(q.bore_m, P[2][0], P[2][1], w)
@@ -177,28 +185,7 @@ def test_fired_cycle_matches_stiff_reference():
         xs[8] += mb
         vols = (q.intake_manifold_volume_m3, q.exhaust_manifold_volume_m3, V)
         P = [props(i, xs[3 * i], xs[3 * i + 1], xs[3 * i + 2], vols[i]) for i in range(3)]
-        d = np.zeros(12)
-
-        def flow(area, a, b, ia, ib):
-            md, H, Fd = K._exchange(area, *a, *b, p[K.P_DP_LAM])
-            for idx, sgn in ((ia, -1.0), (ib, 1.0)):
-                if idx is not None:
-                    d[3 * idx] += sgn * md
-                    d[3 * idx + 1] += sgn * H
-                    d[3 * idx + 2] += sgn * Fd
-            return md
-
-        d[10] = flow(p[K.P_A_AF], amb, P[0], None, 0)
-        flow(p[K.P_A_EX], P[1], amb, 1, None)
-        d[4] -= p[K.P_UA_EM] * (P[1][1] - q.T_ambient_K)
-        ai = valve_effective_area(valve_lift((psi - p[K.P_IVO]) % (4 * math.pi), p[K.P_IV_DUR], p[K.P_L_IV]),
-                                  p[K.P_D_IV], p[K.P_CD0], p[K.P_CD25])
-        ae = valve_effective_area(valve_lift((psi - p[K.P_EVO]) % (4 * math.pi), p[K.P_EV_DUR], p[K.P_L_EV]),
-                                  p[K.P_D_EV], p[K.P_CD0], p[K.P_CD25])
-        if ai > 0:
-            flow(ai, P[0], P[2], 0, 2)
-        if ae > 0:
-            flow(ae, P[2], P[1], 2, 1)
+        d, ai, ae = _gas_exchange(p, q, amb, P, psi)
         combustion_phase = (psi >= soi_loc) or (psi < p[K.P_EVO])   # from SOI to EVO (SOI lies before 4 pi)
         if ai > 0 or ae > 0:
             c1, c2 = p[K.P_WC1_GX], 0.0
