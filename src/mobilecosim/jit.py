@@ -25,12 +25,85 @@ The cost is speed: the fused multiply-adds and reassociated sums are gone (measu
 "Determinism"). A faster kernel must get its speed from the algorithm or the memory layout, not from these flags.
 ``nnan``/``ninf`` are excluded anyway: the kernels' status checks rely on NaN and inf being detectable.
 
-Numba's cache checks only the source file of each cached function: after changing ``FASTMATH`` here, delete the
-``__pycache__/*.nbi``/``*.nbc`` files of the package (or set ``NUMBA_CACHE_DIR`` to a new folder), else the
-kernels keep the flags they were cached with.
+Where compiled kernels are cached (issue 12): never in the installed package. ``configure_cache()`` (called when
+``mobilecosim`` is imported, before any kernel is decorated) points numba's cache at a per-user folder,
+``$MOBILECOSIM_NUMBA_CACHE`` or ``~/.cache/mobilecosim/numba``, in a sub-folder keyed by the package version, a
+hash of every ``.py`` file of the package and the CPU (numba's own cache additionally keys on the CPU name and
+features). Numba's index checks only the source file of each cached function, so a kernel that inlines or links
+another module's function (the coupled loop calls the engine and circuit kernels) would otherwise keep a stale
+copy after that module changed; with the source hash in the folder name any change of any module starts a new,
+empty cache. A ``NUMBA_CACHE_DIR`` set by the user wins (the determinism test uses it for a cold cache).
+``mobilecosim compile`` (run by the README's set-up command) fills the cache ahead of the first real command.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+import platform
+from pathlib import Path
+
 FASTMATH = False
 """The ``fastmath`` argument of every ``@njit`` in the package (strict IEEE 754; see the module docstring)."""
+
+
+CACHE_ENV = "MOBILECOSIM_NUMBA_CACHE"
+"""Environment variable naming the root folder of the package's numba cache (default ``~/.cache/mobilecosim/numba``)."""
+CACHE_KEEP = 3
+"""Cache folders (source versions) kept under the root by :func:`prune_cache`; older ones are removed."""
+
+
+def source_hash() -> str:
+    """SHA-256 (first 16 hex digits) over the relative paths and contents of every ``.py`` file of the package."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        h.update(str(f.relative_to(root)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_root() -> Path:
+    """Root folder of the package's numba caches (``$MOBILECOSIM_NUMBA_CACHE`` or ``~/.cache/mobilecosim/numba``)."""
+    env = os.environ.get(CACHE_ENV)
+    return Path(env) if env else Path.home() / ".cache" / "mobilecosim" / "numba"
+
+
+def cache_dir() -> Path:
+    """The numba cache folder of this package version, source and CPU (see the module docstring)."""
+    from mobilecosim import __version__
+
+    cpu = f"{platform.machine()}-{os.environ.get('NUMBA_CPU_NAME', 'host')}"
+    return cache_root() / f"{__version__}-{source_hash()}-{cpu}"
+
+
+def configure_cache() -> Path | None:
+    """Point numba's cache at :func:`cache_dir` unless the user set ``NUMBA_CACHE_DIR``; returns the folder used (None
+    when the user's folder is used). Must run before the package's kernels are defined. Numba is not imported here
+    (``import mobilecosim`` stays fast): before numba's import the folder goes into ``NUMBA_CACHE_DIR``, which numba
+    reads when it loads and which worker processes (the studies' Dask workers) inherit, so they use the same cache."""
+    import sys
+
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return None
+    d = cache_dir()
+    os.environ["NUMBA_CACHE_DIR"] = str(d)
+    if "numba" in sys.modules:   # numba already loaded: its config was read, set it there too
+        from numba.core import config
+
+        config.CACHE_DIR = str(d)
+    return d
+
+
+def prune_cache(keep: int = CACHE_KEEP) -> list[Path]:
+    """Remove all but the ``keep`` most recently used cache folders under :func:`cache_root`; returns those removed."""
+    import shutil
+
+    root = cache_root()
+    if not root.is_dir():
+        return []
+    dirs = sorted((d for d in root.iterdir() if d.is_dir()), key=lambda d: d.stat().st_mtime, reverse=True)
+    gone = dirs[keep:]
+    for d in gone:
+        shutil.rmtree(d, ignore_errors=True)
+    return gone

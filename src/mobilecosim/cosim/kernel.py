@@ -15,8 +15,10 @@ Time is an integer tick count k; t_k = t0 + k*h (never t += h). Per tick, in thi
 The component kernels are passed as first-class numba functions so that the wiring is data (a test or a later
 FMU wrapper passes other kernels with the same signature). ``run_ticks`` itself is not cached on disk: numba's
 cache index cannot hold signatures that contain dispatcher types across processes ("underlying object has
-vanished"), and a cached loop would not see changes in the kernels it calls. It compiles in about 2 s per process
-(the component kernels themselves are cached).
+vanished"). It compiles in about 2 s per process (the component kernels themselves are cached). The package's own
+engine and circuit kernels run in :func:`mobilecosim.cosim.native.run_ticks_native`, the same body with the kernels
+fixed (an argument list without function types, cached on disk; a changed kernel cannot leave a stale copy in it
+because the cache folder is keyed by the hash of the package's sources, :mod:`mobilecosim.jit`).
 """
 
 from __future__ import annotations
@@ -90,20 +92,14 @@ def interp_profile(pt, pv, n, t):
     return pv[lo] + w * (pv[hi] - pv[lo])
 
 
-@njit(cache=False)
-def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
-              hyd_fn, hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx,
-              flfuel_fn, soi_fn,
-              gov_state, gov_p, shaft_state, shaft_p,
-              prof_t, prof_v, prof_n, prof_dest,
-              t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on):
-    """Run ticks k0 .. k0+n_ticks-1 in place on all state arrays; fill ``rec`` rows 0..n_ticks-1.
-
-    ``ext_v``/``ext_on`` (float64 / int64, EXT_HYD_U0 + hyd_u.size entries): held values of external blocks that
-    replace the native value of a slot (EXT_*) where ext_on is non-zero; with no flag set the loop does only one
-    test per tick more than without the mechanism.
-    Returns (status, row) where row is the index of the failing row (or n_ticks when all ran).
-    """
+def _ticks(eng_fn, hyd_fn, flfuel_fn, soi_fn, eng, hyd, ctl, prof, run):
+    # the arguments grouped in tuples (a call with more than 30 arguments compiles to CALL_FUNCTION_EX, which numba
+    # cannot inline): eng, hyd, ctl, prof, run as unpacked below; see run_ticks for their meaning
+    eng_state, eng_p, eng_tab, eng_acc, eng_status_idx = eng
+    hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx = hyd
+    gov_state, gov_p, shaft_state, shaft_p = ctl
+    prof_t, prof_v, prof_n, prof_dest = prof
+    t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on = run
     omega_target = 0.0
     t_ext = 0.0
     n_prof = prof_n.size
@@ -185,6 +181,32 @@ def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
         if not (omega_new >= shaft_p[SP_OMEGA_MIN] and omega_new <= shaft_p[SP_OMEGA_MAX]):
             return ST_SHAFT_RANGE, r
     return ST_OK, n_ticks
+
+
+ticks_inline = njit(inline="always")(_ticks)
+"""The loop body, inlined (numba IR level) into :func:`run_ticks` and into the specialisation with fixed kernels
+(:mod:`mobilecosim.cosim.native`), whose signature holds arrays and scalars only and can therefore be cached."""
+
+
+@njit(cache=False)
+def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
+              hyd_fn, hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx,
+              flfuel_fn, soi_fn,
+              gov_state, gov_p, shaft_state, shaft_p,
+              prof_t, prof_v, prof_n, prof_dest,
+              t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on):
+    """Run ticks k0 .. k0+n_ticks-1 in place on all state arrays; fill ``rec`` rows 0..n_ticks-1.
+
+    ``ext_v``/``ext_on`` (float64 / int64, EXT_HYD_U0 + hyd_u.size entries): held values of external blocks that
+    replace the native value of a slot (EXT_*) where ext_on is non-zero; with no flag set the loop does only one
+    test per tick more than without the mechanism.
+    Returns (status, row) where row is the index of the failing row (or n_ticks when all ran).
+    """
+    return ticks_inline(eng_fn, hyd_fn, flfuel_fn, soi_fn,
+                        (eng_state, eng_p, eng_tab, eng_acc, eng_status_idx),
+                        (hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx),
+                        (gov_state, gov_p, shaft_state, shaft_p), (prof_t, prof_v, prof_n, prof_dest),
+                        (t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on))
 
 
 @njit(cache=True)

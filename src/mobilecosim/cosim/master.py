@@ -350,6 +350,9 @@ class Master:
             s0 = signals(0)
             for b in wiring.blocks:
                 b.start(t0_s, {n: s0[n] for n in b.inputs if n in s0})
+        from mobilecosim.cosim import native
+
+        fixed = native.is_native(eng.fn, h_fn, eng.full_load_fuel_fn, eng.soi_fn)   # cached specialisation
         k, status, row = 0, K.ST_OK, 0
         wall0 = time.perf_counter()
         while k < n_total:
@@ -358,11 +361,18 @@ class Master:
                 if wiring.blocks and k == wiring.next_exchange(k - 1):
                     wiring.exchange(k, signals(k))
                 n = min(k_report, wiring.next_exchange(k)) - k
-                status, row = K.run_ticks(eng.fn, e_state, eng.p, eng.tables, e_acc, eng.status_index,
-                                          h_fn, h_x, h_p, h_tab, h_u, h_acc, h_stat,
-                                          eng.full_load_fuel_fn, eng.soi_fn, gov_s, self.gov_p, shaft, self.shaft_p,
-                                          pt, pv, pn, pd, t0_s, k, n, self.h, n_sub, eng.ca_step_rad, rec_idx,
-                                          rec[k:k + n], m_acc, wiring.ext_v, wiring.ext_on)
+                if fixed:
+                    status, row = native.run_ticks_native(
+                        e_state, eng.p, eng.tables, e_acc, eng.status_index, h_x, h_p, h_tab, h_u, h_acc, h_stat,
+                        gov_s, self.gov_p, shaft, self.shaft_p, pt, pv, pn, pd, t0_s, k, n, self.h, n_sub,
+                        eng.ca_step_rad, rec_idx, rec[k:k + n], m_acc, wiring.ext_v, wiring.ext_on)
+                else:
+                    status, row = K.run_ticks(eng.fn, e_state, eng.p, eng.tables, e_acc, eng.status_index,
+                                              h_fn, h_x, h_p, h_tab, h_u, h_acc, h_stat,
+                                              eng.full_load_fuel_fn, eng.soi_fn, gov_s, self.gov_p, shaft,
+                                              self.shaft_p, pt, pv, pn, pd, t0_s, k, n, self.h, n_sub,
+                                              eng.ca_step_rad, rec_idx, rec[k:k + n], m_acc, wiring.ext_v,
+                                              wiring.ext_on)
                 if ext_rec.shape[1]:
                     ext_rec[k:k + n] = wiring.rec_now
                 if status != K.ST_OK:

@@ -1,0 +1,5 @@
+"""`python -m mobilecosim` (same as the `mobilecosim` command)."""
+
+from mobilecosim.cli import main
+
+main()
