@@ -32,6 +32,15 @@ def _register() -> None:
     app.add_typer(_fmi.fmu_app, name="fmu", help="FMI 2.0 co-simulation: export components as FMUs.")
 
 
+@app.command("compile")
+def compile_cmd(machine: str = typer.Option(None, "--machine", help="machine name or file (default: the paper's)")) -> None:
+    """Compile every kernel ahead of the first command (numba's per-user cache; the README's set-up runs it)."""
+    from mobilecosim.cli._common import cli_errors
+    from mobilecosim.warmup import compile_all
+
+    cli_errors(lambda: compile_all(machine, report=lambda s: typer.echo(s, err=True)))()
+
+
 @app.command()
 def version() -> None:
     """Print the package version."""
