@@ -222,8 +222,10 @@ class CoupledSystem:
         n = max(2, int(round(FOUR_PI / omega_mean / self.h)))
         ext = [ConstantBlock(held, period_s=self.h, name="start_values")] if held else []
         res = m.run(n * self.h, omega_mean, profiles, rack0=rack0, omega_history_rad_s=omega_mean,
-                    external=ext).raise_on_event()
-        w = res.data.speed_rpm.values * RPM_RAD_S
+                    external=ext, as_dataset=False).raise_on_event()
+        # the speed as the Dataset would give it (r/min) and back: the same bits as before, without building one
+        # (a Dataset cost about as much as the cycle itself; a study calls this once per task)
+        w = (res.rec[:, CK.RC_OMEGA] / RPM_RAD_S) * RPM_RAD_S
         return float(omega_mean - (np.mean(w) - omega_mean))
 
     # ---- scenario runs ---------------------------------------------------------------------------------------
