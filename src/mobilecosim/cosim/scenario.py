@@ -30,7 +30,8 @@ Profile = Union[float, list[tuple[float, float]]]
 # limits, e.g. its engine's speed range, are checked when it runs the scenario: scenario_limits)
 PROFILE_RANGES = {"target_speed_rpm": (600.0, 2600.0), "flow_demand_l_min": (0.0, 250.0),
                   "valve_opening_1": (0.0, 1.0), "load_pressure_bar": (0.0, P_LS_MAX_BAR),
-                  "external_torque_Nm": (-500.0, 1000.0)}
+                  "external_torque_Nm": (-500.0, 1000.0), "pump_torque_limit_Nm": (0.0, 5000.0),
+                  "underspeed_cut_on_1": (0.0, 1.0)}
 
 
 def _points(v) -> list[tuple[float, float]]:
@@ -100,6 +101,10 @@ class Scenario(BaseModel):
     valve_opening_1: Profile | None = Field(default=None, description="flow-control valve opening, fraction of full area")
     load_pressure_bar: Profile = Field(default=0.0, description="load-sensing (load) pressure boundary [bar]")
     external_torque_Nm: Profile = Field(default=0.0, description="extra load torque on the shaft [N m]")
+    pump_torque_limit_Nm: Profile | None = Field(default=None, description="pump torque (power) limiter setting "
+                                                 "[N m], 0 = off (docs/theory/pump.md, anti-stall)")
+    underspeed_cut_on_1: Profile | None = Field(default=None, description="engine-speed-sensing under-speed "
+                                                "function: 1 = on, 0 = off (docs/theory/pump.md, anti-stall)")
     pump: bool = Field(default=True, description="pump connected (false: engine on the shaft alone)")
     external: list[ExternalFMU] = Field(default_factory=list,
                                         description="FMUs driven by the master (governor, load, whole circuit)")

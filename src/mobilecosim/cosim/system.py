@@ -40,7 +40,13 @@ ENGINE_ACC_NAMES = ["fuel_energy_J", "indicated_work_J", "friction_work_J", "wal
                     "fuel_injected_kg", "inner_steps", "brake_work_J", "air_trapped_kg", "manifold_heat_J",
                     "pumping_work_J"]
 HYD_ACC_NAMES = ["shaft_work_J", "hydraulic_work_J", "load_work_J", "valve_loss_J", "pump_loss_J", "pilot_work_J",
-                 "pump_volume_m3", "valve_volume_m3", "steps", "status", "fail_step", "fail_index"]
+                 "pump_volume_m3", "valve_volume_m3", "steps", "status", "fail_step", "fail_index",
+                 "underspeed_cut_1"]   # the last: held state of the under-speed function (kernel.ACC_US_CUT)
+# circuit inputs a profile or an external block can set, by name (SI); the anti-stall inputs: docs/theory/pump.md
+HYD_INPUTS = {"valve_area_m2": HK.U_VALVE_AREA, "p_load_Pa": HK.U_P_LOAD,
+              "pump_torque_limit_Nm": HK.U_TORQUE_LIMIT, "underspeed_cut_on_1": HK.U_UNDERSPEED_ON}
+# scenario profile keys of the anti-stall inputs (same units as the inputs)
+ANTI_STALL_KEYS = ("pump_torque_limit_Nm", "underspeed_cut_on_1")
 # recorded circuit states: raw record column (SI), state index, Dataset variable, scale raw -> Dataset, unit
 HYD_RECORD = [("p_delivery_Pa", HK.X_PD, "p_delivery_bar", 1.0 / BAR_PA, "bar"),
               ("p_load_Pa", HK.X_PL, "p_load_bar", 1.0 / BAR_PA, "bar"),
@@ -170,7 +176,7 @@ class CoupledSystem:
         alias = {"flow_demand_m3_s": ("valve_area_m2", self.circuit.valve_area_for_flow(q_ref) / q_ref),
                  "valve_opening_1": ("valve_area_m2", self.circuit.circuit.valve_area_max_m2)}
         return CircuitBlock(HK.circuit_advance, p, tab, x, u,
-                            {"valve_area_m2": HK.U_VALVE_AREA, "p_load_Pa": HK.U_P_LOAD}, record=HYD_RECORD,
+                            dict(HYD_INPUTS), record=HYD_RECORD,
                             acc_names=HYD_ACC_NAMES, status_index=HK.ACC_STATUS, n_sub=self.n_sub,
                             state_names=list(self.circuit.state_names), input_alias=alias)
 
@@ -242,6 +248,10 @@ class CoupledSystem:
             vo = sc.profile("flow_demand_l_min") if sc.flow_demand_l_min is not None else np.array([[0.0, 0.0]])
             area = np.array([self.circuit.valve_area_for_flow(q * L_MIN_M3_S) for q in vo[:, 1]])
         prof.append(Profile(vo[:, 0], area, CK.DEST_HYD_U0 + HK.U_VALVE_AREA))
+        for k in ANTI_STALL_KEYS:
+            if getattr(sc, k) is not None:
+                pa = sc.profile(k)
+                prof.append(Profile(pa[:, 0], pa[:, 1], CK.DEST_HYD_U0 + HYD_INPUTS[k]))
         q0 = float(vo[0, 1]) if sc.valve_opening_1 is None else None
         return prof, float(ts[0, 1]), float(pl[0, 1]), (q0 if q0 is not None else float(area[0]))
 
@@ -303,11 +313,12 @@ class CoupledSystem:
                 raise InputError(f"scenario {sc.name}: target_speed_rpm={v:g} r/min at t={t:g} s is outside the "
                                  f"engine's range [{lo:g}, {hi:g}] r/min (machine '{self.machine.name}')")
         omega0 = n_init * RPM_RAD_S
+        anti = {k: float(sc.profile(k)[0, 1]) for k in ANTI_STALL_KEYS if getattr(sc, k) is not None}
         if sc.valve_opening_1 is None:
-            x0, u0 = self.circuit.initial_state(pl0_bar * BAR_PA, v0 * L_MIN_M3_S, omega0)
+            u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, flow_demand_m3_s=v0 * L_MIN_M3_S, **anti)
         else:
-            u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, valve_area_m2=v0)
-            x0 = self.circuit.solve_steady(u0, omega0)
+            u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, valve_area_m2=v0, **anti)
+        x0 = self.circuit.solve_steady(u0, omega0)
         pump = sc.pump and not any("pump_torque_Nm" in b.outputs for b in blocks)
         t_ext0 = float(sc.profile("external_torque_Nm")[0, 1])
         held: dict[str, float] = {}
@@ -332,7 +343,8 @@ class CoupledSystem:
         """Signals at the start that do not depend on the engine (for external blocks' ``start``)."""
         sig = {"target_speed_rad_s": float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S,
                "external_torque_Nm": t_ext0, "valve_area_m2": float(u0[HK.U_VALVE_AREA]),
-               "p_load_Pa": float(u0[HK.U_P_LOAD])}
+               "p_load_Pa": float(u0[HK.U_P_LOAD]),
+               **{k: float(u0[HYD_INPUTS[k]]) for k in ANTI_STALL_KEYS}}
         sig.update({f"circuit.{n}": float(x0[i]) for i, n in enumerate(self.circuit.state_names)})
         for alias, (target, factor) in self._circuit_block(x0, u0).input_alias.items():
             sig[alias] = sig[target] / factor
@@ -350,8 +362,8 @@ class CoupledSystem:
         alias = self._circuit_block(x0, u0).input_alias
         u = np.array(u0, dtype=float)
         for name, v in held.items():
-            if name in ("valve_area_m2", "p_load_Pa"):
-                u[HK.U_VALVE_AREA if name == "valve_area_m2" else HK.U_P_LOAD] = v
+            if name in HYD_INPUTS:
+                u[HYD_INPUTS[name]] = v
             elif name in alias:
                 u[HK.U_VALVE_AREA] = v * alias[name][1]
         if not np.array_equal(u, u0):

@@ -25,6 +25,7 @@ P_LS_MAX_BAR = 350.0               # accepted load pressure range of a steady po
 STUDY_P_LS_BAR = (5.0, 250.0)      # paper_targets.yaml study.load_sensing_pressure_bar
 STUDY_FLOW_L_MIN = (15.0, 180.0)   # paper_targets.yaml study.pump_outlet_flow_l_min
 STUDY_SPEED_RPM = (1200.0, 2200.0)  # paper_targets.yaml study.engine_target_speed_rpm
+PUMP_TORQUE_LIMIT_MAX_NM = 5000.0   # accepted torque-limiter setting (any setting above a pump's peak is 'off')
 STEADY_RUN_CHUNK_S = 0.02          # run-to-steady: chunk length [s]
 STEADY_RUN_MAX_S = 5.0             # run-to-steady: give up after this simulated time [s]
 STEADY_RUN_TOL_PA = 50.0           # run-to-steady: pressures change less than this over a chunk [Pa]
@@ -126,6 +127,10 @@ class Circuit:
         p[K.P_P_TANK] = c.p_tank_Pa
         p[K.P_P_GUARD] = c.p_guard_max_Pa
         p[K.P_METHOD] = method_code
+        p[K.P_US_OMEGA] = c.underspeed_threshold_rpm * RPM_RAD_S
+        p[K.P_US_GAIN] = c.underspeed_gain_1
+        p[K.P_US_RATE] = c.underspeed_rate_1_s
+        p[K.P_US_CUT_MAX] = c.underspeed_cut_max_1
         return p
 
     def spool_params(self, which: str) -> SpoolParams:
@@ -187,12 +192,15 @@ class Circuit:
         return dp
 
     def inputs(self, *, p_load_Pa: float, valve_area_m2: float | None = None, flow_demand_m3_s: float | None = None,
-               load_mode: str = "boundary", load_area_m2: float | None = None) -> np.ndarray:
+               load_mode: str = "boundary", load_area_m2: float | None = None, pump_torque_limit_Nm: float = 0.0,
+               underspeed_cut_on_1: float = 0.0) -> np.ndarray:
         """Input vector u for the kernel.
 
         p_load_Pa: the LS boundary pressure (load_mode='boundary') or the back pressure behind the load
         restriction (load_mode='volume'); give either the valve area [m^2] or the flow demand [m^3/s] at the
-        nominal margin; load_area_m2: load restriction area (default from the circuit set)."""
+        nominal margin; load_area_m2: load restriction area (default from the circuit set).
+        Anti-stall (docs/theory/pump.md): pump_torque_limit_Nm, the torque (power) limiter setting [N m] (<= 0:
+        off; a power limit P [W] is P/omega); underspeed_cut_on_1: 1 = the under-speed function on, 0 = off."""
         check_range("p_load_Pa", p_load_Pa, 0.0, P_LS_MAX_BAR * BAR_PA, unit="Pa")
         if (valve_area_m2 is None) == (flow_demand_m3_s is None):
             raise InputError("give exactly one of valve_area_m2 or flow_demand_m3_s")
@@ -209,6 +217,10 @@ class Circuit:
         u[K.U_A_LOAD] = self.circuit.load_restriction_area_m2 if load_area_m2 is None else load_area_m2
         if u[K.U_A_LOAD] <= 0:
             raise InputError(f"load_area_m2={u[K.U_A_LOAD]:g} must be > 0")
+        check_range("pump_torque_limit_Nm", pump_torque_limit_Nm, None, PUMP_TORQUE_LIMIT_MAX_NM, unit="N m")
+        check_range("underspeed_cut_on_1", underspeed_cut_on_1, 0.0, 1.0)
+        u[K.U_TORQUE_LIMIT] = pump_torque_limit_Nm
+        u[K.U_UNDERSPEED_ON] = underspeed_cut_on_1
         return u
 
     # ---- pump limits and validation ----------------------------------------------------------------------

@@ -56,8 +56,8 @@ from mobilecosim.hydraulics.topology import (JAC_PATTERN, MECH_PAIRS, N_X, PRESS
                                              X_VPC, X_XFC, X_XPC)
 
 # ---- inputs -----------------------------------------------------------------------------------------------
-U_VALVE_AREA, U_P_LOAD, U_LOAD_MODE, U_A_LOAD = range(4)
-N_U = 4
+U_VALVE_AREA, U_P_LOAD, U_LOAD_MODE, U_A_LOAD, U_TORQUE_LIMIT, U_UNDERSPEED_ON = range(6)
+N_U = 6
 LOAD_BOUNDARY = 0.0
 LOAD_VOLUME = 1.0
 
@@ -66,7 +66,10 @@ LOAD_VOLUME = 1.0
  P_V_D, P_V_L, P_V_LS, P_V_M, P_A_LS, P_DP_CHK, P_P_TANK, P_P_GUARD, P_METHOD) = range(N_LOSS, N_LOSS + 19)
 P_FC0 = N_LOSS + 19          # flow-compensator spool: parameter slice (spool.S_*, spool.SpoolParams.pack)
 P_PC0 = P_FC0 + N_SPOOL      # pressure-compensator spool
-N_P = P_PC0 + N_SPOOL
+# anti-stall (docs/theory/pump.md, "Anti-stall"): under-speed threshold [rad/s], gain [-], rate limit [1/s] and
+# largest cut [-] of the engine-speed-sensing under-speed function
+P_US_OMEGA, P_US_GAIN, P_US_RATE, P_US_CUT_MAX = range(P_PC0 + N_SPOOL, P_PC0 + N_SPOOL + 4)
+N_P = P_PC0 + N_SPOOL + 4
 
 METHOD_ROSENBROCK_EULER = 0.0
 METHOD_ROS2 = 1.0
@@ -76,8 +79,11 @@ ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)   # Verwer, Spee, Blom, Hundsdorfer (199
 
 # ---- accumulators -----------------------------------------------------------------------------------------
 (ACC_W_SHAFT, ACC_W_HYD, ACC_W_LOAD, ACC_W_VALVE, ACC_W_PUMP_LOSS, ACC_W_PILOT, ACC_V_PUMP, ACC_V_VALVE,
- ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX) = range(12)
-N_ACC = 12
+ ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX, ACC_US_CUT) = range(13)
+N_ACC = 13
+# ACC_US_CUT is not an accumulator but the held state of the discrete under-speed function (its displacement cut
+# c in [0, cut_max], updated once per circuit_advance call; 0 = no cut): it lives with the accumulators so that
+# the master keeps and records it like them without a new argument
 STATUS_OK = 0.0
 STATUS_NONFINITE = 1.0
 STATUS_OUT_OF_RANGE = 2.0
@@ -123,8 +129,8 @@ W_K2 = W_K1 + N_X
 W_AUX0 = W_K2 + N_X     # outputs at the start of the step (for the accumulators)
 W_R = W_AUX0 + N_AUX    # reciprocals of parameters (fill_recip), so that the right-hand side multiplies
 (R_MU, R_TAN_AMAX, R_DP_CHK, R_V_D, R_V_L, R_V_LS, R_TAB_P, R_TAB_N, R_TAB_A, R_J_SW, R_V_M,
- R_EXP_PHI_IN) = range(12)
-N_R = 12
+ R_EXP_PHI_IN, R_X_US) = range(13)
+N_R = 13           # R_X_US: displacement-fraction limit 1 - c of the under-speed function (set per call)
 N_W = W_R + N_R
 W_P = N_W              # the packed parameter vector follows the work space
 
@@ -168,6 +174,67 @@ def fill_recip(w):
     w[W_R + R_J_SW] = 1.0 / w[W_P + P_J_SW]
     w[W_R + R_V_M] = 1.0 / w[W_P + P_V_M]
     w[W_R + R_EXP_PHI_IN] = math.exp(w[W_P + L_PHI_IN])
+    w[W_R + R_X_US] = 1.0
+
+
+@njit(inline="always")
+def underspeed_cut_target(omega, omega_thr, gain, cut_max):
+    """Displacement cut c* [-] the under-speed function asks for at shaft speed omega [rad/s]: proportional to
+    the relative speed deficit below the threshold omega_thr [rad/s], c* = clip(gain (omega_thr - omega) /
+    omega_thr, 0, cut_max); zero at or above the threshold."""
+    c = gain * (omega_thr - omega) / omega_thr
+    if c < 0.0:
+        return 0.0
+    if c > cut_max:
+        return cut_max
+    return c
+
+
+@njit(inline="always")
+def rate_limited(c, c_target, rate, dt):
+    """c moved toward c_target by at most rate * dt (rate [1/s], dt [s])."""
+    d = c_target - c
+    lim = rate * dt
+    if d > lim:
+        d = lim
+    elif d < -lim:
+        d = -lim
+    return c + d
+
+
+@njit(cache=True)
+def underspeed_update(c, omega, p, on, dt):
+    """One update of the under-speed function over dt [s] (the held cut c, shaft speed omega [rad/s], circuit
+    parameters p, on: the input U_UNDERSPEED_ON > 0.5): the rate-limited cut; when off, the cut is released at
+    the same rate (an off function with no cut stays exactly at 0)."""
+    ct = underspeed_cut_target(omega, p[P_US_OMEGA], p[P_US_GAIN], p[P_US_CUT_MAX]) if on else 0.0
+    return rate_limited(c, ct, p[P_US_RATE], dt)
+
+
+@njit(inline="always")
+def displacement_stop(w, p_D):
+    """Upper swash stop [rad] set by the anti-stall functions and its derivative with respect to p_D [rad/Pa]:
+    the displacement-fraction limit x_lim = min(1, T_set / (D (p_D - p_in)) (torque limiter, when its setting
+    T_set > 0), 1 - c (under-speed cut)), as angle atan(x_lim tan alpha_max); alpha_max when x_lim = 1."""
+    x_lim = 1.0
+    dx_dp = 0.0
+    t_set = w[W_P + P_U0 + U_TORQUE_LIMIT]
+    if t_set > 0.0:
+        dp = p_D - w[W_P + L_PIN]
+        if dp > 0.0:
+            x_t = t_set / (w[W_P + L_D] * dp)
+            if x_t < x_lim:
+                x_lim = x_t
+                dx_dp = -x_t / dp
+    x_us = w[W_R + R_X_US]
+    if x_us < x_lim:
+        x_lim = x_us
+        dx_dp = 0.0
+    if x_lim >= 1.0:
+        return w[W_P + P_ALPHA_MAX], 0.0
+    tm = w[W_P + P_TAN_AMAX]
+    xt = x_lim * tm
+    return math.atan(xt), tm / (1.0 + xt * xt) * dx_dp
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -301,7 +368,10 @@ def rhs_jac_flat(w, ox, omega, want_jac):
         pb, dpb_dp, dpb_da = _pact_poly(w, pt_P, pt_A, pt_N, pt_dp, pt_da, pt_dn)
     dpb_dp *= w[W_R + R_TAB_P]
     dpb_da *= w[W_R + R_TAB_A]
-    Fs, dFs_dz, dFs_dv = stop_contact(al, om, 0.0, w[W_P + P_ALPHA_MAX], w[W_P + P_K_STOP_SW], w[W_P + P_C_STOP_SW])
+    # swash stops: the upper one is the anti-stall displacement limit (alpha_max when both functions are off)
+    a_hi, da_hi_dp = displacement_stop(w, p_D)
+    Fs, dFs_dz, dFs_dv = stop_contact(al, om, 0.0, a_hi, w[W_P + P_K_STOP_SW], w[W_P + P_C_STOP_SW])
+    dFs_dp = w[W_P + P_K_STOP_SW] * da_hi_dp if al > a_hi else 0.0
     invJ = w[W_R + R_J_SW]
     w[W_F + X_ALPHA] = om
     w[W_F + X_OMEGA] = (AD * (pb - p_a) + Fs - w[W_P + P_C_SW] * om) * invJ
@@ -363,7 +433,7 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     w[W_J + X_PM * N_X + X_XPC] = cm * dQpt_dx
     # swash plate
     w[W_J + X_ALPHA * N_X + X_OMEGA] = 1.0
-    w[W_J + X_OMEGA * N_X + X_PD] = AD * dpb_dp * invJ
+    w[W_J + X_OMEGA * N_X + X_PD] = (AD * dpb_dp + dFs_dp) * invJ
     w[W_J + X_OMEGA * N_X + X_PACT] = -AD * invJ
     w[W_J + X_OMEGA * N_X + X_ALPHA] = (AD * dpb_da + dFs_dz) * invJ
     w[W_J + X_OMEGA * N_X + X_OMEGA] = (dFs_dv - w[W_P + P_C_SW]) * invJ
@@ -522,6 +592,12 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     fill_recip(w)
     for i in range(N_X):
         w[W_X + i] = x[i]
+    # under-speed function: one rate-limited update per call (the call is one master tick at constant omega)
+    cut = acc[ACC_US_CUT]
+    if cut != 0.0 or u[U_UNDERSPEED_ON] > 0.5:
+        cut = underspeed_update(cut, omega, p, u[U_UNDERSPEED_ON] > 0.5, dt * n_steps)
+        acc[ACC_US_CUT] = cut
+        w[W_R + R_X_US] = 1.0 - cut
     method = p[P_METHOD]
     volume_mode = u[U_LOAD_MODE] > 0.5
     if not volume_mode:

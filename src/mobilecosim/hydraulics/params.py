@@ -119,6 +119,15 @@ class CircuitParams(ParameterSet):
     load_restriction_area_m2: float = P(unit="m^2", doc="default load outlet restriction area (transients)",
                                         gt=1e-8, lt=1e-2)
     p_tank_Pa: float = P(unit="Pa", doc="tank pressure (gauge)", ge=0, le=5e5)
+    # anti-stall: engine-speed-sensing under-speed function of the pump control (docs/theory/pump.md)
+    underspeed_threshold_rpm: float = P(unit="r/min", doc="shaft speed below which the under-speed function cuts "
+                                                          "the displacement", gt=100.0, lt=5000.0)
+    underspeed_gain_1: float = P(unit="1", doc="displacement cut per relative speed deficit below the threshold",
+                                 gt=0.0, le=100.0)
+    underspeed_rate_1_s: float = P(unit="1/s", doc="rate limit of the displacement cut (both directions)",
+                                   gt=0.0, le=1000.0)
+    underspeed_cut_max_1: float = P(unit="1", doc="largest displacement cut (fraction of full displacement)",
+                                    gt=0.0, lt=1.0)
     # solver and guards
     dt_default_s: float = P(unit="s", doc="default fixed step of the circuit", gt=1e-9, lt=1e-2)
     p_guard_max_Pa: float = P(unit="Pa", doc="a pressure above this is reported as divergence", gt=5e7, lt=1e10)

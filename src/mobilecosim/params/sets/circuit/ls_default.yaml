@@ -37,5 +37,9 @@ parameters:
   check_crack_dp_Pa: {value: 3.0e4, source: "assumed load-holding check fully open above 0.3 bar"}
   load_restriction_area_m2: {value: 5.0e-5, source: "assumed: about 10 bar at 100 l/min"}
   p_tank_Pa: {value: 0.0, source: "tank at atmospheric pressure"}
+  underspeed_threshold_rpm: {value: 1100.0, source: "assumed: 100 r/min below the lowest governed speed of the paper's study grid (1200 r/min), so that steady running at any grid speed never triggers it; Caterpillar's engine-speed sensing and US4180979A act when the speed falls below the desired speed"}
+  underspeed_gain_1: {value: 5.0, source: "assumed: the cut reaches 50 % at a 10 % speed deficit below the threshold (US4180979A gives the shaping, not figures)"}
+  underspeed_rate_1_s: {value: 5.0, source: "assumed: full displacement to no displacement in 0.2 s, faster than the engine's speed falls under an overload (about 1 s from 1200 r/min to 600 r/min with the default shaft); US4180979A rate-limits the signal, figure not given"}
+  underspeed_cut_max_1: {value: 0.8, source: "assumed: the function leaves at least 20 % of full displacement, so that the machine keeps moving (US4180979A: the signal is a fraction of the commanded displacement)"}
   dt_default_s: {value: 1.0e-4, source: "issue 3 (steps around 1e-4 s); step test with the extrapolated linearly implicit Euler: 0.31 bar, 0.10 % vs Radau (docs/theory/hydraulics.md)"}
   p_guard_max_Pa: {value: 1.0e9, source: "divergence guard (10 kbar is far beyond any physical state)"}
