@@ -18,7 +18,8 @@ are applied over that step. With no external block the compiled loop runs exactl
 Signals a block can read (``inputs``), all SI:
 
 - ``time_s``; ``speed_rad_s`` (shaft speed at the start of the tick, the speed the tick is held at);
-- ``target_speed_rad_s``, ``external_torque_Nm`` and each circuit input (``valve_area_m2``, ``p_load_Pa``): the
+- ``target_speed_rad_s``, ``external_torque_Nm`` and each circuit input (``valve_area_m2``, ``p_load_Pa``,
+  the anti-stall inputs ``pump_torque_limit_Nm``, ``underspeed_cut_on_1``): the
   value that applies in the tick (profile at t_k, or another block's held output);
 - last tick's results: ``rack_1``, ``fuel_kg_per_cyl_cycle``, ``soi_rad_btdc``, ``engine_torque_Nm``,
   ``pump_torque_Nm`` (means over the tick before t_k; at the first tick the start values);
