@@ -160,6 +160,10 @@ def test_simulate_cli_writes_results(tmp_path):
     ({"duration_s": 1, "target_speed_rpm": 5000}, "target_speed_rpm=5000 r/min is out of range"),
     ({"duration_s": 1, "target_speed_rpm": 2000, "flow_demand_l_min": [[1, 10], [0, 20]]}, "non-decreasing"),
     ({"duration_s": 1, "target_sped_rpm": 2000}, "did you mean 'target_speed_rpm'"),
+    ({"duration_s": 1, "target_speed_rpm": 1200, "pump_torque_limit_Nm": -5},
+     "pump_torque_limit_Nm=-5 N m is out of range: allowed [0, 5000] N m"),
+    ({"duration_s": 1, "target_speed_rpm": 1200, "underspeed_cut_on_1": [[0, 0], [1, 2]]},
+     "underspeed_cut_on_1=2 at t=1 s is out of range: allowed [0, 1]"),
 ])
 def test_simulate_cli_rejects_bad_scenarios(tmp_path, bad, message):
     sc = tmp_path / "bad.yaml"
