@@ -9,14 +9,17 @@ State ``x`` (gauge pressures [Pa], angles [rad], positions [m]), index constants
     position and velocity, X_PM pressure of the passage from the FC output to the PC (series compensators).
 Inputs ``u`` (U_*): U_VALVE_AREA flow-control valve area [m^2]; U_P_LOAD load pressure [Pa] (the boundary
     p_LS in boundary mode, the back pressure behind the load restriction in volume mode); U_LOAD_MODE 0 = pressure
-    boundary (X_PL held at U_P_LOAD), 1 = load volume + restriction; U_A_LOAD load restriction area [m^2].
+    boundary (X_PL held at U_P_LOAD), 1 = load volume + restriction; U_A_LOAD load restriction area [m^2];
+    anti-stall (docs/theory/pump.md): U_TORQUE_LIMIT torque-limiter setting on x D (p_D - p_in) [N m] (<= 0 off),
+    U_UNDERSPEED_ON under-speed function on (> 0.5). Both set the upper swash stop (displacement_stop).
 Parameters ``p`` (P_*) are packed by :meth:`mobilecosim.hydraulics.circuit.Circuit.kernel_args`; ``tables`` is
     the packed p_act surface (:func:`mobilecosim.hydraulics.barrel.pack_table`).
 Accumulators ``acc`` (ACC_*, added to, never reset here): energies [J] (shaft work in, hydraulic work at the pump
     outlet (p_D - p_in) Q, load work p_L Q_valve, valve loss (p_D - p_L) Q_valve, pump losses = shaft - hydraulic,
     pilot flow work p_D Q_pilot), volumes [m^3] (pump outlet, through the valve), elapsed steps, and a status:
     ACC_STATUS = 0 ok, 1 non-finite state, 2 state out of its physical range; then ACC_FAIL_STEP (step index in
-    this call) and ACC_FAIL_INDEX (state index) say where. The kernel never raises.
+    this call) and ACC_FAIL_INDEX (state index) say where; ACC_US_CUT holds the under-speed cut (a held state,
+    updated once per call). The kernel never raises.
 Solvers (P_METHOD): METHOD_EXTRAPOLATED (default: Richardson-extrapolated linearly implicit Euler, 2nd order,
     L-stable: x = 2 LIE(h/2)∘LIE(h/2) - LIE(h), exact Jacobian), METHOD_ROSENBROCK_EULER (linearly implicit Euler,
     exact Jacobian each step), METHOD_ROS2 (2-stage L-stable Rosenbrock, Verwer et al. 1999; inaccurate at the
