@@ -1,0 +1,16 @@
+"""`mobilecosim compile` (warmup.compile_all) runs every part on the default machine and leaves a result-free
+trace: it reports each part, and the engine kernels it compiled give the same point as before it ran."""
+
+from mobilecosim.engine import Engine
+from mobilecosim.warmup import compile_all
+
+
+def test_compile_all_runs_every_part(monkeypatch, tmp_path):
+    monkeypatch.setenv("MOBILECOSIM_CACHE", str(tmp_path / "maps"))
+    lines = []
+    before = Engine.from_set().run_point(1500.0, 30.0)
+    times = compile_all(report=lines.append)
+    assert list(times) == ["engine point", "pump steady state", "coupled run", "steady study (one point)", "figures"]
+    assert all(t >= 0.0 for t in times.values()) and len(lines) >= len(times)
+    after = Engine.from_set().run_point(1500.0, 30.0)
+    assert after.torque_Nm == before.torque_Nm and after.bsfc_g_kWh == before.bsfc_g_kWh
