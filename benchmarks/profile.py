@@ -263,20 +263,32 @@ def perf_engine(seconds: float) -> dict | None:
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             return None
-        rep = subprocess.run(["perf", "report", "-i", str(data), "--stdio", "--sort", "dso,sym", "--percent-limit",
-                              "0.3"], capture_output=True, text=True).stdout
-    rows = {}
+        rep = subprocess.run(["perf", "report", "-i", str(data), "--stdio", "--sort", "dso,sym"],
+                             capture_output=True, text=True).stdout
+    # only the compiled code counts (the process also imports and compiles): numba's generated code (perf shows
+    # it as one anonymous "[JIT]" object) and the libm functions it calls, as shares of their sum
+    groups = {"numba-generated code (arithmetic, loads/stores, branches, sqrt, divisions)": 0.0, "libm exp": 0.0,
+              "libm log": 0.0, "libm pow": 0.0, "libm sin/cos": 0.0, "libm other": 0.0}
     for line in rep.splitlines():
-        line = line.strip()
-        if not line or line.startswith("#") or "%" not in line:
-            continue
         parts = line.split()
+        if not parts or parts[0].startswith("#") or not parts[0].endswith("%"):
+            continue
         try:
             pct = float(parts[0].rstrip("%"))
         except ValueError:
             continue
-        rows[" ".join(parts[1:])] = pct
-    return rows
+        rest = " ".join(parts[1:])
+        if rest.startswith("[JIT]"):
+            groups["numba-generated code (arithmetic, loads/stores, branches, sqrt, divisions)"] += pct
+        elif rest.startswith("libm"):
+            sym = parts[-1]
+            key = ("libm exp" if "exp" in sym else "libm log" if "log" in sym else "libm pow" if "pow" in sym
+                   else "libm sin/cos" if ("sin" in sym or "cos" in sym) else "libm other")
+            groups[key] += pct
+    total = sum(groups.values())
+    if total <= 0.0:
+        return None
+    return {k: 100.0 * v / total for k, v in groups.items()}
 
 
 def engine_only(seconds: float) -> None:
@@ -307,7 +319,7 @@ def main() -> dict:
     steps = split["engine_inner_steps_per_tick"] * split["ticks"]
     per_step_ns = split["parts_s"]["engine kernel"] / steps * 1e9
     mic = micro(per_step_ns, call_counts(sysm))
-    prof = None if a.no_perf else perf_engine(max(2.0, a.seconds / 2))
+    prof = None if a.no_perf else perf_engine(max(60.0, 6.0 * a.seconds))
     total = split["coupled_wall_s"]
     print(f"coupled loop: {total:.3f} s for {a.seconds:g} s physical (realtime_ratio {total / a.seconds:.4f}), "
           f"load average {os.getloadavg()[0]:.2f}")
@@ -320,9 +332,9 @@ def main() -> dict:
     for k, r in mic.items():
         print(f"{k:60s} {r['ns_per_call']:8.1f} {r['calls_per_inner_step']:6.2f} {r['share_of_engine_pct']:6.1f}")
     if prof:
-        print("perf samples of the engine-alone loop (process, incl. start-up), by library and symbol:")
-        for k, v in list(prof.items())[:15]:
-            print(f"  {v:6.2f} %  {k}")
+        print("perf samples of the engine-alone loop, compiled code only (share of its samples):")
+        for k, v in prof.items():
+            print(f"  {v:6.1f} %  {k}")
     doc = {"benchmark": "profile of the coupled model (issue 12)", "cpu": platform.processor() or platform.machine(),
            "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
            "load_average_1min": os.getloadavg()[0], "split": split,

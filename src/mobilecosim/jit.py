@@ -32,7 +32,8 @@ hash of every ``.py`` file of the package and the CPU (numba's own cache additio
 features). Numba's index checks only the source file of each cached function, so a kernel that inlines or links
 another module's function (the coupled loop calls the engine and circuit kernels) would otherwise keep a stale
 copy after that module changed; with the source hash in the folder name any change of any module starts a new,
-empty cache. A ``NUMBA_CACHE_DIR`` set by the user wins (the determinism test uses it for a cold cache).
+empty cache. A ``NUMBA_CACHE_DIR`` set by the user wins (the determinism test uses it for a cold cache); that folder is
+not keyed by the sources: clear it after changing ``FASTMATH`` or a kernel.
 ``mobilecosim compile`` (run by the README's set-up command) fills the cache ahead of the first real command.
 """
 
