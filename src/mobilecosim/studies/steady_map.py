@@ -17,6 +17,7 @@ the workers rebuild the machine from its resolved content.
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
 from typing import Callable
@@ -228,6 +229,26 @@ def run_task(method: str, cfg_json: str, machine_json: str, options_json: str, t
     return task.key, res
 
 
+def run_task_batch(method: str, cfg_json: str, machine_json: str, options_json: str, tasks: list[Task],
+                   partial_dir: str | None, study_key: str) -> list[tuple[str, dict]]:
+    """:func:`run_task` for several tasks in one Dask job (each saved on the worker as it completes)."""
+    return [run_task(method, cfg_json, machine_json, options_json, t, partial_dir, study_key) for t in tasks]
+
+
+# Tasks per Dask job. A job costs the scheduler a few ms and carries the resolved machine (~32 kB of JSON); one job
+# per task made that overhead larger than the tasks themselves (~15 ms each): 3801 jobs, ~120 MB pickled. Jobs
+# of up to 32 tasks (~0.5 s of work) keep at least JOBS_PER_WORKER_MIN jobs per worker so that small studies still
+# spread over every worker. Results do not depend on the grouping (each task's result depends on its inputs only).
+TASKS_PER_JOB_MAX = 32
+JOBS_PER_WORKER_MIN = 8
+
+
+def job_batches(tasks: list[Task], n_workers: int) -> list[list[Task]]:
+    """Consecutive groups of ``tasks`` for the Dask jobs (see ``TASKS_PER_JOB_MAX``)."""
+    per = max(1, min(TASKS_PER_JOB_MAX, len(tasks) // (JOBS_PER_WORKER_MIN * max(1, n_workers))))
+    return [tasks[i:i + per] for i in range(0, len(tasks), per)]
+
+
 def study_key_parts(method: str, cfg: StudyConfig, machine) -> dict:
     """Everything that decides a task's result: method, study config (grid, margin, baselines), steady criterion,
     resolved machine (its content hash) and the model code (source hash of the physics)."""
@@ -347,18 +368,20 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path | 
     options_json = json.dumps(system_options(system), sort_keys=True)
     pdir = str(partial.resolve()) if partial is not None else None
 
-    def on_result(kr):
+    def on_result(batch):
         nonlocal n_done
-        k, r = kr
-        if partial is not None:
-            save_partial(partial, k, r)   # also on the client side: a remote worker's disk may not be ours
-        done[k] = r
-        n_done += 1
+        for k, r in batch:
+            if partial is not None:
+                save_partial(partial, k, r)   # also on the client side: a remote worker's disk may not be ours
+            done[k] = r
+            n_done += 1
         if progress:
             progress(n_done, n_total)
 
-    run_on_cluster(run_task, [(f"steady-{study_key}-{t.key}", (method, cfg_json, machine_json, options_json, t, pdir,
-                                                               study_key)) for t in todo],
+    batches = job_batches(todo, workers or os.cpu_count() or 1)
+    run_on_cluster(run_task_batch, [(f"steady-{study_key}-{b[0].key}-{len(b)}",
+                                     (method, cfg_json, machine_json, options_json, b, pdir, study_key))
+                                    for b in batches],
                    on_result, workers=workers, scheduler=scheduler)
     return done
 
