@@ -24,6 +24,8 @@ Signals a block can read (``inputs``), all SI:
   ``pump_torque_Nm`` (means over the tick before t_k; at the first tick the start values);
 - ``circuit.<state>`` and ``engine.<state>``: any entry of the component states by its name
   (e.g. ``circuit.p_D_Pa``, ``circuit.alpha_rad``, ``engine.theta_rad``), at t_k;
+- ``circuit_acc.<name>``: the circuit's accumulators since the run start (``cosim.system.HYD_ACC_NAMES``, e.g.
+  ``circuit_acc.valve_volume_m3``, the volume delivered through the control valve [m^3]), at t_k;
 - ``<block>.<output>``: another block's held output.
 
 Destinations a block can write (``outputs``):

@@ -129,7 +129,7 @@ class ExternalWiring:
 
     def __init__(self, master: "Master", blocks: Sequence[ExternalBlock], n_u: int, h_u_names: dict[str, int],
                  h_alias: dict[str, tuple[str, float]], h_state_names: list[str], e_state_names: list[str],
-                 native_circuit: bool):
+                 native_circuit: bool, h_acc_names: Sequence[str] = ()):
         self.blocks = list(blocks)
         self.h = master.h
         self.rack_lim = (master.gov_p[GP_UMIN], master.gov_p[GP_UMAX])
@@ -145,6 +145,7 @@ class ExternalWiring:
         self.u_alias = {a: (h_u_names[t], float(f)) for a, (t, f) in h_alias.items()}
         self.h_state = {f"circuit.{n}": i for i, n in enumerate(h_state_names)}
         self.e_state = {f"engine.{n}": i for i, n in enumerate(e_state_names)}
+        self.h_acc = {f"circuit_acc.{n}": i for i, n in enumerate(h_acc_names)}
         names = set(self.block_names())
         if len(names) != len(self.blocks):
             raise InputError(f"external blocks need distinct names, got {self.block_names()}")
@@ -152,7 +153,8 @@ class ExternalWiring:
         self.writes: list[list[tuple[str, int, float]]] = []
         held_names = [f"{b.name}.{o}" for b in self.blocks for o in b.outputs]
         allowed_in = (["time_s", "speed_rad_s", "target_speed_rad_s", "external_torque_Nm", *_LAST_TICK_SIGNALS,
-                       *self.u_names, *self.u_alias, *self.h_state, *self.e_state, *held_names])
+                       *self.u_names, *self.u_alias, *self.h_state, *self.e_state, *self.h_acc,
+                       *held_names])
         self.rec_names: list[str] = []
         for b in self.blocks:
             check_names(b, "input signal", b.inputs, allowed_in)
@@ -177,6 +179,7 @@ class ExternalWiring:
         needed = {n for b in self.blocks for n in b.inputs}
         self.h_state_used = {n: i for n, i in self.h_state.items() if n in needed}
         self.e_state_used = {n: i for n, i in self.e_state.items() if n in needed}
+        self.h_acc_used = {n: i for n, i in self.h_acc.items() if n in needed}
 
     def block_names(self) -> list[str]:
         return [b.name for b in self.blocks]
@@ -186,8 +189,10 @@ class ExternalWiring:
         return min(((k // p) + 1) * p for p in self.periods) if self.blocks else 1 << 62
 
     def signals_at(self, t: float, omega: float, pt, pv, pn, pd, h_u: np.ndarray, h_x: np.ndarray,
-                   e_state: np.ndarray, last: dict[str, float]) -> dict[str, float]:
-        """All readable signals at tick time ``t`` (profile values as the loop will apply them, then overrides)."""
+                   e_state: np.ndarray, last: dict[str, float],
+                   h_acc: np.ndarray | None = None) -> dict[str, float]:
+        """All readable signals at tick time ``t`` (profile values as the loop will apply them, then overrides);
+        ``h_acc``: the circuit's accumulators since the run start (``circuit_acc.<name>`` signals)."""
         u = np.array(h_u, dtype=float)
         target, t_ext = 0.0, 0.0
         for i in range(pn.size):
@@ -212,6 +217,8 @@ class ExternalWiring:
         sig.update({n: float(u[j]) / f for n, (j, f) in self.u_alias.items() if j < u.size})
         sig.update({n: float(h_x[i]) for n, i in self.h_state_used.items() if i < h_x.size})
         sig.update({n: float(e_state[i]) for n, i in self.e_state_used.items() if i < e_state.size})
+        if h_acc is not None:
+            sig.update({n: float(h_acc[i]) for n, i in self.h_acc_used.items() if i < h_acc.size})
         sig.update(self.held)
         return sig
 
@@ -284,7 +291,7 @@ class Master:
             stop: Callable[[np.ndarray, dict], bool] | None = None, t0_s: float = 0.0,
             state: dict | None = None, omega_history_rad_s: float | None = None,
             as_dataset: bool = True, external: Sequence[ExternalBlock] = (),
-            external_started: bool = False) -> RunResult:
+            external_started: bool = False, until: Callable[[], bool] | None = None) -> RunResult:
         """Run ``duration_s`` of physical time from the given start; returns the recorded signals.
 
         ``stop(rec_so_far, columns)`` is called after each chunk with the raw record (rows = ticks) and the column
@@ -298,6 +305,8 @@ class Master:
         ``external``: blocks driven at their own period (:mod:`mobilecosim.cosim.external`); their held outputs are
         recorded as ``ext_<block>_<name>`` columns/variables. ``external_started``: the caller has already called
         each block's ``start`` (otherwise the master does, with the signals at the start).
+        ``until()``: asked after every exchange of the external blocks; True ends the run at that exchange tick
+        (e.g. a virtual operator that has finished its cycle), without looking at the record.
         """
         n_total = int(round(duration_s / self.h))
         if n_total < 1:
@@ -333,7 +342,8 @@ class Master:
         columns = self.columns(rec_sig, eng.acc_names, h_names)
         wiring = ExternalWiring(self, external, h_u.size, cir.input_index if cir else {},
                                 cir.input_alias if cir else {}, cir.state_names if cir else [],
-                                eng.state_names, cir is not None and cir.native)
+                                eng.state_names, cir is not None and cir.native,
+                                cir.acc_names if cir else ())
         ext_rec = np.zeros((n_total, len(wiring.rec_names)))
         for j, name in enumerate(wiring.rec_names):
             columns[name] = n_cols + j
@@ -344,7 +354,7 @@ class Master:
 
         def signals(kk: int) -> dict[str, float]:
             last = start_last if kk == 0 else {n: float(rec[kk - 1, c]) for n, c in _LAST_TICK_SIGNALS.items()}
-            return wiring.signals_at(t0_s + kk * self.h, shaft[0], pt, pv, pn, pd, h_u, h_x, e_state, last)
+            return wiring.signals_at(t0_s + kk * self.h, shaft[0], pt, pv, pn, pd, h_u, h_x, e_state, last, h_acc)
 
         if wiring.blocks and not external_started:
             s0 = signals(0)
@@ -352,11 +362,15 @@ class Master:
                 b.start(t0_s, {n: s0[n] for n in b.inputs if n in s0})
         k, status, row = 0, K.ST_OK, 0
         wall0 = time.perf_counter()
-        while k < n_total:
+        ended = False
+        while k < n_total and not ended:
             k_report = min(k + chunk_ticks, n_total)
             while k < k_report:
                 if wiring.blocks and k == wiring.next_exchange(k - 1):
                     wiring.exchange(k, signals(k))
+                    if until is not None and until():
+                        ended = True
+                        break
                 n = min(k_report, wiring.next_exchange(k)) - k
                 status, row = K.run_ticks(eng.fn, e_state, eng.p, eng.tables, e_acc, eng.status_index,
                                           h_fn, h_x, h_p, h_tab, h_u, h_acc, h_stat,
@@ -369,7 +383,7 @@ class Master:
                     k += row + 1
                     break
                 k += n
-            if status != K.ST_OK:
+            if status != K.ST_OK or ended:
                 break
             if progress is not None:
                 progress(k, n_total)
