@@ -1,5 +1,6 @@
 """`mobilecosim study steady-map` : the steady-state fuel study (paper sections 3-4) on the machine of
-``--machine``; `mobilecosim study sensitivity` : how far each uncertain assumption moves its headline."""
+``--machine``; `mobilecosim study sensitivity` : how far each uncertain assumption moves its headline;
+`mobilecosim study cycle` : engine-speed strategies on a working cycle (fuel against productivity)."""
 
 from __future__ import annotations
 
@@ -106,3 +107,60 @@ def sensitivity(out: Path = typer.Option(..., "--out", help="output folder: sens
                  for r in summ["table"]], title="one at a time")
     print_table([{"figure": k, "value": v} for k, v in summ["timing"].items()], title="run")
     typer.echo(f"written: {summ['netcdf']}, {summ['report']}")
+
+
+@study_app.command("cycle")
+@cli_errors
+def cycle(cycle_: str = typer.Option(None, "--cycle", help="cycle: shipped name (--list) or cycle YAML file"),
+          strategy: list[str] = typer.Option(None, "--strategy",
+                                             help="NAME[:PARAMS], repeatable (default: the five shipped ones), "
+                                                  "e.g. constant:2200, auto_idle:delay_s=4,idle_rpm=1000"),
+          sweep: str = typer.Option(None, "--sweep", help="one strategy parameter over values, e.g. "
+                                                          "auto_idle:delay_s=2,4,8 (adds the --strategy runs)"),
+          anti_stall: str = typer.Option(None, "--anti-stall", help="anti-stall of every run: torque_limit_Nm=V or "
+                                                                    "power_limit_kW=V, underspeed=on|off"),
+          machine: str = machine_option(),
+          out: Path = typer.Option(None, "--out", help="output folder: cycle.nc, figures, report.md, summary.json"),
+          workers: int = typer.Option(None, "--workers", min=1, help="local worker processes (default: cores)"),
+          scheduler: str = typer.Option(None, "--scheduler", help="address of a Dask distributed scheduler"),
+          list_: bool = typer.Option(False, "--list", help="list the shipped cycles and strategies"),
+          as_json: bool = typer.Option(False, "--json", help="print the results (or the list) as JSON")) -> None:
+    """Engine-speed strategies on a working cycle: fuel per cycle and per hour, cycle time, the trade-off and the
+    energy account (docs/cycles.md); the strategies run in parallel on Dask."""
+    from mobilecosim.cycles.cycle import cycle_listing
+    from mobilecosim.cycles.strategies import strategy_listing
+    from mobilecosim.errors import InputError
+
+    if list_:
+        listing = {"cycles": cycle_listing(), "strategies": strategy_listing()}
+        if as_json:
+            emit_json(listing)
+        else:
+            print_table([{k: v for k, v in c.items() if k != "sources"} for c in listing["cycles"]], title="cycles")
+            print_table([{"name": s["name"], "parameters": ", ".join(f"{k}={v}" for k, v in s["parameters"].items())}
+                         for s in listing["strategies"]], title="strategies")
+        return
+    if not cycle_:
+        raise InputError("--cycle is required (a shipped name from --list or a cycle YAML file)")
+    if out is None:
+        raise InputError("--out is required (the folder for cycle.nc, the figures and report.md)")
+    from mobilecosim.cycles.study import run_cycle_study
+
+    m = load_machine(machine)
+    out = output_path(out)
+    with _progress("cycle study (runs)", as_json) as prog:
+        task = prog.add_task("runs", total=None)
+        ds, summ = run_cycle_study(cycle_, strategy or (), out, machine=m, sweep=sweep, anti_stall=anti_stall,
+                                   workers=workers, scheduler=scheduler,
+                                   progress=lambda done, total: prog.update(task, completed=done, total=total))
+    keys = ("strategy", "fuel_g_per_cycle", "cycle_time_s", "fuel_g_per_h", "cycles_per_h", "fuel_vs_reference_pct",
+            "cycle_time_vs_reference_pct", "min_speed_rpm", "max_droop_rpm", "stall_events", "volume_missed_l",
+            "margin_short_time_s", "energy_balance_error_pct", "pareto", "completed")
+    if as_json:
+        emit_json({"cycle": summ["cycle"], "machine": summ["machine"], "reference_strategy":
+                   summ["reference_strategy"], "anti_stall": summ["anti_stall"], "sweep": summ["sweep"],
+                   "runs": summ["table"], "outputs": summ["outputs"], "timing": summ["timing"]})
+        return
+    print_table([{k: r.get(k) for k in keys} for r in summ["table"]],
+                title=f"cycle {summ['cycle']}, machine {summ['machine']}, reference {summ['reference_strategy']}")
+    typer.echo(f"written: {summ['outputs']['netcdf']}, {summ['outputs']['report']}")

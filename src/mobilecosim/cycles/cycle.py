@@ -323,7 +323,7 @@ class Cycle(BaseModel):
 
 def _expand_table(seg, base_dir, origin: str):
     """A segment with ``table: FILE.csv`` -> the same segment with time profiles from the table's columns."""
-    if not isinstance(seg, dict) or "table" not in seg:
+    if not isinstance(seg, dict) or not seg.get("table"):
         return seg
     path = Path(seg["table"])
     if not path.is_absolute():

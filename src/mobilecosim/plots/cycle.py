@@ -1,0 +1,106 @@
+"""Figures of the cycle study: traces overlaid per strategy, fuel per cycle against cycle time (Pareto set), and
+the energy account as stacked bars."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from mobilecosim.plots._common import save_png  # noqa: E402
+
+
+def _title(summary: dict, what: str) -> str:
+    return f"{what}\nmachine '{summary['machine']}', cycle '{summary['cycle']}', anti-stall {summary['anti_stall']}"
+
+
+def traces_figure(runs: list[dict], path, summary: dict) -> Path:
+    """Speed (and its target), LS pressure, delivered and demanded flow, fuel rate against time, one colour per
+    strategy."""
+    fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
+    for i, r in enumerate(runs):
+        tr, lab, c = r["traces"], r["summary"]["strategy"], f"C{i % 10}"
+        t = tr.time_s.values
+        axes[0].plot(t, tr.speed_rpm.values, color=c, lw=1.0, label=lab)
+        axes[0].plot(t, tr.target_speed_rpm.values, color=c, lw=0.7, ls="--")
+        axes[1].plot(t, tr.p_delivery_bar.values, color=c, lw=0.8)
+        axes[1].plot(t, tr.p_load_bar.values, color=c, lw=0.6, ls=":")
+        axes[2].plot(t, tr.flow_l_min.values, color=c, lw=0.8)
+        axes[2].plot(t, tr.demand_flow_l_min.values, color=c, lw=0.6, ls="--")
+        # fuel rate averaged over 0.1 s (the per-tick rate pulses with the injections)
+        n = max(1, int(round(0.1 / max(float(t[1] - t[0]) if t.size > 1 else 0.1, 1e-9))))
+        f = np.convolve(tr.fuel_rate_g_s.values, np.ones(n) / n, mode="same")
+        axes[3].plot(t, f, color=c, lw=0.8)
+    axes[0].set_ylabel("speed [r/min]\n(dashed: target)")
+    axes[1].set_ylabel("pressure [bar]\n(delivery; dotted: load)")
+    axes[2].set_ylabel("flow [l/min]\n(delivered; dashed: demand)")
+    axes[3].set_ylabel("fuel rate [g/s]\n(0.1 s mean)")
+    axes[3].set_xlabel("time [s]")
+    axes[0].legend(fontsize=7, loc="lower right")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].set_title(_title(summary, "traces per strategy"), fontsize=9)
+    return save_png(fig, path)
+
+
+def tradeoff_figure(summary: dict, path) -> Path:
+    """Fuel per cycle against cycle time, one point per run; the Pareto set (no run better in both) marked and
+    joined; runs that did not complete drawn hollow."""
+    rows = summary["table"]
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    for i, r in enumerate(rows):
+        ok = r["completed"]
+        ax.scatter(r["cycle_time_s"], r["fuel_g_per_cycle"], s=70 if r["pareto"] else 35,
+                   facecolors=f"C{i % 10}" if ok else "none", edgecolors=f"C{i % 10}",
+                   marker="D" if r["pareto"] else "o", zorder=3)
+        ax.annotate(r["strategy"], (r["cycle_time_s"], r["fuel_g_per_cycle"]), fontsize=7,
+                    xytext=(4, 4), textcoords="offset points")
+    par = sorted((r["cycle_time_s"], r["fuel_g_per_cycle"]) for r in rows if r["pareto"])
+    if par:
+        ax.plot(*zip(*par), color="k", lw=0.8, ls="--", label="Pareto set (diamonds)")
+        ax.legend(fontsize=8)
+    ax.set_xlabel("cycle time [s]")
+    ax.set_ylabel("fuel per cycle [g]")
+    ax.grid(alpha=0.3)
+    ax.set_title(_title(summary, "fuel against productivity"), fontsize=9)
+    return save_png(fig, path)
+
+
+ENGINE_TERMS = ("wall_heat", "exhaust", "manifold_heat", "gas_content_change", "friction")
+HYD_TERMS = ("kinetic_change", "pump_loss", "pilot", "oil_storage", "margin_loss")
+
+
+def energy_figure(ds, path, summary: dict) -> Path:
+    """The energy account per run as stacked bars [kJ]: engine losses by kind, shaft and pump losses, margin loss,
+    compensator throttling per section (hatched) and load work per section; the fuel energy as a marker."""
+    terms = [str(t) for t in ds.term.values]
+    order = [t for t in (*ENGINE_TERMS, *HYD_TERMS) if t in terms]
+    order += sorted(t for t in terms if t.startswith("compensator_"))
+    order += sorted(t for t in terms if t.startswith("load_"))
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * ds.sizes["run"] + 3), 6))
+    x = np.arange(ds.sizes["run"])
+    cmap = plt.get_cmap("tab20")
+    bottom_pos = np.zeros(x.size)
+    bottom_neg = np.zeros(x.size)
+    for j, t in enumerate(order):
+        v = ds.energy_J.sel(term=t).values / 1e3
+        pos = np.where(v > 0, v, 0.0)
+        neg = np.where(v < 0, v, 0.0)
+        hatch = "//" if t.startswith("compensator_") else None
+        ax.bar(x, pos, bottom=bottom_pos, color=cmap(j % 20), label=t.replace("_", " "), hatch=hatch,
+               edgecolor="white", lw=0.3)
+        ax.bar(x, neg, bottom=bottom_neg, color=cmap(j % 20), hatch=hatch, edgecolor="white", lw=0.3)
+        bottom_pos += pos
+        bottom_neg += neg
+    ax.scatter(x, ds.energy_J.sel(term="fuel").values / 1e3, marker="_", s=600, color="k", zorder=4,
+               label="fuel energy")
+    ax.set_xticks(x, [str(s) for s in ds.strategy.values], rotation=20, ha="right", fontsize=7)
+    ax.set_ylabel("energy over the run [kJ]")
+    ax.legend(fontsize=6, ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.grid(alpha=0.3, axis="y")
+    ax.set_title(_title(summary, "energy account from fuel to load work"), fontsize=9)
+    return save_png(fig, path)
