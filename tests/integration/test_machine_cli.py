@@ -10,7 +10,7 @@ import pytest
 
 import mobilecosim
 
-COMMANDS = [("simulate",), ("study", "steady-map"), ("study", "sensitivity"), ("governor", "tune"), ("governor", "check"),
+COMMANDS = [("simulate",), ("study", "steady-map"), ("study", "sensitivity"), ("study", "cycle"), ("governor", "tune"), ("governor", "check"),
             ("engine", "full-load"), ("engine", "point"), ("engine", "part-load"), ("engine", "calibrate"),
             ("engine", "report"),
             ("pump", "steady"), ("pump", "maps"), ("pump", "check"), ("pump", "max-flow"), ("pump", "fit-pact"),

@@ -59,6 +59,9 @@ def _points(v) -> list[tuple[float, float]]:
 
 
 def _profile_check(v, lo: float, hi: float, what: str):
+    from mobilecosim.units import unit_of_key
+
+    u = f" {unit_of_key(what)}" if unit_of_key(what) else ""
     pts = _points(v)
     if not pts:
         raise ValueError(f"{what}: empty profile")
@@ -68,7 +71,7 @@ def _profile_check(v, lo: float, hi: float, what: str):
     for t, x in pts:
         if not np.isfinite(x) or not (lo <= x <= hi):
             at = f" at t={t:g} s" if len(pts) > 1 else ""
-            raise ValueError(f"{what}={x:g}{at} is out of range: allowed [{lo:g}, {hi:g}]")
+            raise ValueError(f"{what}={x:g}{u}{at} is out of range: allowed [{lo:g}, {hi:g}]{u}")
     return v
 
 
@@ -107,7 +110,7 @@ class Motion(BaseModel):
     flow_l_min: Profile | None = Field(default=None, description="demanded section flow [l/min]")
     lever_1: Profile | None = Field(default=None, description="lever command, fraction of full travel")
     p_bar: Profile = Field(description="load pressure of the actuator [bar]")
-    volume_l: float | None = Field(default=None, gt=0.0, le=1000.0,
+    volume_l: float | None = Field(default=None, gt=0.0, le=1000.0, json_schema_extra={"unit": "l"},
                                    description="volume to deliver (a cylinder stroke) [l]; ends the segment")
 
     @field_validator("flow_l_min")
@@ -154,23 +157,23 @@ class Segment(BaseModel):
         vols = [a for a, m in self.actuators.items() if m.volume_l is not None]
         if self.idle:
             if self.actuators or self.table:
-                raise ValueError(f"segment '{self.name}': an idle segment has no actuators")
+                raise ValueError("an idle segment has no actuators")
             if self.duration_s is None:
-                raise ValueError(f"segment '{self.name}': an idle segment needs duration_s")
+                raise ValueError("an idle segment needs duration_s")
         elif not self.actuators:
-            raise ValueError(f"segment '{self.name}': no actuators (write idle: true for a pause)")
+            raise ValueError("no actuators (write idle: true for a pause)")
         if vols and self.duration_s is not None:
-            raise ValueError(f"segment '{self.name}': give either duration_s or volumes ({', '.join(vols)}), "
+            raise ValueError(f"give either duration_s or volumes ({', '.join(vols)}), "
                              f"not both")
         if not vols and self.duration_s is None:
-            raise ValueError(f"segment '{self.name}': give duration_s or a volume_l for at least one actuator")
+            raise ValueError("give duration_s or a volume_l for at least one actuator")
         if vols and self.start_s is not None:
-            raise ValueError(f"segment '{self.name}': start_s is for time-given segments (a volume-given "
+            raise ValueError(f"start_s is for time-given segments (a volume-given "
                              f"segment's duration is a result)")
         if self.duration_s is not None:
             for a, m in self.actuators.items():
                 if m.last_time_s() > self.duration_s + TIME_TOL_S:
-                    raise ValueError(f"segment '{self.name}', actuator '{a}': profile point at "
+                    raise ValueError(f"actuator '{a}': profile point at "
                                      f"t={m.last_time_s():g} s beyond the segment's duration_s={self.duration_s:g} s")
         return self
 
@@ -310,6 +313,16 @@ class Cycle(BaseModel):
         """Validate a mapping (CSV tables are read from ``base_dir``); InputError naming what is wrong."""
         if isinstance(d, dict) and isinstance(d.get("segments"), list):
             d = {**d, "segments": [_expand_table(s, base_dir, origin) for s in d["segments"]]}
+            # each segment and motion first, so that a message names the segment and the actuator
+            for i, seg in enumerate(d["segments"]):
+                if not isinstance(seg, dict):
+                    continue
+                where = f"cycle {origin}: segment '{seg.get('name', f'#{i + 1}')}'"
+                acts = seg.get("actuators")
+                if isinstance(acts, dict):
+                    for a, m in acts.items():
+                        validate_mapping(Motion, m, f"{where}, actuator '{a}'")
+                validate_mapping(Segment, seg, where)
         cyc = validate_mapping(cls, d, f"cycle {origin}")
         cyc._origin = origin
         return cyc

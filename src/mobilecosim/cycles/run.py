@@ -255,7 +255,7 @@ def account_from(bal: dict, sec: dict) -> dict:
     return acc
 
 
-TRACE_VARS = ("speed_rpm", "target_speed_rpm", "p_delivery_bar", "p_load_bar", "margin_bar", "flow_l_min",
+TRACE_VARS = ("speed_rpm", "target_speed_rpm", "fuel_mg_per_cycle", "p_delivery_bar", "p_load_bar", "margin_bar", "flow_l_min",
               "pump_flow_l_min", "fuel_rate_g_s", "pump_torque_Nm", "engine_torque_Nm", "rack_1",
               "swash_fraction_1", "shaft_power_kW")
 
