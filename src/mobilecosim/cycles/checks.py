@@ -145,7 +145,8 @@ def auto_idle_check(system, cycle=None, *, dial_rpm: float = 2200.0, idle_rpm: f
     implied = sum(_deficit_time_s(ai.traces, system, s["t_start_s"], s["t_end_s"]) for s in exits)
     implied_const = sum(_deficit_time_s(const.traces, system, s2["t_start_s"], s2["t_end_s"])
                         for s2 in (const.segments[s["index"]] for s in exits))
-    lost = ai.summary["run_time_s"] - const.summary["run_time_s"]
+    # time lost: the segments after the idle exits last longer (interpolated ends, not the 10 ms exchange grid)
+    lost = sum(s["duration_s"] - const.segments[s["index"]]["duration_s"] for s in exits)
     n = max(len(exits), 1)
     return {"cycle": cyc.name, "strategy": spec, "idle_exits": len(exits),
             "fuel_constant_g": const.summary["fuel_g_total"], "fuel_auto_idle_g": ai.summary["fuel_g_total"],

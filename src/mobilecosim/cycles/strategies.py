@@ -328,7 +328,9 @@ def parse_strategy(spec) -> Strategy:
     if not isinstance(spec, str) or not spec.strip():
         raise InputError(f"strategy {spec!r}: expected NAME[:PARAMS], a Strategy or a callable")
     name, items = _split_spec(spec)
-    first = next(iter(_params_of(SHIPPED[name]))) if name in SHIPPED and _params_of(SHIPPED[name]) else None
+    if name not in SHIPPED:
+        return _build(spec, name, {})     # the one-line error naming the shipped strategies
+    first = next(iter(_params_of(SHIPPED[name])), None)
     values: dict[str, float] = {}
     for k, vs in items:
         key = k if k is not None else first

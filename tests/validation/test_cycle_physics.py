@@ -1,0 +1,61 @@
+"""Cycle runs against figures independent of them (issue 9 acceptance, short cycles; docs/cycles.md)."""
+
+import pytest
+
+import mobilecosim as mc
+from mobilecosim.cycles import checks, run_cycle
+from mobilecosim.cycles.strategies import DEFAULT_STRATEGIES
+
+# the coupled model's own energy bookkeeping closes to about 1e-2 % on a transient (tests/integration); the
+# account of a cycle run adds the valve block's sections, which must sum to the circuit's load work exactly
+ACCOUNT_TOL_PCT = 1.0             # issue 9: the account closes to 1 % of the fuel energy
+VALVE_BLOCK_LINK_TOL_PCT = 1e-9   # a sum of the same per-tick products in another order (round-off only)
+
+
+@pytest.fixture(scope="module")
+def system():
+    return mc.load_machine().system()
+
+
+def test_constant_strategy_reproduces_the_steady_study(system):
+    """Long constant segments at 1800 r/min against the simulated steady evaluator (coupled model to a verified
+    steady state, the steady study's path) at the same (p_LS, Q, speed): within 1 % (issue 9). Measured 0.01 %."""
+    r = checks.steady_fuel_check(system)
+    assert len(r["points"]) == 3
+    assert r["max_abs_error_pct"] < 1.0, r
+
+
+def test_flow_limited_segment_lasts_longer_by_the_delivered_flow_ratio(system):
+    """150 l/min asked at 1200 r/min (full displacement gives about 99 l/min) against 2200 r/min (served): the
+    20 l stroke lasts longer by the ratio of the steady delivered flows, within 2 % (issue 9). Measured -1.1 %
+    (the swash plate's stroke-up at the start of the segment costs both runs alike, a larger share at 2200)."""
+    r = checks.flow_limited_duration_check(system)
+    assert r["full_displacement_flow_low_l_min"] < r["flow_demand_l_min"] < r["delivered_flow_high_l_min"] + 1.0
+    assert abs(r["error_pct"]) < 2.0, r
+
+
+def test_auto_idle_saves_fuel_and_costs_time_that_grows_with_its_return_time(system):
+    """Dig, 8 s idle, dig: auto-idle (4 s delay, 1000 r/min) burns less than the dial speed held, and the second
+    dig lasts longer, by less than the return time it is set to, more with a slower return."""
+    slow = checks.auto_idle_check(system, return_rpm_s=500.0)     # 2.4 s back from idle
+    fast = checks.auto_idle_check(system, return_rpm_s=2000.0)    # 0.6 s
+    for r in (slow, fast):
+        assert r["idle_exits"] == 1
+        assert r["fuel_saving_pct"] > 0.0
+        assert 0.0 < r["time_lost_per_exit_s"] < r["return_time_set_s"]
+    assert slow["time_lost_per_exit_s"] > fast["time_lost_per_exit_s"]
+    assert slow["fuel_saving_pct"] > fast["fuel_saving_pct"]      # longer at low speed
+
+
+def test_energy_account_closes_on_dig_dump_for_every_shipped_strategy(system):
+    for spec in DEFAULT_STRATEGIES:
+        run = run_cycle("dig_dump", spec, system=system)
+        s, a = run.summary, run.account
+        assert s["completed"], (spec, s["event"])
+        assert a["closure_error_pct"] < ACCOUNT_TOL_PCT, (spec, a)
+        assert a["valve_block_link_error_pct"] < VALVE_BLOCK_LINK_TOL_PCT, (spec, a)
+        # every section's compensator throttles a non-negative power: p_L is the highest section pressure
+        assert all(a[k] >= 0.0 for k in a if k.startswith("compensator_")), (spec, a)
+        # the volume strokes were delivered (volume-given segments wait for them)
+        assert s["volume_missed_l"] == 0.0
+        assert s["volume_delivered_by_actuator_l"]["arm"] >= 8.25    # at least the dig stroke
