@@ -11,6 +11,8 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 
 :class:`Machine`, :func:`load_machine`, :func:`available_machines`, :class:`Engine`, :class:`Circuit`,
 :class:`CoupledSystem`, :class:`Scenario`, :class:`StudyConfig`, :func:`run_steady_map`, :func:`run_sensitivity`, :func:`load_set`,
+:func:`load_cycle`, :func:`available_cycles`, :func:`run_cycle`, :func:`run_cycle_study`, :class:`AntiStall`,
+:class:`StrategyInputs`,
 :class:`DataSheet`; errors :class:`MobilecosimError`, :class:`ParameterError`, :class:`InputError`,
 :class:`SimulationError`.
 """
@@ -39,6 +41,12 @@ _LAZY = {
     "run_steady_map": "mobilecosim.studies.steady_map",
     "run_sensitivity": "mobilecosim.studies.sensitivity",
     "load_set": "mobilecosim.params.schema",
+    "load_cycle": "mobilecosim.cycles",
+    "available_cycles": "mobilecosim.cycles",
+    "run_cycle": "mobilecosim.cycles",
+    "run_cycle_study": "mobilecosim.cycles.study",
+    "AntiStall": "mobilecosim.cycles",
+    "StrategyInputs": "mobilecosim.cycles",
 }
 
 __all__ = ["__version__", "MobilecosimError", "ParameterError", "InputError", "SimulationError", *_LAZY]

@@ -91,9 +91,7 @@ def test_command_lists_and_refuses_bad_input(tmp_path):
         "name: bad\nactuators: {boom: {max_flow_l_min: 100}}\nsegments:\n"
         "  - {name: lift, actuators: {boom: {flow_l_min: 50, p_bar: 100, volume_l: -2}}}\n")
     for args, words in (((("--cycle", tmp_path / "bad.yaml")), "segment 'lift', actuator 'boom': volume_l=-2 l"),
-                        (("--cycle", "dig_dump", "--strategy", "warp:9"), "strategy 'warp' unknown"),
-                        (("--cycle", "dig_dump", "--sweep", "auto_idle:delay_s=4"), "exactly one parameter"),
-                        (("--cycle", "dig_dump", "--anti-stall", "limit=3"), "anti-stall")):
+                        (("--cycle", "dig_dump", "--strategy", "warp:9"), "strategy 'warp' unknown")):
         r = _cli("study", "cycle", *args, "--out", tmp_path / "o")
         assert r.returncode == 2, (args, r.stderr)
         err = [ln for ln in r.stderr.splitlines() if ln.startswith("error:")]

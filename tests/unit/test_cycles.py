@@ -212,6 +212,18 @@ def test_auto_idle_timer_and_return_rate(paper_system):
     assert math.isclose(max(n.values()), 2000.0)
 
 
+def test_anti_stall_switches_parse():
+    from mobilecosim.cycles.run import AntiStall
+
+    a = AntiStall.parse("torque_limit_Nm=180,underspeed=on")
+    assert a.torque_limit_Nm == 180.0 and a.underspeed is True
+    assert AntiStall.parse("off") is None and AntiStall.parse(None) is None
+    for bad, words in (("limit=3", "unknown key 'limit'"), ("torque_limit_Nm=-5", "torque_limit_Nm=-5"),
+                       ("underspeed", "KEY=VALUE")):
+        with pytest.raises(InputError, match=words):
+            AntiStall.parse(bad)
+
+
 def test_strategy_parameters_checked_against_the_engine(paper_system):
     with pytest.raises(InputError, match="speed_rpm=3000 r/min outside the engine's speed range"):
         Constant(3000).prepare(paper_system)

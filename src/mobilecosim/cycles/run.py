@@ -61,7 +61,10 @@ class AntiStall(BaseModel):
                     raise InputError(f"anti-stall '{spec}': write KEY=VALUE,... (torque_limit_Nm, power_limit_kW, "
                                      f"underspeed=on|off)")
                 v = v.strip()
-                d[k.strip()] = {"on": True, "off": False}.get(v.lower(), v)
+                try:
+                    d[k.strip()] = float(v)
+                except ValueError:
+                    d[k.strip()] = {"on": True, "off": False}.get(v.lower(), v)
             spec = d
         return validate_mapping(cls, spec, "anti-stall")
 
