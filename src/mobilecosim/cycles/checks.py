@@ -158,3 +158,30 @@ def auto_idle_check(system, cycle=None, *, dial_rpm: float = 2200.0, idle_rpm: f
                                             ai.summary["energy_balance_error_pct"])}
 
 
+
+
+def load_step_cycle(p_bar: float = 250.0, low_l_min: float = 30.0, high_l_min: float = 180.0,
+                    volume_l: float = 4.0) -> Cycle:
+    """A light second at ``low_l_min``, then a stroke asking ``high_l_min`` at ``p_bar`` (the anti-stall step of
+    scenarios/anti_stall_step.yaml as a cycle: levers applied at once)."""
+    return Cycle.from_dict({
+        "name": "load_step", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0},
+        "actuators": {"a": {"max_flow_l_min": 200.0}},
+        "segments": [{"name": "light", "duration_s": 1.0, "actuators": {"a": {"flow_l_min": low_l_min,
+                                                                            "p_bar": p_bar}}},
+                     {"name": "step", "actuators": {"a": {"flow_l_min": high_l_min, "p_bar": p_bar,
+                                                          "volume_l": volume_l}}}]}, origin="load_step")
+
+
+def anti_stall_check(system, speed_rpm: float = 1200.0, torque_limit_Nm: float = 200.0) -> dict:
+    """The load step of :func:`load_step_cycle` at constant ``speed_rpm``: without anti-stall, with the
+    under-speed cut on, with the torque limiter at ``torque_limit_Nm``: stall events, lowest speed, cycle time."""
+    cyc = load_step_cycle()
+    out = {}
+    for key, asl in (("off", None), ("underspeed", "underspeed=on"),
+                     ("torque_limiter", f"torque_limit_Nm={torque_limit_Nm:g}")):
+        s = run_cycle(cyc, f"constant:{speed_rpm:g}", system=system, anti_stall=asl).summary
+        out[key] = {k: s[k] for k in ("completed", "stall_events", "min_speed_rpm", "cycle_time_s",
+                                      "fuel_g_per_cycle", "energy_balance_error_pct")}
+        out[key]["event"] = s["event"]["message"] if s["event"] else None
+    return out
