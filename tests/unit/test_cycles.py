@@ -138,7 +138,7 @@ def _drive(cyc, fraction, t_end=60.0):
 
 
 def test_operator_volume_segment_lasts_longer_when_the_pump_delivers_less():
-    cyc = Cycle.from_dict({**BASE, "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0}})
+    cyc = Cycle.from_dict({**BASE, "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0}})
     full, half = _drive(cyc, 1.0), _drive(cyc, 0.5)
     d_full, d_half = full.records[0].duration_s, half.records[0].duration_s
     # 2 l at 60 l/min = 2 s; at half the flow 4 s (the end is interpolated inside the 10 ms period)
@@ -148,11 +148,23 @@ def test_operator_volume_segment_lasts_longer_when_the_pump_delivers_less():
     assert half.records[0].missed_m3()["boom"] == 0.0
 
 
+def test_operator_releases_ahead_of_the_stroke_end():
+    """Released at 4 /s of 100 l/min: the flow falls from 60 l/min to zero in 0.15 s; the release starts so that
+    its flow completes the 2 l (within one 10 ms period of flow): the stroke lasts V/Q + t_rel/2."""
+    cyc = Cycle.from_dict({**BASE, "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0,
+                                                "lever_release_1_s": 4.0}})
+    op = _drive(cyc, 1.0)
+    r = op.records[0]
+    q = 60 * L_MIN_M3_S
+    assert r.delivered_m3["boom"] == pytest.approx(2e-3, abs=q * 0.01)
+    assert r.duration_s == pytest.approx(2e-3 / q + 0.5 * 0.15, abs=0.02)
+
+
 def test_operator_time_segment_keeps_its_clock_and_records_the_missed_volume():
     cyc = Cycle.from_dict(_with_segments(
         {"name": "t", "duration_s": 3.0, "actuators": {"boom": {"flow_l_min": 60, "p_bar": 80},
                                                        "arm": {"flow_l_min": 30, "p_bar": 120}}},
-        operator={"reaction_time_s": 0.5, "lever_ramp_1_s": 1000.0}))
+        operator={"reaction_time_s": 0.5, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0}))
     op = _drive(cyc, 0.6)
     r = op.records[0]
     assert r.duration_s == pytest.approx(3.0, abs=0.011)

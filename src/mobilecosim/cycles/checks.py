@@ -31,7 +31,7 @@ STEADY_WINDOW_S = 1.0       # mean over the last second of each segment (after t
 def steady_cycle(points=STEADY_POINTS, segment_s: float = STEADY_SEGMENT_S) -> Cycle:
     """A cycle of long constant time-given segments, one actuator, levers applied at once (very fast ramp)."""
     return Cycle.from_dict({
-        "name": "steady_points", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0},
+        "name": "steady_points", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
         "actuators": {"a": {"max_flow_l_min": 200.0}},
         "segments": [{"name": f"p{p:g}_q{q:g}", "duration_s": segment_s, "actuators": {"a": {"flow_l_min": q,
                                                                                            "p_bar": p}}}
@@ -71,7 +71,7 @@ def steady_fuel_check(system, speed_rpm: float = 1800.0, points=STEADY_POINTS) -
 def flow_limited_cycle(flow_l_min: float = 150.0, p_bar: float = 50.0, volume_l: float = 20.0) -> Cycle:
     """One volume-given segment (levers applied at once) of ``flow_l_min`` at ``p_bar``."""
     return Cycle.from_dict({
-        "name": "flow_limited", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0},
+        "name": "flow_limited", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
         "actuators": {"a": {"max_flow_l_min": 200.0}},
         "segments": [{"name": "stroke", "actuators": {"a": {"flow_l_min": flow_l_min, "p_bar": p_bar,
                                                             "volume_l": volume_l}}}]}, origin="flow_limited")
@@ -165,7 +165,7 @@ def load_step_cycle(p_bar: float = 250.0, low_l_min: float = 30.0, high_l_min: f
     """A light second at ``low_l_min``, then a stroke asking ``high_l_min`` at ``p_bar`` (the anti-stall step of
     scenarios/anti_stall_step.yaml as a cycle: levers applied at once)."""
     return Cycle.from_dict({
-        "name": "load_step", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0},
+        "name": "load_step", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
         "actuators": {"a": {"max_flow_l_min": 200.0}},
         "segments": [{"name": "light", "duration_s": 1.0, "actuators": {"a": {"flow_l_min": low_l_min,
                                                                             "p_bar": p_bar}}},

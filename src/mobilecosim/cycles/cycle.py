@@ -190,6 +190,8 @@ class OperatorSpec(BaseModel):
                                    description="levers in neutral between the end of a segment and the next [s]")
     lever_ramp_1_s: float = Field(default=4.0, gt=0.0, le=1000.0,
                                   description="lever travel per second when a lever is applied [1/s]")
+    lever_release_1_s: float = Field(default=4.0, gt=0.0, le=1000.0,
+                                     description="lever travel per second when a lever is released [1/s]")
     period_s: float = Field(default=0.01, gt=0.0, le=0.1, description="operator sampling period [s]")
 
 

@@ -19,8 +19,13 @@ sections by the shares it held, and advances its segment logic:
 - a volume-given segment ends when every actuator with a volume has delivered it (that section's flow stops at the
   stroke end); its duration is a result;
 - a time-given segment keeps its clock; the volume its levers asked for and did not get is recorded as missed;
-- levers are applied at the ramp rate (lever travel per second), released at once; between segments the levers
-  are in neutral for the reaction time.
+- levers are applied at the ramp rate and released at the release rate (lever travel per second); an actuator
+  with a volume is released ahead of its end so that the flow of the release completes the volume (the operator
+  slows the cylinder before its end of stroke): the release starts when the remaining volume is at most the
+  section's delivered flow times (half the release time + one period); the actuator is done when its volume is
+  delivered or its lever is back in neutral. Levers not used by the next segment are released during the
+  reaction time (a lever let go at once would close the valve in a tick: with no relief valve in the circuit the
+  delivery pressure would overshoot the compensator's setting by hundreds of bar).
 """
 
 from __future__ import annotations
@@ -87,6 +92,7 @@ class Operator(ExternalBlock):
         self.record = ("segment_1", *(f"demand_{a}_m3_s" for a in self.acts), *(f"p_{a}_Pa" for a in self.acts))
         self.segments: list[Segment] = cycle.flat_segments()
         self.ramp = cycle.operator.lever_ramp_1_s
+        self.release = cycle.operator.lever_release_1_s
         self.reaction = cycle.operator.reaction_time_s
         self.reset()
 
@@ -100,6 +106,8 @@ class Operator(ExternalBlock):
         self.p = {a: 0.0 for a in self.acts}
         self.v_prev = 0.0
         self.done_acts: set[str] = set()
+        self.releasing: set[str] = set()
+        self.q_del = {a: 0.0 for a in self.acts}      # delivered section flow over the last interval [m^3/s]
         self.records: list[SegmentRecord] = []
         self.delivered_total = {a: 0.0 for a in self.acts}
         self.commanded_total = {a: 0.0 for a in self.acts}
@@ -120,12 +128,10 @@ class Operator(ExternalBlock):
         self.records.append(rec)
         self.phase, self.t_seg0 = "seg", t
         self.done_acts = set()
+        self.releasing = set()
 
     def _close(self, t: float) -> None:
         self.records[-1].t_end_s = t
-        for a in self.acts:
-            self.cmd[a] = 0.0     # levers released
-            self.p[a] = 0.0
         self.i_seg += 1
         if self.i_seg >= len(self.segments):
             self.phase, self.done = "done", True
@@ -144,15 +150,20 @@ class Operator(ExternalBlock):
             dva = dv * share
             self.delivered_total[a] += dva
             self.commanded_total[a] += self.cmd[a] * dt
+            self.q_del[a] = dva / dt if dt > 0.0 else 0.0
             if rec is not None and a in rec.delivered_m3:
                 before = rec.delivered_m3[a]
                 rec.delivered_m3[a] = before + dva
                 rec.commanded_m3[a] += self.cmd[a] * dt
                 target = rec.target_m3.get(a)
-                if target is not None and a not in self.done_acts and rec.delivered_m3[a] >= target:
-                    self.done_acts.add(a)
-                    frac = (target - before) / dva if dva > 0.0 else 1.0
-                    rec.t_end_interp_s = self.t_last + frac * dt     # the last one reached sets the end
+                if target is not None and a not in self.done_acts:
+                    if rec.delivered_m3[a] >= target:
+                        self.done_acts.add(a)
+                        frac = (target - before) / dva if dva > 0.0 else 1.0
+                        rec.t_end_interp_s = self.t_last + frac * dt     # the last one reached sets the end
+                    elif a in self.releasing and self.cmd[a] <= 0.0:
+                        self.done_acts.add(a)                            # lever back in neutral
+                        rec.t_end_interp_s = t
 
     def _advance(self, t: float) -> None:
         if self.phase == "react" and t >= self.t_react_end - CLOCK_TOL_PERIODS * self.period_s:
@@ -169,21 +180,35 @@ class Operator(ExternalBlock):
         if self.phase == "react" and self.reaction <= 0.0:
             self._open(t)
 
+    def _release_step(self, a: str) -> float:
+        return self.release * self.cycle.actuators[a].max_flow_l_min * L_MIN_M3_S * self.period_s
+
     def _command(self, t: float) -> None:
-        """Lever targets of the running segment, applied at the ramp rate (released at once)."""
-        if self.phase != "seg":
-            return
-        seg = self.segments[self.i_seg]
+        """Lever targets of the running segment, applied at the ramp rate, released at the release rate."""
+        seg = self.segments[self.i_seg] if self.phase == "seg" else None
         ts = t - self.t_seg0
         for a in self.acts:
-            m = seg.actuators.get(a)
-            if m is None or a in self.done_acts:
-                self.cmd[a], self.p[a] = 0.0, 0.0
+            m = seg.actuators.get(a) if seg is not None else None
+            if m is None or a in self.done_acts or a in self.releasing:
+                self.cmd[a] = max(self.cmd[a] - self._release_step(a), 0.0)
+                if self.cmd[a] <= 0.0:
+                    self.p[a] = 0.0
                 continue
             q_target = self.cycle.flow_m3_s(a, m, ts)
             step = self.ramp * self.cycle.actuators[a].max_flow_l_min * L_MIN_M3_S * self.period_s
-            self.cmd[a] = min(q_target, self.cmd[a] + step)
+            if q_target >= self.cmd[a]:
+                self.cmd[a] = min(q_target, self.cmd[a] + step)
+            else:
+                self.cmd[a] = max(q_target, self.cmd[a] - self._release_step(a))
             self.p[a] = profile_value(m.p_bar, ts) * BAR_PA
+            if m.volume_l is not None:
+                # release ahead of the end: the flow of the release (about half the delivered flow over the
+                # release time) and one period before it acts complete the volume
+                rec = self.records[-1]
+                remaining = rec.target_m3[a] - rec.delivered_m3.get(a, 0.0)
+                t_rel = self.cmd[a] / (self._release_step(a) / self.period_s)
+                if remaining <= self.q_del[a] * (0.5 * t_rel + self.period_s):
+                    self.releasing.add(a)
 
     def _outputs(self) -> dict[str, float]:
         moving = [self.p[a] for a in self.acts if self.cmd[a] > 0.0]
@@ -206,7 +231,8 @@ class Operator(ExternalBlock):
         if self.phase != "done":
             self._account(v - self.v_prev, t_s)
             self._advance(t_s)
-            self._command(t_s)
+            if self.phase != "done":
+                self._command(t_s)
         self.v_prev, self.t_last = v, t_s
         return self._outputs()
 

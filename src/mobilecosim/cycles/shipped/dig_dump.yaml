@@ -11,7 +11,7 @@ assumptions:
   - "cylinder volumes (arm 8.25 l, boom 6 l, bucket 2.7 l, swing 3.3-3.9 l of motor displacement) assumed from typical 5-8 t machines (arm cylinder about 90 mm x 850 mm = 5.4 l plus hoses); no public trace of p(t), Q(t) exists (reference/cycles.md)"
   - "load pressures assumed: digging 150 bar, boom up 130 bar, swing 100 bar, dump 50-60 bar, boom down 30 bar; below the 280 bar cut-off and sized so that the hydraulic power (at most about 36 kW at the pump outlet) fits the 46 kW engine at rated speed"
   - "section flows at full lever assumed: arm, boom 100-120 l/min, bucket, swing 80 l/min (the 185 l/min pump at 2200 r/min shared by two moving sections)"
-  - "operator: 0.3 s between motions, levers to full travel in 0.25 s (assumed)"
+  - "operator: 0.3 s between motions, levers to full travel and back in 0.25 s (assumed)"
 repetitions: 1
 operator: {reaction_time_s: 0.3, lever_ramp_1_s: 4.0}
 actuators:
