@@ -153,14 +153,16 @@ def cycle(cycle_: str = typer.Option(None, "--cycle", help="cycle: shipped name 
         ds, summ = run_cycle_study(cycle_, strategy or (), out, machine=m, sweep=sweep, anti_stall=anti_stall,
                                    workers=workers, scheduler=scheduler,
                                    progress=lambda done, total: prog.update(task, completed=done, total=total))
-    keys = ("strategy", "fuel_g_per_cycle", "cycle_time_s", "fuel_g_per_h", "cycles_per_h", "fuel_vs_reference_pct",
-            "cycle_time_vs_reference_pct", "min_speed_rpm", "max_droop_rpm", "stall_events", "volume_missed_l",
-            "margin_short_time_s", "energy_balance_error_pct", "pareto", "completed")
     if as_json:
         emit_json({"cycle": summ["cycle"], "machine": summ["machine"], "reference_strategy":
                    summ["reference_strategy"], "anti_stall": summ["anti_stall"], "sweep": summ["sweep"],
                    "runs": summ["table"], "outputs": summ["outputs"], "timing": summ["timing"]})
         return
-    print_table([{k: r.get(k) for k in keys} for r in summ["table"]],
-                title=f"cycle {summ['cycle']}, machine {summ['machine']}, reference {summ['reference_strategy']}")
+    cols = (("strategy", "strategy"), ("fuel_g_per_cycle", "g/cycle"), ("cycle_time_s", "cycle s"),
+            ("fuel_g_per_h", "g/h"), ("fuel_vs_reference_pct", "fuel %"), ("cycle_time_vs_reference_pct", "time %"),
+            ("min_speed_rpm", "min r/min"), ("stall_events", "stalls"), ("volume_missed_l", "missed l"),
+            ("energy_balance_error_pct", "balance %"), ("pareto", "Pareto"), ("completed", "done"))
+    print_table([{label: r.get(k) for k, label in cols} for r in summ["table"]],
+                title=f"cycle {summ['cycle']}, machine {summ['machine']}, against {summ['reference_strategy']} "
+                      f"(fuel %, time %)")
     typer.echo(f"written: {summ['outputs']['netcdf']}, {summ['outputs']['report']}")

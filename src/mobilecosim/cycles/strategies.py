@@ -273,6 +273,27 @@ def _params_of(cls) -> dict[str, float]:
     return {k: p.default for k, p in sig.parameters.items() if k != "self"}
 
 
+def short_label(spec: str) -> str:
+    """``spec`` without the parameters at their defaults but the first (``auto_idle:speed_rpm=2200,delay_s=2`` for
+    a full auto_idle spec), for figures; a spec that is not a shipped strategy's is returned as it is."""
+    name, _, rest = spec.partition(":")
+    cls = SHIPPED.get(name)
+    if cls is None or not rest:
+        return spec
+    defaults = _params_of(cls)
+    first = next(iter(defaults), None)
+    keep = []
+    for tok in rest.split(","):
+        k, _, v = tok.partition("=")
+        try:
+            same = k != first and k in defaults and float(v) == float(defaults[k])
+        except ValueError:
+            same = False
+        if not same:
+            keep.append(tok)
+    return name + (":" + ",".join(keep) if keep else "")
+
+
 def strategy_listing() -> list[dict]:
     """Shipped strategies with their parameters and defaults (for ``--list``)."""
     return [{"name": n, "parameters": _params_of(c), "description": " ".join((c.__doc__ or "").split())}

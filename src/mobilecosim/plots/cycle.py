@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from mobilecosim.cycles.strategies import short_label  # noqa: E402
 from mobilecosim.plots._common import save_png  # noqa: E402
 
 
@@ -23,7 +24,7 @@ def traces_figure(runs: list[dict], path, summary: dict) -> Path:
     strategy."""
     fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
     for i, r in enumerate(runs):
-        tr, lab, c = r["traces"], r["summary"]["strategy"], f"C{i % 10}"
+        tr, lab, c = r["traces"], short_label(r["summary"]["strategy"]), f"C{i % 10}"
         t = tr.time_s.values
         axes[0].plot(t, tr.speed_rpm.values, color=c, lw=1.0, label=lab)
         axes[0].plot(t, tr.target_speed_rpm.values, color=c, lw=0.7, ls="--")
@@ -40,7 +41,7 @@ def traces_figure(runs: list[dict], path, summary: dict) -> Path:
     axes[2].set_ylabel("flow [l/min]\n(delivered; dashed: demand)")
     axes[3].set_ylabel("fuel rate [g/s]\n(0.1 s mean)")
     axes[3].set_xlabel("time [s]")
-    axes[0].legend(fontsize=7, loc="lower right")
+    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].set_title(_title(summary, "traces per strategy"), fontsize=9)
@@ -57,7 +58,7 @@ def tradeoff_figure(summary: dict, path) -> Path:
         ax.scatter(r["cycle_time_s"], r["fuel_g_per_cycle"], s=70 if r["pareto"] else 35,
                    facecolors=f"C{i % 10}" if ok else "none", edgecolors=f"C{i % 10}",
                    marker="D" if r["pareto"] else "o", zorder=3)
-        ax.annotate(r["strategy"], (r["cycle_time_s"], r["fuel_g_per_cycle"]), fontsize=7,
+        ax.annotate(short_label(r["strategy"]), (r["cycle_time_s"], r["fuel_g_per_cycle"]), fontsize=7,
                     xytext=(4, 4), textcoords="offset points")
     par = sorted((r["cycle_time_s"], r["fuel_g_per_cycle"]) for r in rows if r["pareto"])
     if par:
@@ -98,7 +99,7 @@ def energy_figure(ds, path, summary: dict) -> Path:
         bottom_neg += neg
     ax.scatter(x, ds.energy_J.sel(term="fuel").values / 1e3, marker="_", s=600, color="k", zorder=4,
                label="fuel energy")
-    ax.set_xticks(x, [str(s) for s in ds.strategy.values], rotation=20, ha="right", fontsize=7)
+    ax.set_xticks(x, [short_label(str(s)) for s in ds.strategy.values], rotation=20, ha="right", fontsize=7)
     ax.set_ylabel("energy over the run [kJ]")
     ax.legend(fontsize=6, ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3, axis="y")
