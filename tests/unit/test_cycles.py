@@ -8,7 +8,7 @@ import pytest
 from mobilecosim.cycles.cycle import Cycle, available_cycles, load_cycle, profile_integral
 from mobilecosim.cycles.operator import Operator
 from mobilecosim.cycles.strategies import (AutoIdle, CallableStrategy, Constant, StrategyInputs, parse_strategy,
-                                           parse_sweep, strategy_listing)
+                                           parse_sweep, short_label, strategy_listing)
 from mobilecosim.errors import InputError
 from mobilecosim.units import L_MIN_M3_S, RPM_RAD_S
 
@@ -204,6 +204,7 @@ def test_strategy_specs():
     with pytest.raises(InputError, match="exactly one parameter with several values"):
         parse_sweep("auto_idle:delay_s=2")
     assert isinstance(parse_strategy(lambda inp: 200.0), CallableStrategy)
+    assert short_label(runs[0].spec) == "auto_idle:speed_rpm=2200,idle_rpm=1100,delay_s=2"
     assert {d["name"] for d in strategy_listing()} == {"constant", "eco", "auto_idle", "map_based", "feed_forward"}
 
 
