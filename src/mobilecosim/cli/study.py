@@ -162,7 +162,10 @@ def cycle(cycle_: str = typer.Option(None, "--cycle", help="cycle: shipped name 
             ("fuel_g_per_h", "g/h"), ("fuel_vs_reference_pct", "fuel %"), ("cycle_time_vs_reference_pct", "time %"),
             ("min_speed_rpm", "min r/min"), ("stall_events", "stalls"), ("volume_missed_l", "missed l"),
             ("energy_balance_error_pct", "balance %"), ("pareto", "Pareto"), ("completed", "done"))
-    print_table([{label: r.get(k) for k, label in cols} for r in summ["table"]],
+    from mobilecosim.cycles.strategies import short_label
+
+    print_table([{label: (short_label(r[k]) if k == "strategy" else r.get(k)) for k, label in cols}
+                 for r in summ["table"]],
                 title=f"cycle {summ['cycle']}, machine {summ['machine']}, against {summ['reference_strategy']} "
                       f"(fuel %, time %)")
     typer.echo(f"written: {summ['outputs']['netcdf']}, {summ['outputs']['report']}")

@@ -35,14 +35,19 @@ def write_report(path, ds: xr.Dataset, summary: dict) -> Path:
     cyc = json.loads(ds.attrs["cycle_content"])
     lines = [f"# Cycle study: {summary['cycle']} on machine '{summary['machine']}'", "",
              cyc.get("description", "").strip(), "",
+             "Strategies are named without their parameters at the defaults (docs/cycles.md lists them; "
+             "summary.json has the full names).", "",
              f"Reference: `{summary['reference_strategy']}`; anti-stall: {summary['anti_stall']}; "
              f"{summary['timing']['runs'] if 'timing' in summary else len(summary['table'])} runs.", "",
              "## Sources and assumptions of the cycle", ""]
     lines += [f"- {s}" for s in cyc.get("sources", [])] + [f"- assumed: {s}" for s in cyc.get("assumptions", [])]
     lines += ["", "## Table", "", "| " + " | ".join(c[1] for c in REPORT_COLUMNS) + " |",
               "|" + "---|" * len(REPORT_COLUMNS)]
+    from mobilecosim.cycles.strategies import short_label
+
     for r in summary["table"]:
-        lines.append("| " + " | ".join(_cell(f, r.get(k)) for k, _, f in REPORT_COLUMNS) + " |")
+        lines.append("| " + " | ".join(_cell(f, short_label(r[k]) if k == "strategy" else r.get(k))
+                                       for k, _, f in REPORT_COLUMNS) + " |")
     incomplete = [r for r in summary["runs"] if not r["completed"]]
     if incomplete:
         lines += ["", "Runs that did not complete the cycle:"]
@@ -53,7 +58,7 @@ def write_report(path, ds: xr.Dataset, summary: dict) -> Path:
               "(engine, shaft, circuit) or of the valve block's sections; the closure error is the fuel minus all "
               "sinks in percent of the fuel energy.", ""]
     terms = [str(t) for t in ds.term.values]
-    lines.append("| term | " + " | ".join(f"`{s}`" for s in ds.strategy.values) + " |")
+    lines.append("| term | " + " | ".join(f"`{short_label(str(s))}`" for s in ds.strategy.values) + " |")
     lines.append("|---|" + "---|" * ds.sizes["run"])
     for j, t in enumerate(terms):
         lines.append(f"| {t} | " + " | ".join(f"{v / 1e3:.1f}" for v in ds.energy_J.values[:, j]) + " |")
