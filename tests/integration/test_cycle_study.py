@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 import xarray as xr
 
-import mobilecosim as mc
 from mobilecosim.cycles import Cycle, StrategyInputs
 from mobilecosim.cycles.study import FIGURES, NETCDF, REPORT, SUMMARY, read_traces, run_cycle_study
 from mobilecosim.units import RPM_RAD_S

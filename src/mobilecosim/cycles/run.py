@@ -20,8 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.cycles.cycle import Cycle, load_cycle
 from mobilecosim.cycles.operator import Operator
-from mobilecosim.cycles.strategies import (TORQUE_LIMIT_INPUT, UNDERSPEED_INPUT, Strategy, StrategyBlock,
-                                           StrategyInputs, parse_strategy)
+from mobilecosim.cycles.strategies import UNDERSPEED_INPUT, Strategy, StrategyBlock, StrategyInputs, parse_strategy
 from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
@@ -29,7 +28,6 @@ from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 MARGIN_SHORT_BAR = 2.0          # issue 9: time with the LS margin short by more than 2 bar
 TIME_CAP_FACTOR = 6.0           # a run stops at this multiple of the cycle's nominal time (a cycle that cannot end)
 TIME_CAP_MIN_S = 30.0
-NOMINAL_VOLUME_FLOW_FRACTION = 1.0   # nominal duration of a volume segment: volume / its demanded flow
 J_PER_KWH = 3.6e6
 
 
@@ -104,7 +102,7 @@ def nominal_time_s(cyc: Cycle) -> float:
         if seg.duration_s is not None:
             t += seg.duration_s
         else:
-            t += max(m.volume_l * 1e-3 / max(cyc.flow_m3_s(a, m, 0.0) * NOMINAL_VOLUME_FLOW_FRACTION, 1e-9)
+            t += max(m.volume_l * 1e-3 / max(cyc.flow_m3_s(a, m, 0.0), 1e-9)
                      for a, m in seg.actuators.items() if m.volume_l is not None)
         t += cyc.operator.reaction_time_s
     return t
