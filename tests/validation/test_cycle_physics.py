@@ -59,3 +59,26 @@ def test_energy_account_closes_on_dig_dump_for_every_shipped_strategy(system):
         # the volume strokes were delivered (volume-given segments wait for them)
         assert s["volume_missed_l"] == 0.0
         assert s["volume_delivered_by_actuator_l"]["arm"] >= 8.25    # at least the dig stroke
+
+
+def test_anti_stall_through_a_cycle_run(system):
+    """At 1200 r/min a stroke asking 180 l/min at 250 bar after a light second: the pump at full displacement asks
+    more torque than the engine gives; without anti-stall the engine stalls (a result: the run stops, one stall
+    event); with the under-speed cut on, or the torque limiter at 200 N m (below the 226 N m full-load torque at
+    1200 r/min), it does not, and the stroke is delivered."""
+    r = checks.anti_stall_check(system)
+    assert r["off"]["stall_events"] == 1 and not r["off"]["completed"]
+    for k in ("underspeed", "torque_limiter"):
+        assert r[k]["completed"] and r[k]["stall_events"] == 0, (k, r[k])
+        assert r[k]["min_speed_rpm"] > 600.0
+        assert r[k]["energy_balance_error_pct"] < ACCOUNT_TOL_PCT
+
+
+def test_eco_mode_writes_its_pump_power_limit(system):
+    """ECO (1800 r/min, 30 kW): the torque limit P / omega is written at every ECU step; the dig_dump cycle, whose
+    digging asks about 36 kW at the shaft, takes longer than without the limit."""
+    with_limit = run_cycle("dig_dump", "eco", system=system).summary
+    without = run_cycle("dig_dump", "eco:power_limit_kW=1000", system=system).summary
+    assert with_limit["limits_applied"]["pump_power_limit_W"] == [30000.0]
+    assert with_limit["cycle_time_s"] > without["cycle_time_s"]
+    assert with_limit["completed"] and without["completed"]
