@@ -11,7 +11,8 @@ on the three shipped cycles on two Dask workers, with a warm and a cold compile 
    with both empty (every kernel compiled in every worker). The wall time includes starting the cluster. Issue 9
    target: < 60 s warm.
 
-Run:  taskset -c 1 python benchmarks/cycle.py [--skip-study]   (prints figures, writes benchmarks/results/cycle.json)
+Run:  taskset -c 1 python benchmarks/cycle.py [--skip-study]   (prints figures, writes benchmarks/results/cycle.json;
+      --skip-study keeps the study figures of an earlier run in the file and replaces the one-core figures)
 """
 
 from __future__ import annotations
@@ -112,8 +113,11 @@ def study(cold: bool) -> dict:
 def main() -> dict:
     skip_study = "--skip-study" in sys.argv
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
-    res = {"benchmark": "working cycles (issue 9)", "cpu": platform.processor() or platform.machine(),
-           "load_average_at_start": load, "one_core": one_core()}
+    res = {"benchmark": "working cycles (issue 9)", "cpu": platform.processor() or platform.machine()}
+    if skip_study and OUT.exists():
+        res = {**json.loads(OUT.read_text()), **res}
+    res["load_average_at_start"] = load
+    res["one_core"] = one_core()
     oc = res["one_core"]
     print(f"20 s cycle on one core: median {oc['median_run_cycle_s']:.3f} s per run_cycle (loop {oc['median_loop_s']:.3f} s) "
           f"for {oc['physical_s']:.2f} s physical; target < {TARGET_ONE_CORE_S} s; first run with compile "
