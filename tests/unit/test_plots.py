@@ -104,3 +104,25 @@ def test_title_names_the_machine_or_its_sets_and_the_run():
         "machine 'excavator_20t'\nscenario a"
     s = source_line({"engine_set": "yanmar_4tnv98", "pump_set": "casappa_lvp84"})
     assert s == "sets: engine yanmar_4tnv98, pump casappa_lvp84"
+
+
+def test_tradeoff_labels_runs_on_the_same_point_once(tmp_path, monkeypatch):
+    """Two strategies with the same fuel and cycle time (auto-idle on a cycle without idle equals constant speed)
+    get one joined label, not two overprinted ones."""
+    from mobilecosim.plots import cycle as P
+
+    texts = []
+    orig = P.plt.Axes.annotate
+
+    def spy(self, text, *a, **k):
+        texts.append(text)
+        return orig(self, text, *a, **k)
+
+    monkeypatch.setattr(P.plt.Axes, "annotate", spy)
+    row = {"completed": True, "pareto": True, "cycle_time_s": 16.6, "fuel_g_per_cycle": 33.4}
+    rows = [{**row, "strategy": "constant:speed_rpm=2200"}, {**row, "strategy": "auto_idle:delay_s=4"},
+            {**row, "strategy": "eco:speed_rpm=1800", "cycle_time_s": 17.8, "fuel_g_per_cycle": 30.7,
+             "pareto": False}]
+    P.tradeoff_figure({"table": rows, "machine": "m", "cycle": "c", "anti_stall": "off"}, tmp_path / "t.png")
+    assert len(texts) == 2
+    assert any(" = " in t and "constant" in t and "auto_idle" in t for t in texts)

@@ -58,8 +58,13 @@ def tradeoff_figure(summary: dict, path) -> Path:
         ax.scatter(r["cycle_time_s"], r["fuel_g_per_cycle"], s=70 if r["pareto"] else 35,
                    facecolors=f"C{i % 10}" if ok else "none", edgecolors=f"C{i % 10}",
                    marker="D" if r["pareto"] else "o", zorder=3)
-        ax.annotate(short_label(r["strategy"]), (r["cycle_time_s"], r["fuel_g_per_cycle"]), fontsize=7,
-                    xytext=(4, 4), textcoords="offset points")
+    # runs that land on the same point (e.g. auto-idle on a cycle without idle periods equals constant speed) get
+    # one label joining their names instead of overprinted text
+    labels: dict[tuple[float, float], list[str]] = {}
+    for r in rows:
+        labels.setdefault((r["cycle_time_s"], r["fuel_g_per_cycle"]), []).append(short_label(r["strategy"]))
+    for (t_s, fuel_g), names in labels.items():
+        ax.annotate(" = ".join(names), (t_s, fuel_g), fontsize=7, xytext=(4, 4), textcoords="offset points")
     par = sorted((r["cycle_time_s"], r["fuel_g_per_cycle"]) for r in rows if r["pareto"])
     if par:
         ax.plot(*zip(*par), color="k", lw=0.8, ls="--", label="Pareto set (diamonds)")
