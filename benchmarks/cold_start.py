@@ -14,13 +14,14 @@ Writes benchmarks/results/cold_start.json (or --out). Timings depend on the mach
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _results import write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = Path(__file__).with_name("results") / "cold_start.json"
@@ -80,11 +81,7 @@ def main() -> dict:
     if compile_s is not None:
         print(f"compile step (README set-up): {compile_s:.1f} s")
     print(f"load average {os.getloadavg()[0]:.2f}")
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = a.out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=2))
-    tmp.replace(a.out)
-    print(f"written {a.out}")
+    write_json(doc, a.out)
     return doc
 
 

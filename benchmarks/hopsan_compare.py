@@ -34,6 +34,8 @@ from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.hydraulics.steptest import step_scenario, step_test
 from mobilecosim.hydraulics.topology import N_X, PRESSURE_STATES
 
+from _results import write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
+
 OUT = Path(__file__).with_name("results") / "hopsan_compare.json"
 ROOT = Path(__file__).resolve().parents[1]
 SIM_TIME_S = 2.0
@@ -117,11 +119,7 @@ def main() -> dict:
     doc = {"benchmark": "LS circuit vs Hopsan examples, one core, one run", "cpu": platform.processor() or
            platform.machine(), "pinned_cpu": cpu, "load_average_1min": os.getloadavg()[0], "ours": rows,
            "hopsan": hrows, "hopsan_note": note}
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = a.out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=2))
-    tmp.replace(a.out)
-    print(f"written {a.out}")
+    write_json(doc, a.out)
     return doc
 
 

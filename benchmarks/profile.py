@@ -21,7 +21,6 @@ benchmarks/results/profile.json). Nothing is asserted; timings depend on the mac
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import platform
@@ -44,7 +43,8 @@ from mobilecosim.engine.gas import newton_u_coeffs
 from mobilecosim.engine.heat_transfer import woschni_h_pre_pt
 from mobilecosim.engine.kinematics import cylinder_volume_sc
 from mobilecosim.engine.valves import orifice_mass_flow
-from mobilecosim.hydraulics import kernel as HK
+
+from _results import write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
 
 OUT = Path(__file__).with_name("results") / "profile.json"
 SCEN = {"name": "profile", "duration_s": 1.0, "target_speed_rpm": 2000, "flow_demand_l_min": 120,
@@ -107,18 +107,16 @@ def component_split(seconds: float) -> dict:
         if prof.dest >= CK.DEST_HYD_U0:
             u[prof.dest - CK.DEST_HYD_U0] = prof.v[-1]
     h = m.h
-    out = {}
 
-    def coupled():
-        r = m.run(seconds, omega, st.profiles, rack0=st.rack0, state={k: v.copy() for k, v in fs.items()},
-                  as_dataset=False)
-        out["coupled_loop_s"] = r.wall_s
-    coupled()
-    walls = []
-    for _ in range(REPEATS):
-        coupled()
-        walls.append(out["coupled_loop_s"])
-    coupled_s = min(walls)
+    def loop_wall_s() -> float:
+        """Best master-loop wall time of REPEATS runs (after one run that loads or compiles the loop)."""
+        def once():
+            return m.run(seconds, omega, st.profiles, rack0=st.rack0, state={k: v.copy() for k, v in fs.items()},
+                         as_dataset=False).wall_s
+        once()
+        return min(once() for _ in range(REPEATS))
+
+    coupled_s = loop_wall_s()
 
     es = fs["engine"].copy()
     acc = np.zeros(EK.N_ACC)
@@ -134,16 +132,7 @@ def component_split(seconds: float) -> dict:
     e_fn, c_fn = e.fn, c.fn
     e.fn, c.fn = null_engine, CK.null_circuit
     try:
-        def master_only():
-            r = m.run(seconds, omega, st.profiles, rack0=st.rack0, state={k: v.copy() for k, v in fs.items()},
-                      as_dataset=False)
-            out["master_s"] = r.wall_s
-        master_only()
-        walls = []
-        for _ in range(REPEATS):
-            master_only()
-            walls.append(out["master_s"])
-        master_s = min(walls)
+        master_s = loop_wall_s()
     finally:
         e.fn, c.fn = e_fn, c_fn
     rest = coupled_s - engine_s - circuit_s - master_s
@@ -340,11 +329,7 @@ def main() -> dict:
            "load_average_1min": os.getloadavg()[0], "split": split,
            "shares_pct": {k: 100 * v / total for k, v in split["parts_s"].items()},
            "engine_ns_per_inner_step": per_step_ns, "engine_submodels": mic, "perf_engine_pct": prof}
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = a.out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=2))
-    tmp.replace(a.out)
-    print(f"written {a.out}")
+    write_json(doc, a.out)
     return doc
 
 
