@@ -21,13 +21,14 @@ PR_NEVER_CHOKED = 0.6   # pressure ratio above which no gas with gamma >= 1.1 is
 def _psi2(pr, gamma):
     """Square of the flow function for a subcritical pressure ratio: with a = pr^(1/gamma),
     pr^(2/gamma) - pr^((gamma+1)/gamma) = a^2 - pr a (one exp and one log)."""
-    return _psi2_lnr(pr, math.log(pr), gamma, 1.0 / (gamma * (gamma - 1.0)))
+    return _psi2_ln(pr, math.log(pr), gamma)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _psi2_lnr(pr, ln_pr, gamma, r):
-    """:func:`_psi2` with the logarithm of the pressure ratio (``ln_pr = log(pr)``) and r = 1 / (gamma (gamma - 1))
-    already known: 1/gamma = (gamma - 1) r and gamma/(gamma - 1) = gamma^2 r (no division)."""
+def _psi2_ln(pr, ln_pr, gamma):
+    """:func:`_psi2` with the logarithm of the pressure ratio already known (``ln_pr = log(pr)``). One division:
+    with r = 1 / (gamma (gamma - 1)), 1/gamma = (gamma - 1) r and gamma/(gamma - 1) = gamma^2 r."""
+    r = 1.0 / (gamma * (gamma - 1.0))
     a = math.exp(ln_pr * ((gamma - 1.0) * r))
     v = 2.0 * gamma * gamma * r * (a * a - pr * a)
     return v if v > 0.0 else 0.0
@@ -48,31 +49,25 @@ def orifice_mass_flow(cda_m2, p_up_Pa, T_up_K, R_up, gamma_up, p_down_Pa, dp_lam
 def orifice_mass_flow_rho(cda_m2, p_up_Pa, rho_up_kg_m3, gamma_up, p_down_Pa, dp_lam_Pa):
     """:func:`orifice_mass_flow` with the upstream density ``rho_up_kg_m3`` = p_up / (R T_up) [kg/m^3] in place of
     R and T: Cd A p0 / sqrt(R T0) = Cd A sqrt(p0 rho0). The kernel knows rho = m / V of every volume, which saves
-    a division per orifice. One more division serves both 1/p_up and 1/(gamma (gamma - 1)): q = 1 / (p_up gamma
-    (gamma - 1)), 1/p_up = gamma (gamma - 1) q, 1/(gamma (gamma - 1)) = p_up q."""
+    a division per orifice."""
     dp = p_up_Pa - p_down_Pa
     if cda_m2 <= 0.0 or dp <= 0.0:
         return 0.0
     g = gamma_up
-    gg1 = g * (g - 1.0)
-    q = 1.0 / (p_up_Pa * gg1)
-    inv_p_up = gg1 * q
-    r = p_up_Pa * q
     if dp < dp_lam_Pa:
         s = dp / dp_lam_Pa
-        pr = 1.0 - dp_lam_Pa * inv_p_up
-        psi2 = _psi2_lnr(pr, math.log(pr), g, r) * s * s
+        psi2 = _psi2(1.0 - dp_lam_Pa / p_up_Pa, g) * s * s
     else:
-        pr = p_down_Pa * inv_p_up
-        ln_pr = math.log(pr)
+        pr = p_down_Pa / p_up_Pa
         if pr > PR_NEVER_CHOKED:
-            psi2 = _psi2_lnr(pr, ln_pr, g, r)
+            psi2 = _psi2(pr, g)
         else:
             ln_c = math.log(2.0 / (g + 1.0))
-            if ln_pr < g * g * r * ln_c:                       # g/(g-1) = g^2 r
-                psi2 = g * math.exp((g + 1.0) * g * r * ln_c)  # (g+1)/(g-1) = (g+1) g r
+            ln_pr = math.log(pr)
+            if ln_pr < g / (g - 1.0) * ln_c:
+                psi2 = g * math.exp((g + 1.0) / (g - 1.0) * ln_c)
             else:
-                psi2 = _psi2_lnr(pr, ln_pr, g, r)     # the same log(pr), computed once
+                psi2 = _psi2_ln(pr, ln_pr, g)     # the same log(pr), computed once
     # Cd A p0 / sqrt(R T0) * Psi = Cd A sqrt(p0 rho0 Psi^2), a single square root
     return cda_m2 * math.sqrt(p_up_Pa * rho_up_kg_m3 * psi2)
 
@@ -92,5 +87,6 @@ def valve_effective_area(lift_m, diameter_m, cd_low, cd_ld025):
     (L/D = 0.25)."""
     if lift_m <= 0.0:
         return 0.0
-    # cd pi D L with cd = cd_low + (cd_ld025 - cd_low) (L/D) / 0.25, multiplied out: no division
-    return math.pi * lift_m * (cd_low * diameter_m + (cd_ld025 - cd_low) * lift_m / 0.25)
+    ld = lift_m / diameter_m
+    cd = cd_low + (cd_ld025 - cd_low) * ld / 0.25
+    return cd * math.pi * diameter_m * lift_m
