@@ -52,23 +52,8 @@ def woschni_h(bore_m, p_Pa, T_K, w_m_s):
 @njit(cache=True, inline="always", error_model="numpy")
 def woschni_velocity(c1, c2, sp_m_s, vd_m3, p_Pa, p_ref_Pa, T_ref_K, V_ref_m3, V_m3, n_poly):
     """Woschni characteristic velocity w [m/s] with the motored pressure polytropic from the reference state."""
-    if c2 == 0.0:
-        return c1 * sp_m_s
-    return woschni_velocity_ref(c1, c2, sp_m_s, vd_m3 * T_ref_K / (p_ref_Pa * V_ref_m3), p_Pa,
-                                woschni_motored_pressure(p_ref_Pa, V_ref_m3, V_m3, n_poly))
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def woschni_motored_pressure(p_ref_Pa, V_ref_m3, V_m3, n_poly):
-    """Motored pressure [Pa] polytropic from the reference state: p_r (V_r / V)^n."""
-    return p_ref_Pa * (V_ref_m3 / V_m3) ** n_poly
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def woschni_velocity_ref(c1, c2, sp_m_s, k_ref_K_Pa, p_Pa, p_mot_Pa):
-    """:func:`woschni_velocity` with the per-cycle factor k_ref = V_d T_r / (p_r V_r) [K/Pa] and the
-    motored pressure ``p_mot_Pa`` [Pa] supplied by the caller (the kernel computes each once and reuses it)."""
     w = c1 * sp_m_s
     if c2 != 0.0:
-        w += c2 * k_ref_K_Pa * (p_Pa - p_mot_Pa)
+        p_mot = p_ref_Pa * (V_ref_m3 / V_m3) ** n_poly
+        w += c2 * vd_m3 * T_ref_K / (p_ref_Pa * V_ref_m3) * (p_Pa - p_mot)
     return w

@@ -27,10 +27,9 @@ from mobilecosim.engine.combustion import (burn_duration, ignition_delay_deg, wa
 from mobilecosim.engine.friction import chen_flynn_fmep
 from mobilecosim.engine.gas import (TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW, TH_D_R, TH_R_AIR, h_cp,
                                     newton_u_coeffs)
-from mobilecosim.engine.heat_transfer import (woschni_h_pre_pt, woschni_motored_pressure, woschni_prefactor,
-                                              woschni_velocity_ref)
+from mobilecosim.engine.heat_transfer import woschni_h_pre_pt, woschni_prefactor, woschni_velocity
 from mobilecosim.engine.kinematics import cylinder_volume, cylinder_volume_sc
-from mobilecosim.engine.valves import orifice_mass_flow_rho, valve_effective_area, valve_lift
+from mobilecosim.engine.valves import orifice_mass_flow, valve_effective_area, valve_lift
 from mobilecosim.jit import FASTMATH
 
 FOUR_PI = 4.0 * math.pi
@@ -232,19 +231,11 @@ def _lift(d, duration, max_lift):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _exchange(cda, pa, Ta, Ra, ga, ya, ha, pb, Tb, Rb, gb, yb, hb, dplam):
-    """Flow a -> b through an orifice (signed): returns (mdot, enthalpy flow, burned-fraction flow); each side by
-    pressure, temperature, gas constant, gamma, burned fraction and specific enthalpy."""
-    return _exchange_rho(cda, pa, pa / (Ra * Ta), ga, ya, ha, pb, pb / (Rb * Tb), gb, yb, hb, dplam)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _exchange_rho(cda, pa, rhoa, ga, ya, ha, pb, rhob, gb, yb, hb, dplam):
-    """:func:`_exchange` with each side's density rho = p / (R T) [kg/m^3] in place of T and R (the hot loop knows
-    rho = m / V of every volume: no division)."""
+    """Flow a -> b through an orifice (signed): returns (mdot, enthalpy flow, burned-fraction flow)."""
     if pa >= pb:
-        md = orifice_mass_flow_rho(cda, pa, rhoa, ga, pb, dplam)
+        md = orifice_mass_flow(cda, pa, Ta, Ra, ga, pb, dplam)
         return md, md * ha, md * ya
-    md = orifice_mass_flow_rho(cda, pb, rhob, gb, pa, dplam)
+    md = orifice_mass_flow(cda, pb, Tb, Rb, gb, pa, dplam)
     return -md, -md * hb, -md * yb
 
 
@@ -266,8 +257,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     cb0 = S_VOL0 + nv * NV_VOL
     # one flat scratch array per call, addressed by offsets o_*: array views and array arguments cost atomic
     # reference-count operations in numba, which dominated the step time before
-    nsmall = 6 + 14      # ambient gas (6), boundary flows (2 x 5), valve flows of cylinder 0 (2 x 2)
-    w = np.zeros(26 * nv + 21 * ncyl + nsmall)
+    nsmall = 5 + 14
+    w = np.zeros(23 * nv + 20 * ncyl + nsmall)
     o = 0
     o_m = o
     o += nv
@@ -315,12 +306,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     o += nv
     o_V1 = o
     o += nv
-    o_iV0 = o           # 1 / V at the step start and end [1/m^3] (one division per volume and step)
-    o += nv
-    o_iV1 = o
-    o += nv
-    o_s_rho = o         # density m / V of each volume in the current stage [kg/m^3]
-    o += nv
     o_q1 = o
     o += ncyl
     o_q2 = o
@@ -345,13 +330,11 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     o += 6 * ncyl
     o_phase = o
     o += ncyl
-    o_kref = o          # Woschni V_d T_r / (p_r V_r) [K/Pa] of the current step (while C_PHASE is set)
+    o_pref = o
     o += ncyl
-    o_pm0 = o           # Woschni motored pressure at the step start / end [Pa] (while C_PHASE is set)
+    o_tref = o
     o += ncyl
-    o_pm1 = o
-    o += ncyl
-    o_pmok = o          # 1 when o_pm1 holds the motored pressure at the current start volume (the last step's end)
+    o_vref = o
     o += ncyl
     o_b1 = o
     o += 5
@@ -398,15 +381,11 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     w[o_V0 + 1] = p[P_V_EM]
     w[o_V1 + 0] = p[P_V_IM]
     w[o_V1 + 1] = p[P_V_EM]
-    for j in range(2):
-        w[o_iV0 + j] = 1.0 / w[o_V0 + j]
-        w[o_iV1 + j] = w[o_iV0 + j]
-    lin_per_v = 4.0 / bore      # liner area per cylinder volume [1/m] (A_liner = 4 V / B)
     sp = stroke * omega / math.pi
     speed_rpm = omega * 30.0 / math.pi              # r/min (the Watson K1 correlation uses r/min)
     # ambient gas (air, y = 0)
     o_amb = o
-    o += 6
+    o += 5
     w[o_amb + 0] = p[P_P_AMB]
     w[o_amb + 1] = p[P_T_AMB]
     h_a, cp_a = h_cp(p, P_TH, 0.0, p[P_T_AMB])
@@ -414,7 +393,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     w[o_amb + 2] = R_a
     w[o_amb + 3] = cp_a / (cp_a - R_a)
     w[o_amb + 4] = h_a
-    w[o_amb + 5] = p[P_P_AMB] / (R_a * p[P_T_AMB])
     # friction from the peak pressure of the last completed cycles
     pm = 0.0
     for k in range(ncyl):
@@ -442,7 +420,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         w[o_sin + k] = math.sin(psi)
         w[o_cos + k] = math.cos(psi)
         w[o_V0 + 2 + k] = cylinder_volume_sc(w[o_sin + k], w[o_cos + k], bore, stroke, rod, rc)
-        w[o_iV0 + 2 + k] = 1.0 / w[o_V0 + 2 + k]
         w[o_ai0 + k] = valve_effective_area(_lift(_wrap(psi - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
                                             p[P_D_IV], p[P_CD0], p[P_CD25])
         w[o_ae0 + k] = valve_effective_area(_lift(_wrap(psi - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
@@ -462,7 +439,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 state[cb + C_P_REF] = pc * ratio ** p[P_NPOLY]
                 state[cb + C_T_REF] = w[o_T + c] * ratio ** (p[P_NPOLY] - 1.0)
                 state[cb + C_V_REF] = v_ivc
-                w[o_pmok + k] = 0.0
             # exhaust valve opening: close the cycle's bookkeeping
             d = _ahead(p[P_EVO], psi)
             if d < dth - EVENT_TOL_RAD:
@@ -521,6 +497,9 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 w[o_dmb + k] = state[cb + C_FUEL] * (xb1 - state[cb + C_XB])
                 w[o_xb_new + k] = xb1
             w[o_phase + k] = state[cb + C_PHASE]
+            w[o_pref + k] = state[cb + C_P_REF]
+            w[o_tref + k] = state[cb + C_T_REF]
+            w[o_vref + k] = state[cb + C_V_REF]
             # geometry at the step end
             psi1 = psi + dth
             # rotate (sin, cos) by dtheta: exact identity, round-off only (re-initialised every call)
@@ -531,21 +510,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             w[o_sin + k] = s1
             w[o_cos + k] = c1
             w[o_V1 + c] = cylinder_volume_sc(s1, c1, bore, stroke, rod, rc)
-            w[o_iV1 + c] = 1.0 / w[o_V1 + c]
-            # Woschni combustion term (SOI to EVO): its per-cycle factor and the motored pressure at both ends of
-            # the step; the end value is the next step's start value (same volume, same reference state)
-            if w[o_phase + k] > 0.5:
-                pref = state[cb + C_P_REF]
-                vref = state[cb + C_V_REF]
-                w[o_kref + k] = p[P_VD_CYL] * state[cb + C_T_REF] / (pref * vref)
-                if w[o_pmok + k] > 0.5:
-                    w[o_pm0 + k] = w[o_pm1 + k]
-                else:
-                    w[o_pm0 + k] = woschni_motored_pressure(pref, vref, w[o_V0 + c], p[P_NPOLY])
-                w[o_pm1 + k] = woschni_motored_pressure(pref, vref, w[o_V1 + c], p[P_NPOLY])
-                w[o_pmok + k] = 1.0
-            else:
-                w[o_pmok + k] = 0.0
             # valve lifts L sin^2(pi d / duration): the phase is advanced by rotation while the valve stays open
             for iv in range(2):
                 lb = o_lv + 6 * k + 3 * iv
@@ -580,12 +544,12 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         # atomic operations, which were a large share of the step time)
         for stage in range(2):
             if stage == 0:
-                om, oE, oF, oV, oaiv, oaev, oiV, opm = o_m, o_E, o_F, o_V0, o_ai0, o_ae0, o_iV0, o_pm0
+                om, oE, oF, oV, oaiv, oaev = o_m, o_E, o_F, o_V0, o_ai0, o_ae0
                 odm, odE, odF, oqw, opres, obnd, omdv = o_dm1, o_dE1, o_dF1, o_q1, o_p1, o_b1, o_mv1
             else:
-                om, oE, oF, oV, oaiv, oaev, oiV, opm = o_mS, o_ES, o_FS, o_V1, o_ai1, o_ae1, o_iV1, o_pm1
+                om, oE, oF, oV, oaiv, oaev = o_mS, o_ES, o_FS, o_V1, o_ai1, o_ae1
                 odm, odE, odF, oqw, opres, obnd, omdv = o_dm2, o_dE2, o_dF2, o_q2, o_p2, o_b2, o_mv2
-            oT, ophase, oamb, orho = o_T, o_phase, o_amb, o_s_rho
+            oT, ophase, opref, otref, ovref, oamb = o_T, o_phase, o_pref, o_tref, o_vref, o_amb
             ohh, oRR, ogg, oyy, oUc, oCv = o_s_h, o_s_R, o_s_g, o_s_y, o_Uc, o_Cv
 
             # volume properties
@@ -616,28 +580,27 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 w[oT + v] = Tv
                 w[oUc + v] = u
                 w[oCv + v] = inv_cv
-                w[orho + v] = mv * w[oiV + v]
-                w[opres + v] = w[orho + v] * R * Tv
+                w[opres + v] = mv * R * Tv / w[oV + v]
                 w[ohh + v] = u + R * Tv
                 w[oRR + v] = R
                 w[ogg + v] = 1.0 + R * inv_cv
                 w[oyy + v] = y
             p_amb = w[oamb]
             T_amb = w[oamb + 1]
+            R_amb = w[oamb + 2]
             g_amb = w[oamb + 3]
             h_amb = w[oamb + 4]
-            rho_amb = w[oamb + 5]
             # air filter: ambient -> intake manifold
-            md, hd, fd = _exchange_rho(p[P_A_AF], p_amb, rho_amb, g_amb, 0.0, h_amb,
-                                   w[opres + 0], w[orho + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0], dplam)
+            md, hd, fd = _exchange(p[P_A_AF], p_amb, T_amb, R_amb, g_amb, 0.0, h_amb,
+                                   w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0], w[ohh + 0], dplam)
             w[odm + 0] += md
             w[odE + 0] += hd
             w[odF + 0] += fd
             w[obnd + 0] = md
             w[obnd + 1] = hd
             # exhaust restriction: exhaust manifold -> ambient
-            md, hd, fd = _exchange_rho(p[P_A_EX], w[opres + 1], w[orho + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1],
-                                   p_amb, rho_amb, g_amb, 0.0, h_amb, dplam)
+            md, hd, fd = _exchange(p[P_A_EX], w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1], w[ohh + 1],
+                                   p_amb, T_amb, R_amb, g_amb, 0.0, h_amb, dplam)
             w[odm + 1] -= md
             w[odE + 1] -= hd
             w[odF + 1] -= fd
@@ -649,8 +612,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             for k in range(ncyl):
                 c = 2 + k
                 if w[oaiv + k] > 0.0:
-                    md, hd, fd = _exchange_rho(w[oaiv + k], w[opres + 0], w[orho + 0], w[ogg + 0], w[oyy + 0],
-                                           w[ohh + 0], w[opres + c], w[orho + c], w[ogg + c], w[oyy + c],
+                    md, hd, fd = _exchange(w[oaiv + k], w[opres + 0], w[oT + 0], w[oRR + 0], w[ogg + 0], w[oyy + 0],
+                                           w[ohh + 0], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c],
                                            w[ohh + c], dplam)
                     w[odm + 0] -= md
                     w[odE + 0] -= hd
@@ -663,8 +626,8 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 elif k == 0:
                     w[omdv + 0] = 0.0
                 if w[oaev + k] > 0.0:
-                    md, hd, fd = _exchange_rho(w[oaev + k], w[opres + c], w[orho + c], w[ogg + c], w[oyy + c],
-                                           w[ohh + c], w[opres + 1], w[orho + 1], w[ogg + 1], w[oyy + 1],
+                    md, hd, fd = _exchange(w[oaev + k], w[opres + c], w[oT + c], w[oRR + c], w[ogg + c], w[oyy + c],
+                                           w[ohh + c], w[opres + 1], w[oT + 1], w[oRR + 1], w[ogg + 1], w[oyy + 1],
                                            w[ohh + 1], dplam)
                     w[odm + c] -= md
                     w[odE + c] -= hd
@@ -685,11 +648,11 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 else:
                     c1 = p[P_WC1_CP]
                     c2 = p[P_WC2] if w[ophase + k] > 0.5 else 0.0
-                wv = woschni_velocity_ref(c1, c2, sp, w[o_kref + k], w[opres + c], w[opm + k])
-                # p / T = R rho (ideal gas): no division
-                hc = p[P_WSCALE] * woschni_h_pre_pt(wpre, w[oRR + c] * w[orho + c], w[oT + c], wv)
+                wv = woschni_velocity(c1, c2, sp, p[P_VD_CYL], w[opres + c], w[opref + k], w[otref + k],
+                                      w[ovref + k], w[oV + c], p[P_NPOLY])
+                hc = p[P_WSCALE] * woschni_h_pre_pt(wpre, w[opres + c] / w[oT + c], w[oT + c], wv)
                 Tc = w[oT + c]
-                a_lin = lin_per_v * w[oV + c]
+                a_lin = 4.0 * w[oV + c] / bore
                 q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
                           + a_lin * (Tc - p[P_TW_LINER]))
                 w[oqw + k] = q
@@ -770,7 +733,6 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         theta = _wrap_near(theta + dth)
         for k in range(ncyl):
             w[o_V0 + 2 + k] = w[o_V1 + 2 + k]
-            w[o_iV0 + 2 + k] = w[o_iV1 + 2 + k]
             w[o_ai0 + k] = w[o_ai1 + k]
             w[o_ae0 + k] = w[o_ae1 + k]
     # store back

@@ -26,11 +26,9 @@ def _psi2(pr, gamma):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _psi2_ln(pr, ln_pr, gamma):
-    """:func:`_psi2` with the logarithm of the pressure ratio already known (``ln_pr = log(pr)``). One division:
-    with r = 1 / (gamma (gamma - 1)), 1/gamma = (gamma - 1) r and gamma/(gamma - 1) = gamma^2 r."""
-    r = 1.0 / (gamma * (gamma - 1.0))
-    a = math.exp(ln_pr * ((gamma - 1.0) * r))
-    v = 2.0 * gamma * gamma * r * (a * a - pr * a)
+    """:func:`_psi2` with the logarithm of the pressure ratio already known (``ln_pr = log(pr)``)."""
+    a = math.exp(ln_pr / gamma)
+    v = 2.0 * gamma / (gamma - 1.0) * (a * a - pr * a)
     return v if v > 0.0 else 0.0
 
 
@@ -42,14 +40,6 @@ def orifice_mass_flow(cda_m2, p_up_Pa, T_up_K, R_up, gamma_up, p_down_Pa, dp_lam
     flow >= 0, and 0 when p_up <= p_down. Reverse flow is handled by the caller, which orders the two sides by
     pressure and passes the properties of the higher-pressure side (``mobilecosim.engine.kernel._exchange``).
     """
-    return orifice_mass_flow_rho(cda_m2, p_up_Pa, p_up_Pa / (R_up * T_up_K), gamma_up, p_down_Pa, dp_lam_Pa)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def orifice_mass_flow_rho(cda_m2, p_up_Pa, rho_up_kg_m3, gamma_up, p_down_Pa, dp_lam_Pa):
-    """:func:`orifice_mass_flow` with the upstream density ``rho_up_kg_m3`` = p_up / (R T_up) [kg/m^3] in place of
-    R and T: Cd A p0 / sqrt(R T0) = Cd A sqrt(p0 rho0). The kernel knows rho = m / V of every volume, which saves
-    a division per orifice."""
     dp = p_up_Pa - p_down_Pa
     if cda_m2 <= 0.0 or dp <= 0.0:
         return 0.0
@@ -68,8 +58,8 @@ def orifice_mass_flow_rho(cda_m2, p_up_Pa, rho_up_kg_m3, gamma_up, p_down_Pa, dp
                 psi2 = g * math.exp((g + 1.0) / (g - 1.0) * ln_c)
             else:
                 psi2 = _psi2_ln(pr, ln_pr, g)     # the same log(pr), computed once
-    # Cd A p0 / sqrt(R T0) * Psi = Cd A sqrt(p0 rho0 Psi^2), a single square root
-    return cda_m2 * math.sqrt(p_up_Pa * rho_up_kg_m3 * psi2)
+    # Cd A p0 / sqrt(R T0) * Psi with a single square root
+    return cda_m2 * math.sqrt(p_up_Pa * p_up_Pa * psi2 / (R_up * T_up_K))
 
 
 @njit(cache=True, error_model="numpy")
