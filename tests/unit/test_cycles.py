@@ -12,6 +12,8 @@ from mobilecosim.cycles.strategies import (AutoIdle, CallableStrategy, Constant,
 from mobilecosim.errors import InputError
 from mobilecosim.units import L_MIN_M3_S, RPM_RAD_S
 
+ROUND_OFF = 1e-9     # relative/absolute bound where the stand-in circuit makes a result exact by construction
+
 
 @pytest.fixture(scope="module")
 def paper_system():
@@ -141,10 +143,11 @@ def test_operator_volume_segment_lasts_longer_when_the_pump_delivers_less():
     cyc = Cycle.from_dict({**BASE, "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0}})
     full, half = _drive(cyc, 1.0), _drive(cyc, 0.5)
     d_full, d_half = full.records[0].duration_s, half.records[0].duration_s
-    # 2 l at 60 l/min = 2 s; at half the flow 4 s (the end is interpolated inside the 10 ms period)
-    assert d_full == pytest.approx(2.0, abs=0.011)
-    assert d_half / d_full == pytest.approx(2.0, rel=0.01)
-    assert half.records[0].delivered_m3["boom"] == pytest.approx(2e-3, rel=0.01)
+    # 2 l at 60 l/min = 2 s; at half the flow 4 s. The stand-in circuit delivers a fixed fraction exactly and the
+    # end is interpolated inside the 10 ms period, so duration and volume are exact up to round-off
+    assert d_full == pytest.approx(2.0, rel=ROUND_OFF)
+    assert d_half / d_full == pytest.approx(2.0, rel=ROUND_OFF)
+    assert half.records[0].delivered_m3["boom"] == pytest.approx(2e-3, rel=ROUND_OFF)
     assert half.records[0].missed_m3()["boom"] == 0.0
 
 
@@ -157,7 +160,8 @@ def test_operator_releases_ahead_of_the_stroke_end():
     r = op.records[0]
     q = 60 * L_MIN_M3_S
     assert r.delivered_m3["boom"] == pytest.approx(2e-3, abs=q * 0.01)
-    assert r.duration_s == pytest.approx(2e-3 / q + 0.5 * 0.15, abs=0.02)
+    # the release starts at an exchange, so the stroke ends within one 10 ms operator period of V/Q + t_rel/2
+    assert r.duration_s == pytest.approx(2e-3 / q + 0.5 * 0.15, abs=op.period_s)
 
 
 def test_operator_time_segment_keeps_its_clock_and_records_the_missed_volume():
@@ -167,11 +171,11 @@ def test_operator_time_segment_keeps_its_clock_and_records_the_missed_volume():
         operator={"reaction_time_s": 0.5, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0}))
     op = _drive(cyc, 0.6)
     r = op.records[0]
-    assert r.duration_s == pytest.approx(3.0, abs=0.011)
+    assert r.duration_s == pytest.approx(3.0, abs=ROUND_OFF)      # 3 s is a whole number of 10 ms periods
     asked = {"boom": 60 * L_MIN_M3_S * 3.0, "arm": 30 * L_MIN_M3_S * 3.0}
     for a in asked:      # flow sharing: each section gets 60 % of its demand; 40 % is missed
-        assert r.delivered_m3[a] == pytest.approx(0.6 * asked[a], rel=0.01)
-        assert r.missed_m3()[a] == pytest.approx(0.4 * asked[a], rel=0.02)
+        assert r.delivered_m3[a] == pytest.approx(0.6 * asked[a], rel=ROUND_OFF)
+        assert r.missed_m3()[a] == pytest.approx(0.4 * asked[a], rel=ROUND_OFF)
 
 
 def test_operator_lever_ramp_and_load_pressure_of_the_valve_block():
