@@ -164,12 +164,12 @@ class Segment(BaseModel):
             raise ValueError("no actuators (write idle: true for a pause)")
         if vols and self.duration_s is not None:
             raise ValueError(f"give either duration_s or volumes ({', '.join(vols)}), "
-                             f"not both")
+                             "not both")
         if not vols and self.duration_s is None:
             raise ValueError("give duration_s or a volume_l for at least one actuator")
         if vols and self.start_s is not None:
-            raise ValueError(f"start_s is for time-given segments (a volume-given "
-                             f"segment's duration is a result)")
+            raise ValueError("start_s is for time-given segments (a volume-given "
+                             "segment's duration is a result)")
         if self.duration_s is not None:
             for a, m in self.actuators.items():
                 if m.last_time_s() > self.duration_s + TIME_TOL_S:
