@@ -94,6 +94,12 @@ class Operator(ExternalBlock):
         self.ramp = cycle.operator.lever_ramp_1_s
         self.release = cycle.operator.lever_release_1_s
         self.reaction = cycle.operator.reaction_time_s
+        # per-period lever steps [m^3/s per exchange] and recorded names, fixed for the run (not rebuilt per step)
+        q_full = {a: cycle.actuators[a].max_flow_l_min for a in self.acts}
+        self.ramp_step = {a: self.ramp * q_full[a] * L_MIN_M3_S * self.period_s for a in self.acts}
+        self.release_step = {a: self.release * q_full[a] * L_MIN_M3_S * self.period_s for a in self.acts}
+        self._demand_keys = [(f"demand_{a}_m3_s", a) for a in self.acts]
+        self._p_keys = [(f"p_{a}_Pa", a) for a in self.acts]
         self.reset()
 
     def reset(self) -> None:
@@ -180,9 +186,6 @@ class Operator(ExternalBlock):
         if self.phase == "react" and self.reaction <= 0.0:
             self._open(t)
 
-    def _release_step(self, a: str) -> float:
-        return self.release * self.cycle.actuators[a].max_flow_l_min * L_MIN_M3_S * self.period_s
-
     def _command(self, t: float) -> None:
         """Lever targets of the running segment, applied at the ramp rate, released at the release rate."""
         seg = self.segments[self.i_seg] if self.phase == "seg" else None
@@ -190,23 +193,22 @@ class Operator(ExternalBlock):
         for a in self.acts:
             m = seg.actuators.get(a) if seg is not None else None
             if m is None or a in self.done_acts or a in self.releasing:
-                self.cmd[a] = max(self.cmd[a] - self._release_step(a), 0.0)
+                self.cmd[a] = max(self.cmd[a] - self.release_step[a], 0.0)
                 if self.cmd[a] <= 0.0:
                     self.p[a] = 0.0
                 continue
             q_target = self.cycle.flow_m3_s(a, m, ts)
-            step = self.ramp * self.cycle.actuators[a].max_flow_l_min * L_MIN_M3_S * self.period_s
             if q_target >= self.cmd[a]:
-                self.cmd[a] = min(q_target, self.cmd[a] + step)
+                self.cmd[a] = min(q_target, self.cmd[a] + self.ramp_step[a])
             else:
-                self.cmd[a] = max(q_target, self.cmd[a] - self._release_step(a))
+                self.cmd[a] = max(q_target, self.cmd[a] - self.release_step[a])
             self.p[a] = profile_value(m.p_bar, ts) * BAR_PA
             if m.volume_l is not None:
                 # release ahead of the end: the flow of the release (about half the delivered flow over the
                 # release time) and one period before it acts complete the volume
                 rec = self.records[-1]
                 remaining = rec.target_m3[a] - rec.delivered_m3.get(a, 0.0)
-                t_rel = self.cmd[a] / (self._release_step(a) / self.period_s)
+                t_rel = self.cmd[a] / (self.release_step[a] / self.period_s)
                 if remaining <= self.q_del[a] * (0.5 * t_rel + self.period_s):
                     self.releasing.add(a)
 
@@ -214,8 +216,10 @@ class Operator(ExternalBlock):
         moving = [self.p[a] for a in self.acts if self.cmd[a] > 0.0]
         out = {"flow_demand_m3_s": sum(self.cmd.values()), "p_load_Pa": max(moving) if moving else 0.0,
                "segment_1": float(self.i_seg)}
-        out.update({f"demand_{a}_m3_s": self.cmd[a] for a in self.acts})
-        out.update({f"p_{a}_Pa": self.p[a] for a in self.acts})
+        for k, a in self._demand_keys:
+            out[k] = self.cmd[a]
+        for k, a in self._p_keys:
+            out[k] = self.p[a]
         return out
 
     # ---- ExternalBlock ------------------------------------------------------------------------------------
