@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from mobilecosim.cycles.run import ACCOUNT_TERMS  # noqa: E402
 from mobilecosim.cycles.strategies import short_label  # noqa: E402
 from mobilecosim.plots._common import save_png  # noqa: E402
 
@@ -76,15 +77,11 @@ def tradeoff_figure(summary: dict, path) -> Path:
     return save_png(fig, path)
 
 
-ENGINE_TERMS = ("wall_heat", "exhaust", "manifold_heat", "gas_content_change", "friction")
-HYD_TERMS = ("kinetic_change", "pump_loss", "pilot", "oil_storage", "margin_loss")
-
-
 def energy_figure(ds, path, summary: dict) -> Path:
     """The energy account per run as stacked bars [kJ]: engine losses by kind, shaft and pump losses, margin loss,
     compensator throttling per section (hatched) and load work per section; the fuel energy as a marker."""
     terms = [str(t) for t in ds.term.values]
-    order = [t for t in (*ENGINE_TERMS, *HYD_TERMS) if t in terms]
+    order = [t for _label, t in ACCOUNT_TERMS if t in terms]
     order += sorted(t for t in terms if t.startswith("compensator_"))
     order += sorted(t for t in terms if t.startswith("load_"))
     fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * ds.sizes["run"] + 3), 6))
