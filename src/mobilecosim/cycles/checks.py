@@ -26,13 +26,21 @@ FOUR_PI = 4.0 * math.pi
 STEADY_POINTS = ((100.0, 60.0), (150.0, 120.0), (200.0, 40.0))     # (p_LS bar, Q l/min): inside the study grid
 STEADY_SEGMENT_S = 5.0
 STEADY_WINDOW_S = 1.0       # mean over the last second of each segment (after the transient of its start)
+INSTANT_LEVER_1_S = 1000.0  # lever travel per second of the check cycles: levers applied and released at once
+CHECK_SECTION_FLOW_L_MIN = 200.0   # full-lever flow of their one section (above every flow they ask)
+
+
+def _instant_one_section() -> dict:
+    """Operator and valve block of the check cycles: no reaction time, instant levers, one section 'a'."""
+    return {"operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": INSTANT_LEVER_1_S,
+                         "lever_release_1_s": INSTANT_LEVER_1_S},
+            "actuators": {"a": {"max_flow_l_min": CHECK_SECTION_FLOW_L_MIN}}}
 
 
 def steady_cycle(points=STEADY_POINTS, segment_s: float = STEADY_SEGMENT_S) -> Cycle:
     """A cycle of long constant time-given segments, one actuator, levers applied at once (very fast ramp)."""
     return Cycle.from_dict({
-        "name": "steady_points", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
-        "actuators": {"a": {"max_flow_l_min": 200.0}},
+        "name": "steady_points", **_instant_one_section(),
         "segments": [{"name": f"p{p:g}_q{q:g}", "duration_s": segment_s, "actuators": {"a": {"flow_l_min": q,
                                                                                            "p_bar": p}}}
                      for p, q in points]}, origin="steady_points")
@@ -71,8 +79,7 @@ def steady_fuel_check(system, speed_rpm: float = 1800.0, points=STEADY_POINTS) -
 def flow_limited_cycle(flow_l_min: float = 150.0, p_bar: float = 50.0, volume_l: float = 20.0) -> Cycle:
     """One volume-given segment (levers applied at once) of ``flow_l_min`` at ``p_bar``."""
     return Cycle.from_dict({
-        "name": "flow_limited", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
-        "actuators": {"a": {"max_flow_l_min": 200.0}},
+        "name": "flow_limited", **_instant_one_section(),
         "segments": [{"name": "stroke", "actuators": {"a": {"flow_l_min": flow_l_min, "p_bar": p_bar,
                                                             "volume_l": volume_l}}}]}, origin="flow_limited")
 
@@ -158,15 +165,12 @@ def auto_idle_check(system, cycle=None, *, dial_rpm: float = 2200.0, idle_rpm: f
                                             ai.summary["energy_balance_error_pct"])}
 
 
-
-
 def load_step_cycle(p_bar: float = 250.0, low_l_min: float = 30.0, high_l_min: float = 180.0,
                     volume_l: float = 4.0) -> Cycle:
     """A light second at ``low_l_min``, then a stroke asking ``high_l_min`` at ``p_bar`` (the anti-stall step of
     scenarios/anti_stall_step.yaml as a cycle: levers applied at once)."""
     return Cycle.from_dict({
-        "name": "load_step", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
-        "actuators": {"a": {"max_flow_l_min": 200.0}},
+        "name": "load_step", **_instant_one_section(),
         "segments": [{"name": "light", "duration_s": 1.0, "actuators": {"a": {"flow_l_min": low_l_min,
                                                                             "p_bar": p_bar}}},
                      {"name": "step", "actuators": {"a": {"flow_l_min": high_l_min, "p_bar": p_bar,
