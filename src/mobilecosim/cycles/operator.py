@@ -115,8 +115,6 @@ class Operator(ExternalBlock):
         self.releasing: set[str] = set()
         self.q_del = {a: 0.0 for a in self.acts}      # delivered section flow over the last interval [m^3/s]
         self.records: list[SegmentRecord] = []
-        self.delivered_total = {a: 0.0 for a in self.acts}
-        self.commanded_total = {a: 0.0 for a in self.acts}
         self.done = False
         self.t_last = 0.0
         self._open(0.0)
@@ -154,8 +152,6 @@ class Operator(ExternalBlock):
         for a in self.acts:
             share = self.cmd[a] / q_sum if q_sum > 0.0 else 0.0
             dva = dv * share
-            self.delivered_total[a] += dva
-            self.commanded_total[a] += self.cmd[a] * dt
             self.q_del[a] = dva / dt if dt > 0.0 else 0.0
             if rec is not None and a in rec.delivered_m3:
                 before = rec.delivered_m3[a]
