@@ -20,9 +20,9 @@ import numpy as np
 
 from mobilecosim.cycles.cycle import Cycle
 from mobilecosim.cycles.run import run_cycle
+from mobilecosim.engine.kernel import FOUR_PI     # crank angle of one four-stroke cycle [rad]
 from mobilecosim.units import RPM_RAD_S
 
-FOUR_PI = 4.0 * math.pi
 STEADY_POINTS = ((100.0, 60.0), (150.0, 120.0), (200.0, 40.0))     # (p_LS bar, Q l/min): inside the study grid
 STEADY_SEGMENT_S = 5.0
 STEADY_WINDOW_S = 1.0       # mean over the last second of each segment (after the transient of its start)
