@@ -20,7 +20,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator, model_validator
 
 from mobilecosim.errors import InputError, range_text
-from mobilecosim.hydraulics.circuit import P_LS_MAX_BAR
+from mobilecosim.hydraulics.circuit import P_LS_MAX_BAR, PUMP_TORQUE_LIMIT_MAX_NM
 from mobilecosim.params.validation import read_yaml, validate_mapping
 from mobilecosim.units import unit_of_key
 
@@ -30,7 +30,7 @@ Profile = Union[float, list[tuple[float, float]]]
 # limits, e.g. its engine's speed range, are checked when it runs the scenario: scenario_limits)
 PROFILE_RANGES = {"target_speed_rpm": (600.0, 2600.0), "flow_demand_l_min": (0.0, 250.0),
                   "valve_opening_1": (0.0, 1.0), "load_pressure_bar": (0.0, P_LS_MAX_BAR),
-                  "external_torque_Nm": (-500.0, 1000.0), "pump_torque_limit_Nm": (0.0, 5000.0),
+                  "external_torque_Nm": (-500.0, 1000.0), "pump_torque_limit_Nm": (0.0, PUMP_TORQUE_LIMIT_MAX_NM),
                   "underspeed_cut_on_1": (0.0, 1.0)}
 
 
