@@ -11,6 +11,8 @@ import re
 import statistics
 from pathlib import Path
 
+from _results import write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
+
 OUT = Path(__file__).with_name("results") / "before_after.json"
 FIGURES = {
     "cosim": {"realtime_ratio": lambda d: d["realtime_ratio"]},
@@ -47,9 +49,7 @@ def main() -> dict:
     for b, nv in out["medians"].items():
         for n, tv in nv.items():
             print(f"{b:11s} {n:38s} " + "  ".join(f"{t}: {v:.4g} ({len(runs[b][n][t])} runs)" for t, v in tv.items()))
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(json.dumps(out, indent=2))
-    print(f"written {a.out}")
+    write_json(out, a.out)
     return out
 
 

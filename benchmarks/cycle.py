@@ -27,6 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from _results import write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
+
 OUT = Path(__file__).with_name("results") / "cycle.json"
 TARGET_ONE_CORE_S = 0.5
 TARGET_STUDY_S = 60.0
@@ -136,9 +138,8 @@ def main() -> dict:
                       f"({r['cycle_time_vs_reference_pct']:+5.1f} %), {r['fuel_g_per_h']:6.0f} g/h, "
                       f"balance {r['account_closure_error_pct']:.3f} %")
     res["load_average_at_end"] = os.getloadavg() if hasattr(os, "getloadavg") else None
-    OUT.parent.mkdir(exist_ok=True)
-    OUT.write_text(json.dumps(res, indent=2))
-    print(f"load average at start {load}, at end {res['load_average_at_end']}; written {OUT}")
+    print(f"load average at start {load}, at end {res['load_average_at_end']}")
+    write_json(res, OUT)
     return res
 
 
