@@ -344,9 +344,7 @@ class CoupledSystem:
     def _start_signals(self, sc: Scenario, x0, u0, omega0: float, t_ext0: float) -> dict[str, float]:
         """Signals at the start that do not depend on the engine (for external blocks' ``start``)."""
         sig = {"target_speed_rad_s": float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S,
-               "external_torque_Nm": t_ext0, "valve_area_m2": float(u0[HK.U_VALVE_AREA]),
-               "p_load_Pa": float(u0[HK.U_P_LOAD]),
-               **{k: float(u0[HYD_INPUTS[k]]) for k in ANTI_STALL_KEYS}}
+               "external_torque_Nm": t_ext0, **{n: float(u0[j]) for n, j in HYD_INPUTS.items()}}
         sig.update({f"circuit.{n}": float(x0[i]) for i, n in enumerate(self.circuit.state_names)})
         for alias, (target, factor) in self._circuit_block(x0, u0).input_alias.items():
             sig[alias] = sig[target] / factor
