@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -23,10 +22,10 @@ from mobilecosim.cosim import kernel as CK
 from mobilecosim.cosim.external import ConstantBlock, ExternalBlock
 from mobilecosim.cosim.master import CircuitBlock, EngineBlock, Master, Profile
 from mobilecosim.cosim.scenario import Scenario, scenario_limits
-from mobilecosim.driveline.shaft import ShaftParams, load_shaft
+from mobilecosim.driveline.shaft import ShaftParams
 from mobilecosim.engine import kernel as EK
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, DEFAULT_OUTER_STEP_S, Engine
-from mobilecosim.errors import InputError, SimulationError
+from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, MG_KG, RPM_RAD_S
