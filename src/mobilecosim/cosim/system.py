@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -23,10 +22,10 @@ from mobilecosim.cosim import kernel as CK
 from mobilecosim.cosim.external import ConstantBlock, ExternalBlock
 from mobilecosim.cosim.master import CircuitBlock, EngineBlock, Master, Profile
 from mobilecosim.cosim.scenario import Scenario, scenario_limits
-from mobilecosim.driveline.shaft import ShaftParams, load_shaft
+from mobilecosim.driveline.shaft import ShaftParams
 from mobilecosim.engine import kernel as EK
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, DEFAULT_OUTER_STEP_S, Engine
-from mobilecosim.errors import InputError, SimulationError
+from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, MG_KG, RPM_RAD_S
@@ -344,9 +343,7 @@ class CoupledSystem:
     def _start_signals(self, sc: Scenario, x0, u0, omega0: float, t_ext0: float) -> dict[str, float]:
         """Signals at the start that do not depend on the engine (for external blocks' ``start``)."""
         sig = {"target_speed_rad_s": float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S,
-               "external_torque_Nm": t_ext0, "valve_area_m2": float(u0[HK.U_VALVE_AREA]),
-               "p_load_Pa": float(u0[HK.U_P_LOAD]),
-               **{k: float(u0[HYD_INPUTS[k]]) for k in ANTI_STALL_KEYS}}
+               "external_torque_Nm": t_ext0, **{n: float(u0[j]) for n, j in HYD_INPUTS.items()}}
         sig.update({f"circuit.{n}": float(x0[i]) for i, n in enumerate(self.circuit.state_names)})
         for alias, (target, factor) in self._circuit_block(x0, u0).input_alias.items():
             sig[alias] = sig[target] / factor
