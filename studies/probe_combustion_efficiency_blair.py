@@ -18,7 +18,7 @@ DIR/engine_bsfc_vs_load_<ENGINE_SET>_smoke_loss_<s>.png.
 
 ENGINE_SET: a shipped engine set (default yanmar_4tnv98; perkins_ad3152 for the second machine). About 20 s per
 scale. s = 0.216 puts the loss at Heywood's (1988, sect. 3.5.5) typical Diesel combustion efficiency, 98 %, at
-lambda 1.4 (the upper end of the sensitivity study's range, params/sets/sensitivity/issue10_ranges.yaml).
+lambda 1.4 (the upper end of the sensitivity study's range, params/sets/sensitivity/default_ranges.yaml).
 """
 
 import json

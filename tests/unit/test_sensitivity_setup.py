@@ -17,7 +17,7 @@ def machine():
     return mc.load_machine()
 
 
-def test_shipped_ranges_cover_the_assumptions_of_issue_10_with_sources(machine):
+def test_shipped_ranges_cover_the_uncertain_assumptions_with_sources(machine):
     rf = load_ranges()
     keys = {(r.component, r.key) for r in rf.parameters.values()}
     for need in [("engine", "cf_b_1"), ("engine", "cf_c_Pa_s_m"), ("engine", "cf_d_Pa_s2_m2"),
@@ -37,6 +37,20 @@ def test_shipped_ranges_cover_the_assumptions_of_issue_10_with_sources(machine):
     by = {p.name: p for p in params}
     assert by["ambient_temperature"].to_si(25.0) == pytest.approx(298.15)       # degC -> K
     assert by["ls_margin"].nominal == 15.0                                     # the machine's FC setting
+
+
+def test_cli_default_ranges_is_the_shipped_default_file():
+    """`study sensitivity` without --ranges uses the API's default file, and that file is shipped under its name."""
+    import inspect
+
+    from mobilecosim.cli.study import sensitivity
+    from mobilecosim.params.schema import sets_dir
+    from mobilecosim.studies.sensitivity import DEFAULT_RANGES
+
+    default = inspect.signature(sensitivity).parameters["ranges"].default.default
+    assert default == DEFAULT_RANGES
+    assert (sets_dir() / "sensitivity" / f"{DEFAULT_RANGES}.yaml").is_file()
+    assert load_ranges().name == DEFAULT_RANGES
 
 
 def test_split_holds_the_total_loss_power_and_sets_the_share(machine):

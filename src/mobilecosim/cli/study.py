@@ -72,8 +72,9 @@ def _progress(label: str, disable: bool):
 def sensitivity(out: Path = typer.Option(..., "--out", help="output folder: sensitivity.nc, tornado, table, report.md"),
                 machine: str = machine_option(),
                 config: Path = typer.Option(None, "--config", help="study config YAML (default: the paper's grid)"),
-                ranges: str = typer.Option("issue10_ranges", "--ranges",
-                                           help="parameter ranges: shipped name or YAML file"),
+                ranges: str = typer.Option("default_ranges", "--ranges",
+                                           help="parameter ranges: shipped name (params/sets/sensitivity/) or "
+                                                "YAML file"),
                 trajectories: int = typer.Option(10, "--trajectories", min=0,
                                                  help="Morris trajectories (0: one at a time only)"),
                 seed: int = typer.Option(10, "--seed", help="seed of the Morris design"),

@@ -1,4 +1,4 @@
-"""How much each uncertain assumption moves the steady study's headline (issue 10, section 3).
+"""How much each uncertain assumption moves the steady study's headline.
 
 On the fast path of the steady study (:class:`~mobilecosim.studies.evaluators.FastEvaluator`: engine map +
 algebraic pump steady state), the headline (mean and maximum saving against each baseline speed, share of points
@@ -46,7 +46,7 @@ from mobilecosim.params.validation import read_yaml, validate_mapping
 from mobilecosim.studies.config import StudyConfig
 
 RANGES_KIND = "sensitivity"
-DEFAULT_RANGES = "issue10_ranges"
+DEFAULT_RANGES = "default_ranges"
 PARTIAL = "partial_sensitivity"
 METHOD = "sensitivity-fast"              # the study key's method: the fast path of the steady study
 

@@ -1,7 +1,7 @@
 kind: sensitivity
-name: issue10_ranges
+name: default_ranges
 description: >
-  The uncertain assumptions of the steady study's headline (issue 10, section 3) with the range each is varied over
+  The uncertain assumptions of the steady study's headline with the range each is varied over
   and where the range comes from. Ranges marked "assumed" have no published scatter behind them: they say how far
   the value could plausibly be off, and the study shows what that does to the answer. Engine sub-model parameters
   are followed by re-calibration to the data sheet (recalibrate: true); see docs/theory/steady_study.md.
@@ -105,7 +105,7 @@ parameters:
     low: 9.0e-10
     high: 4.0e-9
     recalibrate: false
-    source: "assumed x0.5 to the previous set's 4e-9 (raised to a target efficiency before issue 10): McCandlish & Dorey's 1.8e-9 is for another pump"
+    source: "assumed x0.5 to the previous set's 4e-9 (raised until the peak efficiency was 0.908, docs/theory/pump.md): McCandlish & Dorey's 1.8e-9 is for another pump"
   pump_compressibility:
     label: pump dead volume V_r
     component: pump
@@ -153,7 +153,7 @@ parameters:
     low: 0.15
     high: 0.60
     recalibrate: false
-    source: "share of the coefficient loss power at split_reference in the speed-neutral terms (C_s, C_f, T_c), total held: shipped set 0.354; 0.60 is the previous (pre-issue-10) set's share; 0.15 assumed, as far below"
+    source: "share of the coefficient loss power at split_reference in the speed-neutral terms (C_s, C_f, T_c), total held: shipped set 0.354; 0.60 is the share of the previous set (loss coefficients raised to a target efficiency); 0.15 assumed, as far below"
   ls_margin:
     label: LS margin
     component: study
