@@ -1,4 +1,4 @@
-"""Physics checks of cycle runs against figures independent of the run (issue 9 acceptance; docs/cycles.md).
+"""Physics checks of cycle runs against figures independent of the run (docs/cycles.md, "Checks").
 
 - :func:`steady_fuel_check`: the constant-speed strategy on a cycle of long constant segments against the steady
   study's simulated evaluator (the coupled model run to a verified steady state) at the same (p_LS, Q, speed).
@@ -8,8 +8,12 @@
 - :func:`auto_idle_check`: auto-idle against the dial speed held constant on a cycle with idle periods: fuel
   saved, time lost per idle exit, against the return time the strategy is set to and against the time the flow
   deficit along the measured speed implies.
+- :func:`anti_stall_check`: a load step beyond the engine's torque (:func:`load_step_cycle`) without anti-stall,
+  with the under-speed cut and with the torque limiter: stall or not, lowest speed, stroke time.
 
-Each returns a dict of figures; the tests assert the tolerances, ``benchmarks/cycle.py --checks`` prints them.
+Each returns a dict of figures; ``tests/validation/test_cycle_physics.py`` asserts the tolerances. No CLI command
+calls them: they are the validation tests' physics checks, shipped so that a user can run them on their own
+machine and parameter sets (``checks.anti_stall_check(mc.load_machine().system())``).
 """
 
 from __future__ import annotations

@@ -9,6 +9,10 @@
 libcosim's fixed-step algorithm steps all FMUs over [t_k, t_k + h] with the outputs exchanged at t_k (Jacobi):
 each coupling then lags one exchange step behind the native master, which evaluates governor, engine, circuit and
 shaft in sequence within the tick. The differences :func:`compare` reports come from that lag.
+
+Why this ships with the package: no CLI command calls it; it is the validation of the FMI export that the FMI
+tests and ``benchmarks/fmi.py`` run, shipped so that a user can repeat it against their own FMPy and libcosim
+installation (the ``fmi`` extra) before putting the exported FMUs into another master (docs/fmi.md, "Validation").
 """
 
 from __future__ import annotations

@@ -11,7 +11,12 @@ Order scenario (:func:`smooth_scenario`): the pump saturated at 1500 r/min (valv
 full displacement gives), so the swash plate stays on its maximum stop, the FC between its stops with its drain
 edge open and the PC on its rest stop: every contact persists and no metering edge opens or closes, so the
 right-hand side is smooth. The back pressure rises by 20 bar at t = 0; the fixed-step runs start from the
-reference state at 10 ms (past the stiff initial layer of the input step) and run to 50 ms."""
+reference state at 10 ms (past the stiff initial layer of the input step) and run to 50 ms.
+
+Why this ships with the package: ``mobilecosim hydraulics step-test`` runs :func:`step_test`, so that a user can
+check the fixed-step solver against the stiff reference on their own machine and parameter set (docs/theory/
+hydraulics.md, "Step test"); ``benchmarks/hydraulics.py`` and ``benchmarks/hopsan_compare.py`` report its errors
+beside their timings, and the validation tests assert on it."""
 
 from __future__ import annotations
 

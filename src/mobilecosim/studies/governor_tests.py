@@ -5,6 +5,10 @@ valve closed, no load pressure) and an external load torque, at the rated speed 
 (2200 r/min for the paper's engine).
 100 % load = the engine's full-load torque at the target speed minus the pump's stand-by torque, so that the
 engine carries exactly its full-load torque.
+
+Why this ships with the package: ``mobilecosim governor tune`` (:func:`tune_governor`, :func:`tuned_params`) and
+``mobilecosim governor check`` (:func:`check_governor`) run these procedures on a user's machine; the tests use the
+same functions.
 """
 
 from __future__ import annotations
