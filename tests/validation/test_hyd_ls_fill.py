@@ -2,8 +2,8 @@
 250 bar) at the large step 5e-4 s, against the variable-step stiff reference (scipy Radau, exact Jacobian) on the
 same equations. At low pressure the aerated oil stiffens with pressure, so the filling node has a positive
 eigenvalue of up to about 7000 1/s; a redone step of 4 sub-steps (1.25e-4 s) put h lambda past 3 - sqrt(5), where
-the extrapolated step moves against the rate, and p_LS stayed at 1-2.5 bar (docs/theory/hydraulics.md, "At 5e-4 s
-the cycle run fails")."""
+the extrapolated step moves against the rate, and p_LS stayed at 1-2.5 bar (docs/theory/hydraulics.md, "LS line
+filling from tank")."""
 
 import numpy as np
 import pytest

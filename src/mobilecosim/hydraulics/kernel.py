@@ -146,7 +146,7 @@ W_X0 = W_R + N_R       # state at the start of the step (kept for a re-step in s
 N_W = W_X0 + N_X
 W_P = N_W              # the packed parameter vector follows the work space
 
-# re-step sizing from a positive eigenvalue (docs/theory/hydraulics.md, "At 5e-4 s the cycle run fails"): on y' = lam y
+# re-step sizing from a positive eigenvalue (docs/theory/hydraulics.md, "LS line filling from tank"): on y' = lam y
 # the extrapolated LIE's R(z) = 2/(1-z/2)^2 - 1/(1-z), z = h lam, peaks at z = 0.57 and falls back to 1 at
 # z = 3 - sqrt(5) = 0.764 (beyond, the step moves against the rate). A redone step takes at least enough sub-steps
 # that h_s times the largest positive pressure diagonal of J(x_n) (the positive eigenvalue of a node filling at low
