@@ -1,4 +1,4 @@
-"""What-if behind docs/theory/engine.md, "Combustion efficiency near the smoke limit (issue 10)".
+"""What-if behind docs/theory/engine.md, "Combustion efficiency near the smoke limit".
 
 The engine model has a smoke-limit combustion loss, off in the shipped engines (``smoke_loss_scale_1`` = 0): the
 heat released per kg of fuel is eta_c LHV with eta_c = 1 - s (1 - eta_lambda(lambda)), eta_lambda Blair's CI law
