@@ -11,8 +11,12 @@ by the actuator's ``max_flow_l_min``) and its load pressure (``p_bar``), as cons
 
 An idle segment (``idle: true``) has a duration and no demand. A time-given segment may also come from a CSV table
 (``table: FILE.csv`` with a ``t_s`` column and ``<actuator>_flow_l_min`` / ``<actuator>_p_bar`` columns).
-``start_s`` (optional, on time-given segments after time-given segments only) places a segment on the nominal
-clock: the gap before it is idle and segments that overlap are refused. ``repetitions`` repeats the whole sequence;
+``start_s`` (optional, on time-given segments after time-given segments only) places a segment at that time from
+the start of its repetition: the gap before it is idle (the operator's reaction time lies inside it) and segments
+that overlap on the nominal clock are refused; a segment whose predecessor ends later than ``start_s`` minus the
+reaction time starts late, one reaction time after it. An idle segment is the pause itself: the operator's
+reaction time is not added before or after it (a moving segment after a pause shorter than the reaction time
+starts one reaction time after the last moving segment ended). ``repetitions`` repeats the whole sequence;
 ``operator`` holds the reaction time between segments and the lever ramp rate. Example::
 
     name: two_moves
@@ -293,16 +297,22 @@ class Cycle(BaseModel):
 
     def flat_segments(self) -> list[Segment]:
         """Segments of all repetitions in order, with the gaps before ``start_s`` as idle segments."""
-        one: list[Segment] = []
+        return [seg for seg, _until in self.flat_plan()]
+
+    def flat_plan(self) -> list[tuple[Segment, float | None]]:
+        """:meth:`flat_segments` with, for each gap inserted before a ``start_s``, that ``start_s`` (the time from
+        the start of the repetition at which the gap ends and the placed segment starts; None elsewhere)."""
+        one: list[tuple[Segment, float | None]] = []
         clock = 0.0
         for seg in self.segments:
             if seg.start_s is not None and seg.start_s > clock + TIME_TOL_S:
-                one.append(Segment(name=f"{seg.name}_gap", idle=True, duration_s=seg.start_s - clock))
+                one.append((Segment(name=f"{seg.name}_gap", idle=True, duration_s=seg.start_s - clock),
+                            seg.start_s))
             if seg.volume_given:
                 clock = float("nan")
             else:
                 clock = (seg.start_s if seg.start_s is not None else clock) + seg.duration_s
-            one.append(seg)
+            one.append((seg, None))
         return one * self.repetitions
 
     def idle_time_nominal_s(self) -> float:
@@ -340,12 +350,26 @@ class Cycle(BaseModel):
                                          f"<= {p_cut - margin:g} bar)")
         q_valve = scenario_limits(system)["flow_demand_l_min"][1]
         for seg in self.segments:
-            total = sum(self.actuators[a].max_flow_l_min if m.lever_1 is not None
-                        else max(x for _, x in _points(m.flow_l_min)) for a, m in seg.actuators.items())
+            total, t_at = self.simultaneous_flow_l_min(seg)
             if total > q_valve:
-                raise InputError(f"cycle {self.origin}: segment '{seg.name}': the section flows add up to "
-                                 f"{total:g} l/min, above the {q_valve:g} l/min the fully open valve of machine "
-                                 f"'{system.machine.name}' passes at the LS margin")
+                raise InputError(f"cycle {self.origin}: segment '{seg.name}': the section flows that run at the "
+                                 f"same time add up to {total:g} l/min at t={t_at:g} s, above the {q_valve:g} l/min "
+                                 f"the fully open valve of machine '{system.machine.name}' passes at the LS margin")
+
+    def simultaneous_flow_l_min(self, seg: Segment) -> tuple[float, float]:
+        """Highest sum of the demanded section flows of ``seg`` over its time [l/min] and when it occurs [s from the
+        segment start]. The profiles are piecewise linear in time, so their sum is too and its maximum lies at one
+        of their points (a constant is a point at 0). A volume-given actuator is counted until its profile ends,
+        although it stops when its volume is delivered: the check errs on the safe side."""
+        motions = [(self.actuators[a].max_flow_l_min if m.lever_1 is not None else 1.0,
+                    m.lever_1 if m.lever_1 is not None else m.flow_l_min) for a, m in seg.actuators.items()]
+        times = sorted({t for _f, v in motions for t, _ in _points(v)} | {0.0})
+        best, t_best = 0.0, 0.0
+        for t in times:
+            total = sum(f * profile_value(v, t) for f, v in motions)
+            if total > best:
+                best, t_best = total, t
+        return best, t_best
 
     @property
     def origin(self) -> str:

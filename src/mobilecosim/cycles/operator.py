@@ -96,10 +96,12 @@ class _Plan:
     """A segment compiled once per run: its kind, its end test and each actuator's :class:`_Motion` (None where
     the actuator does not move in it), in the order of the cycle's actuators."""
 
-    __slots__ = ("segment", "kind", "volume_given", "end_s", "n_targets", "motions")
+    __slots__ = ("segment", "kind", "volume_given", "end_s", "until_s", "n_targets", "motions")
 
-    def __init__(self, cycle: Cycle, seg: Segment, acts: list[str], tol_s: float):
+    def __init__(self, cycle: Cycle, seg: Segment, acts: list[str], tol_s: float, until_s: float | None = None):
         self.segment = seg
+        # a gap before a ``start_s``: it ends at that time from the start of the repetition (minus tol)
+        self.until_s = until_s - tol_s if until_s is not None else None
         self.volume_given = seg.volume_given
         self.kind = "idle" if seg.idle else ("volume" if self.volume_given else "time")
         # a time-given segment has ended once its clock reaches duration - tol (the test of every exchange)
@@ -129,7 +131,10 @@ class Operator(ExternalBlock):
         self.acts = list(cycle.actuators)
         self.record = ("segment_1", *(f"demand_{a}_m3_s" for a in self.acts), *(f"p_{a}_Pa" for a in self.acts))
         self._out_keys = (*self.outputs, *self.record)
-        self.segments: list[Segment] = cycle.flat_segments()
+        flat = cycle.flat_plan()
+        self.segments: list[Segment] = [seg for seg, _u in flat]
+        n_one = len(flat) // cycle.repetitions
+        self._rep_first = [i % n_one == 0 for i in range(len(flat))]   # first segment of a repetition
         self.ramp = cycle.operator.lever_ramp_1_s
         self.release = cycle.operator.lever_release_1_s
         self.reaction = cycle.operator.reaction_time_s
@@ -142,8 +147,8 @@ class Operator(ExternalBlock):
         self._rel_step = [self.release_step[a] for a in self.acts]
         self._rel_rate = [self.release_step[a] / self.period_s for a in self.acts]   # [m^3/s per s]
         plans: dict[int, _Plan] = {}     # the repetitions share their segments' plans
-        self._plans = [plans.setdefault(id(seg), _Plan(cycle, seg, self.acts, self._tol_s))
-                       for seg in self.segments]
+        self._plans = [plans.setdefault(id(seg), _Plan(cycle, seg, self.acts, self._tol_s, until))
+                       for seg, until in flat]
         self.reset()
 
     def reset(self) -> None:
@@ -153,6 +158,8 @@ class Operator(ExternalBlock):
         self.phase = "seg"           # 'seg' or 'react' (levers in neutral before segment i_seg) or 'done'
         self.t_seg0 = 0.0
         self.t_react_end = 0.0
+        self.t_rep0 = 0.0            # when the running repetition's first segment opened
+        self.t_move_end = -math.inf  # when the last segment with moving levers ended
         self._cmd = [0.0] * n        # commanded (ramped) section flow [m^3/s]
         self._p = [0.0] * n          # section load pressure [Pa]
         self._q_del = [0.0] * n      # delivered section flow over the last interval [m^3/s]
@@ -222,6 +229,8 @@ class Operator(ExternalBlock):
         self._open_rec = rec
         self._plan = plan
         self.phase, self.t_seg0 = "seg", t
+        if self._rep_first[self.i_seg]:
+            self.t_rep0 = t
         n = len(self.acts)
         self._done = [False] * n
         self._releasing = [False] * n
@@ -233,11 +242,17 @@ class Operator(ExternalBlock):
         self._sync()
         self._open_rec = None
         self._records[-1].t_end_s = t
+        if self._plan.kind != "idle":
+            self.t_move_end = t
         self.i_seg += 1
         if self.i_seg >= len(self.segments):
             self.phase, self.done = "done", True
-        elif self.reaction > 0.0:
-            self.phase, self.t_react_end = "react", t + self.reaction
+            return
+        # an idle segment is the pause itself (its levers go to neutral in it); a moving segment starts one
+        # reaction time after the last moving one ended, or at once after a pause at least that long
+        t_open = t if self._plans[self.i_seg].kind == "idle" else max(t, self.t_move_end + self.reaction)
+        if t_open > t + self._tol_s:
+            self.phase, self.t_react_end = "react", t_open
         else:
             self._open(t)
 
@@ -285,10 +300,11 @@ class Operator(ExternalBlock):
             # every actuator with a volume is done (only those are ever marked done)
             if self._n_done >= plan.n_targets:
                 self._close(t)
+        elif plan.until_s is not None:
+            if t - self.t_rep0 >= plan.until_s:
+                self._close(t)
         elif t - self.t_seg0 >= plan.end_s:
             self._close(t)
-        if self.phase == "react" and self.reaction <= 0.0:
-            self._open(t)
 
     def _command(self, t: float) -> None:
         """Lever targets of the running segment, applied at the ramp rate, released at the release rate."""
@@ -342,6 +358,7 @@ class Operator(ExternalBlock):
         self.reset()
         self.t_last = t_s
         self.t_seg0 = t_s
+        self.t_rep0 = t_s
         self._records[-1].t_start_s = t_s
         return self._outputs()   # levers in neutral at the start (they ramp from zero)
 

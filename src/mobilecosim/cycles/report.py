@@ -13,7 +13,8 @@ REPORT_COLUMNS = (("strategy", "strategy", "{}"), ("fuel_g_per_cycle", "fuel/cyc
                   ("fuel_vs_reference_pct", "fuel/cycle vs ref [%]", "{:+.1f}"),
                   ("cycle_time_vs_reference_pct", "time vs ref [%]", "{:+.1f}"),
                   ("fuel_g_per_kWh_load", "fuel/load work [g/kWh]", "{:.0f}"),
-                  ("volume_missed_l", "missed [l]", "{:.2f}"), ("min_speed_rpm", "min speed [r/min]", "{:.0f}"),
+                  ("volume_missed_l", "missed [l]", "{:.2f}"),
+                  ("fuel_g_per_l_delivered", "fuel/delivered [g/l]", "{:.2f}"), ("min_speed_rpm", "min speed [r/min]", "{:.0f}"),
                   ("max_droop_rpm", "max droop [r/min]", "{:.0f}"), ("stall_events", "stalls", "{:.0f}"),
                   ("margin_short_time_s", "margin short [s]", "{:.2f}"),
                   ("energy_balance_error_pct", "balance err [%]", "{:.3f}"), ("pareto", "Pareto", "{}"))

@@ -38,6 +38,7 @@ REFERENCE_STRATEGY = "constant:speed_rpm=2200"
 TABLE_FIELDS = (("fuel_g_per_cycle", "g"), ("cycle_time_s", "s"), ("fuel_g_per_h", "g/h"), ("cycles_per_h", "1/h"),
                 ("fuel_vs_reference_pct", "%"), ("cycle_time_vs_reference_pct", "%"),
                 ("fuel_g_per_h_vs_reference_pct", "%"), ("volume_delivered_l", "l"), ("volume_missed_l", "l"),
+                ("fuel_g_per_l_delivered", "g/l"),
                 ("flow_shortfall_l", "l"), ("fuel_g_per_kWh_load", "g/kWh"), ("min_speed_rpm", "r/min"),
                 ("max_droop_rpm", "r/min"), ("stall_events", "1"), ("margin_short_time_s", "s"),
                 ("energy_balance_error_pct", "%"), ("account_closure_error_pct", "%"), ("pareto", "1"),
@@ -68,13 +69,17 @@ def cycle_task(machine_json: str, cycle_text: str, strategy, anti_stall_json: st
     return {"summary": r.summary, "segments": r.segments, "traces": r.traces, "account": r.account}
 
 
-def pareto_mask(fuel: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """True for the runs no other run beats in both fuel per cycle and cycle time (lower is better)."""
-    n = fuel.size
+def pareto_mask(*criteria: np.ndarray) -> np.ndarray:
+    """True for the runs no other run dominates over ``criteria`` (arrays of one value per run, lower is better):
+    run j dominates run i when it is no worse in every criterion and better in one. The cycle study passes fuel
+    per cycle, cycle time and the volume not delivered, so that a time-given cycle (same time under every
+    strategy) does not make the slowest engine speed look best while it misses part of the work."""
+    c = np.vstack([np.asarray(a, dtype=float) for a in criteria])
+    n = c.shape[1]
     out = np.ones(n, dtype=bool)
     for i in range(n):
         for j in range(n):
-            if j != i and fuel[j] <= fuel[i] and t[j] <= t[i] and (fuel[j] < fuel[i] or t[j] < t[i]):
+            if j != i and np.all(c[:, j] <= c[:, i]) and np.any(c[:, j] < c[:, i]):
                 out[i] = False
                 break
     return out
@@ -153,10 +158,11 @@ def assemble(cyc, machine, runs: list[dict], labels: list[str], *, sweep_key=Non
     ref = sums[ref_i]
     fuel = np.array([s["fuel_g_per_cycle"] for s in sums])
     tcyc = np.array([s["cycle_time_s"] for s in sums])
+    missed = np.array([s["volume_missed_l"] for s in sums])
     ok = np.array([s["completed"] for s in sums])
     par = np.zeros(len(sums), dtype=bool)
     if ok.any():
-        par[ok] = pareto_mask(fuel[ok], tcyc[ok])
+        par[ok] = pareto_mask(fuel[ok], tcyc[ok], missed[ok])
     rows = []
     for i, (s, r) in enumerate(zip(sums, runs)):
         row = {"strategy": s["strategy"]}

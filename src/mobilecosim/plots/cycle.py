@@ -15,6 +15,9 @@ from mobilecosim.cycles.run import ACCOUNT_TERMS  # noqa: E402
 from mobilecosim.cycles.strategies import short_label  # noqa: E402
 from mobilecosim.plots._common import save_png  # noqa: E402
 
+# a missed volume below what the label's two decimals show is not written on the point [l]
+MISSED_LABEL_L = 0.005
+
 
 def _title(summary: dict, what: str) -> str:
     return f"{what}\nmachine '{summary['machine']}', cycle '{summary['cycle']}', anti-stall {summary['anti_stall']}"
@@ -50,7 +53,8 @@ def traces_figure(runs: list[dict], path, summary: dict) -> Path:
 
 
 def tradeoff_figure(summary: dict, path) -> Path:
-    """Fuel per cycle against cycle time, one point per run; the Pareto set (no run better in both) marked and
+    """Fuel per cycle against cycle time, one point per run, labelled with the volume it did not deliver where it
+    missed any; the Pareto set (no run better in fuel, time and missed volume, :func:`pareto_mask`) marked and
     joined; runs that did not complete drawn hollow."""
     rows = summary["table"]
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
@@ -63,12 +67,14 @@ def tradeoff_figure(summary: dict, path) -> Path:
     # one label joining their names instead of overprinted text
     labels: dict[tuple[float, float], list[str]] = {}
     for r in rows:
-        labels.setdefault((r["cycle_time_s"], r["fuel_g_per_cycle"]), []).append(short_label(r["strategy"]))
+        missed = r.get("volume_missed_l") or 0.0
+        name = short_label(r["strategy"]) + (f" (missed {missed:.2f} l)" if missed >= MISSED_LABEL_L else "")
+        labels.setdefault((r["cycle_time_s"], r["fuel_g_per_cycle"]), []).append(name)
     for (t_s, fuel_g), names in labels.items():
         ax.annotate(" = ".join(names), (t_s, fuel_g), fontsize=7, xytext=(4, 4), textcoords="offset points")
     par = sorted((r["cycle_time_s"], r["fuel_g_per_cycle"]) for r in rows if r["pareto"])
     if par:
-        ax.plot(*zip(*par), color="k", lw=0.8, ls="--", label="Pareto set (diamonds)")
+        ax.plot(*zip(*par), color="k", lw=0.8, ls="--", label="Pareto set over fuel, time and missed volume (diamonds)")
         ax.legend(fontsize=8)
     ax.set_xlabel("cycle time [s]")
     ax.set_ylabel("fuel per cycle [g]")
