@@ -22,6 +22,18 @@ def soi_sweep_speeds_rpm(ds) -> tuple[float, ...]:
 
 
 SOI_SWEEP_DEG = tuple(float(x) for x in np.arange(0.0, 26.0, 2.0))
+SOI_SWEEP_STEP_DEG = 2.0
+SOI_SWEEP_MARGIN_DEG = 4.0     # the sweep reaches this far beyond the earliest and the latest calibrated MBT
+
+
+def soi_sweep_deg(mbt_deg) -> tuple[float, ...]:
+    """SOI values of the torque-vs-SOI figure [deg BTDC]: the paper's 0-24 deg, widened in steps of
+    SOI_SWEEP_STEP_DEG so that every calibrated MBT in ``mbt_deg`` lies inside it with SOI_SWEEP_MARGIN_DEG on
+    both sides (an MBT after TDC or beyond 24 deg would otherwise leave its star off the curve)."""
+    st = SOI_SWEEP_STEP_DEG
+    lo = min(SOI_SWEEP_DEG[0], st * np.floor((min(mbt_deg) - SOI_SWEEP_MARGIN_DEG) / st))
+    hi = max(SOI_SWEEP_DEG[-1], st * np.ceil((max(mbt_deg) + SOI_SWEEP_MARGIN_DEG) / st))
+    return tuple(float(x) for x in np.arange(lo, hi + 0.5 * st, st))
 
 
 def write_engine_figures(engine, out_dir, full_load=None, datasheet=None) -> list[Path]:
@@ -87,15 +99,17 @@ def write_engine_figures(engine, out_dir, full_load=None, datasheet=None) -> lis
 
     # torque vs SOI at several speeds (Fig. 5)
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for sp in soi_sweep_speeds_rpm(ds):
+    sweep_speeds = soi_sweep_speeds_rpm(ds)
+    sweep = soi_sweep_deg([engine.mbt_soi_deg(sp) for sp in sweep_speeds])
+    for sp in sweep_speeds:
         f = engine.full_load_fuel_mg(sp)
         st = None
         t_soi = []
-        for soi in SOI_SWEEP_DEG:
+        for soi in sweep:
             r = engine.run_point(sp, f, soi, state=st)
             st = r.state
             t_soi.append(r.torque_Nm)
-        line, = ax.plot(SOI_SWEEP_DEG, t_soi, "-o", ms=3, label=f"{sp:.0f} r/min")
+        line, = ax.plot(sweep, t_soi, "-o", ms=3, label=f"{sp:.0f} r/min")
         s_mbt = engine.mbt_soi_deg(sp)
         ax.plot([s_mbt], [engine.run_point(sp, f, s_mbt, state=st).torque_Nm], "*", ms=10, color=line.get_color())
     ax.set_xlabel("start of injection [deg BTDC]")

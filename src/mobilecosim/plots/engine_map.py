@@ -63,6 +63,42 @@ def run_time_density(run: xr.Dataset, speed_edges: np.ndarray, torque_edges: np.
             "time_outside_s": counted - float(sec.sum())}
 
 
+MAP_FIGURE_SPEEDS = 240          # resampling of the map for the contours: speeds ...
+MAP_FIGURE_TORQUES = 300         # ... x brake torques from 0 to above full load
+
+
+def bsfc_on_torque_grid(ds: xr.Dataset, n_speeds: int = MAP_FIGURE_SPEEDS, n_torques: int = MAP_FIGURE_TORQUES):
+    """BSFC [g/kWh] on a regular grid of speed [r/min] x brake torque [N m] from the map's nodes (speed x fuel
+    fraction), for contours that neither leave holes nor draw nodes without brake power.
+
+    At each speed node the fuel rate is interpolated linearly in brake torque between the nodes; below the lowest
+    node it follows the Willans line through the two lowest nodes (fuel linear in brake torque at constant speed,
+    tests/validation/test_engine_willans.py: the fast path's rule, :meth:`EngineMap.fraction_for_torque`); above
+    full load it is undefined. Between speed nodes each fuel level's torque and fuel rate are linear in speed.
+    BSFC = fuel rate / (T omega), T > 0. Returns (speeds, torques, bsfc (n_speeds, n_torques), lowest-node torque at ``speeds``).
+    """
+    n = ds.speed_rpm.values
+    T = ds.torque_Nm.values
+    fr = ds.fuel_rate_g_s.values
+    t_fl = ds.full_load_torque_Nm.values
+    tt = np.linspace(0.0, 1.08 * float(np.max(t_fl)), n_torques + 1)[1:]
+    nn = np.linspace(n[0], n[-1], n_speeds)
+    # each fuel level's torque and fuel rate, linear in speed between the speed nodes
+    Tn = np.stack([np.interp(nn, n, T[:, j]) for j in range(T.shape[1])], axis=1)
+    Fn = np.stack([np.interp(nn, n, fr[:, j]) for j in range(T.shape[1])], axis=1)
+    fuel = np.empty((nn.size, tt.size))
+    for k in range(nn.size):
+        f = np.interp(tt, Tn[k], Fn[k])
+        below = tt < Tn[k, 0]
+        slope = (Fn[k, 1] - Fn[k, 0]) / (Tn[k, 1] - Tn[k, 0])
+        f[below] = Fn[k, 0] + slope * (tt[below] - Tn[k, 0])
+        f[tt > Tn[k, -1]] = np.nan
+        fuel[k] = f
+    power_kW = tt[None, :] * (nn[:, None] * RPM_RAD_S) / KW_W
+    bsfc = np.where(np.isfinite(fuel) & (fuel > 0.0), fuel * 3600.0 / power_kW, np.nan)
+    return nn, tt, bsfc, Tn[:, 0]
+
+
 def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, density: dict | None = None,
                       run_label: str = "") -> Path:
     """Iso-BSFC contours [g/kWh] over engine speed [r/min] and brake torque [N m] (BMEP [bar] on the right axis),
@@ -71,7 +107,6 @@ def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, densi
     (:func:`mobilecosim.studies.overlays.study_optimum_points`); ``density``: :func:`run_time_density`."""
     n = ds.speed_rpm.values
     T = ds.torque_Nm.values
-    X = np.broadcast_to(n[:, None], T.shape)
     b = ds.bsfc_g_kWh.values
     t_fl = ds.full_load_torque_Nm.values
     fig, ax = plt.subplots(figsize=(9.0, 6.2))
@@ -79,11 +114,17 @@ def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, densi
     cmap = plt.get_cmap("viridis_r")
     # one colour per band (the bands near the minimum are 5 g/kWh wide, those at part load 100)
     norm = BoundaryNorm(levels, ncolors=cmap.N, extend="max")
-    cf = ax.contourf(X, T, b, levels=levels, cmap=cmap, norm=norm, alpha=0.6, extend="max")
-    cs = ax.contour(X, T, b, levels=levels, colors="k", linewidths=0.6)
+    gn, gt, gb = bsfc_on_torque_grid(ds)[:3]
+    GX, GT = np.meshgrid(gn, gt, indexing="ij")
+    cf = ax.contourf(GX, GT, gb, levels=levels, cmap=cmap, norm=norm, alpha=0.6, extend="max")
+    cs = ax.contour(GX, GT, gb, levels=levels, colors="k", linewidths=0.6)
     ax.clabel(cs, fmt="%.0f", fontsize=7, inline_spacing=2)
     fig.colorbar(cf, ax=ax, pad=0.1, label="BSFC [g/kWh]")
     ax.plot(n, t_fl, "k-", lw=2.4, label="full load")
+    low = T[:, 0]
+    if np.any(low > 0.0):
+        ax.plot(n, np.where(low > 0.0, low, np.nan), ":", color="0.15", lw=1.0,
+                label=f"lowest map node ({float(ds.fuel_fraction.values[0]):.0%} fuel); below: Willans line")
     # lines of constant power below the full-load curve
     nn = np.linspace(n[0], n[-1], 400)
     tfl = np.interp(nn, n, t_fl)

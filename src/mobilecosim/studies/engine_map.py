@@ -74,8 +74,18 @@ class EngineMap:
     def full_load_torque(self, speed_rpm: float) -> float:
         return self.torque(speed_rpm, self.fractions[-1])
 
+    def covers_speed(self, speed_rpm: float) -> bool:
+        """True when ``speed_rpm`` lies within the map's speed nodes (outside them the map is never used)."""
+        return bool(self.speeds_rpm[0] <= speed_rpm <= self.speeds_rpm[-1])
+
+    def below_lowest_node(self, speed_rpm: float, torque_Nm: float) -> bool:
+        """True when ``torque_Nm`` lies below the torque of the lowest fuel node at ``speed_rpm``: there
+        :meth:`fraction_for_torque` extrapolates along the Willans line through the two lowest nodes."""
+        return self.torque(speed_rpm, self.fractions[0]) > torque_Nm
+
     def fraction_for_torque(self, speed_rpm: float, torque_Nm: float) -> float | None:
-        """Fuel fraction giving ``torque_Nm`` at ``speed_rpm``; None if above full load."""
+        """Fuel fraction giving ``torque_Nm`` at ``speed_rpm``; None if above full load. Below the lowest node
+        (:meth:`below_lowest_node`) the fraction is the Willans-line extrapolation from the two lowest nodes."""
         lo, hi = self.fractions[0], self.fractions[-1]
         f = lambda x: self.torque(speed_rpm, x) - torque_Nm  # noqa: E731
         if f(hi) < 0:

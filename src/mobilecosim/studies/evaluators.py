@@ -24,7 +24,7 @@ from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.studies.config import StudyConfig
 from mobilecosim.studies.engine_map import EngineMap, build_engine_map
 from mobilecosim.studies.tasks import (STATUS_FAILED, STATUS_INFEASIBLE_FLOW, STATUS_INFEASIBLE_POWER,
-                                      STATUS_NOT_SETTLED, STATUS_OK)
+                                      STATUS_NOT_SETTLED, STATUS_OK, STATUS_OUTSIDE_MAP)
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
 FOUR_PI = 4.0 * math.pi
@@ -80,6 +80,11 @@ class FastEvaluator:
         return x, u, aux
 
     def __call__(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> dict:
+        if not self.map.covers_speed(speed_rpm):
+            return {"status": STATUS_OUTSIDE_MAP,
+                    "reason": f"{speed_rpm:g} r/min outside the engine map's speed range "
+                              f"{self.map.speeds_rpm[0]:g}-{self.map.speeds_rpm[-1]:g} r/min (the engine's "
+                              f"calibrated full-load range); the fast path does not extrapolate in speed"}
         bad = _flow_infeasible(self.system, p_ls_bar, flow_l_min, speed_rpm)
         if bad:
             return bad
@@ -99,7 +104,8 @@ class FastEvaluator:
                 "p_delivery_bar": x[HK.X_PD] / BAR_PA, "margin_bar": (x[HK.X_PD] - x[HK.X_PL]) / BAR_PA,
                 "delivered_flow_l_min": aux[HK.AUX_Q_VALVE] / L_MIN_M3_S,
                 "valve_loss_kW": (x[HK.X_PD] - x[HK.X_PL]) * aux[HK.AUX_Q_VALVE] / KW_W,
-                "shaft_power_kW": tp * omega / KW_W, "settle_time_s": 0.0, "sim_time_s": 0.0}
+                "shaft_power_kW": tp * omega / KW_W, "settle_time_s": 0.0, "sim_time_s": 0.0,
+                "map_extrapolated_1": float(self.map.below_lowest_node(speed_rpm, tp))}
 
 
 class SimulatedEvaluator:
@@ -215,7 +221,7 @@ class SimulatedEvaluator:
                 "rack_1": rack, "speed_mean_rpm": w_mean / RPM_RAD_S, "p_delivery_bar": p_d / BAR_PA,
                 "margin_bar": (p_d - p_l) / BAR_PA, "delivered_flow_l_min": v_valve / (win * h) / L_MIN_M3_S,
                 "valve_loss_kW": w_loss / (win * h) / KW_W, "shaft_power_kW": tpm * w_mean / KW_W,
-                "settle_time_s": state["settle_row"] * h, "sim_time_s": sim_t}
+                "settle_time_s": state["settle_row"] * h, "sim_time_s": sim_t, "map_extrapolated_1": 0.0}
 
 
 def make_evaluator(method: str, cfg: StudyConfig, system: CoupledSystem | None = None):

@@ -29,7 +29,8 @@ from mobilecosim.errors import InputError
 from mobilecosim.params.schema import atomic_write_text
 from mobilecosim.studies.config import StudyConfig
 from mobilecosim.studies.tasks import (RESULT_FIELDS, RESULT_UNITS, STATUS_FAILED, STATUS_INFEASIBLE_FLOW,  # noqa: F401
-                                      STATUS_INFEASIBLE_POWER, STATUS_MEANINGS, STATUS_NOT_SETTLED, STATUS_OK, Task,
+                                      STATUS_INFEASIBLE_POWER, STATUS_MEANINGS, STATUS_NOT_SETTLED, STATUS_OK,
+                                      STATUS_OUTSIDE_MAP, Task,
                                       all_tasks, task_key)
 
 MANIFEST = "study_key.json"         # in each partial folder: what the saved task results were computed for
@@ -113,7 +114,8 @@ def assemble(cfg: StudyConfig, results: dict[str, dict], *, method: str, attrs: 
     for f in RESULT_FIELDS:
         ds[f] = (dims, np.where(ok | (f in ("settle_time_s", "sim_time_s", "wall_s")), data[f], np.nan),
                  {"units": units[f]})
-    ds["status"] = (dims, status, {"flag_values": np.arange(5, dtype=np.int8), "flag_meanings": STATUS_MEANINGS})
+    ds["status"] = (dims, status, {"flag_values": np.arange(len(STATUS_MEANINGS.split()), dtype=np.int8),
+                                   "flag_meanings": STATUS_MEANINGS})
     ds["feasible"] = (dims, ok.astype(np.int8), {"units": "1", "long_name": "steady state reached and feasible"})
     derive_maps(ds, cfg)
     ds.attrs.update({"method": method, "missing_tasks": missing, "study_config": cfg.model_dump_json()})
@@ -437,7 +439,9 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
     timing = {"wall_s": wall, "tasks": len(tasks), "tasks_loaded_from_previous_run": stats["loaded"],
               "simulated_time_s": sim_s,
               "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
-              "tasks_failed": int((ds.status.values == STATUS_FAILED).sum())}
+              "tasks_failed": int((ds.status.values == STATUS_FAILED).sum()),
+              "tasks_outside_engine_map": int((ds.status.values == STATUS_OUTSIDE_MAP).sum()),
+              "tasks_map_extrapolated": int(np.nansum(ds.map_extrapolated_1.values))}
     ds.attrs.update({f"headline_{k}": v for k, v in head.items() if v is not None})
     summary = {"machine": system.machine.name, "machine_hash": system.machine.content_hash(), "headline": head,
                "timing": timing, "improvement_by_load_power": improvement_by_power(ds, cfg)}
