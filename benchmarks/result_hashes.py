@@ -1,0 +1,139 @@
+"""SHA-256 of the result arrays of a few shipped runs: evidence that a refactoring left every result bit-identical.
+
+Runs, each short enough for a check after every change:
+
+1. ``circuit_step``: the circuit step test (``mobilecosim hydraulics step-test``): the fixed-step run's time,
+   states and outputs and the Radau reference's states and outputs;
+2. ``coupled_load_step``: ``scenarios/load_step.yaml`` on the paper's machine, shortened to ``--duration-s``
+   (default 4 s: the valve step at 3 s is inside), every recorded signal;
+3. ``steady_fast``: ``run_steady_map(StudyConfig(n_p_ls=3, n_flow=3), method="fast")``, every result variable
+   except the wall-clock ones;
+4. ``steady_simulated``: a one-point simulated study in this process (50 bar, 90 l/min, 1500-1600 r/min), the same
+   variables (skipped with ``--no-simulated``).
+
+Each hash covers the names, dtypes, shapes and bytes of the arrays, in name order. Wall-clock figures
+(``wall_s``, the real-time ratio) are left out: they change from run to run. Compare two runs' JSON files (the
+``hashes`` entries); any difference is a changed result. The engine map of the fast path and any calibration are
+computed afresh in a temporary ``MOBILECOSIM_CACHE`` (so that a map cached by other code cannot hide a change),
+unless ``--reuse-cache``.
+
+Run:  python benchmarks/result_hashes.py [--out FILE] [--duration-s 4] [--no-simulated] [--reuse-cache]
+      (prints the hashes, writes benchmarks/results/result_hashes.json with the commit of the source tree)
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from _results import write_json  # noqa: E402
+
+OUT = HERE / "results" / "result_hashes.json"
+SCENARIO = HERE.parent / "scenarios" / "load_step.yaml"
+WALL_CLOCK_VARS = {"wall_s"}                    # per-task compute time of a study: not a result
+
+
+def hash_arrays(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 over name, dtype, shape and bytes of each array, in name order."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(np.asarray(arrays[name]))
+        h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def dataset_arrays(ds, skip=()) -> dict[str, np.ndarray]:
+    """Every data variable and coordinate of an xarray Dataset as name -> array (``skip``: names left out)."""
+    out = {f"coord:{k}": ds[k].values for k in ds.coords}
+    out.update({k: ds[k].values for k in ds.data_vars if k not in skip})
+    return out
+
+
+def circuit_step() -> str:
+    from mobilecosim.hydraulics.steptest import step_test
+
+    r = step_test()
+    return hash_arrays({k: r[k] for k in ("_t", "_X", "_A", "_Xr", "_Ar")})
+
+
+def coupled_load_step(duration_s: float) -> str:
+    import mobilecosim as mc
+
+    sc = mc.Scenario.from_yaml(SCENARIO)
+    sc = mc.Scenario.from_dict({**sc.model_dump(exclude_none=True), "duration_s": duration_s})
+    ds = mc.load_machine("paper_yanmar_casappa").system().simulate(sc)
+    return hash_arrays(dataset_arrays(ds))
+
+
+def steady(method: str) -> str:
+    import mobilecosim as mc
+
+    if method == "fast":
+        cfg = mc.StudyConfig(n_p_ls=3, n_flow=3)
+    else:
+        cfg = mc.StudyConfig(p_ls_min_bar=50.0, p_ls_max_bar=50.0, n_p_ls=1, flow_min_l_min=90.0,
+                             flow_max_l_min=90.0, n_flow=1, speed_min_rpm=1500.0, speed_max_rpm=1600.0,
+                             speed_step_rpm=100.0, baselines_rpm=(1500.0,))
+    ds, _ = mc.run_steady_map(cfg, out_dir=None, method=method, in_process=True, figures=False)
+    return hash_arrays(dataset_arrays(ds, skip=WALL_CLOCK_VARS))
+
+
+def source_commit() -> str:
+    """Commit of the source tree the imported package comes from (+ '-dirty' with uncommitted changes)."""
+    import mobilecosim
+
+    where = Path(mobilecosim.__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True,
+                              check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=where, capture_output=True,
+                               text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown (not a git checkout)"
+    return head + ("-dirty" if dirty else "")
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=OUT, help="JSON file to write")
+    ap.add_argument("--duration-s", type=float, default=4.0, help="length of the coupled load-step run [s]")
+    ap.add_argument("--no-simulated", action="store_true", help="skip the simulated one-point study")
+    ap.add_argument("--reuse-cache", action="store_true",
+                    help="use the engine maps cached in MOBILECOSIM_CACHE (default: build them afresh)")
+    a = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="mc_hash_cache_") as cache:
+        if not a.reuse_cache:
+            os.environ["MOBILECOSIM_CACHE"] = cache
+        return _run(a)
+
+
+def _run(a) -> dict:
+    runs = {"circuit_step": circuit_step, "coupled_load_step": lambda: coupled_load_step(a.duration_s),
+            "steady_fast": lambda: steady("fast")}
+    if not a.no_simulated:
+        runs["steady_simulated"] = lambda: steady("simulated")
+    hashes, wall = {}, {}
+    for name, run in runs.items():
+        t0 = time.perf_counter()
+        hashes[name] = run()
+        wall[name] = round(time.perf_counter() - t0, 1)
+        print(f"{name:20s} {hashes[name]}  ({wall[name]} s)", flush=True)
+    doc = {"commit": source_commit(), "coupled_duration_s": a.duration_s, "fresh_cache": not a.reuse_cache,
+           "hashes": hashes, "wall_s": wall}
+    write_json(doc, a.out)
+    return doc
+
+
+if __name__ == "__main__":
+    main()
