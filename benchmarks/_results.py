@@ -5,12 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from mobilecosim.fileio import atomic_write_text
+
 
 def write_json(doc: dict, out: Path) -> None:
-    """Write ``doc`` to ``out`` through a temporary file beside it (renamed into place), and say where."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=2))
-    tmp.replace(out)
+    """Write ``doc`` to ``out`` atomically (:func:`mobilecosim.fileio.atomic_write_text`), and say where."""
+    atomic_write_text(out, json.dumps(doc, indent=2))
     print(f"written {out}")

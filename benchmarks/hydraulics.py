@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
+from mobilecosim.fileio import atomic_write_text
 from mobilecosim.hydraulics import kernel as K
 from mobilecosim.hydraulics.circuit import EULER_PAPER_DT_S, Circuit
 from mobilecosim.hydraulics.steptest import CLASSICAL_ORDER, observed_order, smooth_scenario, step_scenario, step_test
-from mobilecosim.params.schema import atomic_write_text
 
 SIM_TIME_S = 2.0          # simulated time per timing run (circuit alone, steady-state start, one long call)
 REPEATS = 5               # best of (the machine may be shared)

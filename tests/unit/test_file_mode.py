@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 
 from mobilecosim.cosim.recorder import write_csv, write_netcdf
-from mobilecosim.params.schema import atomic_write_text
+from mobilecosim.fileio import atomic_write_text
 
 
 @pytest.fixture(params=[0o022, 0o027])
@@ -43,7 +43,8 @@ def test_every_writer_honours_the_umask(tmp_path, umask):
 
 def test_parameter_set_written_by_a_command_has_the_normal_mode(tmp_path, umask):
     from mobilecosim.control.governor import GovernorParams
-    from mobilecosim.params.schema import default_file_mode, load_set
+    from mobilecosim.fileio import default_file_mode
+    from mobilecosim.params.schema import load_set
 
     assert default_file_mode() == 0o666 & ~umask
     s = load_set(GovernorParams, "default")

@@ -33,7 +33,7 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     from mobilecosim.cli._common import to_json_text
     from mobilecosim.cosim.recorder import write_csv, write_netcdf
     from mobilecosim.cosim.scenario import Scenario
-    from mobilecosim.params.schema import atomic_write_text
+    from mobilecosim.fileio import atomic_write_text
     from mobilecosim.plots.cosim import run_figure
     from mobilecosim.studies.summary import run_summary
 

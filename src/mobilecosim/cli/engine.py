@@ -130,7 +130,7 @@ def report(
 ) -> None:
     """Full-load table plus all engine figures (PNG), full_load.json and machine.json in one folder."""
     from mobilecosim.cli._common import to_json_text
-    from mobilecosim.params.schema import atomic_write_text
+    from mobilecosim.fileio import atomic_write_text
     from mobilecosim.plots.engine import write_engine_figures
     from mobilecosim.studies.report import write_machine_json
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from mobilecosim.params.schema import temp_file_beside as _tmp_beside
+from mobilecosim.fileio import atomic_output
 
 
 def _clean_attrs(attrs: dict) -> dict:
@@ -42,13 +42,8 @@ def sanitize(ds: xr.Dataset) -> xr.Dataset:
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     """Write ``ds`` to NetCDF-4 at ``path`` atomically."""
     path = Path(path)
-    tmp = _tmp_beside(path)
-    try:
+    with atomic_output(path) as tmp:
         sanitize(ds).to_netcdf(tmp, engine="h5netcdf")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return path
 
 
@@ -58,11 +53,6 @@ def write_csv(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     df = ds.to_dataframe()
     df.columns = [f"{c} [{ds[c].attrs.get('units', '')}]" for c in df.columns]
     df.index.name = f"{df.index.name} [s]" if df.index.name else None
-    tmp = _tmp_beside(path)
-    try:
+    with atomic_output(path) as tmp:
         df.to_csv(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return path

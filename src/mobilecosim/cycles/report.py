@@ -6,7 +6,7 @@ from pathlib import Path
 
 import xarray as xr
 
-from mobilecosim.params.schema import atomic_write_text
+from mobilecosim.fileio import atomic_write_text
 
 REPORT_COLUMNS = (("strategy", "strategy", "{}"), ("fuel_g_per_cycle", "fuel/cycle [g]", "{:.2f}"),
                   ("cycle_time_s", "cycle time [s]", "{:.2f}"), ("fuel_g_per_h", "fuel [g/h]", "{:.0f}"),

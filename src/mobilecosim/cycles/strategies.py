@@ -476,7 +476,7 @@ def fuel_table(system, *, use_cache: bool = True) -> dict:
     """Fuel rate [g/s] and pump torque [N m] over (p_LS, Q, speed) from the steady study's fast path (engine map
     + algebraic circuit) on ``system``'s machine, and the full-load torque per speed; NaN where the flow or the
     power is infeasible. Computed once per machine (in memory and in the engine-map cache folder)."""
-    from mobilecosim.params.schema import atomic_write_text
+    from mobilecosim.fileio import atomic_write_text
     from mobilecosim.provenance import model_code_hash
     from mobilecosim.studies.config import StudyConfig
     from mobilecosim.studies.engine_map import cache_dir

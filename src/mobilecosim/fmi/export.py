@@ -11,14 +11,15 @@ The output is written atomically (a half-written FMU never appears under the req
 from __future__ import annotations
 
 import json
-import math
 import os
 import sys
 import tempfile
 from pathlib import Path
 
 from mobilecosim.errors import InputError, check_range
+from mobilecosim.fileio import atomic_output
 from mobilecosim.fmi.slaves import META_FILE
+from mobilecosim.units import RPM_RAD_S
 
 KINDS = ("engine", "circuit", "governor", "shaft", "machine")
 # entry module and model identifier per kind (distinct module names: an FMU host imports each module once)
@@ -29,7 +30,6 @@ _ENTRY = {"engine": ("mobilecosim_engine_fmu", "MobilecosimEngine", "EngineSlave
           "machine": ("mobilecosim_machine_fmu", "MobilecosimMachine", "MachineSlave")}
 DEFAULT_START_SPEED_RPM = 2000.0   # start point of the exported FMUs (a parameter of each FMU; change it there)
 DEFAULT_START_TORQUE_NM = 100.0    # engine start torque (parameter start_torque_Nm)
-RPM = math.pi / 30.0
 
 
 # pythonfmu 0.7 (PySlaveInstance.cpp, findClass) re-evaluates the entry script in the module's namespace at every
@@ -78,14 +78,12 @@ def _build(kind: str, out: str | os.PathLike, sets: dict, meta: dict) -> Path:
         files.append(src / META_FILE)
         script = src / f"{module}.py"
         script.write_text(_entry_script(kind))
-        tmp_fmu = out.parent / f".{out.name}.{os.getpid()}.tmp.fmu"
         try:
-            FmuBuilder.build_FMU(script, dest=tmp_fmu, project_files=files, canGetAndSetFMUstate=True,
-                                 canSerializeFMUstate=True)
-            os.replace(tmp_fmu, out)
+            # the builder writes into an existing file whose name ends in .fmu
+            with atomic_output(out, suffix=".fmu") as tmp_fmu:
+                FmuBuilder.build_FMU(script, dest=tmp_fmu, project_files=files, canGetAndSetFMUstate=True,
+                                     canSerializeFMUstate=True)
         finally:
-            if tmp_fmu.exists():
-                tmp_fmu.unlink()
             # the builder imports the entry module from the temporary folder; forget both
             sys.modules.pop(module, None)
             while str(src) in sys.path:
@@ -107,7 +105,8 @@ def export_engine(engine, out, *, ca_step_deg: float = 1.0, outer_step_s: float 
                            f"Communication step: a multiple of the {outer_step_s * 1e3:g} ms outer step "
                            f"(crank-angle inner steps <= {ca_step_deg:g} deg CA).",
             "base_step_s": outer_step_s, "base_step_doc": "engine outer step with crank-angle inner steps",
-            "ca_step_deg": ca_step_deg, "start_omega_rad_s": start_speed_rpm * RPM, "start_torque_Nm": start_torque_Nm}
+            "ca_step_deg": ca_step_deg, "start_omega_rad_s": start_speed_rpm * RPM_RAD_S,
+            "start_torque_Nm": start_torque_Nm}
     return _build("engine", out, {"engine": engine.params}, meta)
 
 
@@ -121,7 +120,7 @@ def export_circuit(circuit, out, *, dt_s: float | None = None,
                            f"'{circuit.circuit.name}', fluid '{circuit.fluid.name}', {circuit.method}) (FMI 2.0 CS). "
                            f"Communication step: a multiple of the {dt:g} s hydraulic step, 2 ms nominal.",
             "base_step_s": dt, "base_step_doc": "fixed hydraulic step", "method": circuit.method, "stop_s": 1.0,
-            "start_omega_rad_s": start_speed_rpm * RPM}
+            "start_omega_rad_s": start_speed_rpm * RPM_RAD_S}
     return _build("circuit", out, {"pump": circuit.pump, "circuit": circuit.circuit, "fluid": circuit.fluid}, meta)
 
 
@@ -139,7 +138,8 @@ def export_shaft(shaft, out, *, h_s: float = 2.0e-3, start_speed_rpm: float = DE
     update with the torques held over each step (any step; nominal ``h_s``)."""
     meta = {"description": f"mobilecosim shaft '{shaft.name}' (rigid inertia, energy-consistent first-order update) "
                            f"(FMI 2.0 CS). Communication step: any multiple of {h_s * 1e3:g} ms.",
-            "base_step_s": h_s, "base_step_doc": "nominal exchange step", "start_omega_rad_s": start_speed_rpm * RPM}
+            "base_step_s": h_s, "base_step_doc": "nominal exchange step",
+            "start_omega_rad_s": start_speed_rpm * RPM_RAD_S}
     return _build("shaft", out, {"driveline": shaft}, meta)
 
 
@@ -154,7 +154,7 @@ def export_machine(system, out, *, start_speed_rpm: float = DEFAULT_START_SPEED_
                            f"'{c.pump.name}', governor '{system.governor.params.name}' on one shaft (FMI 2.0 CS). "
                            f"Communication step: a multiple of the {system.h * 1e3:g} ms macro step.",
             "base_step_s": system.h, "base_step_doc": "master macro step", "ca_step_deg": system.ca_step_deg,
-            "start_omega_rad_s": start_speed_rpm * RPM}
+            "start_omega_rad_s": start_speed_rpm * RPM_RAD_S}
     sets = {"engine": system.engine.params, "pump": c.pump, "circuit": c.circuit, "fluid": c.fluid,
             "governor": system.governor.params, "driveline": system.shaft}
     return _build("machine", out, sets, meta)

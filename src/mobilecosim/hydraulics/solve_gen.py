@@ -205,7 +205,7 @@ def render_module(pattern=JAC_PATTERN, pressures=PRESSURE_STATES, pairs=MECH_PAI
 
 def write_module(path: Path = MODULE_PATH) -> Path:
     """Write the generated module and touch kernel.py (see the module docstring)."""
-    from mobilecosim.params.schema import atomic_write_text
+    from mobilecosim.fileio import atomic_write_text
 
     atomic_write_text(path, render_module())
     if KERNEL_PATH.exists():

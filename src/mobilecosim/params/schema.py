@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import difflib
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -26,6 +25,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
 from mobilecosim.errors import ParameterError
+# atomic_write_text, default_file_mode, temp_file_beside: defined in mobilecosim.fileio, importable from here too
+from mobilecosim.fileio import atomic_write_text, default_file_mode, temp_file_beside  # noqa: F401
 from mobilecosim.params.user_units import UserKey, to_si_key
 from mobilecosim.params.validation import error_text
 
@@ -276,46 +277,3 @@ def load_set(kind: str | type[ParameterSet], name_or_path: str | os.PathLike):
     'fluid', 'governor', 'driveline', 'datasheet')."""
     cls = schema_for_kind(kind) if isinstance(kind, str) else kind
     return cls.from_yaml(resolve_set_path(cls.kind, name_or_path))
-
-
-def _umask() -> int:
-    """The process umask (read without changing it where /proc tells it; else set and restored at once)."""
-    try:
-        for line in Path("/proc/self/status").read_text().splitlines():
-            if line.startswith("Umask:"):
-                return int(line.split()[1], 8)
-    except (OSError, ValueError, IndexError):
-        pass
-    old = os.umask(0o022)
-    os.umask(old)
-    return old
-
-
-def default_file_mode() -> int:
-    """The mode a plain ``open(path, 'w')`` would give a new file: 0o666 minus the user's umask."""
-    return 0o666 & ~_umask()
-
-
-def temp_file_beside(path: str | os.PathLike, suffix: str = ".tmp") -> Path:
-    """A new empty temporary file in the folder of ``path`` (created if needed) with the normal file mode (the
-    user's umask, not mkstemp's 0600), for writing a result that then replaces ``path`` atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
-    os.close(fd)
-    os.chmod(tmp, default_file_mode())
-    return Path(tmp)
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write text to ``path`` through a temporary file in the same folder and an atomic rename; the file gets the
-    normal mode (the user's umask)."""
-    path = Path(path)
-    tmp = temp_file_beside(path)
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if tmp.exists():
-            tmp.unlink()
-        raise

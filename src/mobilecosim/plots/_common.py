@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -29,15 +28,12 @@ def source_line(attrs: dict, run: str = "") -> str:
 def save_png(fig, path, dpi: int = 120) -> Path:
     """Write ``fig`` to ``path`` through a temporary file (normal file mode, the user's umask) and an atomic rename;
     closes the figure."""
-    from mobilecosim.params.schema import temp_file_beside
+    from mobilecosim.fileio import atomic_output
 
     path = Path(path)
-    tmp = temp_file_beside(path, suffix=".png")
     try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, path)
+        with atomic_output(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path

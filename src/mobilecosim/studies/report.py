@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from mobilecosim.params.schema import atomic_write_text
+from mobilecosim.fileio import atomic_write_text
 
 PAPER_HEADLINE = "variable speed reduces the overall specific fuel consumption by up to 10 %"
 
