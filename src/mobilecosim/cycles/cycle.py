@@ -45,6 +45,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator,
 
 from mobilecosim.errors import InputError
 from mobilecosim.params.validation import read_yaml, validate_mapping
+from mobilecosim.resolve import is_file_name, resolve_name_or_path, shipped_names
 
 Profile = Union[float, list[tuple[float, float]]]
 
@@ -421,7 +422,7 @@ def _expand_table(seg, base_dir, origin: str):
 
 def available_cycles() -> list[str]:
     """Names of the shipped cycles."""
-    return sorted(p.stem for p in SHIPPED_DIR.glob("*.yaml"))
+    return shipped_names(SHIPPED_DIR)
 
 
 def load_cycle(name_or_path: str | Path | Cycle) -> Cycle:
@@ -429,15 +430,13 @@ def load_cycle(name_or_path: str | Path | Cycle) -> Cycle:
     if isinstance(name_or_path, Cycle):
         return name_or_path
     s = str(name_or_path)
-    p = Path(s)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        return Cycle.from_yaml(p)
-    shipped = SHIPPED_DIR / f"{s}.yaml"
-    if shipped.exists():
-        cyc = Cycle.from_yaml(shipped)
-        cyc._origin = s
-        return cyc
-    raise InputError(f"cycle '{s}' is neither a file nor a shipped cycle; shipped: {', '.join(available_cycles())}")
+    p = resolve_name_or_path(s, SHIPPED_DIR)
+    if p is None:
+        raise InputError(f"cycle '{s}' is neither a file nor a shipped cycle; shipped: {', '.join(available_cycles())}")
+    cyc = Cycle.from_yaml(p)
+    if not is_file_name(s):
+        cyc._origin = s            # a shipped cycle is named by its name
+    return cyc
 
 
 def cycle_listing() -> list[dict]:

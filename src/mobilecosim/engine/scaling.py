@@ -32,6 +32,7 @@ from mobilecosim.engine.gas import AIR_MOLE_FRACTIONS, MOLAR_MASS_KG_KMOL, R_UNI
 from mobilecosim.engine.params import EngineParams
 from mobilecosim.errors import ParameterError
 from mobilecosim.params.schema import sets_dir
+from mobilecosim.resolve import resolve_name_or_path
 
 DEFAULTS_KIND = "engine_defaults"
 DEFAULT_DEFAULTS = "na_di_diesel"
@@ -56,9 +57,8 @@ R_AIR_J_KG_K = R_UNIVERSAL_J_KMOL_K / float(AIR_MOLE_FRACTIONS @ MOLAR_MASS_KG_K
 
 def load_defaults(name_or_path: str | Path = DEFAULT_DEFAULTS) -> tuple[dict, dict, str]:
     """(values, sources, origin) of an engine-defaults file (shipped name or path)."""
-    p = Path(name_or_path)
-    if p.suffix not in (".yaml", ".yml") and not p.exists():
-        p = sets_dir() / DEFAULTS_KIND / f"{name_or_path}.yaml"
+    folder = sets_dir() / DEFAULTS_KIND
+    p = resolve_name_or_path(name_or_path, folder) or folder / f"{name_or_path}.yaml"   # unknown: "not found" below
     try:
         doc = yaml.safe_load(p.read_text())
     except FileNotFoundError:

@@ -27,7 +27,6 @@ values (not the sources or file paths), so two files describing the same machine
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 import os
@@ -41,6 +40,7 @@ from mobilecosim.errors import ParameterError
 from mobilecosim.params.schema import ParameterSet, resolve_set_path, schema_for_kind, sets_dir
 from mobilecosim.params.user_units import to_si_key
 from mobilecosim.params.validation import validate_mapping
+from mobilecosim.resolve import did_you_mean, resolve_name_or_path, shipped_names
 
 DEFAULT_MACHINE = "paper_yanmar_casappa"
 MACHINE_KIND = "machine"
@@ -94,24 +94,19 @@ class MachineFile(BaseModel):
 
 def available_machines() -> list[str]:
     """Names of the machines shipped with the package."""
-    d = sets_dir() / MACHINE_KIND
-    return sorted(p.stem for p in d.glob("*.yaml")) if d.is_dir() else []
+    return shipped_names(sets_dir() / MACHINE_KIND)
 
 
 def resolve_machine_path(name_or_path: str | os.PathLike) -> Path:
     """A shipped machine by name, or a machine file path; an unknown name lists the shipped ones."""
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        if not p.exists():
-            raise ParameterError(f"machine file not found: {p}")
-        return p
-    cand = sets_dir() / MACHINE_KIND / f"{name_or_path}.yaml"
-    if cand.exists():
-        return cand
-    valid = available_machines()
-    close = difflib.get_close_matches(str(name_or_path), valid, n=1)
-    hint = f" Did you mean '{close[0]}'?" if close else ""
-    raise ParameterError(f"no machine named '{name_or_path}'; shipped machines: {', '.join(valid) or 'none'}.{hint}")
+    p = resolve_name_or_path(name_or_path, sets_dir() / MACHINE_KIND)
+    if p is None:
+        valid = available_machines()
+        raise ParameterError(f"no machine named '{name_or_path}'; shipped machines: {', '.join(valid) or 'none'}."
+                             f"{did_you_mean(name_or_path, valid)}")
+    if not p.exists():
+        raise ParameterError(f"machine file not found: {p}")
+    return p
 
 
 def _plain(v):

@@ -29,6 +29,7 @@ from mobilecosim.errors import ParameterError
 from mobilecosim.fileio import atomic_write_text, default_file_mode, temp_file_beside  # noqa: F401
 from mobilecosim.params.user_units import UserKey, to_si_key
 from mobilecosim.params.validation import error_text
+from mobilecosim.resolve import did_you_mean, resolve_name_or_path, shipped_names
 
 _SETS_DIR = Path(__file__).with_name("sets")
 
@@ -254,22 +255,17 @@ class ParameterSet(BaseModel):
 
 def available_sets(kind: str) -> list[str]:
     """Names of the shipped parameter sets of a kind (e.g. 'engine', 'pump')."""
-    d = _SETS_DIR / kind
-    return sorted(p.stem for p in d.glob("*.yaml")) if d.is_dir() else []
+    return shipped_names(_SETS_DIR / kind)
 
 
 def resolve_set_path(kind: str, name_or_path: str | os.PathLike) -> Path:
     """A shipped set by name, or a file path; unknown names list the valid ones."""
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
+    p = resolve_name_or_path(name_or_path, _SETS_DIR / kind)
+    if p is not None:
         return p
-    cand = _SETS_DIR / kind / f"{name_or_path}.yaml"
-    if cand.exists():
-        return cand
     valid = available_sets(kind)
-    close = difflib.get_close_matches(str(name_or_path), valid, n=1)
-    hint = f" Did you mean '{close[0]}'?" if close else ""
-    raise ParameterError(f"no {kind} parameter set named '{name_or_path}'; available: {', '.join(valid) or 'none'}.{hint}")
+    raise ParameterError(f"no {kind} parameter set named '{name_or_path}'; available: {', '.join(valid) or 'none'}."
+                         f"{did_you_mean(name_or_path, valid)}")
 
 
 def load_set(kind: str | type[ParameterSet], name_or_path: str | os.PathLike):
