@@ -54,7 +54,8 @@ from mobilecosim.hydraulics.barrel import TAB_C0, pact_poly
 from mobilecosim.jit import FASTMATH
 from mobilecosim.hydraulics import fluid as _fluid
 from mobilecosim.hydraulics.pump import (L_AIR, L_CF, L_CH, L_CS, L_CV, L_D, L_D53, L_EL, L_MU, L_NPOLY, L_PABSMIN,
-                                         L_PATM, L_PHI_IN, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_torque_s)
+                                         L_PATM, L_PHI_IN, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_flow_law,
+                                         pump_torque_s)
 from mobilecosim.hydraulics.solve_unrolled import solve_structured_flat
 from mobilecosim.hydraulics.spool import (N_SPOOL, S_AREA, S_CENTRE, S_OPEN_MAX_AT, S_OPEN_MAX_PA, S_STOP_HI, S_STOP_LO,
                                           S_UNDERLAP, spool_block, stop_contact)
@@ -112,21 +113,6 @@ orifice = njit(inline="always")(_fluid.orifice.py_func)
 exp_neg_strain_potential = njit(inline="always")(_fluid.exp_neg_strain_potential.py_func)
 _pump_torque = njit(inline="always")(pump_torque_s.py_func)
 
-
-@njit(inline="always")
-def _pump_flow_E(D, Cs, Vr, inv_mu, p_in, exp_phi_in, exp_neg_phi_D, E, x, p_D, omega):
-    """hydraulics.pump.pump_flow_s with exp(Phi(p_in)), exp(-Phi(p_D)) and the bulk modulus E(p_D) already
-    evaluated and 1/mu given (same expressions: compression strain 1 - exp(-(Phi(p_D) - Phi(p_in))), its
-    derivative exp(-I)/E(p_D))."""
-    dp = p_D - p_in
-    geo = Vr + 0.5 * (1.0 + x)
-    q_th = x * D * omega
-    e = exp_phi_in * exp_neg_phi_D
-    eps = 1.0 - e
-    q_l = Cs * D * dp * inv_mu + omega * D * geo * eps
-    dq_l_dp = Cs * D * inv_mu + omega * D * geo * e / E
-    dq_l_dx = omega * D * 0.5 * eps
-    return q_th - q_l, -dq_l_dp, D * omega - dq_l_dx, q_th
 
 # ---- flat layouts used inside the hot loop (see rhs_jac_flat) --------------------------------------------------
 P_U0 = N_P              # inputs u start here in the packed parameter vector
@@ -342,8 +328,9 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     xd = ta * w[W_R + R_TAN_AMAX]
     dxd = (1.0 + ta * ta) * w[W_R + R_TAN_AMAX]
     emphi_D = exp_neg_strain_potential(p_D, El, air, npol, patm, pmin)
-    Qp, dQp_dp, dQp_dx, Qth = _pump_flow_E(w[W_P + L_D], w[W_P + L_CS], w[W_P + L_VR], w[W_R + R_MU],
-                                           w[W_P + L_PIN], w[W_R + R_EXP_PHI_IN], emphi_D, E_D, xd, p_D, omega)
+    # compression strain 1 - e, e = exp(Phi(p_in)) exp(-Phi(p_D)) (exp(Phi(p_in)) evaluated once, fill_recip)
+    Qp, dQp_dp, dQp_dx, Qth = pump_flow_law(w[W_P + L_D], w[W_P + L_CS], w[W_P + L_VR], w[W_R + R_MU],
+                                            p_D - w[W_P + L_PIN], xd, omega, w[W_R + R_EXP_PHI_IN] * emphi_D, E_D)
     T, Tth = _pump_torque(w[W_P + L_D], w[W_P + L_CV], w[W_P + L_CF], w[W_P + L_CH], w[W_P + L_TC],
                           w[W_P + L_MU], w[W_P + L_RHO], w[W_P + L_D53], w[W_P + L_PIN], xd, p_D, omega)
 

@@ -53,27 +53,53 @@ LOSS_TERMS = {
 }
 
 
+@njit(inline="always")
+def strain_complement(p_D, phi_in, El, air, npoly, patm, pmin):
+    """e = exp(-I) = 1 - eps [-], I = Phi(p_D) - Phi(p_in) (phi_in = Phi(p_in)), and the bulk modulus E(p_D) [Pa]
+    at delivery pressure p_D [Pa], fluid parameters as :func:`~mobilecosim.hydraulics.fluid.bulk_modulus`."""
+    E, _ = bulk_modulus(p_D, El, air, npoly, patm, pmin)
+    return math.exp(-(strain_potential(p_D, El, air, npoly, patm, pmin) - phi_in)), E
+
+
 @njit(cache=True, fastmath=FASTMATH)
 def compression_strain(p_D, p_in, phi_in, El, air, npoly, patm, pmin):
     """Volume fraction eps [-] lost by oil compressed from the inlet to the delivery pressure (secant bulk
     modulus: eps = (p_D - p_in)/K_s) and d eps/d p_D = exp(-I)/E(p_D) [1/Pa]; phi_in = Phi(p_in)."""
-    E, _ = bulk_modulus(p_D, El, air, npoly, patm, pmin)
-    I = strain_potential(p_D, El, air, npoly, patm, pmin) - phi_in
-    e = math.exp(-I)
+    e, E = strain_complement(p_D, phi_in, El, air, npoly, patm, pmin)
     return 1.0 - e, e / E
+
+
+@njit(inline="always")
+def loss_flows(D, Cs, Vr, inv_mu, dp, x, omega, eps):
+    """The two flow losses of the model [m^3/s]: laminar leakage Cs D dp / mu and compressibility
+    omega D (Vr + (1+x)/2) eps, for D [m^3/rad], 1/mu [1/(Pa s)], dp = p_D - p_in [Pa], displacement fraction x,
+    omega [rad/s] and compression strain eps [-]. Inlined (numba IR) into every caller, the circuit kernel's
+    right-hand side included: one copy of the law, the same arithmetic everywhere."""
+    return Cs * D * dp * inv_mu, omega * D * (Vr + 0.5 * (1.0 + x)) * eps
+
+
+@njit(inline="always")
+def pump_flow_law(D, Cs, Vr, inv_mu, dp, x, omega, e, E):
+    """Outlet flow of the loss model (module docstring) and its derivatives: (Q, dQ/dp_D, dQ/dx, Q_th) [m^3/s,
+    m^3/(s Pa), m^3/s, m^3/s], from dp = p_D - p_in [Pa], e = exp(-(Phi(p_D) - Phi(p_in))) = 1 - eps [-] and the
+    bulk modulus E(p_D) [Pa] (d eps/d p_D = e / E); other arguments as :func:`loss_flows`. Inlined into the
+    circuit kernel and into :func:`pump_flow_s`."""
+    eps = 1.0 - e
+    q_leak, q_comp = loss_flows(D, Cs, Vr, inv_mu, dp, x, omega, eps)
+    q_th = x * D * omega
+    q_l = q_leak + q_comp
+    dq_l_dp = Cs * D * inv_mu + omega * D * (Vr + 0.5 * (1.0 + x)) * e / E
+    dq_l_dx = omega * D * 0.5 * eps
+    return q_th - q_l, -dq_l_dp, D * omega - dq_l_dx, q_th
 
 
 @njit(cache=True, fastmath=FASTMATH)
 def pump_flow_s(D, Cs, Vr, mu, p_in, phi_in, El, air, npoly, patm, pmin, x, p_D, omega):
-    """Scalar form of :func:`pump_flow` (no array argument: cheap to call from the circuit kernel)."""
-    dp = p_D - p_in
-    eps, deps = compression_strain(p_D, p_in, phi_in, El, air, npoly, patm, pmin)
-    geo = Vr + 0.5 * (1.0 + x)
-    q_th = x * D * omega
-    q_l = Cs * D * dp / mu + omega * D * geo * eps
-    dq_l_dp = Cs * D / mu + omega * D * geo * deps
-    dq_l_dx = omega * D * 0.5 * eps
-    return q_th - q_l, -dq_l_dp, D * omega - dq_l_dx, q_th
+    """Scalar form of :func:`pump_flow` (no array argument) [m^3/s]: :func:`pump_flow_law` at delivery pressure
+    p_D [Pa], inlet pressure p_in [Pa] with phi_in = Phi(p_in), viscosity mu [Pa s], fluid parameters El, air,
+    npoly, patm, pmin (:func:`~mobilecosim.hydraulics.fluid.bulk_modulus`)."""
+    e, E = strain_complement(p_D, phi_in, El, air, npoly, patm, pmin)
+    return pump_flow_law(D, Cs, Vr, 1.0 / mu, p_D - p_in, x, omega, e, E)
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -112,8 +138,8 @@ def loss_terms(lp, x: float, p_D_Pa: float, omega_rad_s: float) -> dict[str, flo
                                 lp[L_PABSMIN])
     _, t_v, t_h, t_f, t_c = torque_terms_s(D, lp[L_CV], lp[L_CF], lp[L_CH], lp[L_TC], lp[L_MU], lp[L_RHO],
                                           lp[L_D53], lp[L_PIN], x, p_D_Pa, omega_rad_s)
-    return {"leakage": lp[L_CS] * D * (p_D_Pa - lp[L_PIN]) / lp[L_MU],
-            "compressibility": omega_rad_s * D * (lp[L_VR] + 0.5 * (1.0 + x)) * eps,
+    q_leak, q_comp = loss_flows(D, lp[L_CS], lp[L_VR], 1.0 / lp[L_MU], p_D_Pa - lp[L_PIN], x, omega_rad_s, eps)
+    return {"leakage": q_leak, "compressibility": q_comp,
             "viscous": t_v, "hydrodynamic": t_h, "coulomb": t_f, "constant": t_c}
 
 
