@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from mobilecosim.control.governor import governor_step
+from mobilecosim.driveline.shaft import shaft_speed_after
 
 # profile destinations
 DEST_TARGET_SPEED = 0      # rad/s
@@ -173,8 +174,7 @@ def _ticks(eng_fn, hyd_fn, flfuel_fn, soi_fn, eng, hyd, ctl, prof, run):
         m_acc[MA_W_ENGINE] += te * omega * h
         m_acc[MA_W_PUMP] += tp * omega * h
         m_acc[MA_W_EXT] += t_ext * omega * h
-        w2 = omega * omega + 2.0 * w_net / J
-        omega_new = np.sqrt(w2) if w2 > 0.0 else 0.0
+        omega_new = shaft_speed_after(omega, w_net, J)
         # angular-momentum residual of this update against J dw = (Te - Tp - Text) h (first order, diagnostic)
         m_acc[MA_KE_RESID] += J * (omega_new - omega) - (te - tp - t_ext) * h
         shaft_state[0] = omega_new

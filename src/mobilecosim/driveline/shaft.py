@@ -1,16 +1,29 @@
-"""Engine–pump shaft: one rigid inertia, J * domega/dt = T_engine - T_pump - T_external.
+"""Engine–pump shaft: one rigid inertia J = J_engine + J_coupling + J_pump, J dω/dt = T_engine − T_pump − T_ext.
 
-Discretised at the master's macro step h with the speed held during the step (the paper's scheme: the engine and the
-pump see a constant speed over each 2 ms step), then updated by explicit Euler:
+The update (:func:`shaft_speed_after`, the one copy that the compiled master loop, ``cosim/kernel.py`` step 5 of
+each tick, and the shaft FMU, ``fmi/slaves.py::ShaftSlave``, both call) is an explicit, energy-consistent first-order
+step, not explicit Euler. Over a tick of length h the engine and the circuit run at the held speed ω_k and return
+their mean torques T̄_e (brake) and T̄_p (pump shaft); the external torque T_ext (positive brakes) is held too. The
+net work at the held speed, W = (T̄_e − T̄_p − T_ext) ω_k h, sets the new speed through the kinetic energy:
 
-    omega_{k+1} = omega_k + h * (Tbar_engine - Tbar_pump - T_ext) / J
+    ½ J (ω_{k+1}² − ω_k²) = W    →    ω_{k+1} = √(ω_k² + 2 W / J),   ω_{k+1} = 0 when ω_k² + 2 W / J ≤ 0
 
-where Tbar are the mean torques the components returned over the step. The work each component exchanged in the
-step is Tbar * omega_k * h, so the kinetic-energy change differs from the work balance by J*(domega)^2/2 per step
-(second order in h); the energy bookkeeping reports it.
+so the kinetic energy changes by exactly the work the components report for the tick (explicit Euler,
+ω_k + h ΔT / J, would create ½ J Δω² per tick). Its angular-momentum residual against J Δω = ΔT h is second order,
+−ΔT h Δω / (ω_k + ω_{k+1}) ≈ −J Δω² / (2 ω_k) per tick; the master accumulates it
+(``shaft_momentum_residual_N_m_s``; docs/theory/cosim.md).
+
+Limits: the speed itself is never clipped. The master stops the run after a tick whose ω_{k+1} is outside
+[``speed_min_rpm``, ``speed_max_rpm``] of this set (or not finite) and reports a stall or over-speed event; the shaft
+FMU holds the shaft at 0 (``stalled_1``) once ω falls below ``speed_min_rpm``. With the FMU's ``work_inputs`` W is the
+engine's minus the pump's cumulative shaft work over the step (less T_ext ω_k h) instead of the torque form.
 """
 
 from __future__ import annotations
+
+import math
+
+from numba import njit
 
 from mobilecosim.params.schema import P, ParameterSet, load_set
 
@@ -29,6 +42,16 @@ class ShaftParams(ParameterSet):
     def inertia_kg_m2(self) -> float:
         """Total inertia on the shaft [kg m^2]."""
         return self.engine_inertia_kg_m2 + self.coupling_inertia_kg_m2 + self.pump_inertia_kg_m2
+
+
+@njit(cache=True, inline="always")
+def shaft_speed_after(omega_rad_s, work_net_J, inertia_kg_m2):
+    """Shaft speed [rad/s] after a step from ``omega_rad_s`` [rad/s] in which the net work ``work_net_J`` [J] went
+    into the inertia ``inertia_kg_m2`` [kg m^2]: √(ω² + 2 W / J), or 0 when that radicand is ≤ 0 (the shaft has
+    stopped). Compiled inline into the master loop; the shaft FMU runs the same source as Python (``.py_func``),
+    which gives the same IEEE 754 result."""
+    w2 = omega_rad_s * omega_rad_s + 2.0 * work_net_J / inertia_kg_m2
+    return math.sqrt(w2) if w2 > 0.0 else 0.0
 
 
 def load_shaft(name_or_path: str = "default") -> ShaftParams:

@@ -511,8 +511,9 @@ class ShaftSlave(MobilecosimSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        from mobilecosim.driveline.shaft import load_shaft
+        from mobilecosim.driveline.shaft import load_shaft, shaft_speed_after
 
+        self._speed_after = shaft_speed_after.py_func   # the master's update, run as Python (same IEEE result)
         sh = load_shaft(self.res / self.meta["sets"]["driveline"])
         self.real("inertia_kg_m2", P, "kg.m2", "total inertia on the shaft", sh.inertia_kg_m2)
         self.real("start_omega_rad_s", P, "rad/s", "speed at the start", self.meta["start_omega_rad_s"])
@@ -552,8 +553,7 @@ class ShaftSlave(MobilecosimSlave):
         w_net -= v["external_torque_Nm"] * w * step_size
         if self.w[1] == 0.0:
             # J/2 (w1^2 - w0^2) = W_net (docs/theory/cosim.md), torques held over the step
-            w2 = w * w + 2.0 * w_net / v["inertia_kg_m2"]
-            w = math.sqrt(w2) if w2 > 0.0 else 0.0
+            w = self._speed_after(w, w_net, v["inertia_kg_m2"])
             if w < v["omega_min_rad_s"]:
                 self.w[1] = 1.0
                 w = 0.0
