@@ -28,6 +28,7 @@ from mobilecosim.cycles.cycle import cycle_json, load_cycle
 from mobilecosim.cycles.run import AntiStall, run_cycle
 from mobilecosim.cycles.strategies import DEFAULT_STRATEGIES, Strategy, parse_strategy, parse_sweep
 from mobilecosim.errors import InputError
+from mobilecosim.studies.parallel import worker_count
 
 NETCDF = "cycle.nc"
 REPORT = "report.md"
@@ -140,7 +141,7 @@ def run_cycle_study(cycle, strategies: Sequence = (), out_dir=None, *, machine=N
     runs = [results[lab] for lab in labels]
     ds, summary = assemble(cyc, m, runs, labels, sweep_key=sweep_key, anti_stall=asl)
     summary["timing"] = {"wall_s": time.perf_counter() - t0, "runs": len(runs),
-                         "workers": 0 if in_process else (workers or os.cpu_count() or 1)}
+                         "workers": 0 if in_process else worker_count(workers)}
     if out_dir is not None:
         write_outputs(Path(out_dir), ds, runs, summary, figures=figures)
     return ds, summary

@@ -8,6 +8,11 @@ import os
 from typing import Any, Callable, Sequence
 
 
+def worker_count(workers: int | None) -> int:
+    """Local worker processes of a study: ``workers`` when given (> 0), else the number of cores (at least 1)."""
+    return workers or os.cpu_count() or 1
+
+
 def run_on_cluster(fn: Callable, jobs: Sequence[tuple[str, tuple]], on_result: Callable[[Any], None], *,
                    workers: int | None = None, scheduler: str | None = None) -> None:
     """Run ``fn(*args)`` for every ``(key, args)`` of ``jobs`` on a cluster and call ``on_result`` with each
@@ -20,8 +25,7 @@ def run_on_cluster(fn: Callable, jobs: Sequence[tuple[str, tuple]], on_result: C
     if scheduler:
         client = Client(scheduler)
     else:
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        cluster = LocalCluster(n_workers=worker_count(workers), threads_per_worker=1, processes=True, dashboard_address=None,
                                silence_logs=logging.ERROR)
         client = Client(cluster)
     try:

@@ -17,7 +17,6 @@ the workers rebuild the machine from its resolved content.
 from __future__ import annotations
 
 import json
-import os
 import time
 from pathlib import Path
 from typing import Callable
@@ -26,11 +25,12 @@ import numpy as np
 import xarray as xr
 
 from mobilecosim.errors import InputError
-from mobilecosim.params.schema import atomic_write_text
+from mobilecosim.fileio import atomic_write_text
 from mobilecosim.studies.config import StudyConfig
 from mobilecosim.studies.tasks import (RESULT_FIELDS, RESULT_UNITS, STATUS_FAILED, STATUS_INFEASIBLE_FLOW,  # noqa: F401
                                       STATUS_INFEASIBLE_POWER, STATUS_MEANINGS, STATUS_NOT_SETTLED, STATUS_OK, Task,
                                       all_tasks, task_key)
+from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S
 
 MANIFEST = "study_key.json"         # in each partial folder: what the saved task results were computed for
 
@@ -133,9 +133,9 @@ def derive_maps(ds: xr.Dataset, cfg: StudyConfig) -> None:
     for i in range(P.size):
         for j in range(Q.size):
             n_opt[i, j], f_opt[i, j] = refine_minimum(N, fuel[i, j])
-    p2d = P[:, None] * 1e5 * np.ones((1, Q.size))
-    q2d = Q[None, :] * (1e-3 / 60) * np.ones((P.size, 1))
-    hyd_kw = p2d * q2d / 1e3
+    p2d = P[:, None] * BAR_PA * np.ones((1, Q.size))
+    q2d = Q[None, :] * L_MIN_M3_S * np.ones((P.size, 1))
+    hyd_kw = p2d * q2d / KW_W
     d2 = ("p_ls_bar", "flow_l_min")
     ds["optimal_speed_rpm"] = (d2, n_opt, {"units": "r/min", "long_name": "speed of least fuel mass flow (refined)"})
     ds["fuel_rate_opt_g_s"] = (d2, f_opt, {"units": "g/s"})
@@ -362,7 +362,7 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path | 
             if progress:
                 progress(n_done, n_total)
         return done
-    from mobilecosim.studies.parallel import run_on_cluster
+    from mobilecosim.studies.parallel import run_on_cluster, worker_count
 
     machine_json = json.dumps(system.machine.resolved(), sort_keys=True)
     options_json = json.dumps(system_options(system), sort_keys=True)
@@ -378,7 +378,7 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path | 
         if progress:
             progress(n_done, n_total)
 
-    batches = job_batches(todo, workers or os.cpu_count() or 1)
+    batches = job_batches(todo, worker_count(workers))
     run_on_cluster(run_task_batch, [(f"steady-{study_key}-{b[0].key}-{len(b)}",
                                      (method, cfg_json, machine_json, options_json, b, pdir, study_key))
                                     for b in batches],
@@ -430,7 +430,7 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
                         partial_name="partial" if method == "simulated" else f"partial_{method}", stats=stats,
                         force=force)
     wall = time.perf_counter() - t0
-    attrs = {**system.set_names(), "margin_bar": system.circuit.circuit.margin_setting_Pa / 1e5}
+    attrs = {**system.set_names(), "margin_bar": system.circuit.circuit.margin_setting_Pa / BAR_PA}
     ds = assemble(cfg, results, method=method, attrs=attrs)
     head = headline(ds, cfg)
     sim_s = float(np.nansum(ds.sim_time_s.values))
