@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.plots._common import plt, source_line
-from mobilecosim.plots.cosim import ENGINE_CYCLE_RAD, cycle_mean
+from mobilecosim.plots.cosim import cycle_mean
 from mobilecosim.plots.engine_map import run_time_density
 from mobilecosim.plots.study import draw_served_map, extend_into
 
@@ -27,7 +28,7 @@ def _run(t_end=1.0, mean=120.0, ripple=400.0):
 def test_cycle_mean_starts_after_the_first_engine_cycle_and_removes_the_firing_ripple():
     ds = _run()
     m = cycle_mean(ds, "engine_torque_Nm")
-    n_cycle = int(round(ENGINE_CYCLE_RAD / (N_RPM * np.pi / 30.0) / H))    # 30 ticks
+    n_cycle = int(round(FOUR_PI / (N_RPM * np.pi / 30.0) / H))    # 30 ticks
     assert np.isnan(m[: n_cycle - 1]).all()          # before one full cycle: no mean drawn (was the raw pulse)
     assert np.isfinite(m[n_cycle - 1:]).all()
     # over a whole cycle the sampled sinusoid sums to zero (4 periods in 30 equal samples): the mean is exact

@@ -10,6 +10,7 @@ from typing import Optional
 import typer
 
 from mobilecosim.cli._common import cli_errors, emit_json, load_machine, machine_option, output_path, print_table
+from mobilecosim.units import BAR_PA
 
 pump_app = typer.Typer(no_args_is_help=True)
 MAP_SPEED_POINTS = 30          # speeds of the efficiency maps over the pump set's speed range
@@ -102,7 +103,7 @@ def maps(out: Path = typer.Option(Path("figures"), help="output folder for the P
                              attrs={"machine": mach.name, **circuit_attrs(c)})
     summary = {"figures": [str(f1), str(f2)],
                "eta_g_max": {str(k): float(np.max(v["eta_g"])) for k, v in m.items()},
-               "pact_fit_rms_bar": fit.rms_residual_Pa / 1e5, "pact_fit_max_bar": fit.max_residual_Pa / 1e5}
+               "pact_fit_rms_bar": fit.rms_residual_Pa / BAR_PA, "pact_fit_max_bar": fit.max_residual_Pa / BAR_PA}
     emit_json(summary) if as_json else print_table([{"k": k, "v": str(v)} for k, v in summary.items()])
 
 
@@ -127,7 +128,7 @@ def fit_pact(csv: Optional[Path] = typer.Option(None, help="measured p_act CSV (
                                n_ref_rpm=c.pump.pact_fit_n_ref_rpm)
         src = f"CSV {csv}"
     d = {"data": src, "degrees": list(fit.degrees), "n_points": fit.n_points,
-         "rms_residual_bar": fit.rms_residual_Pa / 1e5, "max_residual_bar": fit.max_residual_Pa / 1e5,
+         "rms_residual_bar": fit.rms_residual_Pa / BAR_PA, "max_residual_bar": fit.max_residual_Pa / BAR_PA,
          "coeffs_Pa": [float(v) for v in fit.coeffs_Pa]}
     if out is not None:
         new = c.pump.replace(pact_fit_coeffs_Pa=[float(v) for v in fit.coeffs_Pa],

@@ -9,7 +9,6 @@ steady starts (:meth:`engine_state_at`, :meth:`phase_corrected_speed`) and the p
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -25,14 +24,13 @@ from mobilecosim.cosim.scenario import Scenario, scenario_limits
 from mobilecosim.driveline.shaft import ShaftParams
 from mobilecosim.engine import kernel as EK
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, DEFAULT_OUTER_STEP_S, Engine
+from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.hydraulics.circuit import Circuit
-from mobilecosim.units import BAR_PA, L_MIN_M3_S, MG_KG, RPM_RAD_S
+from mobilecosim.units import BAR_PA, DEG_RAD, KW_W, L_MIN_M3_S, MG_KG, RPM_RAD_S
 
-DEG = math.pi / 180.0
 VALVE_ALIAS_FLOW_M3_S = 1.0e-3   # any flow: the valve area for a flow demand at the nominal margin is linear in it
-FOUR_PI = 4.0 * math.pi   # crank angle of one four-stroke cycle [rad]
 
 ENGINE_ACC_NAMES = ["fuel_energy_J", "indicated_work_J", "friction_work_J", "wall_heat_J", "exhaust_enthalpy_J",
                     "fuel_burned_kg", "air_in_kg", "exhaust_out_kg", "time_s", "T_em_dt_K_s", "pmax_Pa", "status",
@@ -166,7 +164,7 @@ class CoupledSystem:
     def _engine_block(self, state: np.ndarray) -> EngineBlock:
         p, tab = self.engine.kernel_args()
         return EngineBlock(EK.engine_advance, p, tab, state, ENGINE_ACC_NAMES, EK.full_load_fuel_kg, EK.soi_rad,
-                           status_index=EK.A_STATUS, ca_step_rad=self.ca_step_deg * DEG,
+                           status_index=EK.A_STATUS, ca_step_rad=self.ca_step_deg * DEG_RAD,
                            state_names=list(self.engine.state_names))
 
     def _circuit_block(self, x: np.ndarray, u: np.ndarray) -> CircuitBlock:
@@ -388,7 +386,7 @@ class CoupledSystem:
                                        {"units": "1", "long_name": "swash angle / maximum"})
             new["margin_bar"] = ("time_s", ds.p_delivery_bar.values - ds.p_load_bar.values,
                                  {"units": "bar", "long_name": "delivery minus load pressure"})
-        new["shaft_power_kW"] = ("time_s", ds.pump_torque_Nm.values * ds.speed_rpm.values * RPM_RAD_S / 1e3,
+        new["shaft_power_kW"] = ("time_s", ds.pump_torque_Nm.values * ds.speed_rpm.values * RPM_RAD_S / KW_W,
                                  {"units": "kW", "long_name": "pump shaft power"})
         ds.update(new)      # in place, one merge (an assignment per variable merged the Dataset each time)
         return ds

@@ -20,7 +20,7 @@ import numpy as np
 
 from mobilecosim.cycles.cycle import Cycle
 from mobilecosim.cycles.run import run_cycle
-from mobilecosim.engine.kernel import FOUR_PI     # crank angle of one four-stroke cycle [rad]
+from mobilecosim.engine.kinematics import FOUR_PI     # crank angle of one four-stroke cycle [rad]
 from mobilecosim.units import RPM_RAD_S
 
 STEADY_POINTS = ((100.0, 60.0), (150.0, 120.0), (200.0, 40.0))     # (p_LS bar, Q l/min): inside the study grid

@@ -21,7 +21,6 @@ speed, BSFC at rated, every given full-load point, and the BSFC points (which ar
 from __future__ import annotations
 
 import datetime as _dt
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,8 +29,9 @@ from scipy.optimize import brentq, minimize_scalar
 
 from mobilecosim.engine.datasheet import DEFAULT_TABLE_STEP_RPM, DataSheet
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, Engine
+from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError, SimulationError
-from mobilecosim.params.schema import atomic_write_text
+from mobilecosim.fileio import atomic_write_text
 
 SOI_SEARCH_DEG = (-5.0, 30.0)        # bracket of the MBT search [deg BTDC]
 SOI_XTOL_DEG = 0.01                  # MBT location tolerance [deg]
@@ -137,7 +137,7 @@ def tune_burn_duration(engine: Engine, rated: RatedTargets, log, state=None) -> 
 def set_friction_offset(engine: Engine, rated: RatedTargets, log, state=None) -> float:
     """Step 1b: the Chen-Flynn constant A [Pa] that makes the torque at the rated point the rated torque."""
     r = engine.run_point(rated.speed_rpm, rated.fuel_mg, rated.soi_deg_btdc, state=state, rel_tol=CAL_CONV_REL_TOL)
-    cf_a = engine.params.cf_a_Pa + (r.torque_Nm - rated.torque_Nm) * 4.0 * math.pi / engine.displacement_m3
+    cf_a = engine.params.cf_a_Pa + (r.torque_Nm - rated.torque_Nm) * FOUR_PI / engine.displacement_m3
     log(f"  torque {r.torque_Nm:.3f} N m vs rated {rated.torque_Nm:.3f}: Chen-Flynn A "
         f"{engine.params.cf_a_Pa:.0f} -> {cf_a:.0f} Pa")
     if cf_a < 0:

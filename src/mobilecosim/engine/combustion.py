@@ -35,6 +35,8 @@ import math
 
 from numba import njit
 
+from mobilecosim.units import BAR_PA
+
 R_MOLAR_J_MOL_K = 8.3143            # gas constant as written in the correlation [J/(mol K)] (Heywood eq. 10.37)
 HH_SP_CONST = 0.36                  # Hardenberg-Hase: constant term [deg CA]
 HH_SP_COEF = 0.22                   # Hardenberg-Hase: mean-piston-speed coefficient [deg CA s/m]
@@ -45,8 +47,6 @@ HH_P_NUM_BAR = 21.2                 # Hardenberg-Hase: pressure numerator [bar]
 HH_P_OFFSET_BAR = 12.4              # Hardenberg-Hase: pressure offset [bar]
 HH_P_EXP = 0.63                     # Hardenberg-Hase: pressure exponent [-]
 HH_P_MIN_MARGIN_BAR = 1.0           # keep p - 12.4 bar >= this margin (correlation undefined below 12.4 bar); ours
-PA_PER_BAR = 1.0e5                  # Pa per bar
-DEG_PER_RAD = 180.0 / math.pi       # degrees per radian
 # Blair (1996) CI eta_lambda = c0 + c1 lambda + c2 lambda^2 + c3 lambda^3 (the cubic through his stated values)
 BLAIR_CI_C0 = -4.18
 BLAIR_CI_C1 = 8.87
@@ -57,7 +57,7 @@ BLAIR_CI_C3 = 1.0
 @njit(cache=True, error_model="numpy")
 def ignition_delay_deg(p_Pa, T_K, mean_piston_speed_m_s, cetane_number):
     """Hardenberg-Hase ignition delay [deg CA] at cylinder pressure p [Pa] and temperature T [K] at SOI."""
-    p_bar = p_Pa / PA_PER_BAR
+    p_bar = p_Pa / BAR_PA
     dp = p_bar - HH_P_OFFSET_BAR
     if dp < HH_P_MIN_MARGIN_BAR:
         dp = HH_P_MIN_MARGIN_BAR

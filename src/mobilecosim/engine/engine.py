@@ -15,16 +15,15 @@ import numpy as np
 
 from mobilecosim.engine import gas
 from mobilecosim.engine import kernel as K
-from mobilecosim.engine.kinematics import cylinder_volume
+from mobilecosim.engine.kinematics import FOUR_PI, cylinder_volume
 from mobilecosim.engine.params import EngineParams
 from mobilecosim.errors import InputError, SimulationError, check_range
 from mobilecosim.params.schema import load_set
-from mobilecosim.units import BAR_PA, G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
+from mobilecosim.units import BAR_PA, DEG_RAD, G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
 
 DEFAULT_SET = "yanmar_4tnv98"
 DEFAULT_CA_STEP_DEG = 1.0        # paper sec. 2.1: inner step of about 1 deg CA
 DEFAULT_OUTER_STEP_S = 2.0e-3    # paper sec. 3: engine solver step 2 ms
-DEG = math.pi / 180.0
 MS_S = 1.0e-3                    # seconds per millisecond
 DEG_PER_S_PER_RPM = 6.0          # 1 r/min = 360 deg / 60 s
 
@@ -162,7 +161,7 @@ class Engine:
 
     def mbt_soi_deg(self, speed_rpm: float) -> float:
         """Calibrated MBT start of injection [deg BTDC] at ``speed_rpm`` [r/min] (linear in the table)."""
-        return K.soi_rad(self._tables, speed_rpm * RPM_RAD_S) / DEG
+        return K.soi_rad(self._tables, speed_rpm * RPM_RAD_S) / DEG_RAD
 
     # ---- kernel interface --------------------------------------------------------------------------------
     def _pack(self) -> tuple[np.ndarray, np.ndarray]:
@@ -186,11 +185,11 @@ class Engine:
         p[K.P_L_IV] = q.intake_valve_max_lift_m
         p[K.P_L_EV] = q.exhaust_valve_max_lift_m
         # local angles: 0 = firing TDC, 360 deg = gas-exchange TDC
-        p[K.P_IVO] = (360.0 - q.ivo_deg_btdc) * DEG
-        p[K.P_IV_DUR] = (q.ivo_deg_btdc + 180.0 + q.ivc_deg_abdc) * DEG
-        p[K.P_IVC] = ((540.0 + q.ivc_deg_abdc) % 720.0) * DEG
-        p[K.P_EVO] = (180.0 - q.evo_deg_bbdc) * DEG
-        p[K.P_EV_DUR] = (q.evo_deg_bbdc + 180.0 + q.evc_deg_atdc) * DEG
+        p[K.P_IVO] = (360.0 - q.ivo_deg_btdc) * DEG_RAD
+        p[K.P_IV_DUR] = (q.ivo_deg_btdc + 180.0 + q.ivc_deg_abdc) * DEG_RAD
+        p[K.P_IVC] = ((540.0 + q.ivc_deg_abdc) % 720.0) * DEG_RAD
+        p[K.P_EVO] = (180.0 - q.evo_deg_bbdc) * DEG_RAD
+        p[K.P_EV_DUR] = (q.evo_deg_bbdc + 180.0 + q.evc_deg_atdc) * DEG_RAD
         p[K.P_CD0] = q.valve_cd_low_lift_1
         p[K.P_CD25] = q.valve_cd_ld025_1
         # Woschni 1967 swirl term: C1 = C1_0 + c_s c_u/c_m, c_u = pi B n_D (paddle-wheel swirl speed n_D = R_s n),
@@ -220,7 +219,7 @@ class Engine:
         p[K.P_K3E] = q.watson_k3_exp_1
         p[K.P_K4C] = q.watson_k4_coef_1
         p[K.P_K4E] = q.watson_k4_exp_1
-        p[K.P_WDUR] = q.watson_duration_deg * DEG
+        p[K.P_WDUR] = q.watson_duration_deg * DEG_RAD
         p[K.P_WDUR_PHI_EXP] = q.watson_duration_phi_exp_1
         p[K.P_WDUR_SPD_EXP] = q.watson_duration_speed_exp_1
         p[K.P_WDUR_REF_OMEGA] = q.watson_duration_ref_speed_rpm * RPM_RAD_S
@@ -237,7 +236,7 @@ class Engine:
         tables[K.TB_N] = n
         tables[K.TB_DATA:K.TB_DATA + n] = np.asarray(q.table_speed_rpm) * RPM_RAD_S
         tables[K.TB_DATA + n:K.TB_DATA + 2 * n] = np.asarray(q.full_load_fuel_mg_per_cycle) * MG_KG
-        tables[K.TB_DATA + 2 * n:K.TB_DATA + 3 * n] = np.asarray(q.mbt_soi_deg_btdc) * DEG
+        tables[K.TB_DATA + 2 * n:K.TB_DATA + 3 * n] = np.asarray(q.mbt_soi_deg_btdc) * DEG_RAD
         return p, tables
 
     def kernel_args(self) -> tuple[np.ndarray, np.ndarray]:
@@ -276,7 +275,7 @@ class Engine:
             elif v == 1:
                 V = q.exhaust_manifold_volume_m3
             else:
-                V = cylinder_volume((st[K.S_THETA] - (v - 2) * 4.0 * math.pi / n) % (4.0 * math.pi), *geo)
+                V = cylinder_volume((st[K.S_THETA] - (v - 2) * FOUR_PI / n) % FOUR_PI, *geo)
             y = F / m if m > 0 else 0.0
             out[name] = {"m_kg": m, "T_K": T, "p_Pa": m * gas.gas_constant(self._p, K.P_TH, y) * T / V,
                          "V_m3": V, "y_burned": y, "mole_fractions": self.mole_fractions(y)}
@@ -312,9 +311,9 @@ class Engine:
         v_ivc = cylinder_volume(ivc, *geo)
         npoly = q.motored_polytropic_exponent_1
         for k in range(n):
-            psi = (-k * 4.0 * math.pi / n) % (4.0 * math.pi)
+            psi = (-k * FOUR_PI / n) % FOUR_PI
             V = cylinder_volume(psi, *geo)
-            closed = (psi - ivc) % (4 * math.pi) < (evo - ivc) % (4 * math.pi)
+            closed = (psi - ivc) % FOUR_PI < (evo - ivc) % FOUR_PI
             ratio = v_ivc / V if closed else 1.0
             pc, Tc = p_a * ratio ** npoly, T_a * ratio ** (npoly - 1.0)
             m = pc * V / (R * Tc)
@@ -333,8 +332,8 @@ class Engine:
             omega = speed_rpm * RPM_RAD_S
             acc = np.zeros(K.N_ACC)
             for _ in range(int(cycles)):
-                K.engine_advance(st, self._p, self._tables, omega, fuel_mg_per_cycle * MG_KG, soi * DEG,
-                                 4.0 * math.pi / omega, DEFAULT_CA_STEP_DEG * DEG, acc)
+                K.engine_advance(st, self._p, self._tables, omega, fuel_mg_per_cycle * MG_KG, soi * DEG_RAD,
+                                 FOUR_PI / omega, DEFAULT_CA_STEP_DEG * DEG_RAD, acc)
             self._check_status(acc, speed_rpm, fuel_mg_per_cycle, soi)
         return st
 
@@ -383,9 +382,9 @@ class Engine:
         st = self.initial_state() if state is None else np.array(state, dtype=np.float64, copy=True)
         if st.shape != (K.state_size(self.n_cylinders),):
             raise InputError(f"state has shape {st.shape}, expected ({K.state_size(self.n_cylinders)},)")
-        period = 4.0 * math.pi / omega
-        dth = ca_step_deg * DEG
-        n_steps = int(math.ceil(4.0 * math.pi / dth - K.STEP_COUNT_RTOL))
+        period = FOUR_PI / omega
+        dth = ca_step_deg * DEG_RAD
+        n_steps = int(math.ceil(FOUR_PI / dth - K.STEP_COUNT_RTOL))
         tr = np.zeros((n_steps if trace else 0, K.N_TR))
         fuel_kg = fuel_mg_per_cycle * MG_KG
         prev = None
@@ -394,7 +393,7 @@ class Engine:
         converged = False
         while cycles < max_cycles:
             acc[:] = 0.0
-            K._advance(st, self._p, self._tables, omega, fuel_kg, soi * DEG, period, dth, acc, tr)
+            K._advance(st, self._p, self._tables, omega, fuel_kg, soi * DEG_RAD, period, dth, acc, tr)
             cycles += 1
             self._check_status(acc, speed_rpm, fuel_mg_per_cycle, soi)
             cur = np.array([acc[K.A_IND_WORK], acc[K.A_AIR_IN], acc[K.A_TEM_DT]])
@@ -415,7 +414,7 @@ class Engine:
         w_i, w_f, w_b = acc[K.A_IND_WORK], acc[K.A_FRIC_WORK], acc[K.A_BRAKE_WORK]
         q_f, q_w, h_x = acc[K.A_FUEL_ENERGY], acc[K.A_WALL_HEAT], acc[K.A_EXH_ENTH]
         t_cycle = acc[K.A_TIME]
-        torque = w_b / (4.0 * math.pi)
+        torque = w_b / FOUR_PI
         power = w_b / t_cycle
         m_inj = acc[K.A_FUEL_INJ]
         air = acc[K.A_AIR_IN]
@@ -433,7 +432,7 @@ class Engine:
             pmax_bar=acc[K.A_PMAX] / BAR_PA, lambda_=lam, volumetric_efficiency=air / (self.ambient_density_kg_m3 * vd),
             exhaust_temperature_K=acc[K.A_TEM_DT] / t_cycle,
             soi_dynamic_deg_btdc=self.dynamic_soi_deg_btdc(float(soi), float(speed_rpm)),
-            burn_duration_deg=st[K.cyl_base(self.n_cylinders, 0) + K.C_DUR] / DEG if m_inj > 0 else 0.0,
+            burn_duration_deg=st[K.cyl_base(self.n_cylinders, 0) + K.C_DUR] / DEG_RAD if m_inj > 0 else 0.0,
             fmep_bar=w_f / vd / BAR_PA, pmep_bar=-acc[K.A_PUMP_WORK] / vd / BAR_PA,
             indicated_efficiency=w_i / q_chem if q_chem > 0 else 0.0,
             combustion_efficiency=q_f / q_chem if q_chem > 0 else 1.0,

@@ -8,13 +8,14 @@ import math
 
 from numba import njit
 
+from mobilecosim.units import KPA_PA
+
 WOSCHNI_CONST = 3.26           # Woschni: leading constant (SI form with p in kPa) [-]
 WOSCHNI_B_EXP = -0.2           # Woschni: bore exponent
 WOSCHNI_P_EXP = 0.8            # Woschni: pressure exponent
 WOSCHNI_T_EXP = -0.55          # Woschni: temperature exponent
 WOSCHNI_W_EXP = 0.8            # Woschni: velocity exponent
-PA_PER_KPA = 1.0e3             # Pa per kPa
-KPA_PER_PA = 1.0 / PA_PER_KPA  # kPa per Pa (a product in the hot loop instead of a division)
+KPA_PER_PA = 1.0 / KPA_PA      # kPa per Pa (a product in the hot loop instead of a division)
 
 
 @njit(cache=True, error_model="numpy")
@@ -28,7 +29,7 @@ def woschni_h_pre(pre, p_Pa, T_K, w_m_s):
     """Woschni coefficient [W/(m^2 K)] from the prefactor of :func:`woschni_prefactor`."""
     if w_m_s <= 0.0:
         return 0.0
-    return pre * math.exp(WOSCHNI_P_EXP * math.log(p_Pa / PA_PER_KPA * w_m_s) + WOSCHNI_T_EXP * math.log(T_K))
+    return pre * math.exp(WOSCHNI_P_EXP * math.log(p_Pa / KPA_PA * w_m_s) + WOSCHNI_T_EXP * math.log(T_K))
 
 
 # p^0.8 T^-0.55 = (p/T)^0.8 T^0.25: with the exponents summing to 1/4, T^0.25 = sqrt(sqrt(T)) replaces a logarithm

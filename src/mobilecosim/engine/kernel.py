@@ -29,7 +29,7 @@ from mobilecosim.engine.gas import (TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW
                                     newton_u_coeffs)
 from mobilecosim.engine.heat_transfer import (motored_pressure, woschni_c2_factor, woschni_h_pre_pt,
                                                woschni_prefactor)
-from mobilecosim.engine.kinematics import cylinder_volume, cylinder_volume_sc
+from mobilecosim.engine.kinematics import FOUR_PI, cylinder_volume, cylinder_volume_sc
 from mobilecosim.engine.valves import orifice_mass_flow_rho, valve_effective_area, valve_lift
 from mobilecosim.jit import FASTMATH
 
@@ -40,7 +40,6 @@ from mobilecosim.jit import FASTMATH
 # SOI) run once per cycle and keep plain indices.
 _u = np.uint64
 
-FOUR_PI = 4.0 * math.pi
 GX_START_RAD = math.pi         # local angle of the BDC that starts the exhaust stroke [rad]
 GX_END_RAD = 3.0 * math.pi     # local angle of the BDC that ends the intake stroke [rad]
 OMEGA_MIN_RAD_S = 1.0          # below this the engine is not advanced (no cranking model) [rad/s]

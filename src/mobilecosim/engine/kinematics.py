@@ -8,6 +8,8 @@ import math
 
 from numba import njit
 
+FOUR_PI = 4.0 * math.pi     # crank angle of one four-stroke cycle (720 deg CA) [rad]
+
 
 @njit(cache=True, error_model="numpy")
 def cylinder_volume(theta_rad, bore_m, stroke_m, conrod_m, compression_ratio):

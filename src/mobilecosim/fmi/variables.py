@@ -7,18 +7,17 @@ engineering display units of this project: r/min, bar, l/min, mg, deg).
 
 from __future__ import annotations
 
-import math
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Real
 
-from mobilecosim.units import BAR_PA, L_MIN_M3_S, MG_KG, RPM_RAD_S
+from mobilecosim.units import BAR_PA, DEG_RAD, L_MIN_M3_S, MG_KG, RPM_RAD_S
 
 # unit name -> (SI base-unit exponents, [(display unit, factor display/SI)])
 UNITS: dict[str, tuple[dict[str, int], list[tuple[str, float]]]] = {
     "s": ({"s": 1}, []),
     "1": ({}, []),
-    "rad": ({"rad": 1}, [("deg", 180.0 / math.pi)]),
+    "rad": ({"rad": 1}, [("deg", 1.0 / DEG_RAD)]),
     "rad/s": ({"rad": 1, "s": -1}, [("rpm", 1.0 / RPM_RAD_S)]),
     "N.m": ({"kg": 1, "m": 2, "s": -2}, []),
     "Pa": ({"kg": 1, "m": -1, "s": -2}, [("bar", 1.0 / BAR_PA)]),

@@ -10,8 +10,9 @@ tried only when the key as written is not a parameter of the schema, so native e
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+
+from mobilecosim.units import BAR_PA, DEG_RAD, KPA_PA
 
 # (user suffix, SI suffix, factor to SI, offset to SI, unit text) -- SI = user * factor + offset.
 # Longer suffixes first so that e.g. '_cm3_rev' wins over '_rev'.
@@ -30,14 +31,14 @@ _ALIASES: tuple[tuple[str, str, float, float, str], ...] = (
     ("_l", "_m3", 1e-3, 0.0, "l"),
     ("_mm", "_m", 1e-3, 0.0, "mm"),
     ("_cm", "_m", 1e-2, 0.0, "cm"),
-    ("_bar", "_Pa", 1e5, 0.0, "bar"),
-    ("_kPa", "_Pa", 1e3, 0.0, "kPa"),
+    ("_bar", "_Pa", BAR_PA, 0.0, "bar"),
+    ("_kPa", "_Pa", KPA_PA, 0.0, "kPa"),
     ("_MPa", "_Pa", 1e6, 0.0, "MPa"),
     ("_GPa", "_Pa", 1e9, 0.0, "GPa"),
     ("_degC", "_K", 1.0, 273.15, "degC"),
     ("_ms", "_s", 1e-3, 0.0, "ms"),
     ("_g", "_kg", 1e-3, 0.0, "g"),
-    ("_deg", "_rad", math.pi / 180.0, 0.0, "deg"),
+    ("_deg", "_rad", DEG_RAD, 0.0, "deg"),
 )
 
 

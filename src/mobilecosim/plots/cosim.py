@@ -12,10 +12,9 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from mobilecosim.control.tuning import angle_window_mean  # noqa: E402
+from mobilecosim.engine.kinematics import FOUR_PI  # noqa: E402
 from mobilecosim.plots._common import save_png, source_line  # noqa: E402
 from mobilecosim.units import RPM_RAD_S  # noqa: E402
-
-ENGINE_CYCLE_RAD = 4.0 * np.pi   # four-stroke cycle
 
 
 def cycle_mean(ds: xr.Dataset, var: str) -> np.ndarray:
@@ -23,11 +22,11 @@ def cycle_mean(ds: xr.Dataset, var: str) -> np.ndarray:
     the firing ripple; NaN (not drawn) until the shaft has turned one full engine cycle, where a trailing mean
     would average over less than a cycle (at the first tick it is the raw firing torque of one tick)."""
     t, omega = ds.time_s.values, ds.speed_rpm.values * RPM_RAD_S
-    mean = angle_window_mean(t, ds[var].values, omega, ENGINE_CYCLE_RAD)
+    mean = angle_window_mean(t, ds[var].values, omega, FOUR_PI)
     h = np.diff(t, append=t[-1] + (t[-1] - t[-2] if t.size > 1 else 1.0))
     turned = np.cumsum(omega * h)    # shaft angle at the end of each tick [rad]
     # a relative tolerance on the comparison: the angle is a float sum of many ticks
-    return np.where(turned >= ENGINE_CYCLE_RAD * (1.0 - 1e-9), mean, np.nan)
+    return np.where(turned >= FOUR_PI * (1.0 - 1e-9), mean, np.nan)
 
 
 def run_figure(ds: xr.Dataset, path: Path, title: str = "") -> Path:

@@ -11,6 +11,7 @@ import numpy as np
 from mobilecosim.engine import kernel as K
 from mobilecosim.plots._common import save_png as _save
 from mobilecosim.plots._common import source_line
+from mobilecosim.units import BAR_PA
 
 
 def soi_sweep_speeds_rpm(ds) -> tuple[float, ...]:
@@ -128,7 +129,7 @@ def write_engine_figures(engine, out_dir, full_load=None, datasheet=None) -> lis
         ang = np.where(ang >= 360.0, ang - 720.0, ang)
         o = np.argsort(ang)
         dth = r.ca_step_deg
-        ax1.plot(ang[o], tr[o, K.TR_P] / 1e5, label=f"{sp:.0f} r/min, {r.fuel_mg_per_cycle:.1f} mg")
+        ax1.plot(ang[o], tr[o, K.TR_P] / BAR_PA, label=f"{sp:.0f} r/min, {r.fuel_mg_per_cycle:.1f} mg")
         ax2.plot(ang[o], tr[o, K.TR_HRR] / dth, label=f"{sp:.0f} r/min")
     ax1.set_ylabel("cylinder pressure [bar]")
     title(ax1, "Cylinder 1 at full load")

@@ -10,10 +10,10 @@ import numpy as np
 import xarray as xr
 from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
 
+from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.plots._common import plt, save_png, source_line
-from mobilecosim.units import KW_W, RPM_RAD_S
+from mobilecosim.units import BAR_PA, KW_W, RPM_RAD_S
 
-FOUR_PI = 4.0 * np.pi
 DENSITY_SPEED_BIN_RPM = 50.0     # cell of the time-density overlay: speed [r/min] ...
 DENSITY_TORQUE_BIN_NM = 10.0     # ... x brake torque [N m]
 BSFC_LEVELS_MAX_FACTOR = 2.5     # iso-BSFC lines up to this multiple of the least BSFC
@@ -124,8 +124,8 @@ def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, densi
     ax.set_xlabel("engine speed [r/min]")
     ax.set_ylabel("brake torque [N m]")
     vd = float(a["displacement_m3"])
-    sec_ax = ax.secondary_yaxis("right", functions=(lambda t: t * FOUR_PI / vd / 1e5,
-                                                    lambda p: p * 1e5 * vd / FOUR_PI))
+    sec_ax = ax.secondary_yaxis("right", functions=(lambda t: t * FOUR_PI / vd / BAR_PA,
+                                                    lambda p: p * BAR_PA * vd / FOUR_PI))
     sec_ax.set_ylabel("BMEP [bar]")
     ax.set_xlim(n[0], n[-1])
     ax.set_ylim(max(0.0, t_lo), 1.08 * float(np.max(t_fl)))

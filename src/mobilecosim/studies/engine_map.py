@@ -23,10 +23,9 @@ from scipy.interpolate import RectBivariateSpline
 from scipy.optimize import brentq
 
 from mobilecosim.engine.engine import Engine
+from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError
 from mobilecosim.units import BAR_PA, G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
-
-FOUR_PI = 4.0 * np.pi   # crank angle of one four-stroke cycle [rad]
 
 MAP_FUEL_FRACTIONS = np.linspace(0.1, 1.0, 10)              # of the full-load fuel at each speed
 
@@ -153,7 +152,7 @@ def build_engine_map(engine: Engine, *, speeds_rpm=None, fractions=MAP_FUEL_FRAC
             progress(i + 1, speeds_rpm.size)
     m = EngineMap(speeds_rpm, fractions, fuel, torque, engine.n_cylinders, extra)
     if use_cache:
-        from mobilecosim.params.schema import atomic_write_text
+        from mobilecosim.fileio import atomic_write_text
         try:
             atomic_write_text(path, json.dumps(m.to_dict()))
         except OSError:

@@ -12,13 +12,12 @@ system they are given (:func:`study_system`: a machine's system with the study's
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from mobilecosim.cosim import kernel as CK
 from mobilecosim.cosim.master import Profile
 from mobilecosim.cosim.system import CoupledSystem
+from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError, MobilecosimError, SimulationError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.studies.config import StudyConfig
@@ -27,7 +26,6 @@ from mobilecosim.studies.tasks import (STATUS_FAILED, STATUS_INFEASIBLE_FLOW, ST
                                       STATUS_NOT_SETTLED, STATUS_OK)
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-FOUR_PI = 4.0 * math.pi
 REFERENCE_FUEL_FRACTION = 0.5   # warm-start state of each speed: converged at half of the full-load fuel
 RACK_SATURATED = 0.999      # a run whose mean rack exceeds this while below the target speed is power-limited
 

@@ -41,9 +41,11 @@ import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mobilecosim.errors import InputError, MobilecosimError
-from mobilecosim.params.schema import atomic_write_text, sets_dir
+from mobilecosim.fileio import atomic_write_text
+from mobilecosim.params.schema import sets_dir
 from mobilecosim.params.validation import read_yaml, validate_mapping
 from mobilecosim.studies.config import StudyConfig
+from mobilecosim.units import BAR_PA
 
 RANGES_KIND = "sensitivity"
 DEFAULT_RANGES = "issue10_ranges"
@@ -170,7 +172,7 @@ def resolve_params(ranges: RangesFile, machine, cfg: StudyConfig) -> list[Param]
             if r.key != "margin_bar":
                 raise InputError(f"sensitivity parameter '{name}': study key '{r.key}' unknown; allowed: margin_bar")
             nominal = cfg.margin_bar if cfg.margin_bar is not None else \
-                machine.params("circuit").margin_setting_Pa / 1e5
+                machine.params("circuit").margin_setting_Pa / BAR_PA
         elif r.key in DERIVED[r.component]:
             nominal = 1.0 if r.key == DURATION_SCALE_KEY else split_share(machine.params("pump"),
                                                                          machine.params("fluid"),
@@ -203,7 +205,7 @@ def loss_powers(pump, fluid, ref: SplitReference) -> dict[str, float]:
     compressibility term only its dead-volume part (V_r of V_r + (1 + x)/2) counts: the compression of the swept
     oil is geometry, not a loss coefficient."""
     from mobilecosim.hydraulics.pump import LOSS_TERMS, loss_terms, pack_loss
-    from mobilecosim.units import BAR_PA, RPM_RAD_S
+    from mobilecosim.units import RPM_RAD_S
 
     lp = pack_loss(pump, fluid)
     p_d, omega = ref.p_delivery_bar * BAR_PA, ref.speed_rpm * RPM_RAD_S
@@ -603,7 +605,7 @@ def assemble(params: list[Param], cases: list[Case], results: list[dict], X: np.
                      "ranges": ranges.model_dump_json(), "ranges_name": ranges.name, "morris_levels": levels,
                      "morris_seed": seed, "n_parameters": k,
                      "margin_bar": cfg.margin_bar if cfg.margin_bar is not None
-                     else machine.params("circuit").margin_setting_Pa / 1e5})
+                     else machine.params("circuit").margin_setting_Pa / BAR_PA})
     for f, v in zip(figs, nominal):
         ds.attrs[f"nominal_{f}"] = float(v)
     return ds
