@@ -4,8 +4,8 @@ Runs, each short enough for a check after every change:
 
 1. ``circuit_step``: the circuit step test (``mobilecosim hydraulics step-test``): the fixed-step run's time,
    states and outputs and the Radau reference's states and outputs;
-2. ``coupled_load_step``: ``scenarios/load_step.yaml`` on the paper's machine, shortened to ``--duration-s``
-   (default 4 s: the valve step at 3 s is inside), every recorded signal;
+2. ``coupled_load_step``: ``scenarios/load_step.yaml`` on the paper's machine (all 10 s, or shortened to
+   ``--duration-s``), every recorded signal;
 3. ``steady_fast``: ``run_steady_map(StudyConfig(n_p_ls=3, n_flow=3), method="fast")``, every result variable
    except the wall-clock ones;
 4. ``steady_simulated``: a one-point simulated study in this process (50 bar, 90 l/min, 1500-1600 r/min), the same
@@ -17,7 +17,7 @@ Each hash covers the names, dtypes, shapes and bytes of the arrays, in name orde
 computed afresh in a temporary ``MOBILECOSIM_CACHE`` (so that a map cached by other code cannot hide a change),
 unless ``--reuse-cache``.
 
-Run:  python benchmarks/result_hashes.py [--out FILE] [--duration-s 4] [--no-simulated] [--reuse-cache]
+Run:  python benchmarks/result_hashes.py [--out FILE] [--duration-s S] [--no-simulated] [--reuse-cache]
       (prints the hashes, writes benchmarks/results/result_hashes.json with the commit of the source tree)
 """
 
@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import json
 import os
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -35,9 +35,6 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-from _results import write_json  # noqa: E402
-
 OUT = HERE / "results" / "result_hashes.json"
 SCENARIO = HERE.parent / "scenarios" / "load_step.yaml"
 WALL_CLOCK_VARS = {"wall_s"}                    # per-task compute time of a study: not a result
@@ -67,11 +64,12 @@ def circuit_step() -> str:
     return hash_arrays({k: r[k] for k in ("_t", "_X", "_A", "_Xr", "_Ar")})
 
 
-def coupled_load_step(duration_s: float) -> str:
+def coupled_load_step(duration_s: float | None) -> str:
     import mobilecosim as mc
 
     sc = mc.Scenario.from_yaml(SCENARIO)
-    sc = mc.Scenario.from_dict({**sc.model_dump(exclude_none=True), "duration_s": duration_s})
+    if duration_s is not None:
+        sc = mc.Scenario.from_dict({**sc.model_dump(exclude_none=True), "duration_s": duration_s})
     ds = mc.load_machine("paper_yanmar_casappa").system().simulate(sc)
     return hash_arrays(dataset_arrays(ds))
 
@@ -87,6 +85,20 @@ def steady(method: str) -> str:
                              speed_step_rpm=100.0, baselines_rpm=(1500.0,))
     ds, _ = mc.run_steady_map(cfg, out_dir=None, method=method, in_process=True, figures=False)
     return hash_arrays(dataset_arrays(ds, skip=WALL_CLOCK_VARS))
+
+
+def write_json(doc: dict, out: Path) -> None:
+    """Write ``doc`` to ``out`` (atomically with the package's writer; a source tree older than
+    ``mobilecosim.fileio`` gets a plain write, so that the script runs against any commit), and say where."""
+    text = json.dumps(doc, indent=2)
+    try:
+        from mobilecosim.fileio import atomic_write_text
+    except ImportError:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text)
+    else:
+        atomic_write_text(out, text)
+    print(f"written {out}")
 
 
 def source_commit() -> str:
@@ -107,7 +119,8 @@ def source_commit() -> str:
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=OUT, help="JSON file to write")
-    ap.add_argument("--duration-s", type=float, default=4.0, help="length of the coupled load-step run [s]")
+    ap.add_argument("--duration-s", type=float, default=None,
+                    help="length of the coupled load-step run [s] (default: the scenario's 10 s)")
     ap.add_argument("--no-simulated", action="store_true", help="skip the simulated one-point study")
     ap.add_argument("--reuse-cache", action="store_true",
                     help="use the engine maps cached in MOBILECOSIM_CACHE (default: build them afresh)")
@@ -129,8 +142,8 @@ def _run(a) -> dict:
         hashes[name] = run()
         wall[name] = round(time.perf_counter() - t0, 1)
         print(f"{name:20s} {hashes[name]}  ({wall[name]} s)", flush=True)
-    doc = {"commit": source_commit(), "coupled_duration_s": a.duration_s, "fresh_cache": not a.reuse_cache,
-           "hashes": hashes, "wall_s": wall}
+    doc = {"commit": source_commit(), "coupled_duration_s": a.duration_s or "scenario",
+           "fresh_cache": not a.reuse_cache, "hashes": hashes, "wall_s": wall}
     write_json(doc, a.out)
     return doc
 
