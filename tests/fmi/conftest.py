@@ -55,6 +55,22 @@ def c_governor_fmu(tmp_path_factory) -> Path:
     return fmu
 
 
+@pytest.fixture(scope="session")
+def c_block_so(tmp_path_factory) -> Path:
+    """tests/fmi/c_block/test_block.c compiled with the system C compiler (the FMUs are written per test with
+    tests_fmi_helpers.write_block_fmu)."""
+    import fmpy
+
+    from tests_fmi_helpers import compiler_or_skip
+
+    cc = compiler_or_skip()
+    so = tmp_path_factory.mktemp("c_block") / "TestBlock.so"
+    subprocess.run([cc, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror",
+                    f"-I{Path(fmpy.__file__).parent / 'c-code'}", str(HERE / "c_block" / "test_block.c"), "-o",
+                    str(so)], check=True, capture_output=True, text=True)
+    return so
+
+
 SHORT = {"name": "short_step", "duration_s": 2.0, "target_speed_rpm": 2000,
          "flow_demand_l_min": [[0, 40], [1.0, 40], [1.0, 120]], "load_pressure_bar": [[0, 150], [1.5, 150], [1.5, 60]]}
 
