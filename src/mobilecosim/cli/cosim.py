@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 import typer
@@ -20,30 +21,34 @@ def simulate_cmd(scenario: Path = typer.Argument(..., help="scenario YAML (see d
                  csv: bool = typer.Option(False, "--csv", help="also write the time series as CSV")) -> None:
     """Run a coupled engine-pump scenario; writes run.nc, run.png, summary.json in OUT.
 
-    Exit code 3 when the engine stalled or over-sped: the record up to the event and the summary (what, when)
-    are written all the same."""
+    Exit code 3 when the engine stalled or over-sped, or an FMU ended the run (fmi2Discard): the record up to the
+    event and the summary (what, when, which FMU) are written all the same."""
     completed = cli_errors(_simulate)(scenario, out, machine, as_json, csv)
     if completed is False:
         raise typer.Exit(EXIT_PHYSICAL_EVENT)
 
 
 def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool) -> bool:
+    from mobilecosim.cosim.scenario import Scenario
+
+    sc = Scenario.from_yaml(scenario)      # a bad scenario (a missing FMU file) is reported before the heavy imports
     from rich.progress import Progress
 
     from mobilecosim.cli._common import to_json_text
     from mobilecosim.cosim.recorder import write_csv, write_netcdf
-    from mobilecosim.cosim.scenario import Scenario
     from mobilecosim.params.schema import atomic_write_text
     from mobilecosim.plots.cosim import run_figure
     from mobilecosim.studies.summary import run_summary
 
-    sc = Scenario.from_yaml(scenario)
     out = output_path(out)
     system = load_machine(machine).system()
     t0 = time.perf_counter()
-    with Progress(transient=True, disable=as_json) as prog:
+    with Progress(transient=True, disable=as_json) as prog, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
         task = prog.add_task(f"simulating {sc.name}", total=sc.duration_s)
         ds = system.simulate(sc, progress=lambda k, n: prog.update(task, completed=k * system.h))
+    for w in caught:          # e.g. an FMU's communication step shorter than its own step: one line each
+        typer.echo(f"warning: {w.message}", err=True)
     wall = time.perf_counter() - t0
     summ = run_summary(ds, wall)
     out.mkdir(parents=True, exist_ok=True)

@@ -38,7 +38,13 @@ Destinations a block can write (``outputs``):
   master without a native circuit).
 
 Every output, and each name in the block's optional ``record`` tuple (values the block returns but that are not fed
-back), is recorded per tick as ``ext_<block>_<name>``. Two blocks cannot write the same destination.
+back), is recorded per tick as ``ext_<block>_<name>`` (with the unit of the block's optional ``record_units``
+mapping, name -> unit, else labelled "SI"). Two blocks cannot write the same destination.
+
+A pass-through (a block that reads a signal and writes the same destination, e.g. a filter on ``p_load_Pa``) reads
+the value the master would apply without it (the profile at t_k), not its own held output. A block ends the run
+early by raising :class:`BlockStopped` from ``step`` (an FMU that returns fmi2Discard or has terminated): the master
+keeps the record up to that exchange and reports it as the run's event, like a stall.
 
 Sequence form (optional, for blocks exchanged thousands of times per run, like the cycle run's operator and
 strategy every 10 ms): a block may also define ``step_values(t_s, values)``, where ``values`` is a sequence in the
@@ -52,7 +58,34 @@ from __future__ import annotations
 import math
 from typing import Callable, Mapping
 
-from mobilecosim.errors import InputError
+from mobilecosim.errors import InputError, SimulationError
+
+# SI unit of a signal or destination from the end of its name (the package's naming rule), in FMI 2.0 spelling;
+# longest suffixes first. Names that end otherwise (``steps``, ``status``) carry no unit that can be checked.
+SIGNAL_UNIT_SUFFIXES = (("_kg_per_cyl_cycle", "kg"), ("_rad_btdc", "rad"), ("_rad_s", "rad/s"), ("_m3_s", "m3/s"),
+                        ("_kg_s", "kg/s"), ("_m_s", "m/s"), ("_Nm", "N.m"), ("_Pa", "Pa"), ("_m2", "m2"),
+                        ("_m3", "m3"), ("_kg", "kg"), ("_rad", "rad"), ("_J", "J"), ("_W", "W"), ("_K", "K"),
+                        ("_s", "s"), ("_m", "m"), ("_1", "1"))
+
+
+def signal_unit(name: str) -> str | None:
+    """The SI unit a master signal or destination carries by its name (``p_load_Pa`` -> 'Pa', ``circuit.alpha_rad``
+    -> 'rad', ``ecu.rack_1`` -> '1', ``target_speed_rad_s`` -> 'rad/s'); None when the name ends in no unit."""
+    base = str(name).rsplit(".", 1)[-1]
+    for suffix, unit in SIGNAL_UNIT_SUFFIXES:
+        if base.endswith(suffix):
+            return unit
+    return None
+
+
+class BlockStopped(SimulationError):
+    """Raised by a block's ``step`` to end the run at this exchange (a result, not an error: the master keeps the
+    record up to ``time_s`` and reports it as the run's event). ``reason``: what the block said, one line."""
+
+    def __init__(self, block: str, time_s: float, reason: str):
+        super().__init__(f"t={time_s:.4f} s: external block '{block}' ended the run: {reason}")
+        self.block, self.time_s, self.reason = block, float(time_s), reason
+
 
 # how close period/h must be to an integer (rounding of decimal periods such as 0.01 / 0.002)
 PERIOD_RTOL = 1e-9

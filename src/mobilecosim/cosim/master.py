@@ -29,7 +29,7 @@ import xarray as xr
 
 from mobilecosim.control.governor import GP_UMAX, GP_UMIN, GS_I, Governor
 from mobilecosim.cosim import kernel as K
-from mobilecosim.cosim.external import ExternalBlock, check_names, period_ticks, sequence_form
+from mobilecosim.cosim.external import BlockStopped, ExternalBlock, check_names, period_ticks, sequence_form
 from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.units import RPM_RAD_S
 
@@ -100,18 +100,26 @@ def pack_profiles(profiles: list[Profile]):
 
 @dataclass(frozen=True)
 class PhysicalEvent:
-    """The shaft left its speed range: ``kind`` 'stall' (below the minimum) or 'over_speed' (above the maximum)."""
+    """What ended a run early: ``kind`` 'stall' (shaft speed below the minimum), 'over_speed' (above the maximum),
+    or 'external_stop' (an external block ended it, e.g. an FMU that returned fmi2Discard: ``block`` names it,
+    ``limit_rpm`` is None). ``time_s``: when [s]; ``speed_rpm``: the shaft speed then."""
 
     kind: str
     time_s: float
     speed_rpm: float
-    limit_rpm: float
+    limit_rpm: float | None
     message: str
+    block: str = ""
 
     def to_dict(self) -> dict:
-        """Plain dict (JSON, NetCDF attributes)."""
-        return {"kind": self.kind, "time_s": self.time_s, "speed_rpm": self.speed_rpm, "limit_rpm": self.limit_rpm,
-                "message": self.message}
+        """Plain dict (JSON, NetCDF attributes); ``limit_rpm`` and ``block`` only where they apply."""
+        d = {"kind": self.kind, "time_s": self.time_s, "speed_rpm": self.speed_rpm, "limit_rpm": self.limit_rpm,
+             "message": self.message}
+        if d["limit_rpm"] is None:
+            del d["limit_rpm"]
+        if self.block:
+            d["block"] = self.block
+        return d
 
 
 # signals of the last tick (recorded row k-1), by name -> record column
@@ -157,6 +165,7 @@ class ExternalWiring:
                        *self.u_names, *self.u_alias, *self.h_state, *self.e_state, *self.h_acc,
                        *held_names])
         self.rec_names: list[str] = []
+        self.rec_units: list[str] = []       # unit labels of the recorded values (a block's record_units, or "SI")
         for b in self.blocks:
             check_names(b, "input signal", b.inputs, allowed_in)
             check_names(b, "output destination", b.outputs, dest)
@@ -174,6 +183,8 @@ class ExternalWiring:
                 w.append((o, slot, factor))
             self.writes.append(w)
             self.rec_names += [f"ext_{b.name}_{n}" for n in (*b.outputs, *getattr(b, "record", ()))]
+            units = getattr(b, "record_units", None) or {}
+            self.rec_units += [units.get(n, "SI") for n in (*b.outputs, *getattr(b, "record", ()))]
         self.held = {n: 0.0 for n in held_names}
         self.rec_now = [0.0] * len(self.rec_names)      # every block's returned values as held now
         # the record of the held values: the row after each exchange_at and its tick (see held_record), in flat
@@ -215,16 +226,18 @@ class ExternalWiring:
         """Readers of the blocks' inputs for :meth:`exchange_at`, on the arrays the compiled loop updates in place
         (profiles, circuit inputs, states, accumulators, shaft, the raw record; ``start_last``: the last-tick
         signals at tick 0). Each reader gives the value of its signal at tick k, time t: the profile value as the
-        loop will apply it, unless a block's held output overrides it; reading only what the name needs (the blocks
+        loop will apply it, unless another block's held output overrides it (a block that writes the signal it
+        reads, a pass-through, gets the value without its own output); reading only what the name needs (the blocks
         of a cycle run read 5 signals of the ~40 there are)."""
         on, ev = self.ext_on, self.ext_v
         last_prof: dict[int, int] = {}            # destination -> the profile that writes it (the last one wins)
         for i in range(pn.size):
             last_prof[int(pd[i])] = i
 
-        def overridden(slot: int, dest: int, default):
-            """The value that applies in the tick: the held output, else the profile at t, else the default."""
-            if on[slot]:
+        def overridden(slot: int, dest: int, default, own: frozenset):
+            """The value that applies in the tick: the held output, else the profile at t, else the default; for
+            the block that writes the slot itself (a pass-through) the value without its output."""
+            if on[slot] and slot not in own:
                 return lambda k, t: float(ev[slot])
             if dest in last_prof:
                 i = last_prof[dest]
@@ -240,7 +253,7 @@ class ExternalWiring:
                 raise KeyError(name)
             return missing
 
-        def reader(name: str):
+        def reader(name: str, own: frozenset):
             # where names coincide, the first source in this order wins: held outputs, circuit accumulators,
             # engine states, circuit states, circuit inputs (aliases over names), last-tick signals, the fixed ones
             if name in self.held:
@@ -256,7 +269,7 @@ class ExternalWiring:
                 j, f = self.u_alias[name] if name in self.u_alias else (self.u_names[name], None)
                 if j >= h_u.size:
                     return element(h_u, j, name)
-                r = overridden(K.EXT_HYD_U0 + j, K.DEST_HYD_U0 + j, element(h_u, j, name))
+                r = overridden(K.EXT_HYD_U0 + j, K.DEST_HYD_U0 + j, element(h_u, j, name), own)
                 if f is None:
                     return r
                 return lambda k, t: r(k, t) / f
@@ -264,9 +277,9 @@ class ExternalWiring:
                 c, v0 = _LAST_TICK_SIGNALS[name], start_last[name]
                 return lambda k, t: v0 if k == 0 else float(rec[k - 1, c])
             if name == "external_torque_Nm":
-                return overridden(K.EXT_EXT_TORQUE, K.DEST_EXT_TORQUE, lambda k, t: 0.0)
+                return overridden(K.EXT_EXT_TORQUE, K.DEST_EXT_TORQUE, lambda k, t: 0.0, own)
             if name == "target_speed_rad_s":
-                return overridden(K.EXT_TARGET_SPEED, K.DEST_TARGET_SPEED, lambda k, t: 0.0)
+                return overridden(K.EXT_TARGET_SPEED, K.DEST_TARGET_SPEED, lambda k, t: 0.0, own)
             if name == "speed_rad_s":
                 return lambda k, t: float(shaft[0])
             if name == "time_s":
@@ -275,7 +288,8 @@ class ExternalWiring:
 
         self._t0 = float(t0_s)
         self._input_names = [tuple(b.inputs) for b in self.blocks]
-        self._readers = [[reader(n) for n in b.inputs] for b in self.blocks]
+        self._readers = [[reader(n, frozenset(slot for _o, slot, _f in w)) for n in b.inputs]
+                         for b, w in zip(self.blocks, self.writes)]
 
     def start_values(self, i: int) -> dict[str, float]:
         """Block ``i``'s inputs at the run start (tick 0, through :meth:`bind`'s readers), for its ``start``; a
@@ -413,7 +427,9 @@ class Master:
         ``omega_history_rad_s``: the mean speed the governor's speed history is filled with (steady running before
         the start); default ``omega0_rad_s``.
         A stall or over-speed ends the run at that tick: the record holds the ticks up to and including it and
-        ``RunResult.event`` says what and when. Numerical failures raise SimulationError.
+        ``RunResult.event`` says what and when; so does an external block that ends the run
+        (:class:`~mobilecosim.cosim.external.BlockStopped`, event 'external_stop': the record holds the ticks
+        before that exchange). Numerical failures raise SimulationError.
         ``external``: blocks driven at their own period (:mod:`mobilecosim.cosim.external`); their held outputs are
         recorded as ``ext_<block>_<name>`` columns/variables. ``external_started``: the caller has already called
         each block's ``start`` (otherwise the master does, with the signals at the start).
@@ -474,12 +490,19 @@ class Master:
         k, status, row = 0, K.ST_OK, 0
         wall0 = time.perf_counter()
         ended = False
+        stopped: BlockStopped | None = None
         k_next = wiring.next_exchange(k - 1)      # the next exchange tick (k itself when k is one)
         while k < n_total and not ended:
             k_report = min(k + chunk_ticks, n_total)
             while k < k_report:
                 if k == k_next:
-                    wiring.exchange_at(k)
+                    try:
+                        wiring.exchange_at(k)
+                    except BlockStopped as exc:
+                        if k == 0:
+                            raise SimulationError(f"{exc} (at its first step: nothing was simulated)") from None
+                        stopped, ended = exc, True
+                        break
                     k_next = wiring.next_exchange(k)
                     if until is not None and until():
                         ended = True
@@ -514,7 +537,7 @@ class Master:
         if as_dataset:
             # the held outputs go into the Dataset as it is built (an assignment per variable merged it each time)
             held_vars = {name: ("time_s", ext_rec[:, j].copy(),
-                                {"units": "SI", "long_name": "external block value held over the tick"})
+                                {"units": wiring.rec_units[j], "long_name": "external block value held over the tick"})
                          for j, name in enumerate(wiring.rec_names)}
             ds = self._dataset(rec[:k], rec_sig, eng.acc_names, h_names, m_acc, held_vars)
             ds.attrs["wall_s"] = wall
@@ -528,8 +551,12 @@ class Master:
             if status != K.ST_SHAFT_RANGE:
                 raise SimulationError(msg)
             event = self._shaft_event(t_fail, shaft[0], msg)
-            if ds is not None:
-                ds.attrs.update({f"event_{k_}": v for k_, v in event.to_dict().items()})
+        elif stopped is not None:
+            msg = str(stopped)
+            event = PhysicalEvent("external_stop", stopped.time_s, float(shaft[0] / RPM_RAD_S), None, msg,
+                                  stopped.block)
+        if event is not None and ds is not None:
+            ds.attrs.update({f"event_{k_}": v for k_, v in event.to_dict().items()})
         res = RunResult(ds, wall, status, msg, event)
         res.final_state = final  # type: ignore[attr-defined]
         res._rec_parts = (rec[:k], ext_rec) if n_ext else (rec[:k],)    # res.rec joins them when asked

@@ -72,7 +72,9 @@ class ExternalFMU(BaseModel):
 
     ``inputs`` maps each FMU input variable to the master signal it is set from, ``outputs`` each FMU output
     variable to the master destination it writes (docs/fmi.md lists both), ``start`` FMU variables set from master
-    signals at the start (in initialization mode), ``parameters`` FMU variables set to fixed values (SI)."""
+    signals at the start (in initialization mode), ``parameters`` FMU variables set to fixed values (SI). The file
+    must exist when the scenario is read; ``allow_unit_mismatch`` accepts declared units that differ from the
+    signals' (checked when the FMU is opened)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     fmu: str = Field(description="path of the .fmu file (relative paths: from the scenario file's folder)")
@@ -85,6 +87,16 @@ class ExternalFMU(BaseModel):
     parameters: dict[str, Union[bool, int, float, str]] = Field(default_factory=dict,
                                                                 description="FMU variable: value")
     record: list[str] = Field(default_factory=list, description="further FMU outputs to record")
+    allow_unit_mismatch: bool = Field(default=False, description="accept FMU variables whose declared unit is "
+                                      "not the unit of the signal they are wired to")
+
+    @field_validator("fmu")
+    @classmethod
+    def _v_fmu_file(cls, v: str) -> str:
+        # here, while the scenario is read, not after the machine is built and FMPy imported
+        if not Path(v).is_file():
+            raise ValueError(f"FMU file {v} does not exist" if not Path(v).exists() else f"{v} is not a file")
+        return v
 
 
 class Scenario(BaseModel):
