@@ -185,6 +185,7 @@ class FmuBlock(ExternalBlock):
             raise InputError(f"FMU {self.path.name}: {what} '{n}' is in '{declared}' but is wired to '{sig}' in "
                              f"'{si}'; convert it in the FMU, or accept it with allow_unit_mismatch: true in the "
                              f"scenario's fmu entry")
+
     def _check(self, what: str, names: Mapping[str, object], causalities) -> None:
         for n in names:
             v = self.vars.get(n)
