@@ -6,7 +6,7 @@ import typer
 
 from mobilecosim import __version__
 
-app = typer.Typer(no_args_is_help=True, add_completion=False,
+app = typer.Typer(no_args_is_help=True, add_completion=False, rich_markup_mode=None,
                   help="mobilecosim: Diesel engine + load-sensing pump co-simulation toolkit.")
 
 

@@ -40,17 +40,30 @@ def load_machine(name_or_path: str):
     return Machine.load(name_or_path)
 
 
-def output_path(path, what: str = "--out"):
-    """``path`` as given, refused when it lies inside the installed package (results and fitted sets are written
-    where the user says, never into the package)."""
+def output_path(path, what: str = "--out", kind: str = "folder"):
+    """``path`` as given, checked before any work is done: refused when it lies inside the installed package (results
+    and fitted sets are written where the user says, never into the package), when a ``kind="folder"`` output is an
+    existing file or a ``kind="file"`` output an existing folder, and when a part of its parent path is a file
+    (InputError naming the option ``what``: one line, exit code 2, instead of a traceback after the run)."""
     from pathlib import Path
 
     from mobilecosim.errors import InputError
 
+    if kind not in ("folder", "file"):
+        raise ValueError(f"output_path: kind must be 'folder' or 'file', got {kind!r}")
     pkg = Path(__file__).resolve().parents[1]
     p = Path(path).resolve()
     if p == pkg or pkg in p.parents:
         raise InputError(f"{what}={path} lies inside the installed package ({pkg}); write it somewhere else")
+    if kind == "folder" and p.exists() and not p.is_dir():
+        raise InputError(f"{what}={path} is an existing file, not a folder; give a folder (created if missing)")
+    if kind == "file" and p.is_dir():
+        raise InputError(f"{what}={path} is an existing folder; give a file name")
+    for parent in p.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise InputError(f"{what}={path}: {parent} is a file, not a folder")
+            break
     return Path(path)
 
 
@@ -120,6 +133,19 @@ def in_user_words(exc: MobilecosimError, fn: Callable, kwargs: dict[str, Any]) -
             if best is None or len(name) > len(best[0]):
                 best = (name, flag)
     return exc.relabeled(best[1]) if best else exc
+
+
+def list_in_user_words(exc: MobilecosimError, flag: str, text: str, values: list[float]) -> MobilecosimError:
+    """An InputError about one element of a list option (``speed_rpm=500 r/min is out of range ...`` for one of
+    ``--speeds 500,1700``) said with the option the user typed: ``--speeds=500,1700: 500 r/min is out of range ...``.
+    Other errors are returned unchanged."""
+    if not isinstance(exc, InputError) or exc.key is None or exc.value is None:
+        return exc
+    msg = str(exc)
+    if not msg.startswith(f"{exc.key}=") or not any(math.isclose(exc.value, float(v), rel_tol=1e-12, abs_tol=0.0)
+                                                     for v in values):
+        return exc
+    return InputError(f"{flag}={text}: {msg[len(exc.key) + 1:]}", key=flag, value=exc.value)
 
 
 def cli_errors(fn: Callable) -> Callable:

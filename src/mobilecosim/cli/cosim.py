@@ -10,7 +10,7 @@ import typer
 from mobilecosim.cli._common import (EXIT_CHECK_FAILED, EXIT_PHYSICAL_EVENT, cli_errors, emit_json, load_machine,
                                      machine_option, output_path, print_table)
 
-gov_app = typer.Typer(no_args_is_help=True)
+gov_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
 def simulate_cmd(scenario: Path = typer.Argument(..., help="scenario YAML (see docs/scenarios.md)"),
@@ -37,8 +37,8 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     from mobilecosim.plots.cosim import run_figure
     from mobilecosim.studies.summary import run_summary
 
-    sc = Scenario.from_yaml(scenario)
     out = output_path(out)
+    sc = Scenario.from_yaml(scenario)
     system = load_machine(machine).system()
     t0 = time.perf_counter()
     with Progress(transient=True, disable=as_json) as prog:
@@ -74,7 +74,7 @@ def governor_tune(out: Path = typer.Option(..., "--out", help="write the tuned g
     """Ziegler-Nichols tuning on the coupled model of the machine; writes the gains with the parameter set."""
     from mobilecosim.studies.governor_tests import tune_governor, tuned_params, zn_speed_rpm
 
-    path = output_path(out)
+    path = output_path(out, kind="file")
     system = load_machine(machine).system()
     tr = tune_governor(system)
     newp = tuned_params(system.governor.params, tr)
@@ -93,10 +93,11 @@ def governor_check(as_json: bool = typer.Option(False, "--json"),
     from mobilecosim.plots.cosim import governor_figure
     from mobilecosim.studies.governor_tests import check_governor
 
+    plot = output_path(plot, "--plot") if plot is not None else None
     res = check_governor(load_machine(machine).system(), keep_traces=plot is not None)
     traces = res.pop("_traces", None)
     if plot is not None and traces:
-        governor_figure(traces, output_path(plot, "--plot") / "governor_check.png", res["specs"])
+        governor_figure(traces, plot / "governor_check.png", res["specs"])
     if as_json:
         emit_json(res)
     else:

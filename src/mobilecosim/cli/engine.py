@@ -13,7 +13,7 @@ import typer
 
 from mobilecosim.cli._common import cli_errors, emit_json, load_machine, machine_option, output_path, print_table
 
-app = typer.Typer(no_args_is_help=True)
+app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 _SET_HELP = "engine parameter set (shipped name or YAML path) instead of the machine's"
 # short column headers of the human-readable full-load table (the JSON keeps the full names)
@@ -46,6 +46,7 @@ def full_load(
     """Full-load curve over the calibrated table speeds with the calibrated fuel curve and MBT SOI."""
     from mobilecosim.errors import check_range
 
+    plot = output_path(plot, "--plot") if plot is not None else None
     m, eng = _engine(machine, param_set)
     check_range("ca_step_deg", ca_step, 0.05, 5.0, unit="deg CA")
     pts = eng.full_load(ca_step_deg=ca_step)
@@ -57,7 +58,7 @@ def full_load(
     if plot is not None:
         from mobilecosim.plots.engine import write_engine_figures
 
-        files = write_engine_figures(eng, output_path(plot, "--plot"), full_load=pts, datasheet=m.datasheet)
+        files = write_engine_figures(eng, plot, full_load=pts, datasheet=m.datasheet)
         typer.echo("figures: " + ", ".join(str(f) for f in files), err=True)
 
 
@@ -101,8 +102,8 @@ def calibrate(
     from mobilecosim.engine.calibration import calibrated_params, datasheet_check
     from mobilecosim.errors import check_range
 
+    target = output_path(out, kind="file")
     check_range("table_step_rpm", table_step, 10.0, 1000.0, unit="r/min")
-    target = output_path(out)
     m, eng = _engine(machine, param_set, calibrated=False)
     log = None if quiet else (lambda s: typer.echo(s, err=True))
     _, res = run_cal(eng, m.datasheet, table_step_rpm=table_step, log=log or (lambda *_: None))
@@ -134,8 +135,8 @@ def report(
     from mobilecosim.plots.engine import write_engine_figures
     from mobilecosim.studies.report import write_machine_json
 
-    m, eng = _engine(machine, param_set)
     out_dir = output_path(out_dir)
+    m, eng = _engine(machine, param_set)
     pts = eng.full_load()
     rows = [p.to_dict(balance=False) for p in pts]
     print_table(_short_rows(rows), title=f"full load, machine '{m.name}', engine set '{eng.params.name}'")
@@ -168,10 +169,17 @@ def part_load(
     param_set: Optional[str] = typer.Option(None, "--set", help=_SET_HELP),
 ) -> None:
     """BSFC against load at fixed speeds (load characteristic): minimum BSFC, its load, rise to full load."""
+    from mobilecosim.cli._common import list_in_user_words
     from mobilecosim.engine.part_load import part_load as run_part_load
+    from mobilecosim.errors import InputError
 
+    plot = output_path(plot, "--plot") if plot is not None else None
     _, eng = _engine(machine, param_set)
-    curves = run_part_load(eng, _speed_list(speeds))
+    vals = _speed_list(speeds)
+    try:
+        curves = run_part_load(eng, vals)
+    except InputError as exc:
+        raise list_in_user_words(exc, "--speeds", speeds, vals) from None
     if json_out:
         emit_json([c.to_dict() for c in curves])
     else:
@@ -184,7 +192,7 @@ def part_load(
     if plot is not None:
         from mobilecosim.plots.engine import part_load_figure
 
-        fig = part_load_figure(curves, output_path(plot, "--plot"), engine_set=eng.params.name)
+        fig = part_load_figure(curves, plot, engine_set=eng.params.name)
         typer.echo(f"figure: {fig}", err=True)
 
 
@@ -207,10 +215,11 @@ def engine_map(
     pressure, exhaust temperature) from the crank-angle model at the calibrated timing; NetCDF + iso-BSFC figure."""
     from mobilecosim.studies.engine_map import map_grid, run_engine_map
 
+    out_dir = output_path(out_dir, "--out")
     m, eng = _engine(machine, param_set)
     speeds, fractions = map_grid(eng, speed_step_rpm=speed_step, fuel_steps=fuel_steps)
     log = None if json_out else (lambda i, n: typer.echo(f"  speed {i}/{n}", err=True))
-    d = run_engine_map(eng, output_path(out_dir, "--out"), speeds_rpm=speeds, fractions=fractions, study=study,
+    d = run_engine_map(eng, out_dir, speeds_rpm=speeds, fractions=fractions, study=study,
                        run=run, progress=log, attrs=m.attrs() if param_set is None else None)
     if json_out:
         emit_json(d)

@@ -8,7 +8,7 @@ import typer
 
 from mobilecosim.cli._common import cli_errors, emit_json, load_machine, machine_option, output_path, print_table
 
-fmu_app = typer.Typer(no_args_is_help=True)
+fmu_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
 @fmu_app.command("export")
@@ -25,13 +25,14 @@ def export_cmd(kind: str = typer.Argument(..., help="engine, circuit, governor, 
     (FMPy)."""
     from mobilecosim.fmi.export import describe_fmu, export_fmu
 
+    out = output_path(out, kind="file")
     kw = {}
     if kind in ("engine", "circuit", "shaft", "machine"):
         kw["start_speed_rpm"] = start_speed_rpm
     if kind == "engine":
         kw["start_torque_Nm"] = start_torque_nm
     system = load_machine(machine).system()
-    path = export_fmu(kind, output_path(out), system=system, **kw)
+    path = export_fmu(kind, out, system=system, **kw)
     info = describe_fmu(path)
     if as_json:
         emit_json(info)

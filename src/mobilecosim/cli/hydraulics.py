@@ -11,9 +11,9 @@ import typer
 
 from mobilecosim.cli._common import cli_errors, emit_json, load_machine, machine_option, output_path, print_table
 
-pump_app = typer.Typer(no_args_is_help=True)
+pump_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 MAP_SPEED_POINTS = 30          # speeds of the efficiency maps over the pump set's speed range
-hyd_app = typer.Typer(no_args_is_help=True)
+hyd_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
 @pump_app.command("steady")
@@ -87,10 +87,10 @@ def maps(out: Path = typer.Option(Path("figures"), help="output folder for the P
     from mobilecosim.plots.hydraulics import circuit_attrs, efficiency_maps_figure, pact_surface_figure
     from mobilecosim.studies.overlays import open_result, study_optimum_points
 
+    out = output_path(out)
     pts = study_optimum_points(open_result(study, "steady-study file (--study)")) if study is not None else None
     mach = load_machine(machine)
     c = mach.circuit()
-    out = output_path(out)
     m = efficiency_maps(pack_loss(c.pump, c.fluid), speed_rpm=np.linspace(c.pump.speed_min_rpm, c.pump.speed_max_rpm,
                                                                           MAP_SPEED_POINTS))
     f1 = efficiency_maps_figure(m, out / "pump_eta_g_maps.png", points=pts,
@@ -117,6 +117,7 @@ def fit_pact(csv: Optional[Path] = typer.Option(None, help="measured p_act CSV (
     machine's pump set (or a CSV) and report its residuals; --out writes the pump set with the fitted surface."""
     from mobilecosim.hydraulics.barrel import fit_from_piston_model, fit_pact_surface, read_pact_csv
 
+    out = output_path(out, kind="file") if out is not None else None
     c = load_machine(machine).circuit()
     deg = tuple(c.pump.pact_fit_degrees_1)
     if csv is None:
@@ -133,7 +134,7 @@ def fit_pact(csv: Optional[Path] = typer.Option(None, help="measured p_act CSV (
         new = c.pump.replace(pact_fit_coeffs_Pa=[float(v) for v in fit.coeffs_Pa],
                              source=f"least-squares fit (mobilecosim pump fit-pact) to the {src} of this set: rms "
                                     f"{d['rms_residual_bar']:.3f} bar, max {d['max_residual_bar']:.3f} bar")
-        new.to_yaml(output_path(out))
+        new.to_yaml(out)
         d["written"] = str(out)
     emit_json(d) if as_json else print_table([{k: (v if not isinstance(v, list) else len(v)) for k, v in d.items()}])
 
@@ -152,6 +153,7 @@ def fit_losses(csv: Path = typer.Option(..., help="ISO 4409 CSV: p_bar, speed_rp
 
     from mobilecosim.hydraulics.pump import fit_loss_model, read_iso4409_csv
 
+    out = output_path(out, kind="file") if out is not None else None
     c = load_machine(machine).circuit()
     fit = fit_loss_model(read_iso4409_csv(csv), c.pump, c.fluid)
     d = asdict(fit)
@@ -160,7 +162,7 @@ def fit_losses(csv: Path = typer.Option(..., help="ISO 4409 CSV: p_bar, speed_rp
                f"l/min, torque rms {fit.torque_rms_residual_Nm:.3g} N m")
         new = c.pump.replace(source=src, leak_laminar_Cs_1=fit.Cs, compress_Vr_1=fit.Vr, torque_viscous_Cv_1=fit.Cv,
                              torque_coulomb_Cf_1=fit.Cf, torque_hydrodynamic_Ch_1=fit.Ch, torque_constant_Nm=fit.Tc_Nm)
-        new.to_yaml(output_path(out))
+        new.to_yaml(out)
         d["written"] = str(out)
     emit_json(d) if as_json else print_table([{"coefficient": k, "value": v} for k, v in d.items()])
 
@@ -179,12 +181,13 @@ def step_test_cmd(solver: str = typer.Option("default", help="default | extrapol
     from mobilecosim.errors import check_range
     from mobilecosim.hydraulics.steptest import step_test
 
+    plot = output_path(plot, "--plot", kind="file") if plot is not None else None
     check_range("t_end", t_end, 0.01, 5.0, unit="s")
     r = step_test(solver=solver, dt_s=dt, t_end_s=t_end, circuit=load_machine(machine).circuit())
     if plot is not None:
         from mobilecosim.plots.hydraulics import step_test_figure
 
-        step_test_figure(r, output_path(plot, "--plot"))
+        step_test_figure(r, plot)
     d = {k: v for k, v in r.items() if not k.startswith("_")}
     if as_json:
         emit_json(d)

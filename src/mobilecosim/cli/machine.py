@@ -6,7 +6,7 @@ import typer
 
 from mobilecosim.cli._common import cli_errors, emit_json, load_machine, print_table
 
-machine_app = typer.Typer(no_args_is_help=True)
+machine_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
 @machine_app.command("list")

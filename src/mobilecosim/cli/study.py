@@ -10,7 +10,7 @@ import typer
 
 from mobilecosim.cli._common import cli_errors, emit_json, load_machine, machine_option, output_path, print_table
 
-study_app = typer.Typer(no_args_is_help=True)
+study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
 @study_app.command("steady-map")
@@ -31,10 +31,10 @@ def steady_map(config: Path = typer.Option(None, "--config", help="study config 
     from mobilecosim.studies.config import StudyConfig
     from mobilecosim.studies.steady_map import run_steady_map
 
+    out = output_path(out)
     cfg = StudyConfig.from_yaml(config) if config else StudyConfig()
     method = "fast" if fast else "simulated"
     m = load_machine(machine)
-    out = output_path(out)
     cols = (TextColumn(f"steady map ({method})"), BarColumn(), MofNCompleteColumn(), TextColumn("(point, speed)"),
             TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn())
     with Progress(*cols, transient=False, disable=as_json) as prog:
@@ -87,9 +87,9 @@ def sensitivity(out: Path = typer.Option(..., "--out", help="output folder: sens
     from mobilecosim.studies.config import StudyConfig
     from mobilecosim.studies.sensitivity import run_sensitivity
 
+    out = output_path(out)
     cfg = StudyConfig.from_yaml(config) if config else StudyConfig()
     m = load_machine(machine)
-    out = output_path(out)
     with _progress("sensitivity (cases)", as_json) as prog:
         task = prog.add_task("cases", total=None)
         ds, summ = run_sensitivity(cfg, out, machine=m, ranges=ranges, trajectories=trajectories, seed=seed,
@@ -144,10 +144,10 @@ def cycle(cycle_: str = typer.Option(None, "--cycle", help="cycle: shipped name 
         raise InputError("--cycle is required (a shipped name from --list or a cycle YAML file)")
     if out is None:
         raise InputError("--out is required (the folder for cycle.nc, the figures and report.md)")
+    out = output_path(out)
     from mobilecosim.cycles.study import run_cycle_study
 
     m = load_machine(machine)
-    out = output_path(out)
     with _progress("cycle study (runs)", as_json) as prog:
         task = prog.add_task("runs", total=None)
         ds, summ = run_cycle_study(cycle_, strategy or (), out, machine=m, sweep=sweep, anti_stall=anti_stall,
