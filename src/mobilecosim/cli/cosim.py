@@ -27,7 +27,30 @@ def simulate_cmd(scenario: Path = typer.Argument(..., help="scenario YAML (see d
         raise typer.Exit(EXIT_PHYSICAL_EVENT)
 
 
+def scenario_files_check(scenario: Path) -> None:
+    """The files a scenario names (itself, its FMUs) exist: checked from the YAML alone, before the model's modules
+    are imported (seconds), so that a wrong path is reported at once (InputError naming the key and the path).
+    The scenario's full validation comes after, in :meth:`Scenario.from_yaml`."""
+    from mobilecosim.errors import InputError
+    from mobilecosim.params.validation import read_yaml
+
+    d = read_yaml(scenario, "scenario file")
+    ext = d.get("external") if isinstance(d, dict) else None
+    if not isinstance(ext, list):
+        return
+    base = Path(scenario).resolve().parent
+    for i, e in enumerate(ext):
+        f = e.get("fmu") if isinstance(e, dict) else None
+        if isinstance(f, str):
+            p = Path(f) if Path(f).is_absolute() else base / f
+            if not p.is_file():
+                raise InputError(f"scenario {scenario}: external[{i}].fmu={f}: FMU file {p} does not exist")
+
+
 def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool) -> bool:
+    out = output_path(out)
+    scenario_files_check(scenario)
+
     from rich.progress import Progress
 
     from mobilecosim.cli._common import to_json_text
@@ -37,7 +60,6 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     from mobilecosim.plots.cosim import run_figure
     from mobilecosim.studies.summary import run_summary
 
-    out = output_path(out)
     sc = Scenario.from_yaml(scenario)
     system = load_machine(machine).system()
     t0 = time.perf_counter()

@@ -40,7 +40,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from mobilecosim.errors import ParameterError
 from mobilecosim.params.schema import ParameterSet, resolve_set_path, schema_for_kind, sets_dir
 from mobilecosim.params.user_units import to_si_key
-from mobilecosim.params.validation import validate_mapping
+from mobilecosim.params.validation import validate_mapping, yaml_error_text
 
 DEFAULT_MACHINE = "paper_yanmar_casappa"
 MACHINE_KIND = "machine"
@@ -160,7 +160,7 @@ class Machine:
         try:
             doc = yaml.safe_load(path.read_text())
         except yaml.YAMLError as exc:
-            raise ParameterError(f"machine file {path} is not valid YAML: {exc}") from None
+            raise ParameterError(yaml_error_text("machine file", path, exc)) from None
         return cls.from_dict(doc, origin=str(path), base_dir=path.parent)
 
     @classmethod

@@ -26,8 +26,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
 from mobilecosim.errors import ParameterError
-from mobilecosim.params.user_units import UserKey, to_si_key
-from mobilecosim.params.validation import error_text
+from mobilecosim.params.user_units import UserKey, to_si_key, user_form_candidates
+from mobilecosim.params.validation import RANGE_ERRORS, error_text, yaml_error_text
 
 _SETS_DIR = Path(__file__).with_name("sets")
 
@@ -65,14 +65,21 @@ def _bounds(field_info) -> tuple[float | None, str, float | None, str]:
 def _user_unit_message(cls, uk: UserKey, err: dict, key_prefix: str) -> str:
     """One error of a key written in a user unit: key, value and allowed range in that unit."""
     raw = err.get("input")
-    user_val = uk.from_si(raw) if isinstance(raw, (int, float)) and not isinstance(raw, bool) else raw
-    val = f"{user_val:g} {uk.unit}" if isinstance(user_val, float) else repr(user_val)
+    number = isinstance(raw, (int, float)) and not isinstance(raw, bool)
+    user_val = uk.from_si(raw) if number else raw
+    if isinstance(raw, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in raw):
+        user_val = [float(f"{uk.from_si(v):.12g}") for v in raw]      # the list as the user wrote it
+    val = f"{user_val:g} {uk.unit}" if isinstance(user_val, float) else "null" if raw is None else repr(user_val)
     lo, lo_s, hi, hi_s = _bounds(cls.model_fields[uk.si_key])
-    if lo is None and hi is None:
-        return f"{key_prefix}{uk.user_key}={val}: {err['msg']}"
     lo_t = f"{lo_s}{uk.from_si(lo):g}" if lo is not None else "(-inf"
     hi_t = f"{uk.from_si(hi):g}{hi_s}" if hi is not None else "inf)"
-    return f"{key_prefix}{uk.user_key}={val} is out of range: allowed {lo_t}, {hi_t} {uk.unit}"
+    allowed = f"{lo_t}, {hi_t} {uk.unit}"
+    if not number or err.get("type") not in RANGE_ERRORS:
+        # not a number (a string, null, a list where one value is expected): say so, not "out of range"
+        what = "is not a number" if not number else err["msg"]
+        return f"{key_prefix}{uk.user_key}={val} {what}" + (f" (allowed {allowed})" if lo is not None or
+                                                          hi is not None else f" ({uk.unit})")
+    return f"{key_prefix}{uk.user_key}={val} is out of range: allowed {allowed}"
 
 
 _KINDS: dict[str, type] = {}
@@ -140,8 +147,11 @@ class ParameterSet(BaseModel):
         unknown = [k for k in values if k not in cls.model_fields]
         if unknown:
             k = unknown[0]
-            close = difflib.get_close_matches(k, list(cls.model_fields), n=1, cutoff=0.5)
-            hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(sorted(cls.model_fields))}"
+            # the closest valid key in the form the user wrote it (``displacement_max_cm3_rev``, not the SI key)
+            cands = list(user_form_candidates(k, cls.model_fields)) if user_units else list(cls.model_fields)
+            close = difflib.get_close_matches(k, cands, n=1, cutoff=0.5)
+            hint = (f"; did you mean '{close[0]}'?" if close else
+                    f"; valid keys: {', '.join(sorted(cls.model_fields))}")
             raise ParameterError(f"{cls.kind} parameter set '{name}' ({origin}): unknown key '{key_prefix}{k}'{hint}")
         try:
             obj = cls.model_validate(values)
@@ -177,7 +187,7 @@ class ParameterSet(BaseModel):
         except FileNotFoundError:
             raise ParameterError(f"parameter file not found: {path}") from None
         except yaml.YAMLError as exc:
-            raise ParameterError(f"parameter file {path} is not valid YAML: {exc}") from None
+            raise ParameterError(yaml_error_text("parameter file", path, exc)) from None
         if not isinstance(doc, dict) or "parameters" not in doc:
             raise ParameterError(f"parameter file {path}: expected a mapping with keys 'kind', 'name', 'parameters'")
         kind = doc.get("kind")

@@ -52,19 +52,47 @@ class UserKey:
     unit: str
 
     def to_si(self, value):
-        """The value in SI (lists element-wise; non-numbers unchanged so that validation reports them)."""
+        """The value in SI (lists element-wise; non-numbers unchanged so that validation reports them). A number
+        written as a string (``"63"``) is read as the number, as the SI keys of sets, data sheets and scenarios
+        accept it (pydantic's lax mode)."""
+        value = number_or_same(value)
         if isinstance(value, bool):
             return value
         if isinstance(value, (int, float)):
             return value * self.factor + self.offset
-        if isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                    for v in value):
-            return [v * self.factor + self.offset for v in value]
+        if isinstance(value, (list, tuple)):
+            vals = [number_or_same(v) for v in value]
+            if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+                return [v * self.factor + self.offset for v in vals]
         return value
 
     def from_si(self, value: float) -> float:
         """A bound or value in SI back in the user's unit."""
         return (value - self.offset) / self.factor
+
+
+def number_or_same(value):
+    """A string holding a number (``"63"``, ``" 6.3e1 "``) as that float; anything else unchanged."""
+    if isinstance(value, str):
+        try:
+            return float(value.strip())
+        except ValueError:
+            return value
+    return value
+
+
+def user_form_candidates(key: str, fields) -> dict[str, str]:
+    """Every schema key written in the unit suffix of ``key`` (``displacement_max_cm3_rev`` for
+    ``displacement_max_m3_rev`` when ``key`` ends in ``_cm3_rev``), mapped to the key as the user would write it;
+    plus the schema keys themselves. For suggesting the closest valid key in the user's own form."""
+    out = {f: f for f in fields}
+    for usuf, sisuf, *_ in _ALIASES:
+        if key.endswith(usuf):
+            for f in fields:
+                if f.endswith(sisuf):
+                    out.setdefault(f[: -len(sisuf)] + usuf, f)
+            break
+    return out
 
 
 def to_si_key(key: str, fields) -> UserKey | None:

@@ -4,6 +4,7 @@ the key, the value and what is allowed, and the closest valid name for an unknow
 from __future__ import annotations
 
 import difflib
+import re
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -17,6 +18,18 @@ from mobilecosim.units import unit_of_key
 M = TypeVar("M", bound=BaseModel)
 
 
+def yaml_error_text(what: str, path: str | Path, exc: yaml.YAMLError) -> str:
+    """One line for a YAML syntax error: ``what path:line:col is not valid YAML: problem (context at line:col)``
+    (PyYAML's own text runs over several lines, with the offending lines quoted)."""
+    mark = getattr(exc, "problem_mark", None)
+    where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark is not None else f"{path}"
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    ctx, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
+    if ctx:
+        ctx = f" ({ctx} at {cmark.line + 1}:{cmark.column + 1})" if cmark is not None else f" ({ctx})"
+    return f"{what} {where} is not valid YAML: {problem}{ctx or ''}"
+
+
 def read_yaml(path: str | Path, what: str) -> Any:
     """Parsed YAML of ``path``; InputError naming ``what`` when missing or malformed."""
     path = Path(path)
@@ -25,22 +38,36 @@ def read_yaml(path: str | Path, what: str) -> Any:
     except FileNotFoundError:
         raise InputError(f"{what} not found: {path}") from None
     except yaml.YAMLError as exc:
-        raise InputError(f"{what} {path} is not valid YAML: {exc}") from None
+        raise InputError(yaml_error_text(what, path, exc)) from None
 
 
 def validate_mapping(cls: type[M], d: Any, what: str) -> M:
     """Validate a mapping into ``cls``; InputError prefixed with ``what`` on an unknown key or a bad value."""
     if not isinstance(d, dict):
         raise InputError(f"{what}: expected a mapping, got {type(d).__name__}")
-    unknown = [k for k in d if k not in cls.model_fields]
+    unknown = unknown_key_text(cls, d)
     if unknown:
-        close = difflib.get_close_matches(str(unknown[0]), list(cls.model_fields), n=1, cutoff=0.5)
-        hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(cls.model_fields)}"
-        raise InputError(f"{what}: unknown key '{unknown[0]}'{hint}")
+        raise InputError(f"{what}: {unknown}")
     try:
         return cls.model_validate(d)
     except ValidationError as exc:
-        raise InputError(f"{what}: " + "; ".join(error_text(cls, e) for e in exc.errors())) from None
+        raise InputError(validation_text(cls, exc, what)) from None
+
+
+def unknown_key_text(cls: type[BaseModel], d: dict) -> str | None:
+    """``unknown key 'k'; did you mean 'key'?`` for the first key of ``d`` that is not a field of ``cls``, else
+    None."""
+    unknown = [k for k in d if k not in cls.model_fields]
+    if not unknown:
+        return None
+    close = difflib.get_close_matches(str(unknown[0]), list(cls.model_fields), n=1, cutoff=0.5)
+    hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(cls.model_fields)}"
+    return f"unknown key '{unknown[0]}'{hint}"
+
+
+def validation_text(cls: type[BaseModel], exc: ValidationError, what: str = "") -> str:
+    """A pydantic ValidationError of ``cls`` as one line: ``what: key=value unit is out of range: ...; ...``."""
+    return (f"{what}: " if what else "") + "; ".join(error_text(cls, e) for e in exc.errors())
 
 
 RANGE_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
@@ -99,4 +126,7 @@ def error_text(cls: type[BaseModel], e: dict) -> str:
     got = f" (got {e['input']!r})" if "input" in e and not isinstance(e["input"], dict) else ""
     if e["type"] == "value_error" and (msg.startswith(f"{loc}=") or loc == "<top>"):
         return msg   # the message names its key(s) itself (a model-level check names the keys it compares)
+    if (e["type"] == "value_error" and isinstance(e.get("input"), dict) and info is not None
+            and re.match(r"^[A-Za-z_][\w.\[\]]*=", msg)):
+        return f"{loc}.{msg}"   # a nested model's own one-line error names its key: say it under the parent key
     return f"{loc}: {msg}{got}"

@@ -3,18 +3,35 @@
 from __future__ import annotations
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
 
 from mobilecosim.errors import InputError
 from mobilecosim.hydraulics.circuit import P_LS_MAX_BAR
-from mobilecosim.params.validation import read_yaml, validate_mapping
+from mobilecosim.params.validation import read_yaml, unknown_key_text, validate_mapping, validation_text
 
 # Study defaults: paper_targets.yaml "study" (p_LS 5-250 bar, Q 15-180 l/min, speeds 1200-2200 r/min, margin 15 bar,
 # baselines 1500 and 2000 r/min); the grid counts are the issue's minimum (15 x 12), speed spacing <= 50 r/min. The
 # margin is the machine's (its circuit set: 15 bar for the paper's) unless the config sets margin_bar.
 
 
-class SteadyCriterion(BaseModel):
+class _UserModel(BaseModel):
+    """A model built by API users as ``StudyConfig(n_p_ls=20)``: a bad value raises the same one-line InputError as
+    in a config file (key, value, allowed range), not pydantic's raw multi-line ValidationError."""
+
+    def __init__(self, **data):
+        # (pydantic also calls this __init__ when it validates a mapping, e.g. in from_dict, and there wraps the
+        # InputError into its ValidationError: the message is the same one line, prefixed with the file)
+        cls = type(self)
+        unknown = unknown_key_text(cls, data)
+        if unknown:
+            raise InputError(unknown)
+        try:
+            super().__init__(**data)
+        except ValidationError as exc:
+            raise InputError(validation_text(cls, exc)) from None
+
+
+class SteadyCriterion(_UserModel):
     """When a (point, speed) run counts as steady.
 
     Averages are taken over windows of ``window_cycles`` engine cycles (720 deg CA each, so that firing pulsation
@@ -30,7 +47,7 @@ class SteadyCriterion(BaseModel):
     max_time_s: float = Field(default=8.0, gt=0.1, le=600.0)
 
 
-class StudyConfig(BaseModel):
+class StudyConfig(_UserModel):
     """The working-point grid, speed sweep, margin and baselines of the steady-state study."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
