@@ -8,14 +8,17 @@ from pathlib import Path
 
 import typer
 
-from mobilecosim.cli._common import cli_errors, emit_json, load_machine, machine_option, output_path, print_table
+from mobilecosim.cli._common import (EXIT_CHECK_FAILED, cli_errors, emit_json, load_machine, machine_option,
+                                     output_path, print_table)
 
 study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
 @study_app.command("steady-map")
 @cli_errors
-def steady_map(config: Path = typer.Option(None, "--config", help="study config YAML (default: the paper's grid)"),
+def steady_map(config: Path = typer.Option(None, "--config", help="study config YAML (docs/theory/steady_study.md; "
+                                                                  "default: the paper's grid over the machine's "
+                                                                  "speed range)"),
                out: Path = typer.Option(..., "--out", help="output folder: steady_map.nc, figures, report.md"),
                fast: bool = typer.Option(False, "--fast", help="fast path: engine map + algebraic pump steady state"),
                workers: int = typer.Option(None, "--workers", min=1, help="local worker processes (default: cores)"),
@@ -23,9 +26,21 @@ def steady_map(config: Path = typer.Option(None, "--config", help="study config 
                machine: str = machine_option(),
                force: bool = typer.Option(False, "--force", help="discard results in OUT saved for another study, "
                                                                  "machine, criterion or model code"),
+               allow_failed: bool = typer.Option(False, "--allow-failed", help="exit 0 even when tasks failed (they "
+                                                                               "are still counted and named)"),
                as_json: bool = typer.Option(False, "--json", help="print the summary as JSON")) -> None:
     """Fuel-optimal engine speed over the pump's working range; resumes an interrupted run in OUT (a run with a
-    changed config, machine, criterion or model code is refused unless --force)."""
+    changed config, machine, criterion or model code is refused unless --force).
+
+    Exit code 1 when tasks failed (a run stopped with an error, e.g. an over-speed at t = 0): the results and the
+    report are written, the failed tasks named in them; --allow-failed accepts them (exit 0)."""
+    completed = _steady_map(config, out, fast, workers, scheduler, machine, force, as_json)
+    if completed is False and not allow_failed:
+        raise typer.Exit(EXIT_CHECK_FAILED)
+
+
+def _steady_map(config, out, fast, workers, scheduler, machine, force, as_json) -> bool:
+    """The steady-map command; False when tasks failed (reported on stderr)."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from mobilecosim.studies.config import StudyConfig
@@ -45,9 +60,19 @@ def steady_map(config: Path = typer.Option(None, "--config", help="study config 
 
         ds, summ = run_steady_map(cfg, out, machine=m, method=method, workers=workers, scheduler=scheduler,
                                   progress=progress, force=force)
+    from mobilecosim.studies.steady_map import failures_line
+
+    failed = failures_line(summ["failed_tasks"], summ["timing"]["tasks"])
     if as_json:
         emit_json(summ)
-        return
+    else:
+        _steady_map_tables(summ)
+    if failed:
+        typer.echo(f"study incomplete: {failed}", err=True)
+    return not failed
+
+
+def _steady_map_tables(summ: dict) -> None:
     print_table([{"figure": k, "value": v} for k, v in summ["headline"].items()],
                 title=f"headline, machine {summ['machine']}")
     print_table(summ["improvement_by_load_power"], title="improvement [%] by load power")

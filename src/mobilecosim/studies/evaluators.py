@@ -187,7 +187,11 @@ class SimulatedEvaluator:
         except SimulationError as exc:
             return {"status": STATUS_FAILED, "reason": str(exc)}
         if res.event is not None:
-            # the shaft stalls (or over-speeds): the engine lacks the power at this speed
+            if res.event.kind != "stall":
+                # an over-speed (e.g. at t = 0: the target lies above the driveline's limit) is no property of the
+                # working point: the task failed, and the study counts and names it
+                return {"status": STATUS_FAILED, "reason": res.event.message, "sim_time_s": res.event.time_s}
+            # the shaft stalls: the engine lacks the power at this speed
             return {"status": STATUS_INFEASIBLE_POWER, "reason": res.event.message, "sim_time_s": res.event.time_s}
         rec, cols = res.rec, res.columns
         n = rec.shape[0]

@@ -10,6 +10,7 @@ import xarray as xr
 from mobilecosim.params.schema import atomic_write_text
 
 PAPER_HEADLINE = "variable speed reduces the overall specific fuel consumption by up to 10 %"
+MAX_FAILURES_LISTED = 50   # failed tasks listed in report.md (all of them are in the summary)
 
 
 def machine_section(machine) -> list[str]:
@@ -33,8 +34,12 @@ def write_machine_json(machine, out_dir: Path) -> Path:
 
 def write_report(ds: xr.Dataset, head: dict, figs: dict[str, Path], out_dir: Path, *,
                  timing: dict | None = None, check: dict | None = None, by_power: list[dict] | None = None,
-                 machine=None) -> Path:
-    """Write ``report.md`` (and, with ``machine``, ``machine.json``) in ``out_dir`` atomically; returns its path."""
+                 machine=None, failures: list[dict] | None = None) -> Path:
+    """Write ``report.md`` (and, with ``machine``, ``machine.json``) in ``out_dir`` atomically; returns its path.
+    ``failures``: the failed tasks (:func:`~mobilecosim.studies.steady_map.failed_tasks`), listed after the
+    headline. The paper's own headline is quoted only for the paper's machine."""
+    from mobilecosim.studies.config import is_paper_machine
+
     out_dir = Path(out_dir)
     L = ["# Steady-state fuel study", "",
          f"Method: **{ds.attrs.get('method', '?')}**; mobilecosim {ds.attrs.get('software_version', '?')}; "
@@ -48,7 +53,18 @@ def write_report(ds: xr.Dataset, head: dict, figs: dict[str, Path], out_dir: Pat
          "| figure | value |", "|---|---|"]
     for k, v in head.items():
         L.append(f"| {k} | {v:.2f} |" if isinstance(v, float) else f"| {k} | {v} |")
-    L += ["", f"Paper (section 5): {PAPER_HEADLINE}.", ""]
+    L.append("")
+    if machine is not None and is_paper_machine(machine):
+        L += [f"Paper (section 5): {PAPER_HEADLINE}.", ""]
+    if failures:
+        L += [f"**{len(failures)} tasks failed** (not counted as points a speed cannot serve; the study exits "
+              "with code 1 unless `--allow-failed`):", "", "| p_LS [bar] | Q [l/min] | speed [r/min] | reason |",
+              "|---|---|---|---|"]
+        L += [f"| {f['p_ls_bar']:g} | {f['flow_l_min']:g} | {f['speed_rpm']:g} | {f['reason']} |"
+              for f in failures[:MAX_FAILURES_LISTED]]
+        if len(failures) > MAX_FAILURES_LISTED:
+            L.append(f"| … | | | {len(failures) - MAX_FAILURES_LISTED} more (summary `failed_tasks`) |")
+        L.append("")
     if by_power:
         keys = list(by_power[0])
         L += ["### Improvement by load power p_LS·Q (served points)", "", "| " + " | ".join(keys) + " |",

@@ -476,6 +476,7 @@ def run_sensitivity(cfg: StudyConfig | None = None, out_dir: Path | None = None,
 
     cfg = cfg if cfg is not None else StudyConfig()
     m = machine if isinstance(machine, Machine) else Machine.load(machine) if machine is not None else Machine.load()
+    cfg = cfg.for_machine(m)
     rf = ranges if isinstance(ranges, RangesFile) else load_ranges(ranges)
     check_range("trajectories", trajectories, 0, 1000)
     check_range("levels", levels, 2, 20)

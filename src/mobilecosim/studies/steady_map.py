@@ -179,13 +179,16 @@ def headline(ds: xr.Dataset, cfg: StudyConfig) -> dict:
     out = {"n_points": int(ds.p_ls_bar.size * ds.flow_l_min.size),
            "n_points_feasible": int(ds.point_feasible.sum())}
     feas = ds.point_feasible.values.astype(bool)
+    N = ds.speed_rpm.values
     for b in cfg.baselines_rpm:
         tag = f"{int(round(b))}"
         imp = ds[f"improvement_vs_{tag}_pct"].values
         served = np.isfinite(imp) & feas
+        # a baseline run that failed is a failure (counted in the timing, named in the summary), not "not served"
+        failed = ds.status.values[:, :, int(np.argmin(np.abs(N - b)))] == STATUS_FAILED
         out[f"improvement_vs_{tag}_mean_pct"] = float(np.mean(imp[served])) if served.any() else None
         out[f"improvement_vs_{tag}_max_pct"] = float(np.max(imp[served])) if served.any() else None
-        out[f"share_not_served_by_{tag}_pct"] = float(100.0 * (feas & ~served).sum() / max(feas.sum(), 1))
+        out[f"share_not_served_by_{tag}_pct"] = float(100.0 * (feas & ~served & ~failed).sum() / max(feas.sum(), 1))
     return out
 
 
@@ -336,6 +339,7 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path | 
     from mobilecosim.studies.evaluators import make_evaluator, study_machine
 
     system = system or CoupledSystem.default()
+    cfg = cfg.for_machine(system.machine)
     machine = study_machine(system.machine, cfg)
     parts = study_key_parts(method, cfg, machine)
     partial, study_key, done = saved_results(out_dir, partial_name, parts, {t.key for t in tasks}, force=force)
@@ -417,6 +421,7 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
         system = m.system()
     elif machine is not None:
         raise InputError("run_steady_map: give a machine or a system, not both")
+    cfg = cfg.for_machine(system.machine)
     system = study_system(system, cfg)
     cfg.check_system(system, method)
     tasks = all_tasks(cfg, extra_points=[FIG15_POINT])
@@ -434,13 +439,15 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
     ds = assemble(cfg, results, method=method, attrs=attrs)
     head = headline(ds, cfg)
     sim_s = float(np.nansum(ds.sim_time_s.values))
+    failures = failed_tasks(tasks, results)
     timing = {"wall_s": wall, "tasks": len(tasks), "tasks_loaded_from_previous_run": stats["loaded"],
               "simulated_time_s": sim_s,
               "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
-              "tasks_failed": int((ds.status.values == STATUS_FAILED).sum())}
+              "tasks_failed": len(failures)}
     ds.attrs.update({f"headline_{k}": v for k, v in head.items() if v is not None})
     summary = {"machine": system.machine.name, "machine_hash": system.machine.content_hash(), "headline": head,
-               "timing": timing, "improvement_by_load_power": improvement_by_power(ds, cfg)}
+               "timing": timing, "improvement_by_load_power": improvement_by_power(ds, cfg),
+               "failed_tasks": failures}
     check = fast_vs_simulated(cfg, ds, results, system) if method == "simulated" else None
     if check:
         summary["fast_check"] = check
@@ -470,8 +477,31 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
         from mobilecosim.studies.report import write_report
         summary["report"] = str(write_report(ds, head, figs, out_dir, timing=timing, check=check,
                                              by_power=summary["improvement_by_load_power"],
-                                             machine=system.machine))
+                                             machine=system.machine, failures=failures))
     return ds, summary
+
+
+def failed_tasks(tasks: list[Task], results: dict[str, dict]) -> list[dict]:
+    """Every task that failed (status ``failed``: the run stopped with an error, e.g. an over-speed at t = 0, or no
+    result at all), with its point, speed and reason: failures are counted and named, never shown as points the
+    machine "cannot serve"."""
+    out = []
+    for t in tasks:
+        r = results.get(t.key)
+        if r is None or r.get("status") == STATUS_FAILED:
+            out.append({"p_ls_bar": t.p_ls_bar, "flow_l_min": t.flow_l_min, "speed_rpm": t.speed_rpm,
+                        "reason": "no result" if r is None else str(r.get("reason", "unknown"))})
+    return out
+
+
+def failures_line(failures: list[dict], n_tasks: int) -> str:
+    """One line about the failed tasks of a study: how many, the first with its reason, how many share it."""
+    if not failures:
+        return ""
+    f = failures[0]
+    same = sum(1 for g in failures if g["reason"] == f["reason"])
+    return (f"{len(failures)} of {n_tasks} tasks failed; first at p_LS {f['p_ls_bar']:g} bar, Q {f['flow_l_min']:g} "
+            f"l/min, {f['speed_rpm']:g} r/min: {f['reason']}" + (f" ({same} tasks with this reason)" if same > 1 else ""))
 
 
 def fast_vs_simulated(cfg: StudyConfig, ds: xr.Dataset, results: dict[str, dict], system=None) -> dict:
