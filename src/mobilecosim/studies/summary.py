@@ -8,7 +8,12 @@ import xarray as xr
 
 def run_summary(ds: xr.Dataset, wall_s: float) -> dict:
     """fuel_g, mean shaft power, hydraulic energy to the load, real-time ratio, energy balance error; the machine;
-    whether the run completed and, if not, the physical event (what, when)."""
+    whether the run completed and, if not, the physical event (what, when).
+
+    ``shaft_momentum_residual_N_m_s`` [N m s]: the shaft update conserves kinetic energy exactly, so its angular
+    momentum balance J dω = (T_e - T_p - T_ext) dt keeps a second-order residual per tick (-J Δω²/(2ω),
+    docs/theory/cosim.md), summed over the run; divided by the duration it is the mean torque [N m] by which the
+    torque balance is not closed. A check of the integration, not a loss (docs/scenarios.md)."""
     t_phys = float(ds.time_s.size * ds.attrs["h_s"])
     out = {
         "machine": ds.attrs.get("machine", ""),
