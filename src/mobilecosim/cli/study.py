@@ -96,7 +96,9 @@ def _progress(label: str, disable: bool):
 @cli_errors
 def sensitivity(out: Path = typer.Option(..., "--out", help="output folder: sensitivity.nc, tornado, table, report.md"),
                 machine: str = machine_option(),
-                config: Path = typer.Option(None, "--config", help="study config YAML (default: the paper's grid)"),
+                config: Path = typer.Option(None, "--config", help="study config YAML (docs/theory/steady_study.md; "
+                                                                   "default: the paper's grid over the machine's "
+                                                                   "speed range)"),
                 ranges: str = typer.Option("issue10_ranges", "--ranges",
                                            help="parameter ranges: shipped name or YAML file"),
                 trajectories: int = typer.Option(10, "--trajectories", min=0,

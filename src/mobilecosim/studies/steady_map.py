@@ -402,7 +402,8 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
                    progress: Callable[[int, int], None] | None = None, in_process: bool | None = None,
                    figures: bool = True, force: bool = False) -> tuple[xr.Dataset, dict]:
     """Run the steady study on a machine (a :class:`~mobilecosim.machine.Machine`, a name or file) or a
-    ``system``; default the paper's machine and the paper's grid.
+    ``system``; default the paper's machine and the paper's grid (the speed sweep
+    the machine's where the config leaves it open: :meth:`StudyConfig.for_machine`).
 
     With ``out_dir``: resumes from the results saved there (when they belong to the same study, else
     StaleResultsError; ``force`` discards them), writes ``steady_map.nc``, figures and ``report.md``. With
