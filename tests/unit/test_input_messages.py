@@ -104,3 +104,15 @@ def test_a_missing_fmu_is_reported_before_the_scenario_is_built(tmp_path, monkey
     assert r.output.strip() == (f"error: scenario {sc}: external[0].fmu=gone.fmu: FMU file "
                                 f"{tmp_path / 'gone.fmu'} does not exist"), r.output
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("value,shown", [(None, "null"), ("fast", "'fast'")])
+def test_a_non_number_under_an_si_key_says_so_too(value, shown):
+    """An override in the set's own key and unit: the same reason, with the allowed range."""
+    msg = _error({"speed_max_rpm": value})
+    assert f"pump.speed_max_rpm={shown} is not a number (allowed (0, 6000) r/min)" in msg, msg
+
+
+def test_a_quoted_number_under_an_si_key_is_the_number():
+    m = Machine.from_dict(_machine({"speed_max_rpm": "2500"}))
+    assert m.params("pump").speed_max_rpm == 2500.0

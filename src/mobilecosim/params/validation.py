@@ -71,6 +71,7 @@ def validation_text(cls: type[BaseModel], exc: ValidationError, what: str = "") 
 
 
 RANGE_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
+NOT_A_NUMBER = ("float_type", "float_parsing", "int_type", "int_parsing", "int_from_float")
 
 
 def field_at(cls: type[BaseModel], loc: tuple) -> FieldInfo | None:
@@ -123,6 +124,14 @@ def error_text(cls: type[BaseModel], e: dict) -> str:
     if e["type"] in RANGE_ERRORS and info is not None and isinstance(e.get("input"), (int, float)):
         u = f" {unit}" if unit else ""
         return f"{loc}={e['input']:g}{u} is out of range: allowed {range_text(*field_range(info), unit=unit)}"
+    if e["type"] in NOT_A_NUMBER and info is not None:
+        # a string or null where a number belongs: say so (with what is allowed), not pydantic's parser message
+        raw = e.get("input")
+        shown = "null" if raw is None else repr(raw)
+        what = "a whole number" if e["type"].startswith("int") else "a number"
+        rng = field_range(info)
+        allowed = f" (allowed {range_text(*rng, unit=unit)})" if rng[0] is not None or rng[1] is not None else ""
+        return f"{loc}={shown} is not {what}{allowed}"
     got = f" (got {e['input']!r})" if "input" in e and not isinstance(e["input"], dict) else ""
     if e["type"] == "value_error" and (msg.startswith(f"{loc}=") or loc == "<top>"):
         return msg   # the message names its key(s) itself (a model-level check names the keys it compares)
