@@ -11,7 +11,7 @@ import typer
 from mobilecosim.cli._common import (EXIT_CHECK_FAILED, EXIT_PHYSICAL_EVENT, cli_errors, emit_json, load_machine,
                                      machine_option, output_path, print_table)
 
-gov_app = typer.Typer(no_args_is_help=True)
+gov_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
 def simulate_cmd(scenario: Path = typer.Argument(..., help="scenario YAML (see docs/scenarios.md)"),
@@ -28,10 +28,32 @@ def simulate_cmd(scenario: Path = typer.Argument(..., help="scenario YAML (see d
         raise typer.Exit(EXIT_PHYSICAL_EVENT)
 
 
+def scenario_files_check(scenario: Path) -> None:
+    """The files a scenario names (itself, its FMUs) exist: checked from the YAML alone, before the model's modules
+    are imported (seconds), so that a wrong path is reported at once (InputError naming the key and the path).
+    The scenario's full validation comes after, in :meth:`Scenario.from_yaml`."""
+    from mobilecosim.errors import InputError
+    from mobilecosim.params.validation import read_yaml
+
+    d = read_yaml(scenario, "scenario file")
+    ext = d.get("external") if isinstance(d, dict) else None
+    if not isinstance(ext, list):
+        return
+    base = Path(scenario).resolve().parent
+    for i, e in enumerate(ext):
+        f = e.get("fmu") if isinstance(e, dict) else None
+        if isinstance(f, str):
+            p = Path(f) if Path(f).is_absolute() else base / f
+            if not p.is_file():
+                raise InputError(f"scenario {scenario}: external[{i}].fmu={f}: FMU file {p} does not exist")
+
+
 def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool) -> bool:
+    out = output_path(out)
+    scenario_files_check(scenario)
     from mobilecosim.cosim.scenario import Scenario
 
-    sc = Scenario.from_yaml(scenario)      # a bad scenario (a missing FMU file) is reported before the heavy imports
+    sc = Scenario.from_yaml(scenario)      # a bad scenario is reported before the heavy imports
     from rich.progress import Progress
 
     from mobilecosim.cli._common import to_json_text
@@ -40,7 +62,6 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     from mobilecosim.plots.cosim import run_figure
     from mobilecosim.studies.summary import run_summary
 
-    out = output_path(out)
     system = load_machine(machine).system()
     t0 = time.perf_counter()
     with Progress(transient=True, disable=as_json) as prog, warnings.catch_warnings(record=True) as caught:
@@ -79,7 +100,7 @@ def governor_tune(out: Path = typer.Option(..., "--out", help="write the tuned g
     """Ziegler-Nichols tuning on the coupled model of the machine; writes the gains with the parameter set."""
     from mobilecosim.studies.governor_tests import tune_governor, tuned_params, zn_speed_rpm
 
-    path = output_path(out)
+    path = output_path(out, kind="file")
     system = load_machine(machine).system()
     tr = tune_governor(system)
     newp = tuned_params(system.governor.params, tr)
@@ -98,10 +119,11 @@ def governor_check(as_json: bool = typer.Option(False, "--json"),
     from mobilecosim.plots.cosim import governor_figure
     from mobilecosim.studies.governor_tests import check_governor
 
+    plot = output_path(plot, "--plot") if plot is not None else None
     res = check_governor(load_machine(machine).system(), keep_traces=plot is not None)
     traces = res.pop("_traces", None)
     if plot is not None and traces:
-        governor_figure(traces, output_path(plot, "--plot") / "governor_check.png", res["specs"])
+        governor_figure(traces, plot / "governor_check.png", res["specs"])
     if as_json:
         emit_json(res)
     else:
