@@ -22,6 +22,7 @@ from typing import Mapping
 
 from mobilecosim.cosim.external import BlockStopped, ExternalBlock, signal_unit
 from mobilecosim.errors import InputError, SimulationError
+from mobilecosim.units import BAR_PA, DEG_RAD
 
 _SETTABLE_AT_START = ("parameter", "input")
 _FMI2_DISCARD = 2          # fmi2Status
@@ -38,11 +39,11 @@ _SYMBOLS: dict[str, tuple[tuple[int, ...], float]] = {
     "K": ((0, 0, 0, 0, 1, 0, 0, 0), 1.0), "mol": ((0, 0, 0, 0, 0, 1, 0, 0), 1.0),
     "cd": ((0, 0, 0, 0, 0, 0, 1, 0), 1.0), "rad": ((0, 0, 0, 0, 0, 0, 0, 1), 1.0),
     "N": ((1, 1, -2, 0, 0, 0, 0, 0), 1.0), "Nm": ((1, 2, -2, 0, 0, 0, 0, 0), 1.0),
-    "Pa": ((1, -1, -2, 0, 0, 0, 0, 0), 1.0), "bar": ((1, -1, -2, 0, 0, 0, 0, 0), 1e5),
+    "Pa": ((1, -1, -2, 0, 0, 0, 0, 0), 1.0), "bar": ((1, -1, -2, 0, 0, 0, 0, 0), BAR_PA),
     "J": ((1, 2, -2, 0, 0, 0, 0, 0), 1.0), "W": ((1, 2, -3, 0, 0, 0, 0, 0), 1.0),
     "min": ((0, 0, 1, 0, 0, 0, 0, 0), 60.0), "h": ((0, 0, 1, 0, 0, 0, 0, 0), 3600.0),
     "l": ((0, 3, 0, 0, 0, 0, 0, 0), 1e-3), "L": ((0, 3, 0, 0, 0, 0, 0, 0), 1e-3),
-    "deg": ((0, 0, 0, 0, 0, 0, 0, 1), math.pi / 180.0),
+    "deg": ((0, 0, 0, 0, 0, 0, 0, 1), DEG_RAD),
 }
 _FACTOR_RTOL = 1e-12      # factors equal but for the rounding of their decimal writing
 
