@@ -24,16 +24,22 @@ START_LEAD_S = 150.0        # time for every process to import and load (or comp
 def run_pair(trees: list[Path], child_src: str, child_args: list[str], seconds: float, cpu: int,
              unit: str) -> tuple[dict, dict]:
     """Run ``child_src`` once per tree concurrently on core ``cpu``; returns (rows, docs): per tree the median,
-    10th percentile and minimum of the child's ``ns`` windows [ns per ``unit``], and the child's whole JSON."""
+    10th percentile and minimum of the child's ``ns`` windows [ns per ``unit``] and the tree's commit, and the
+    child's whole JSON. Trees are keyed by their folder's name (a label; the path is not recorded)."""
+    from _results import commit_of
+
+    labels = [t.resolve().name for t in trees]
+    if len(set(labels)) != len(labels):
+        raise SystemExit(f"trees need distinct folder names (they label the results): {', '.join(labels)}")
     start = time.time() + START_LEAD_S
     procs = {}
-    for t in trees:
+    for t, label in zip(trees, labels):
         env = {**os.environ, "PYTHONPATH": str(t.resolve() / "src")}
-        procs[str(t)] = subprocess.Popen(
+        procs[label] = (commit_of(t), subprocess.Popen(
             ["taskset", "-c", str(cpu), sys.executable, "-c", child_src, str(start), str(seconds), *child_args],
-            env=env, stdout=subprocess.PIPE, text=True)
+            env=env, stdout=subprocess.PIPE, text=True))
     rows, docs = {}, {}
-    for t, pr in procs.items():
+    for t, (commit, pr) in procs.items():
         out, _ = pr.communicate()
         d = json.loads(out.strip().splitlines()[-1])
         if d["late"]:
@@ -41,7 +47,7 @@ def run_pair(trees: list[Path], child_src: str, child_args: list[str], seconds: 
             continue
         ns = np.array(d["ns"])
         docs[t] = d
-        rows[t] = {"windows": len(ns), "median_ns": float(np.median(ns)), "p10_ns": float(np.percentile(ns, 10)),
+        rows[t] = {"commit": commit, "windows": len(ns), "median_ns": float(np.median(ns)), "p10_ns": float(np.percentile(ns, 10)),
                    "min_ns": float(ns.min())}
         print(f"{t}: ns per {unit} median {rows[t]['median_ns']:.1f}  p10 {rows[t]['p10_ns']:.1f}  "
               f"min {rows[t]['min_ns']:.1f}  ({len(ns)} windows)")

@@ -3,11 +3,29 @@
 from __future__ import annotations
 
 import json
+import subprocess
 from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def commit_of(tree: Path = ROOT) -> str:
+    """The commit checked out in git tree ``tree`` (12 hex digits; ``+dirty`` when tracked files differ from it),
+    or ``unknown`` outside a git tree. Result documents record this, never the tree's folder."""
+    def git(*args):
+        return subprocess.run(["git", "-C", str(tree), *args], capture_output=True, text=True)
+
+    head = git("rev-parse", "--short=12", "HEAD")
+    if head.returncode != 0:
+        return "unknown"
+    dirty = git("status", "--porcelain", "--untracked-files=no").stdout.strip()
+    return head.stdout.strip() + ("+dirty" if dirty else "")
 
 
 def write_json(doc: dict, out: Path) -> None:
-    """Write ``doc`` to ``out`` through a temporary file beside it (renamed into place), and say where."""
+    """Write ``doc`` to ``out`` through a temporary file beside it (renamed into place), and say where. The
+    document gets the commit of this checkout (``commit``) unless it names one itself."""
+    doc = {**doc, "commit": doc.get("commit", commit_of())}
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".json.tmp")

@@ -1,6 +1,7 @@
 """Medians of the interleaved before/after runs of benchmarks/before_after.sh (issue 12).
 
-Run:  python benchmarks/before_after.py [--dir /tmp/bench]   (writes benchmarks/results/before_after.json)
+Run:  python benchmarks/before_after.py --dir OUTDIR   (OUTDIR of before_after.sh; writes
+      benchmarks/results/before_after.json)
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ FIGURES = {
 
 def main() -> dict:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--dir", type=Path, default=Path("/tmp/bench"))
+    ap.add_argument("--dir", type=Path, required=True, help="the OUTDIR of benchmarks/before_after.sh")
     ap.add_argument("--out", type=Path, default=OUT)
     a = ap.parse_args()
     runs: dict = {}

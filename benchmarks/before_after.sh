@@ -4,15 +4,16 @@
 #   TREES="A B C" (folders of git worktrees), ROUNDS (default 3), BENCHES (default "cosim engine hydraulics
 #   steady_map"; also "cycle": the 20 s cycle on one core, run with --skip-study), CPU (default 1; steady_map uses
 #   every core: its Dask cluster has one worker per core).
-# Every run's JSON goes to $OUTDIR/<tree>_<bench>_<round>.json and `uptime` before each run to $OUTDIR/uptime.log;
+# Every run's JSON goes to $OUTDIR/<tree>_<bench>_<round>.json (OUTDIR default: a new temporary folder, printed) and `uptime` before each run to $OUTDIR/uptime.log;
 # benchmarks/before_after.py makes the medians.
 set -euo pipefail
 TREES=${TREES:?set TREES to the worktree folders}
 ROUNDS=${ROUNDS:-3}
 BENCHES=${BENCHES:-"cosim engine hydraulics steady_map"}
 CPU=${CPU:-1}
-OUTDIR=${OUTDIR:-/tmp/bench}
+OUTDIR=${OUTDIR:-$(mktemp -d -t mobilecosim_bench.XXXXXX)}
 mkdir -p "$OUTDIR"
+echo "results in $OUTDIR (then: python3 benchmarks/before_after.py --dir $OUTDIR)"
 for r in $(seq 1 "$ROUNDS"); do
   for b in $BENCHES; do
     for t in $TREES; do

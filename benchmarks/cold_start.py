@@ -75,7 +75,7 @@ def main() -> dict:
             warm = _run(clone, env, args, d / "w")
             rows[name] = {"cold_s": cold, "warm_s": warm, "cold_over_warm": cold / warm}
             print(f"{name:22s} cold {cold:7.2f} s  warm {warm:7.2f} s  ratio {cold / warm:5.2f}", flush=True)
-    doc = {"benchmark": "cold start vs warm, fresh clone (issue 12)", "tree": a.tree, "rev": rev,
+    doc = {"benchmark": "cold start vs warm, fresh clone (issue 12)", "rev": rev,
            "compile_step_s": compile_s, "load_average_1min": os.getloadavg()[0], "commands": rows,
            "goals": {"first command": "<= 1.5x warm", "first study": "<= 1.2x warm"}}
     if compile_s is not None:

@@ -12,8 +12,8 @@ script says so and times ours alone.
 counts components. The figures per state and per component are given for orientation only: the models differ.
 
 Run:  python benchmarks/hopsan_compare.py [--cpu N] [--runs N]
-      (env HOPSAN_PEER: folder with bench.sh, default ../shared/peers/hopsan beside the repository or
-      /work/shared/peers/hopsan; HOPSAN_CLI: the hopsancli binary, default /tmp/hopsan-build/HopsanCLI/hopsancli)
+      (env HOPSAN_PEER: folder with the peer's bench.sh, default ../shared/peers/hopsan beside the repository;
+      HOPSAN_CLI: the hopsancli binary, default: where the peer's build.sh puts it, as bench.sh finds it)
 Writes benchmarks/results/hopsan_compare.json. Nothing is asserted; timings depend on the machine and its load.
 """
 
@@ -48,8 +48,7 @@ HOPSAN_COMPONENTS = {"lss": 53, "pcp": 19}      # component counts of the two ex
 
 def _peer_dir() -> Path | None:
     env = os.environ.get("HOPSAN_PEER")
-    for d in ([Path(env)] if env else []) + [ROOT.parent / "shared" / "peers" / "hopsan",
-                                             Path("/work/shared/peers/hopsan")]:
+    for d in ([Path(env)] if env else []) + [ROOT.parent / "shared" / "peers" / "hopsan"]:
         if (d / "bench.sh").is_file():
             return d
     return None
@@ -85,13 +84,12 @@ def ours(method: str | None, dt: float | None, repeats: int) -> dict:
 
 def hopsan(cpu: int, runs: int) -> tuple[list[dict] | None, str]:
     peer = _peer_dir()
-    cli = Path(os.environ.get("HOPSAN_CLI", "/tmp/hopsan-build/HopsanCLI/hopsancli"))
+    cli = os.environ.get("HOPSAN_CLI")
     if peer is None:
         return None, "Hopsan skipped: the peer scripts (bench.sh) were not found (set HOPSAN_PEER)"
-    if not cli.is_file():
-        return None, (f"Hopsan skipped: no hopsancli at {cli}; build it with {peer}/build.sh (see its README), "
-                      f"or set HOPSAN_CLI")
-    env = {**os.environ, "CLI": str(cli), "CPU": str(cpu), "RUNS": str(runs)}
+    if cli is not None and not Path(cli).is_file():
+        return None, f"Hopsan skipped: no hopsancli at HOPSAN_CLI={cli}; build it with the peer's build.sh"
+    env = {**os.environ, "CPU": str(cpu), "RUNS": str(runs), **({"CLI": cli} if cli else {})}
     r = subprocess.run(["bash", str(peer / "bench.sh")], env=env, capture_output=True, text=True)
     if r.returncode != 0:
         return None, f"Hopsan skipped: bench.sh failed ({r.returncode}): {r.stderr.strip()[-300:]}"
@@ -103,7 +101,7 @@ def hopsan(cpu: int, runs: int) -> tuple[list[dict] | None, str]:
                      "sim_s": c["median_sim_s"], "rtf": c["rtf_sim"], "us_per_step": c["us_per_step_sim"],
                      "components": comp, "ns_per_step_per_component": c["us_per_step_sim"] * 1e3 / comp,
                      "proc_s": c["median_proc_s"]})
-    return rows, f"Hopsan {doc.get('hopsancore', '?')} via {peer / 'bench.sh'} ({runs} runs, medians)"
+    return rows, f"Hopsan {doc.get('hopsancore', '?')} via the peer's bench.sh ({runs} runs, medians)"
 
 
 def main() -> dict:

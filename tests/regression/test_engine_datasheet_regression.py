@@ -16,7 +16,7 @@ from mobilecosim.engine import Engine
 from mobilecosim.engine.calibration import TORQUE_RTOL
 from mobilecosim.engine.engine import CONV_REL_TOL
 
-# paper Table 1 (transcribed in /work/shared/reference/paper_targets.yaml; copied here so the test needs no file)
+# Table 1 of the paper (Casoli et al., Energy Procedia 2014), copied here so that the test needs no file
 RATED_POWER_KW = 46.3
 RATED_SPEED_RPM = 2200.0
 BSFC_RATED_G_KWH = 240.0

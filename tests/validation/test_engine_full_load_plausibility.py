@@ -1,8 +1,9 @@
 """The calibrated engine at full load against typical figures of a naturally aspirated DI Diesel of this size that
-the calibration did not fit (ranges from /work/shared/reference/correlations.md, "Plausibility at full load",
-copied here): air excess ratio, volumetric efficiency, indicated efficiency, exhaust temperature, friction, and the
-minimum of the full-load BSFC curve (only the rated BSFC is a data-sheet figure). The peak cylinder pressure
-(typical 90-130 bar) is below that range for a stated reason (docs/theory/engine.md) and is not asserted here."""
+the calibration did not fit (typical ranges for the class, assumed, not measured on this engine; the textbook
+background is Heywood, Internal Combustion Engine Fundamentals, 1988): air excess ratio, volumetric efficiency,
+indicated efficiency, exhaust temperature, friction, and the minimum of the full-load BSFC curve (only the rated
+BSFC is a data-sheet figure). The peak cylinder pressure (typical 90-130 bar) is below that range for a stated
+reason (docs/theory/engine.md) and is not asserted here."""
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ LAMBDA_RANGE = (1.3, 1.6)
 VOL_EFF_RANGE = (0.85, 0.92)
 INDICATED_EFF_RANGE = (0.42, 0.47)
 EXHAUST_T_RATED_RANGE_K = (750.0, 900.0)
-FMEP_RATED_RANGE_BAR = (1.5, 2.0)          # correlations.md: typical Diesel FMEP at rated 1.5-2 bar
+FMEP_RATED_RANGE_BAR = (1.5, 2.0)          # typical Diesel FMEP at rated speed 1.5-2 bar (assumed)
 MIN_BSFC_RANGE_G_KWH = (215.0, 235.0)
 MIN_BSFC_SPEED_RANGE_RPM = (1400.0, 1800.0)
 

@@ -2,7 +2,7 @@ kind: datasheet
 name: yanmar_4tnv98
 description: >
   Yanmar 4-cylinder NA DI Diesel of the paper's Table 1 (4TNV98 family gross rating). The calibration targets of
-  the paper's engine; transcribed in /work/shared/reference/paper_targets.yaml from the paper in /work/shared/seed/.
+  the paper's engine, from Table 1 of Casoli et al., Energy Procedia (2014).
 parameters:
   n_cylinders_1: {value: 4, source: "paper Table 1"}
   bore_mm: {value: 98.0, source: "paper Table 1"}
