@@ -73,7 +73,7 @@ def one_core() -> dict:
 
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    system = mc.load_machine().system()
+    system = mc.CoupledSystem.from_machine(mc.load_machine())
     cyc = twenty_second_cycle()
     t = time.perf_counter()
     first = run_cycle(cyc, "constant:2200", system=system)

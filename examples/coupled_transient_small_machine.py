@@ -17,7 +17,7 @@ from mobilecosim.plots.cosim import run_figure
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("example_output")
 machine = mc.load_machine("perkins_ad3152_ls45")
-system = machine.system()
+system = mc.CoupledSystem.from_machine(machine)
 scenario = mc.Scenario.from_dict({"name": "flow_step", "duration_s": 1.2, "target_speed_rpm": 1800,
                                   "flow_demand_l_min": [[0, 20], [0.4, 20], [0.4, 60]], "load_pressure_bar": 120})
 ds = system.simulate(scenario)

@@ -11,7 +11,7 @@ import mobilecosim as mc
 from mobilecosim.cycles.checks import auto_idle_cycle
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("example_output")
-system = mc.load_machine().system()
+system = mc.CoupledSystem.from_machine(mc.load_machine())
 s = mc.run_cycle("dig_dump", "eco:speed_rpm=1800", system=system).summary
 print(f"dig_dump, {s['strategy']}: {s['fuel_g_per_cycle']:.1f} g per cycle, {s['cycle_time_s']:.2f} s, "
       f"lowest speed {s['min_speed_rpm']:.0f} r/min, energy account {s['energy_balance_error_pct']:.3f} %")

@@ -6,7 +6,7 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 
     m = mc.load_machine("paper_yanmar_casappa")     # or mc.Machine.load("my_machine.yaml")
     eng = m.engine()                                # mc.Engine: run_point, full_load
-    sysm = m.system()                               # mc.CoupledSystem: simulate(mc.Scenario...)
+    sysm = mc.CoupledSystem.from_machine(m)         # simulate(mc.Scenario...)
     ds, summary = mc.run_steady_map(mc.StudyConfig(n_p_ls=2, n_flow=2), machine=m, method="fast")
 
 :class:`Machine`, :func:`load_machine`, :func:`available_machines`, :class:`Engine`, :class:`Circuit`,
@@ -18,12 +18,8 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 """
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
 
-try:
-    __version__ = version("mobilecosim")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
-    __version__ = "0.0.0+unknown"
+from mobilecosim._version import __version__
 
 from mobilecosim.jit import configure_cache as _configure_cache
 

@@ -72,7 +72,7 @@ def cache_root() -> Path:
 
 def cache_dir() -> Path:
     """The numba cache folder of this package version, source and CPU (see the module docstring)."""
-    from mobilecosim import __version__
+    from mobilecosim._version import __version__
 
     cpu = f"{platform.machine()}-{os.environ.get('NUMBA_CPU_NAME', 'host')}"
     return cache_root() / f"{__version__}-{source_hash()}-{cpu}"

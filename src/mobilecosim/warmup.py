@@ -32,6 +32,7 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         times[name] = time.perf_counter() - t0
         report(f"{name}: {times[name]:.1f} s")
 
+    from mobilecosim.cosim.system import CoupledSystem
     from mobilecosim.machine import Machine
 
     m = Machine.load(machine) if machine is not None else Machine.load()
@@ -43,7 +44,7 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
     def coupled():
         from mobilecosim.cosim.scenario import Scenario
 
-        sysm = m.system()
+        sysm = CoupledSystem.from_machine(m)
         sysm.simulate(Scenario.from_dict({"name": "compile", "duration_s": WARM_SCENARIO_S,
                                           "target_speed_rpm": n_mid,
                                           "flow_demand_l_min": 30.0, "load_pressure_bar": 50.0}))
@@ -53,7 +54,7 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         from mobilecosim.studies.config import StudyConfig
         from mobilecosim.studies.steady_map import run_steady_map
 
-        sysm = m.system()
+        sysm = CoupledSystem.from_machine(m)
         cfg = StudyConfig(n_p_ls=1, n_flow=1, p_ls_min_bar=50.0, p_ls_max_bar=50.0, flow_min_l_min=30.0,
                           flow_max_l_min=30.0, speed_min_rpm=n_mid, speed_max_rpm=n_mid, baselines_rpm=(n_mid,))
         run_steady_map(cfg, None, system=sysm, method="fast")

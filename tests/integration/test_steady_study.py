@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.studies.config import StudyConfig
 from mobilecosim.studies.steady_map import MANIFEST, STATUS_OK, all_tasks, assemble, run_steady_map, run_tasks
 
@@ -49,7 +50,7 @@ def test_second_machine_fast_path_agrees_with_simulation_within_1pct():
 
     cfg = StudyConfig(p_ls_min_bar=50.0, p_ls_max_bar=150.0, n_p_ls=2, flow_min_l_min=30.0, flow_max_l_min=70.0,
                       n_flow=2, speed_min_rpm=1300.0, speed_max_rpm=2000.0, speed_step_rpm=350.0)
-    _assert_fast_agrees_with_simulated(cfg, system=Machine.load("perkins_ad3152_ls45").system())
+    _assert_fast_agrees_with_simulated(cfg, system=CoupledSystem.from_machine(Machine.load("perkins_ad3152_ls45")))
 
 
 def _write_cfg(path, **kw):
@@ -116,7 +117,7 @@ def test_runs_on_a_dask_cluster_with_the_machine_rebuilt_from_its_content(tmp_pa
 
     from mobilecosim.machine import Machine
 
-    system = Machine.load("perkins_ad3152_ls45").system()
+    system = CoupledSystem.from_machine(Machine.load("perkins_ad3152_ls45"))
     cfg = StudyConfig(**{**SMALL, "flow_max_l_min": 80.0, "speed_min_rpm": 1300.0, "speed_max_rpm": 2000.0})
     tasks = all_tasks(cfg)
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:

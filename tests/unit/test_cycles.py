@@ -20,7 +20,7 @@ ROUND_OFF = 1e-9     # relative/absolute bound where the stand-in circuit makes 
 def paper_system():
     import mobilecosim as mc
 
-    return mc.load_machine().system()
+    return mc.CoupledSystem.from_machine(mc.load_machine())
 
 BASE = {"name": "t", "actuators": {"boom": {"max_flow_l_min": 100}, "arm": {"max_flow_l_min": 120}},
         "segments": [{"name": "lift", "actuators": {"boom": {"flow_l_min": 60, "p_bar": 100, "volume_l": 2.0}}}]}

@@ -14,7 +14,7 @@ VALVE_BLOCK_LINK_TOL_PCT = 1e-9   # a sum of the same per-tick products in anoth
 
 @pytest.fixture(scope="module")
 def system():
-    return mc.load_machine().system()
+    return mc.CoupledSystem.from_machine(mc.load_machine())
 
 
 def test_constant_strategy_reproduces_the_steady_study(system):

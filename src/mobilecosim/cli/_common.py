@@ -9,15 +9,14 @@ one line on stderr); 3 a run that did not complete because of a physical event (
 from __future__ import annotations
 
 import functools
-import json
 import math
 import sys
 from typing import Any, Callable
 
-import numpy as np
 import typer
 
 from mobilecosim.errors import InputError, MobilecosimError
+from mobilecosim.textio import to_json_text
 
 EXIT_CHECK_FAILED = 1
 EXIT_USER_ERROR = 2
@@ -40,6 +39,13 @@ def load_machine(name_or_path: str):
     return Machine.load(name_or_path)
 
 
+def load_system(name_or_path: str):
+    """The coupled system of a command's machine (ParameterError -> one line, exit 2)."""
+    from mobilecosim.cosim.system import CoupledSystem
+
+    return CoupledSystem.from_machine(load_machine(name_or_path))
+
+
 def output_path(path, what: str = "--out"):
     """``path`` as given, refused when it lies inside the installed package (results and fitted sets are written
     where the user says, never into the package)."""
@@ -52,27 +58,6 @@ def output_path(path, what: str = "--out"):
     if p == pkg or pkg in p.parents:
         raise InputError(f"{what}={path} lies inside the installed package ({pkg}); write it somewhere else")
     return Path(path)
-
-
-def _plain(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj
-
-
-def to_json_text(obj: Any) -> str:
-    """JSON text of results; refuses NaN/inf (a result with NaN is a bug, never output)."""
-    plain = _plain(obj)
-    try:
-        return json.dumps(plain, indent=2, allow_nan=False)
-    except ValueError as exc:
-        raise MobilecosimError(f"internal error: non-finite value in results ({exc})") from None
 
 
 def emit_json(obj: Any) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from mobilecosim.cli._common import (EXIT_CHECK_FAILED, EXIT_PHYSICAL_EVENT, cli_errors, emit_json, load_machine,
+from mobilecosim.cli._common import (EXIT_CHECK_FAILED, EXIT_PHYSICAL_EVENT, cli_errors, emit_json, load_system,
                                      machine_option, output_path, print_table)
 
 gov_app = typer.Typer(no_args_is_help=True)
@@ -27,6 +27,13 @@ def simulate_cmd(scenario: Path = typer.Argument(..., help="scenario YAML (see d
         raise typer.Exit(EXIT_PHYSICAL_EVENT)
 
 
+def _open_fmus(sc):
+    """The FMU blocks a scenario file declares (the FMI extra is imported only for such a scenario)."""
+    from mobilecosim.fmi.importer import blocks_from_scenario
+
+    return blocks_from_scenario(sc)
+
+
 def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool) -> bool:
     from rich.progress import Progress
 
@@ -39,11 +46,12 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
 
     sc = Scenario.from_yaml(scenario)
     out = output_path(out)
-    system = load_machine(machine).system()
+    system = load_system(machine)
     t0 = time.perf_counter()
     with Progress(transient=True, disable=as_json) as prog:
         task = prog.add_task(f"simulating {sc.name}", total=sc.duration_s)
-        ds = system.simulate(sc, progress=lambda k, n: prog.update(task, completed=k * system.h))
+        ds = system.simulate(sc, progress=lambda k, n: prog.update(task, completed=k * system.h),
+                             open_external=_open_fmus)
     wall = time.perf_counter() - t0
     summ = run_summary(ds, wall)
     out.mkdir(parents=True, exist_ok=True)
@@ -75,7 +83,7 @@ def governor_tune(out: Path = typer.Option(..., "--out", help="write the tuned g
     from mobilecosim.studies.governor_tests import tune_governor, tuned_params, zn_speed_rpm
 
     path = output_path(out)
-    system = load_machine(machine).system()
+    system = load_system(machine)
     tr = tune_governor(system)
     newp = tuned_params(system.governor.params, tr)
     newp.to_yaml(path, description=f"PI speed governor of machine '{system.machine.name}', gains from "
@@ -93,7 +101,7 @@ def governor_check(as_json: bool = typer.Option(False, "--json"),
     from mobilecosim.plots.cosim import governor_figure
     from mobilecosim.studies.governor_tests import check_governor
 
-    res = check_governor(load_machine(machine).system(), keep_traces=plot is not None)
+    res = check_governor(load_system(machine), keep_traces=plot is not None)
     traces = res.pop("_traces", None)
     if plot is not None and traces:
         governor_figure(traces, output_path(plot, "--plot") / "governor_check.png", res["specs"])

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from mobilecosim.cli._common import cli_errors, emit_json, load_machine, machine_option, output_path, print_table
+from mobilecosim.cli._common import cli_errors, emit_json, load_system, machine_option, output_path, print_table
 
 fmu_app = typer.Typer(no_args_is_help=True)
 
@@ -30,7 +30,7 @@ def export_cmd(kind: str = typer.Argument(..., help="engine, circuit, governor, 
         kw["start_speed_rpm"] = start_speed_rpm
     if kind == "engine":
         kw["start_torque_Nm"] = start_torque_nm
-    system = load_machine(machine).system()
+    system = load_system(machine)
     path = export_fmu(kind, output_path(out), system=system, **kw)
     info = describe_fmu(path)
     if as_json:

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 import xarray as xr
 
-from mobilecosim import __version__
+from mobilecosim._version import __version__
 from mobilecosim.control.governor import Governor
 from mobilecosim.cosim import kernel as CK
 from mobilecosim.cosim.external import ConstantBlock, ExternalBlock
@@ -256,7 +256,8 @@ class CoupledSystem:
         q0 = float(vo[0, 1]) if sc.valve_opening_1 is None else None
         return prof, float(ts[0, 1]), float(pl[0, 1]), (q0 if q0 is not None else float(area[0]))
 
-    def simulate(self, sc: Scenario, progress=None, external: Sequence[ExternalBlock] = ()) -> xr.Dataset:
+    def simulate(self, sc: Scenario, progress=None, external: Sequence[ExternalBlock] = (),
+                 open_external: Callable[[Scenario], list[ExternalBlock]] | None = None) -> xr.Dataset:
         """Run a scenario from a steady start at its initial conditions; returns named signals with units.
 
         The start: the circuit at its algebraic steady state for the initial valve and load, the engine at the
@@ -268,23 +269,29 @@ class CoupledSystem:
         energy balance covers the recorded part).
 
         ``external``: blocks driven at their own period (:mod:`mobilecosim.cosim.external`), in addition to the
-        FMUs the scenario declares (``sc.external``, opened here and closed after the run). Blocks that write
-        the load (circuit inputs, external torque) or the pump torque are started first and their start outputs
-        define the steady start; a block writing ``pump_torque_Nm`` replaces the native circuit.
+        FMUs the scenario declares (``sc.external``), which ``open_external`` opens (the FMI layer's
+        :func:`mobilecosim.fmi.importer.blocks_from_scenario`; the core does not import it) before the run and
+        which are closed after it. Blocks that write the load (circuit inputs, external torque) or the pump torque
+        are started first and their start outputs define the steady start; a block writing ``pump_torque_Nm``
+        replaces the native circuit.
         """
-        own = self._scenario_blocks(sc)
+        own = self._scenario_blocks(sc, open_external)
         try:
             return self._simulate(sc, progress, [*external, *own])
         finally:
             for b in own:
                 b.close()
 
-    def _scenario_blocks(self, sc: Scenario) -> list[ExternalBlock]:
+    @staticmethod
+    def _scenario_blocks(sc: Scenario, open_external) -> list[ExternalBlock]:
         if not sc.external:
             return []
-        from mobilecosim.fmi.importer import blocks_from_scenario
-
-        return blocks_from_scenario(sc)
+        if open_external is None:
+            names = ", ".join(e.name or e.fmu for e in sc.external)
+            raise InputError(f"scenario '{sc.name}' declares FMUs (external: {names}) but no opener was given: pass "
+                             f"open_external=mobilecosim.fmi.importer.blocks_from_scenario (as `mobilecosim "
+                             f"simulate` does)")
+        return open_external(sc)
 
     def _simulate(self, sc: Scenario, progress, blocks: list[ExternalBlock]) -> xr.Dataset:
         st = self.scenario_start(sc, blocks)

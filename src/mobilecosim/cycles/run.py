@@ -117,12 +117,13 @@ def run_cycle(cycle, strategy="constant:2200", machine=None, *, system=None, ant
     The run ends when the operator has finished its last segment, when the engine stalls or over-speeds (a
     result: ``summary['completed']`` is False and ``summary['event']`` says what), or at ``time_cap_s``
     (default: TIME_CAP_FACTOR x the nominal time)."""
+    from mobilecosim.cosim.system import CoupledSystem
     from mobilecosim.machine import Machine
 
     cyc = load_cycle(cycle)
     if system is None:
         m = machine if isinstance(machine, Machine) else Machine.load(machine) if machine else Machine.load()
-        system = m.system()
+        system = CoupledSystem.from_machine(m)
     cyc.check_machine(system)
     strat = parse_strategy(strategy)
     strat.prepare(system)

@@ -48,11 +48,12 @@ _SYSTEMS: dict[str, object] = {}
 
 def _system_for(machine_json: str):
     """The coupled system of a resolved machine, built once per worker process."""
+    from mobilecosim.cosim.system import CoupledSystem
     from mobilecosim.machine import Machine
 
     s = _SYSTEMS.get(machine_json)
     if s is None:
-        s = Machine.from_resolved(json.loads(machine_json)).system()
+        s = CoupledSystem.from_machine(Machine.from_resolved(json.loads(machine_json)))
         _SYSTEMS[machine_json] = s
     return s
 
@@ -212,7 +213,7 @@ def _param_of(spec: str, key: str) -> float | None:
 
 def write_outputs(out_dir: Path, ds: xr.Dataset, runs: list[dict], summary: dict, *, figures: bool = True) -> None:
     """Stage every output in a temporary folder beside ``out_dir``, then move them in (see the module doc)."""
-    from mobilecosim.cli._common import to_json_text
+    from mobilecosim.textio import to_json_text
     from mobilecosim.cycles.report import write_report
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -226,11 +227,14 @@ def write_outputs(out_dir: Path, ds: xr.Dataset, runs: list[dict], summary: dict
             tr.to_netcdf(nc, engine="h5netcdf", mode="a", group=f"traces/run_{i}")
         names = [NETCDF]
         if figures:
+            from mobilecosim.cycles.run import ACCOUNT_TERMS
+            from mobilecosim.cycles.strategies import short_label
             from mobilecosim.plots.cycle import energy_figure, traces_figure, tradeoff_figure
 
-            traces_figure(runs, stage / FIGURES[0], summary)
-            tradeoff_figure(summary, stage / FIGURES[1])
-            energy_figure(ds, stage / FIGURES[2], summary)
+            traces_figure(runs, stage / FIGURES[0], summary, label=short_label)
+            tradeoff_figure(summary, stage / FIGURES[1], label=short_label)
+            energy_figure(ds, stage / FIGURES[2], summary, chain_terms=[k for _l, k in ACCOUNT_TERMS],
+                          label=short_label)
             names += list(FIGURES)
         summary["outputs"] = {"netcdf": str(out_dir / NETCDF), "report": str(out_dir / REPORT),
                               "figures": [str(out_dir / f) for f in FIGURES] if figures else []}

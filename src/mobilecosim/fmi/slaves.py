@@ -31,7 +31,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.default_experiment import DefaultExperiment
 
-from mobilecosim import __version__
+from mobilecosim._version import __version__
 from mobilecosim.fmi.variables import UnitReal, unit_definitions
 
 META_FILE = "mobilecosim_fmu.json"

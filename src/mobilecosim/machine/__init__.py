@@ -2,7 +2,8 @@
 fluid, governor, driveline), resolved into validated parameter sets with their provenance.
 
 Public API: :class:`Machine` (``load``, ``from_dict``, ``from_resolved``, ``engine``, ``circuit``, ``governor``,
-``shaft``, ``system``, ``datasheet``, ``resolved``, ``content_hash``), :func:`load_machine`,
+``shaft``, ``datasheet``, ``resolved``, ``content_hash``; its coupled system is
+``CoupledSystem.from_machine``), :func:`load_machine`,
 :func:`available_machines`, :data:`DEFAULT_MACHINE` (the paper's machine). File format: docs/machines.md.
 """
 

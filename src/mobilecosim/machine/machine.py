@@ -38,11 +38,33 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mobilecosim.errors import ParameterError
-from mobilecosim.params.schema import ParameterSet, resolve_set_path, schema_for_kind, sets_dir
+from mobilecosim.params.schema import ParameterSet, resolve_set_path, sets_dir
 from mobilecosim.params.user_units import to_si_key
 from mobilecosim.params.validation import validate_mapping
 
 DEFAULT_MACHINE = "paper_yanmar_casappa"
+
+
+def _component_schemas() -> dict[str, type]:
+    """kind -> schema class of every set a machine names (imported here, on first use: the machine is the layer
+    that knows the components)."""
+    from mobilecosim.control.governor import GovernorParams
+    from mobilecosim.driveline.shaft import ShaftParams
+    from mobilecosim.engine.datasheet import DataSheet
+    from mobilecosim.engine.params import EngineParams
+    from mobilecosim.hydraulics.params import CircuitParams, FluidParams, PumpParams
+
+    return {c.kind: c for c in (EngineParams, DataSheet, PumpParams, CircuitParams, FluidParams, GovernorParams,
+                                ShaftParams)}
+
+
+def schema_for_kind(kind: str) -> type:
+    """The schema class of a machine component's set kind ('engine', 'datasheet', 'pump', 'circuit', 'fluid',
+    'governor', 'driveline'); unknown kinds list the valid ones."""
+    known = _component_schemas()
+    if kind not in known:
+        raise ParameterError(f"unknown parameter-set kind '{kind}'; allowed: {', '.join(sorted(known))}")
+    return known[kind]
 MACHINE_KIND = "machine"
 COMPONENTS = ("engine", "pump", "circuit", "fluid", "governor", "driveline")
 OPTIONAL_DEFAULTS = {"fluid": "iso_vg46_50C", "governor": "default", "driveline": "default"}
@@ -136,8 +158,8 @@ class Machine:
 
     Build with :meth:`load` (shipped name or file), :meth:`from_dict` (the file's content), :meth:`from_resolved`
     (a resolved record) or :meth:`from_components` (sets or objects already built); then :meth:`engine`,
-    :meth:`circuit`, :meth:`governor`, :meth:`shaft` and :meth:`system` build the components and the coupled
-    system.
+    :meth:`circuit`, :meth:`governor` and :meth:`shaft` build the components. The coupled system of a machine is
+    :meth:`mobilecosim.cosim.system.CoupledSystem.from_machine` (the machine is the layer below it).
     """
 
     def __init__(self, name: str, description: str, sets: dict[str, ParameterSet], *, calibrated: bool = True,
@@ -264,13 +286,6 @@ class Machine:
     def shaft(self):
         """The driveline :class:`~mobilecosim.driveline.shaft.ShaftParams`."""
         return self._sets["driveline"]
-
-    def system(self, *, method: str | None = None, **kw):
-        """The :class:`~mobilecosim.cosim.system.CoupledSystem` of this machine (``kw``: h_s, hyd_dt_s,
-        ca_step_deg)."""
-        from mobilecosim.cosim.system import CoupledSystem
-
-        return CoupledSystem.from_machine(self, method=method, **kw)
 
     def with_set(self, component: str, params: ParameterSet) -> "Machine":
         """A copy with one component's parameter set replaced."""

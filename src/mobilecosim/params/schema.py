@@ -75,22 +75,16 @@ def _user_unit_message(cls, uk: UserKey, err: dict, key_prefix: str) -> str:
     return f"{key_prefix}{uk.user_key}={val} is out of range: allowed {lo_t}, {hi_t} {uk.unit}"
 
 
+# kind -> schema class; each component's module registers its schemas when it is imported (the parameter layer
+# knows no component: :func:`mobilecosim.machine.machine.schema_for_kind` imports a machine's components first)
 _KINDS: dict[str, type] = {}
-# modules that declare the shipped schemas, imported on demand by :func:`schema_for_kind`
-_KIND_MODULES = {"engine": "mobilecosim.engine.params", "datasheet": "mobilecosim.engine.datasheet",
-                 "pump": "mobilecosim.hydraulics.params", "circuit": "mobilecosim.hydraulics.params",
-                 "fluid": "mobilecosim.hydraulics.params", "governor": "mobilecosim.control.governor",
-                 "driveline": "mobilecosim.driveline.shaft"}
 
 
 def schema_for_kind(kind: str) -> type:
-    """The ParameterSet subclass of a kind ('engine', 'pump', ...); unknown kinds list the valid ones."""
-    if kind not in _KINDS and kind in _KIND_MODULES:
-        import importlib
-
-        importlib.import_module(_KIND_MODULES[kind])
+    """The ParameterSet subclass of a kind ('engine', 'pump', ...) among the schemas defined so far (a component's
+    schemas are defined when its module is imported); unknown kinds list the defined ones."""
     if kind not in _KINDS:
-        raise ParameterError(f"unknown parameter-set kind '{kind}'; allowed: {', '.join(sorted(_KIND_MODULES))}")
+        raise ParameterError(f"unknown parameter-set kind '{kind}'; allowed: {', '.join(sorted(_KINDS))}")
     return _KINDS[kind]
 
 
@@ -273,7 +267,7 @@ def resolve_set_path(kind: str, name_or_path: str | os.PathLike) -> Path:
 
 def load_set(kind: str | type[ParameterSet], name_or_path: str | os.PathLike):
     """Load a set by shipped name or path; ``kind`` is the schema class or its kind ('engine', 'pump', 'circuit',
-    'fluid', 'governor', 'driveline', 'datasheet')."""
+    'fluid', 'governor', 'driveline', 'datasheet': a kind whose component module is imported)."""
     cls = schema_for_kind(kind) if isinstance(kind, str) else kind
     return cls.from_yaml(resolve_set_path(cls.kind, name_or_path))
 

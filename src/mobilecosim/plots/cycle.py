@@ -1,5 +1,9 @@
 """Figures of the cycle study: traces overlaid per strategy, fuel per cycle against cycle time (Pareto set), and
-the energy account as stacked bars."""
+the energy account as stacked bars.
+
+The figures know nothing of the cycle package (which calls them): the caller gives how a strategy spec is labelled
+(``label``, e.g. :func:`mobilecosim.cycles.strategies.short_label`) and the energy account's terms in the order of
+the chain (``chain_terms``)."""
 
 from __future__ import annotations
 
@@ -11,8 +15,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from mobilecosim.cycles.run import ACCOUNT_TERMS  # noqa: E402
-from mobilecosim.cycles.strategies import short_label  # noqa: E402
 from mobilecosim.plots._common import save_png  # noqa: E402
 
 
@@ -20,12 +22,12 @@ def _title(summary: dict, what: str) -> str:
     return f"{what}\nmachine '{summary['machine']}', cycle '{summary['cycle']}', anti-stall {summary['anti_stall']}"
 
 
-def traces_figure(runs: list[dict], path, summary: dict) -> Path:
+def traces_figure(runs: list[dict], path, summary: dict, *, label=str) -> Path:
     """Speed (and its target), LS pressure, delivered and demanded flow, fuel rate against time, one colour per
-    strategy."""
+    strategy (``label``: a strategy spec -> its legend text)."""
     fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
     for i, r in enumerate(runs):
-        tr, lab, c = r["traces"], short_label(r["summary"]["strategy"]), f"C{i % 10}"
+        tr, lab, c = r["traces"], label(r["summary"]["strategy"]), f"C{i % 10}"
         t = tr.time_s.values
         axes[0].plot(t, tr.speed_rpm.values, color=c, lw=1.0, label=lab)
         axes[0].plot(t, tr.target_speed_rpm.values, color=c, lw=0.7, ls="--")
@@ -49,9 +51,9 @@ def traces_figure(runs: list[dict], path, summary: dict) -> Path:
     return save_png(fig, path)
 
 
-def tradeoff_figure(summary: dict, path) -> Path:
+def tradeoff_figure(summary: dict, path, *, label=str) -> Path:
     """Fuel per cycle against cycle time, one point per run; the Pareto set (no run better in both) marked and
-    joined; runs that did not complete drawn hollow."""
+    joined; runs that did not complete drawn hollow (``label``: a strategy spec -> its annotation)."""
     rows = summary["table"]
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     for i, r in enumerate(rows):
@@ -63,7 +65,7 @@ def tradeoff_figure(summary: dict, path) -> Path:
     # one label joining their names instead of overprinted text
     labels: dict[tuple[float, float], list[str]] = {}
     for r in rows:
-        labels.setdefault((r["cycle_time_s"], r["fuel_g_per_cycle"]), []).append(short_label(r["strategy"]))
+        labels.setdefault((r["cycle_time_s"], r["fuel_g_per_cycle"]), []).append(label(r["strategy"]))
     for (t_s, fuel_g), names in labels.items():
         ax.annotate(" = ".join(names), (t_s, fuel_g), fontsize=7, xytext=(4, 4), textcoords="offset points")
     par = sorted((r["cycle_time_s"], r["fuel_g_per_cycle"]) for r in rows if r["pareto"])
@@ -77,11 +79,12 @@ def tradeoff_figure(summary: dict, path) -> Path:
     return save_png(fig, path)
 
 
-def energy_figure(ds, path, summary: dict) -> Path:
-    """The energy account per run as stacked bars [kJ]: engine losses by kind, shaft and pump losses, margin loss,
-    compensator throttling per section (hatched) and load work per section; the fuel energy as a marker."""
+def energy_figure(ds, path, summary: dict, *, chain_terms, label=str) -> Path:
+    """The energy account per run as stacked bars [kJ]: engine losses by kind, shaft and pump losses, margin loss
+    (``chain_terms``, in that order), compensator throttling per section (hatched) and load work per section; the
+    fuel energy as a marker (``label``: a strategy spec -> its tick text)."""
     terms = [str(t) for t in ds.term.values]
-    order = [t for _label, t in ACCOUNT_TERMS if t in terms]
+    order = [t for t in chain_terms if t in terms]
     order += sorted(t for t in terms if t.startswith("compensator_"))
     order += sorted(t for t in terms if t.startswith("load_"))
     fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * ds.sizes["run"] + 3), 6))
@@ -101,7 +104,7 @@ def energy_figure(ds, path, summary: dict) -> Path:
         bottom_neg += neg
     ax.scatter(x, ds.energy_J.sel(term="fuel").values / 1e3, marker="_", s=600, color="k", zorder=4,
                label="fuel energy")
-    ax.set_xticks(x, [short_label(str(s)) for s in ds.strategy.values], rotation=20, ha="right", fontsize=7)
+    ax.set_xticks(x, [label(str(s)) for s in ds.strategy.values], rotation=20, ha="right", fontsize=7)
     ax.set_ylabel("energy over the run [kJ]")
     ax.legend(fontsize=6, ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3, axis="y")

@@ -201,7 +201,7 @@ def engine_map_dataset(engine: Engine, m: EngineMap, attrs: dict | None = None) 
     ds["full_load_torque_Nm"] = ("speed_rpm", torque[:, -1], {"units": "N m", "long_name": "full-load brake torque"})
     ds["full_load_power_kW"] = ("speed_rpm", power_w[:, -1] / KW_W, {"units": "kW", "long_name": "full-load power"})
     lo = bsfc_minimum(ds, m)
-    from mobilecosim import __version__
+    from mobilecosim._version import __version__
 
     ds.attrs.update({"title": "engine fuel map (crank-angle model, calibrated MBT timing)",
                      "engine_set": engine.params.name, "software_version": __version__,

@@ -470,6 +470,7 @@ def run_sensitivity(cfg: StudyConfig | None = None, out_dir: Path | None = None,
     ``sensitivity_table.csv`` and ``report.md``. ``trajectories``: Morris trajectories (0: one-at-a-time only).
     Cases run on Dask worker processes unless ``in_process`` (a script needs the ``__main__`` guard).
     Returns (Dataset, summary)."""
+    from mobilecosim.cosim.system import CoupledSystem
     from mobilecosim.errors import check_range
     from mobilecosim.machine import Machine
     from mobilecosim.studies.steady_map import save_partial, saved_results, study_key_parts
@@ -481,7 +482,7 @@ def run_sensitivity(cfg: StudyConfig | None = None, out_dir: Path | None = None,
     check_range("levels", levels, 2, 20)
     if trajectories and levels % 2:
         raise InputError(f"levels={levels} is out of range: Morris needs an even number of levels")
-    cfg.check_system(m.system(), "fast")
+    cfg.check_system(CoupledSystem.from_machine(m), "fast")
     params = resolve_params(rf, m, cfg)
     cases, X = design(params, int(trajectories), int(levels), int(seed))
     figs = figure_names(cfg)
@@ -558,7 +559,7 @@ def assemble(params: list[Param], cases: list[Case], results: list[dict], X: np.
              cfg: StudyConfig, machine, ranges: RangesFile, *, levels: int, seed: int) -> xr.Dataset:
     """The Dataset: nominal figures, one-at-a-time figures (figure x parameter x end), Morris design, figures and
     indices; the machine and the ranges in the attributes."""
-    from mobilecosim import __version__
+    from mobilecosim._version import __version__
 
     by = {c.name: r for c, r in zip(cases, results)}
     names = [p.name for p in params]

@@ -206,10 +206,12 @@ def _worker_evaluator(method: str, cfg_json: str, machine_json: str, options_jso
     key = "|".join((method, cfg_json, machine_json, options_json))
     ev = _EVALUATORS.get(key)
     if ev is None:
+        from mobilecosim.cosim.system import CoupledSystem
         from mobilecosim.machine import Machine
         from mobilecosim.studies.evaluators import make_evaluator
 
-        system = Machine.from_resolved(json.loads(machine_json)).system(**json.loads(options_json))
+        system = CoupledSystem.from_machine(Machine.from_resolved(json.loads(machine_json)),
+                                            **json.loads(options_json))
         ev = make_evaluator(method, StudyConfig.model_validate_json(cfg_json), system)
         _EVALUATORS.clear()          # one study per worker at a time: do not keep old systems alive
         _EVALUATORS[key] = ev
@@ -411,10 +413,11 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
 
     cfg = cfg if cfg is not None else StudyConfig()
     if system is None:
+        from mobilecosim.cosim.system import CoupledSystem
         from mobilecosim.machine import Machine
 
         m = machine if isinstance(machine, Machine) else Machine.load(machine) if machine is not None else Machine.load()
-        system = m.system()
+        system = CoupledSystem.from_machine(m)
     elif machine is not None:
         raise InputError("run_steady_map: give a machine or a system, not both")
     system = study_system(system, cfg)
