@@ -6,6 +6,8 @@ import json
 import subprocess
 from pathlib import Path
 
+from mobilecosim.fileio import atomic_write_text
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -23,12 +25,8 @@ def commit_of(tree: Path = ROOT) -> str:
 
 
 def write_json(doc: dict, out: Path) -> None:
-    """Write ``doc`` to ``out`` through a temporary file beside it (renamed into place), and say where. The
+    """Write ``doc`` to ``out`` atomically (:func:`mobilecosim.fileio.atomic_write_text`), and say where. The
     document gets the commit of this checkout (``commit``) unless it names one itself."""
     doc = {**doc, "commit": doc.get("commit", commit_of())}
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=2))
-    tmp.replace(out)
+    atomic_write_text(out, json.dumps(doc, indent=2))
     print(f"written {out}")

@@ -1,4 +1,4 @@
-"""What-if behind docs/theory/engine.md, "Combustion efficiency near the smoke limit (issue 10)".
+"""What-if behind docs/theory/engine.md, "Combustion efficiency near the smoke limit".
 
 The engine model has a smoke-limit combustion loss, off in the shipped engines (``smoke_loss_scale_1`` = 0): the
 heat released per kg of fuel is eta_c LHV with eta_c = 1 - s (1 - eta_lambda(lambda)), eta_lambda Blair's CI law
@@ -18,7 +18,7 @@ DIR/engine_bsfc_vs_load_<ENGINE_SET>_smoke_loss_<s>.png.
 
 ENGINE_SET: a shipped engine set (default yanmar_4tnv98; perkins_ad3152 for the second machine). About 20 s per
 scale. s = 0.216 puts the loss at Heywood's (1988, sect. 3.5.5) typical Diesel combustion efficiency, 98 %, at
-lambda 1.4 (the upper end of the sensitivity study's range, params/sets/sensitivity/issue10_ranges.yaml).
+lambda 1.4 (the upper end of the sensitivity study's range, params/sets/sensitivity/default_ranges.yaml).
 """
 
 import json

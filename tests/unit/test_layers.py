@@ -14,7 +14,7 @@ SRC = Path(mobilecosim.__file__).resolve().parent
 
 # bottom to top; a unit is a sub-package or a module directly under mobilecosim ("mobilecosim": the facade)
 LAYERS = (
-    ("base", {"errors", "units", "jit", "provenance", "textio", "_version"}),
+    ("base", {"errors", "units", "jit", "provenance", "fileio", "resolve", "textio", "_version"}),
     ("parameters", {"params"}),
     ("components", {"engine", "hydraulics", "control", "driveline"}),
     ("machine", {"machine"}),
@@ -85,8 +85,12 @@ def test_every_unit_has_a_layer():
 
 
 def test_no_import_from_a_layer_above():
-    up = [f"{a}:{line} imports {b} ({LAYERS[LAYER_OF[_unit(a)]][0]} -> {LAYERS[LAYER_OF[_unit(b)]][0]})"
-          for a, b, line in import_edges() if LAYER_OF[_unit(b)] > LAYER_OF[_unit(a)]]
+    """(A unit missing from LAYERS fails test_every_unit_has_a_layer; its edges are not judged here.)"""
+    def layer(module):
+        return LAYER_OF.get(_unit(module))
+
+    up = [f"{a}:{line} imports {b} ({LAYERS[layer(a)][0]} -> {LAYERS[layer(b)][0]})"
+          for a, b, line in import_edges() if None not in (layer(a), layer(b)) and layer(b) > layer(a)]
     assert up == []
 
 
