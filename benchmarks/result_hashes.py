@@ -70,7 +70,7 @@ def coupled_load_step(duration_s: float | None) -> str:
     sc = mc.Scenario.from_yaml(SCENARIO)
     if duration_s is not None:
         sc = mc.Scenario.from_dict({**sc.model_dump(exclude_none=True), "duration_s": duration_s})
-    ds = mc.load_machine("paper_yanmar_casappa").system().simulate(sc)
+    ds = mc.CoupledSystem.from_machine(mc.load_machine("paper_yanmar_casappa")).simulate(sc)
     return hash_arrays(dataset_arrays(ds))
 
 

@@ -84,7 +84,7 @@ def test_consecutive_moves_keep_the_reaction_time_between_them():
 def paper_system():
     import mobilecosim as mc
 
-    return mc.load_machine().system()
+    return mc.CoupledSystem.from_machine(mc.load_machine())
 
 
 def test_valve_capacity_counts_the_flows_that_run_at_the_same_time(paper_system):

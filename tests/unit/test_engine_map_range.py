@@ -69,7 +69,7 @@ def test_fast_path_refuses_a_speed_outside_the_map_and_marks_extrapolated_points
     from mobilecosim.studies.evaluators import FastEvaluator
     from mobilecosim.studies.tasks import STATUS_OK, STATUS_OUTSIDE_MAP
 
-    ev = FastEvaluator(mc.StudyConfig(), mc.load_machine().system(), engine_map=_map())
+    ev = FastEvaluator(mc.StudyConfig(), mc.CoupledSystem.from_machine(mc.load_machine()), engine_map=_map())
     r = ev(100.0, 40.0, 2500.0)
     assert r["status"] == STATUS_OUTSIDE_MAP and "1000-2400 r/min" in r["reason"]
     ok = ev(100.0, 40.0, 2000.0)

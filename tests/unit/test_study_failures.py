@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 
 from mobilecosim.cli import app
 from mobilecosim.errors import InputError
+from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.machine import Machine
 from mobilecosim.studies.config import (PAPER_SPEED_RANGE_RPM, StudyConfig, default_speed_range_rpm,
                                         is_paper_machine)
@@ -43,7 +44,7 @@ def test_an_over_speed_is_a_failed_task_not_an_infeasible_point():
     from mobilecosim.studies.evaluators import SimulatedEvaluator
 
     m = Machine.load().with_params("driveline", speed_max_rpm=2000.0)
-    ev = SimulatedEvaluator(StudyConfig(**TINY), m.system())
+    ev = SimulatedEvaluator(StudyConfig(**TINY), CoupledSystem.from_machine(m))
     r = ev(50.0, 30.0, 2200.0)
     assert r["status"] == STATUS_FAILED and r["reason"].startswith("over-speed: t=0.0000 s"), r
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import typer
 
-from mobilecosim.cli._common import (EXIT_CHECK_FAILED, EXIT_PHYSICAL_EVENT, cli_errors, emit_json, load_machine,
+from mobilecosim.cli._common import (EXIT_CHECK_FAILED, EXIT_PHYSICAL_EVENT, cli_errors, emit_json, load_system,
                                      machine_option, output_path, print_table)
 
 gov_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
@@ -48,6 +48,13 @@ def scenario_files_check(scenario: Path) -> None:
                 raise InputError(f"scenario {scenario}: external[{i}].fmu={f}: FMU file {p} does not exist")
 
 
+def _open_fmus(sc):
+    """The FMU blocks a scenario file declares (the FMI extra is imported only for such a scenario)."""
+    from mobilecosim.fmi.importer import blocks_from_scenario
+
+    return blocks_from_scenario(sc)
+
+
 def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool) -> bool:
     out = output_path(out)
     scenario_files_check(scenario)
@@ -56,18 +63,19 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     sc = Scenario.from_yaml(scenario)      # a bad scenario is reported before the heavy imports
     from rich.progress import Progress
 
-    from mobilecosim.cli._common import to_json_text
+    from mobilecosim.textio import to_json_text
     from mobilecosim.cosim.recorder import write_csv, write_netcdf
     from mobilecosim.fileio import atomic_write_text
     from mobilecosim.plots.cosim import run_figure
     from mobilecosim.studies.summary import run_summary
 
-    system = load_machine(machine).system()
+    system = load_system(machine)
     t0 = time.perf_counter()
     with Progress(transient=True, disable=as_json) as prog, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
         task = prog.add_task(f"simulating {sc.name}", total=sc.duration_s)
-        ds = system.simulate(sc, progress=lambda k, n: prog.update(task, completed=k * system.h))
+        ds = system.simulate(sc, progress=lambda k, n: prog.update(task, completed=k * system.h),
+                             open_external=_open_fmus)
     for w in caught:          # e.g. an FMU's communication step shorter than its own step: one line each
         typer.echo(f"warning: {w.message}", err=True)
     wall = time.perf_counter() - t0
@@ -101,7 +109,7 @@ def governor_tune(out: Path = typer.Option(..., "--out", help="write the tuned g
     from mobilecosim.studies.governor_tests import tune_governor, tuned_params, zn_speed_rpm
 
     path = output_path(out, kind="file")
-    system = load_machine(machine).system()
+    system = load_system(machine)
     tr = tune_governor(system)
     newp = tuned_params(system.governor.params, tr)
     newp.to_yaml(path, description=f"PI speed governor of machine '{system.machine.name}', gains from "
@@ -120,7 +128,7 @@ def governor_check(as_json: bool = typer.Option(False, "--json"),
     from mobilecosim.studies.governor_tests import check_governor
 
     plot = output_path(plot, "--plot") if plot is not None else None
-    res = check_governor(load_machine(machine).system(), keep_traces=plot is not None)
+    res = check_governor(load_system(machine), keep_traces=plot is not None)
     traces = res.pop("_traces", None)
     if plot is not None and traces:
         governor_figure(traces, plot / "governor_check.png", res["specs"])

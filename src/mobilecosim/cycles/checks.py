@@ -13,7 +13,7 @@
 
 Each returns a dict of figures; ``tests/validation/test_cycle_physics.py`` asserts the tolerances. No CLI command
 calls them: they are the validation tests' physics checks, shipped so that a user can run them on their own
-machine and parameter sets (``checks.anti_stall_check(mc.load_machine().system())``).
+machine and parameter sets (``checks.anti_stall_check(mc.CoupledSystem.from_machine(mc.load_machine()))``).
 """
 
 from __future__ import annotations
