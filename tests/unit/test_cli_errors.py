@@ -127,8 +127,9 @@ def test_the_output_check_runs_before_any_work(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise AssertionError("the machine was loaded before the output check")
 
-    for mod in ("engine", "study", "cosim"):
-        monkeypatch.setattr(f"mobilecosim.cli.{mod}.load_machine", boom)
+    # the commands load the machine through their module's name or through _common.load_system
+    for mod in ("engine", "study", "cosim", "_common"):
+        monkeypatch.setattr(f"mobilecosim.cli.{mod}.load_machine", boom, raising=False)
     f = tmp_path / "f"
     f.write_text("x")
     for argv in (["engine", "map", "--out", str(f)], ["study", "steady-map", "--out", str(f)]):

@@ -95,7 +95,7 @@ def test_a_missing_fmu_is_reported_before_the_scenario_is_built(tmp_path, monkey
         raise AssertionError("the scenario was built (model modules imported) before the file check")
 
     monkeypatch.setattr("mobilecosim.cosim.scenario.Scenario.from_yaml", boom)
-    monkeypatch.setattr("mobilecosim.cli.cosim.load_machine", boom)
+    monkeypatch.setattr("mobilecosim.cli.cosim.load_system", boom)
     sc = tmp_path / "sc.yaml"
     sc.write_text("name: s\nduration_s: 0.5\ntarget_speed_rpm: 1500\nexternal:\n  - fmu: gone.fmu\n"
                   "    period_s: 0.01\n    outputs: {y: p_load_Pa}\n")
