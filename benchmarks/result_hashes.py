@@ -11,7 +11,9 @@ Runs, each short enough for a check after every change:
 4. ``steady_simulated``: a one-point simulated study in this process (50 bar, 90 l/min, 1500-1600 r/min), the same
    variables (skipped with ``--no-simulated``).
 
-Each hash covers the names, dtypes, shapes and bytes of the arrays, in name order. Wall-clock figures
+Each hash covers the names, dtypes, shapes and bytes of the arrays, in name order; each array also gets its own
+hash (``variables``), so that ``--compare OLD.json`` can tell a changed result from a variable that was added
+(a new output leaves every old variable's hash as it was). Wall-clock figures
 (``wall_s``, the real-time ratio) are left out: they change from run to run. Compare two runs' JSON files (the
 ``hashes`` entries); any difference is a changed result. The engine map of the fast path and any calibration are
 computed afresh in a temporary ``MOBILECOSIM_CACHE`` (so that a map cached by other code cannot hide a change),
@@ -40,14 +42,42 @@ SCENARIO = HERE.parent / "scenarios" / "load_step.yaml"
 WALL_CLOCK_VARS = {"wall_s"}                    # per-task compute time of a study: not a result
 
 
+def _update(h, name: str, arr) -> None:
+    a = np.ascontiguousarray(np.asarray(arr))
+    h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
+    h.update(a.tobytes())
+
+
 def hash_arrays(arrays: dict[str, np.ndarray]) -> str:
     """SHA-256 over name, dtype, shape and bytes of each array, in name order."""
     h = hashlib.sha256()
     for name in sorted(arrays):
-        a = np.ascontiguousarray(np.asarray(arrays[name]))
-        h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
-        h.update(a.tobytes())
+        _update(h, name, arrays[name])
     return h.hexdigest()
+
+
+def variable_hashes(arrays: dict[str, np.ndarray]) -> dict[str, str]:
+    """One SHA-256 (16 hex digits) per array, over its name, dtype, shape and bytes."""
+    out = {}
+    for name in sorted(arrays):
+        h = hashlib.sha256()
+        _update(h, name, arrays[name])
+        out[name] = h.hexdigest()[:16]
+    return out
+
+
+def compare(old: dict, new: dict) -> dict:
+    """Per run: how many of the old variables have the same hash, which changed, which were added or removed."""
+    out = {}
+    for run, nv in new.get("variables", {}).items():
+        ov = old.get("variables", {}).get(run)
+        if ov is None:
+            out[run] = {"same_total_hash": old.get("hashes", {}).get(run) == new["hashes"][run]}
+            continue
+        out[run] = {"same": sum(1 for k in ov if nv.get(k) == ov[k]),
+                    "changed": sorted(k for k in ov if k in nv and nv[k] != ov[k]),
+                    "added": sorted(set(nv) - set(ov)), "removed": sorted(set(ov) - set(nv))}
+    return out
 
 
 def dataset_arrays(ds, skip=()) -> dict[str, np.ndarray]:
@@ -61,7 +91,7 @@ def circuit_step() -> str:
     from mobilecosim.hydraulics.steptest import step_test
 
     r = step_test()
-    return hash_arrays({k: r[k] for k in ("_t", "_X", "_A", "_Xr", "_Ar")})
+    return {k: r[k] for k in ("_t", "_X", "_A", "_Xr", "_Ar")}
 
 
 def coupled_load_step(duration_s: float | None) -> str:
@@ -71,7 +101,7 @@ def coupled_load_step(duration_s: float | None) -> str:
     if duration_s is not None:
         sc = mc.Scenario.from_dict({**sc.model_dump(exclude_none=True), "duration_s": duration_s})
     ds = mc.CoupledSystem.from_machine(mc.load_machine("paper_yanmar_casappa")).simulate(sc)
-    return hash_arrays(dataset_arrays(ds))
+    return dataset_arrays(ds)
 
 
 def steady(method: str) -> str:
@@ -84,7 +114,7 @@ def steady(method: str) -> str:
                              flow_max_l_min=90.0, n_flow=1, speed_min_rpm=1500.0, speed_max_rpm=1600.0,
                              speed_step_rpm=100.0, baselines_rpm=(1500.0,))
     ds, _ = mc.run_steady_map(cfg, out_dir=None, method=method, in_process=True, figures=False)
-    return hash_arrays(dataset_arrays(ds, skip=WALL_CLOCK_VARS))
+    return dataset_arrays(ds, skip=WALL_CLOCK_VARS)
 
 
 def write_json(doc: dict, out: Path) -> None:
@@ -122,6 +152,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--duration-s", type=float, default=None,
                     help="length of the coupled load-step run [s] (default: the scenario's 10 s)")
     ap.add_argument("--no-simulated", action="store_true", help="skip the simulated one-point study")
+    ap.add_argument("--compare", type=Path, default=None,
+                    help="an earlier JSON of this script: print, per run, which variables kept their hash")
     ap.add_argument("--reuse-cache", action="store_true",
                     help="use the engine maps cached in MOBILECOSIM_CACHE (default: build them afresh)")
     a = ap.parse_args(argv)
@@ -136,14 +168,20 @@ def _run(a) -> dict:
             "steady_fast": lambda: steady("fast")}
     if not a.no_simulated:
         runs["steady_simulated"] = lambda: steady("simulated")
-    hashes, wall = {}, {}
+    hashes, variables, wall = {}, {}, {}
     for name, run in runs.items():
         t0 = time.perf_counter()
-        hashes[name] = run()
+        arrays = run()
+        hashes[name], variables[name] = hash_arrays(arrays), variable_hashes(arrays)
         wall[name] = round(time.perf_counter() - t0, 1)
         print(f"{name:20s} {hashes[name]}  ({wall[name]} s)", flush=True)
     doc = {"commit": source_commit(), "coupled_duration_s": a.duration_s or "scenario",
-           "fresh_cache": not a.reuse_cache, "hashes": hashes, "wall_s": wall}
+           "fresh_cache": not a.reuse_cache, "hashes": hashes, "variables": variables, "wall_s": wall}
+    if a.compare is not None:
+        doc["compared_with"] = json.loads(a.compare.read_text()).get("commit", str(a.compare.name))
+        doc["comparison"] = compare(json.loads(a.compare.read_text()), doc)
+        for run, c in doc["comparison"].items():
+            print(f"{run:20s} vs {doc['compared_with'][:10]}: {c}", flush=True)
     write_json(doc, a.out)
     return doc
 
