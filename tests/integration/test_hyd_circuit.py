@@ -96,12 +96,13 @@ def test_bad_points_rejected(circ, p, q, n, match):
         circ.steady_state(p, q, n)
 
 
-def test_study_grid_validation():
-    Circuit.validate_study_point(5, 15, 1200)
-    with pytest.raises(InputError, match="p_ls_bar=260"):
-        Circuit.validate_study_point(260, 15, 1200)
-    with pytest.raises(InputError, match="speed_rpm=1000"):
-        Circuit.validate_study_point(50, 15, 1000)
+def test_study_grid_validation(circ):
+    """The circuit's own limits (tests/unit/test_underspeed_relative.py checks them on the second machine)."""
+    circ.validate_study_point(5, 15, 1200)
+    with pytest.raises(InputError, match="p_ls_bar=270"):
+        circ.validate_study_point(270, 15, 1200)      # above pc_setting - margin = 265 bar
+    with pytest.raises(InputError, match="speed_rpm=800"):
+        circ.validate_study_point(50, 15, 800)        # below the pump map's 850 r/min
 
 
 def test_cli_pump_steady_json():

@@ -142,7 +142,9 @@ def test_underspeed_cut_reduces_displacement_below_threshold(circuit):
     above = 1.05 * cp.underspeed_threshold_rpm
     x1, _, acc1 = _saturated_run(circuit, above, True)
     x2, _, acc2 = _saturated_run(circuit, above, False)
-    assert np.array_equal(x1, x2) and np.array_equal(acc1, acc2) and acc1[K.ACC_US_CUT] == 0.0
+    # the accumulators alike but the last, the function's sensed speed (issue 19: kept while it is on)
+    assert np.array_equal(x1, x2) and np.array_equal(acc1[:K.ACC_US_OMEGA_F], acc2[:K.ACC_US_OMEGA_F])
+    assert acc1[K.ACC_US_CUT] == 0.0 and K.ACC_US_OMEGA_F == K.N_ACC - 1
 
 
 def test_bad_anti_stall_values_are_one_line_errors(circuit):

@@ -40,10 +40,15 @@ ENGINE_ACC_NAMES = ["fuel_energy_J", "indicated_work_J", "friction_work_J", "wal
                     "pumping_work_J"]
 HYD_ACC_NAMES = ["shaft_work_J", "hydraulic_work_J", "load_work_J", "valve_loss_J", "pump_loss_J", "pilot_work_J",
                  "pump_volume_m3", "valve_volume_m3", "steps", "status", "fail_step", "fail_index",
-                 "underspeed_cut_1"]   # the last: held state of the under-speed function (kernel.ACC_US_CUT)
+                 "underspeed_cut_1", "underspeed_speed_sensed_rad_s"]
+# the last two: held states of the under-speed function (kernel.ACC_US_CUT, ACC_US_OMEGA_F), in the kernel's order
 # circuit inputs a profile or an external block can set, by name (SI); the anti-stall inputs: docs/theory/pump.md
 HYD_INPUTS = {"valve_area_m2": HK.U_VALVE_AREA, "p_load_Pa": HK.U_P_LOAD,
-              "pump_torque_limit_Nm": HK.U_TORQUE_LIMIT, "underspeed_cut_on_1": HK.U_UNDERSPEED_ON}
+              "pump_torque_limit_Nm": HK.U_TORQUE_LIMIT, "underspeed_cut_on_1": HK.U_UNDERSPEED_ON,
+              "governor_target_rad_s": HK.U_TARGET_SPEED}
+# the governor's target speed reaches the pump control as the circuit input governor_target_rad_s (the under-speed
+# threshold is set from it): a scenario's target-speed profile drives both; an external block that sets the target
+# (target_speed_rad_s) writes that input too (cycles.strategies.StrategyBlock does)
 # scenario profile keys of the anti-stall inputs (same units as the inputs)
 ANTI_STALL_KEYS = ("pump_torque_limit_Nm", "underspeed_cut_on_1")
 # recorded circuit states: raw record column (SI), state index, Dataset variable, scale raw -> Dataset, unit
@@ -238,6 +243,7 @@ class CoupledSystem:
         prof = []
         ts = sc.profile("target_speed_rpm")
         prof.append(Profile(ts[:, 0], ts[:, 1] * RPM_RAD_S, CK.DEST_TARGET_SPEED))
+        prof.append(Profile(ts[:, 0], ts[:, 1] * RPM_RAD_S, CK.DEST_HYD_U0 + HK.U_TARGET_SPEED))
         te = sc.profile("external_torque_Nm")
         prof.append(Profile(te[:, 0], te[:, 1], CK.DEST_EXT_TORQUE))
         pl = sc.profile("load_pressure_bar")
@@ -295,6 +301,7 @@ class CoupledSystem:
         ds.attrs.update(self.set_names())
         ds.attrs["scenario"] = sc.model_dump_json()
         ds.attrs["completed"] = int(res.completed)
+        ds.attrs.update({k: v for k, v in self.delivery_pressure_figures(ds).items() if v is not None})
         if blocks:
             ds.attrs["external_blocks"] = ", ".join(f"{b.name} (every {b.period_s:g} s)" for b in blocks)
         ds.attrs.update(self.energy_balance(ds, st.e0, res.final_state["engine"], st.x0, res.final_state["circuit"],
@@ -315,6 +322,7 @@ class CoupledSystem:
                                  f"engine's range [{lo:g}, {hi:g}] r/min (machine '{self.machine.name}')")
         omega0 = n_init * RPM_RAD_S
         anti = {k: float(sc.profile(k)[0, 1]) for k in ANTI_STALL_KEYS if getattr(sc, k) is not None}
+        anti["governor_target_rad_s"] = float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S
         if sc.valve_opening_1 is None:
             u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, flow_demand_m3_s=v0 * L_MIN_M3_S, **anti)
         else:
@@ -392,6 +400,18 @@ class CoupledSystem:
                                  {"units": "kW", "long_name": "pump shaft power"})
         ds.update(new)      # in place, one merge (an assignment per variable merged the Dataset each time)
         return ds
+
+    def delivery_pressure_figures(self, ds: xr.Dataset) -> dict:
+        """Peak delivery pressure [bar] of a run's record (p_delivery_bar, sampled at the master ticks) and the time
+        [s] it spent above the pressure compensator's setting (pc_setting_Pa of the circuit set); None without a
+        native circuit in the record."""
+        pc_bar = self.circuit.circuit.pc_setting_Pa / BAR_PA
+        if "p_delivery_bar" not in ds or ds.sizes["time_s"] == 0:
+            return {"p_delivery_peak_bar": None, "p_delivery_above_pc_time_s": None, "pc_setting_bar": pc_bar}
+        p = ds["p_delivery_bar"].values
+        return {"p_delivery_peak_bar": float(np.max(p)),
+                "p_delivery_above_pc_time_s": float(np.count_nonzero(p > pc_bar) * self.h),
+                "pc_setting_bar": pc_bar}
 
     # ---- energy bookkeeping -------------------------------------------------------------------------------------
     def _engine_content_J(self, st: np.ndarray) -> float:

@@ -133,6 +133,8 @@ class Circuit:
         p[K.P_US_CUT_MAX] = c.underspeed_cut_max_1
         p[K.P_SWITCH_SUBSTEPS] = round(c.switch_substeps_1)
         p[K.P_RESTEP_TOL] = c.restep_tolerance_Pa
+        p[K.P_US_MARGIN] = c.underspeed_margin_rpm * RPM_RAD_S
+        p[K.P_US_TAU] = c.underspeed_filter_s
         return p
 
     def spool_params(self, which: str) -> SpoolParams:
@@ -195,14 +197,16 @@ class Circuit:
 
     def inputs(self, *, p_load_Pa: float, valve_area_m2: float | None = None, flow_demand_m3_s: float | None = None,
                load_mode: str = "boundary", load_area_m2: float | None = None, pump_torque_limit_Nm: float = 0.0,
-               underspeed_cut_on_1: float = 0.0) -> np.ndarray:
+               underspeed_cut_on_1: float = 0.0, governor_target_rad_s: float = 0.0) -> np.ndarray:
         """Input vector u for the kernel.
 
         p_load_Pa: the LS boundary pressure (load_mode='boundary') or the back pressure behind the load
         restriction (load_mode='volume'); give either the valve area [m^2] or the flow demand [m^3/s] at the
         nominal margin; load_area_m2: load restriction area (default from the circuit set).
         Anti-stall (docs/theory/pump.md): pump_torque_limit_Nm, the torque (power) limiter setting [N m] (<= 0:
-        off; a power limit P [W] is P/omega); underspeed_cut_on_1: 1 = the under-speed function on, 0 = off."""
+        off; a power limit P [W] is P/omega); underspeed_cut_on_1: 1 = the under-speed function on, 0 = off;
+        governor_target_rad_s: the governor's target speed [rad/s] the under-speed threshold follows (target minus
+        underspeed_margin_rpm; 0, the default: no target, the absolute underspeed_threshold_rpm applies)."""
         check_range("p_load_Pa", p_load_Pa, 0.0, P_LS_MAX_BAR * BAR_PA, unit="Pa")
         if (valve_area_m2 is None) == (flow_demand_m3_s is None):
             raise InputError("give exactly one of valve_area_m2 or flow_demand_m3_s")
@@ -223,6 +227,8 @@ class Circuit:
         check_range("underspeed_cut_on_1", underspeed_cut_on_1, 0.0, 1.0)
         u[K.U_TORQUE_LIMIT] = pump_torque_limit_Nm
         u[K.U_UNDERSPEED_ON] = underspeed_cut_on_1
+        check_range("governor_target_rad_s", governor_target_rad_s, 0.0, None, unit="rad/s")
+        u[K.U_TARGET_SPEED] = governor_target_rad_s
         return u
 
     # ---- pump limits and validation ----------------------------------------------------------------------
@@ -242,12 +248,24 @@ class Circuit:
         q_any = self.max_flow_l_min(self.pump.speed_max_rpm, p_ls_bar)
         check_range("flow_l_min", flow_l_min, 0.0, q_any, lo_open=True, unit="l/min")
 
-    @staticmethod
-    def validate_study_point(p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> None:
-        """Check a point of the paper's study grid: p_LS 5-250 bar, Q 15-180 l/min, 1200-2200 r/min."""
-        check_range("p_ls_bar", p_ls_bar, *STUDY_P_LS_BAR, unit="bar")
-        check_range("flow_l_min", flow_l_min, *STUDY_FLOW_L_MIN, unit="l/min")
-        check_range("speed_rpm", speed_rpm, *STUDY_SPEED_RPM, unit="r/min")
+    def study_point_limits(self) -> dict[str, tuple[float, float]]:
+        """Ranges of a steady-study point on this circuit, from its own parameters (engineering units): p_LS from
+        0 to the highest load pressure at which the pump still holds its margin (pressure compensator setting
+        minus the LS margin setting), flow up to the pump's full-displacement flow at its highest speed (at that
+        p_LS bound's low end, 0 bar), speed over the pump set's barrel-map range."""
+        c, pu = self.circuit, self.pump
+        return {"p_ls_bar": (0.0, (c.pc_setting_Pa - c.margin_setting_Pa) / BAR_PA),
+                "flow_l_min": (0.0, self.max_flow_l_min(pu.speed_max_rpm, 0.0)),
+                "speed_rpm": (pu.speed_min_rpm, pu.speed_max_rpm)}
+
+    def validate_study_point(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> None:
+        """Check a steady-study point against this circuit's own limits (:meth:`study_point_limits`): one line
+        naming the value and the allowed range (the paper's grid, 5-250 bar, 15-180 l/min, 1200-2200 r/min, lies
+        inside the default machine's limits)."""
+        lim = self.study_point_limits()
+        check_range("p_ls_bar", p_ls_bar, *lim["p_ls_bar"], unit="bar")
+        check_range("flow_l_min", flow_l_min, *lim["flow_l_min"], lo_open=True, unit="l/min")
+        check_range("speed_rpm", speed_rpm, *lim["speed_rpm"], unit="r/min")
 
     # ---- states --------------------------------------------------------------------------------------------
     def guess_state(self, p_L_Pa: float, flow_m3_s: float, omega_rad_s: float) -> np.ndarray:

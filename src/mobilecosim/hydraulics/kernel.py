@@ -11,15 +11,17 @@ Inputs ``u`` (U_*): U_VALVE_AREA flow-control valve area [m^2]; U_P_LOAD load pr
     p_LS in boundary mode, the back pressure behind the load restriction in volume mode); U_LOAD_MODE 0 = pressure
     boundary (X_PL held at U_P_LOAD), 1 = load volume + restriction; U_A_LOAD load restriction area [m^2];
     anti-stall (docs/theory/pump.md): U_TORQUE_LIMIT torque-limiter setting on x D (p_D - p_in) [N m] (<= 0 off),
-    U_UNDERSPEED_ON under-speed function on (> 0.5). Both set the upper swash stop (displacement_stop).
+    U_UNDERSPEED_ON under-speed function on (> 0.5). Both set the upper swash stop (displacement_stop);
+    U_TARGET_SPEED the governor's target speed [rad/s] the under-speed threshold is set from (<= 0: none, the
+    absolute threshold of the circuit set applies).
 Parameters ``p`` (P_*) are packed by :meth:`mobilecosim.hydraulics.circuit.Circuit.kernel_args`; ``tables`` is
     the packed p_act surface (:func:`mobilecosim.hydraulics.barrel.pack_table`).
 Accumulators ``acc`` (ACC_*, added to, never reset here): energies [J] (shaft work in, hydraulic work at the pump
     outlet (p_D - p_in) Q, load work p_L Q_valve, valve loss (p_D - p_L) Q_valve, pump losses = shaft - hydraulic,
     pilot flow work p_D Q_pilot), volumes [m^3] (pump outlet, through the valve), elapsed steps, and a status:
     ACC_STATUS = 0 ok, 1 non-finite state, 2 state out of its physical range; then ACC_FAIL_STEP (step index in
-    this call) and ACC_FAIL_INDEX (state index) say where; ACC_US_CUT holds the under-speed cut (a held state,
-    updated once per call). The kernel never raises.
+    this call) and ACC_FAIL_INDEX (state index) say where; ACC_US_CUT holds the under-speed cut and ACC_US_OMEGA_F the
+    under-speed function's filtered shaft speed [rad/s] (held states, updated once per call; 0 = not started). The kernel never raises.
 Solvers (P_METHOD): METHOD_EXTRAPOLATED (default: Richardson-extrapolated linearly implicit Euler, 2nd order,
     L-stable: x = 2 LIE(h/2)∘LIE(h/2) - LIE(h), exact Jacobian; a step is redone from its start in
     P_SWITCH_SUBSTEPS sub-steps when a non-smooth element switched on the way (switch_mode: stop contacts,
@@ -63,8 +65,8 @@ from mobilecosim.hydraulics.topology import (JAC_PATTERN, MECH_PAIRS, N_X, PRESS
                                              X_VPC, X_XFC, X_XPC)
 
 # ---- inputs -----------------------------------------------------------------------------------------------
-U_VALVE_AREA, U_P_LOAD, U_LOAD_MODE, U_A_LOAD, U_TORQUE_LIMIT, U_UNDERSPEED_ON = range(6)
-N_U = 6
+U_VALVE_AREA, U_P_LOAD, U_LOAD_MODE, U_A_LOAD, U_TORQUE_LIMIT, U_UNDERSPEED_ON, U_TARGET_SPEED = range(7)
+N_U = 7
 LOAD_BOUNDARY = 0.0
 LOAD_VOLUME = 1.0
 
@@ -80,7 +82,11 @@ P_US_OMEGA, P_US_GAIN, P_US_RATE, P_US_CUT_MAX = range(P_PC0 + N_SPOOL, P_PC0 + 
 # pressure above which a step is redone (besides a switch of a non-smooth element)
 P_SWITCH_SUBSTEPS = P_PC0 + N_SPOOL + 4
 P_RESTEP_TOL = P_PC0 + N_SPOOL + 5
-N_P = P_PC0 + N_SPOOL + 6
+# under-speed function, relative threshold and speed sensing (docs/theory/pump.md): the threshold's margin below the
+# governor's target [rad/s] and the time constant [s] of the first-order filter of the sensed shaft speed
+P_US_MARGIN = P_PC0 + N_SPOOL + 6
+P_US_TAU = P_PC0 + N_SPOOL + 7
+N_P = P_PC0 + N_SPOOL + 8
 
 METHOD_ROSENBROCK_EULER = 0.0
 METHOD_ROS2 = 1.0
@@ -90,11 +96,12 @@ ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)   # Verwer, Spee, Blom, Hundsdorfer (199
 
 # ---- accumulators -----------------------------------------------------------------------------------------
 (ACC_W_SHAFT, ACC_W_HYD, ACC_W_LOAD, ACC_W_VALVE, ACC_W_PUMP_LOSS, ACC_W_PILOT, ACC_V_PUMP, ACC_V_VALVE,
- ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX, ACC_US_CUT) = range(13)
-N_ACC = 13
+ ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX, ACC_US_CUT, ACC_US_OMEGA_F) = range(14)
+N_ACC = 14
 # ACC_US_CUT is not an accumulator but the held state of the discrete under-speed function (its displacement cut
 # c in [0, cut_max], updated once per circuit_advance call; 0 = no cut): it lives with the accumulators so that
-# the master keeps and records it like them without a new argument
+# the master keeps and records it like them without a new argument; ACC_US_OMEGA_F likewise holds the filtered
+# shaft speed the function senses (0 until the function first runs, which starts it at the shaft speed)
 STATUS_OK = 0.0
 STATUS_NONFINITE = 1.0
 STATUS_OUT_OF_RANGE = 2.0
@@ -202,7 +209,9 @@ def fill_recip(w):
 def underspeed_cut_target(omega, omega_thr, gain, cut_max):
     """Displacement cut c* [-] the under-speed function asks for at shaft speed omega [rad/s]: proportional to
     the relative speed deficit below the threshold omega_thr [rad/s], c* = clip(gain (omega_thr - omega) /
-    omega_thr, 0, cut_max); zero at or above the threshold."""
+    omega_thr, 0, cut_max); zero at or above the threshold (and for a threshold <= 0)."""
+    if omega_thr <= 0.0:
+        return 0.0
     c = gain * (omega_thr - omega) / omega_thr
     if c < 0.0:
         return 0.0
@@ -223,12 +232,32 @@ def rate_limited(c, c_target, rate, dt):
     return c + d
 
 
+@njit(inline="always")
+def underspeed_threshold(omega_target, p):
+    """Under-speed threshold [rad/s]: the governor's target omega_target [rad/s] minus the margin P_US_MARGIN;
+    without a target (omega_target <= 0: a circuit run alone) the absolute threshold P_US_OMEGA."""
+    if omega_target > 0.0:
+        return omega_target - p[P_US_MARGIN]
+    return p[P_US_OMEGA]
+
+
+@njit(inline="always")
+def speed_filtered(omega_f, omega, tau, dt):
+    """The sensed speed [rad/s] after dt [s] of the first-order filter of time constant tau [s] driven by the shaft
+    speed omega held over dt (exact for the held input); omega_f <= 0 (not started) starts it at omega."""
+    if omega_f <= 0.0:
+        return omega
+    return omega + (omega_f - omega) * math.exp(-dt / tau)
+
+
 @njit(cache=True)
-def underspeed_update(c, omega, p, on, dt):
-    """One update of the under-speed function over dt [s] (the held cut c, shaft speed omega [rad/s], circuit
-    parameters p, on: the input U_UNDERSPEED_ON > 0.5): the rate-limited cut; when off, the cut is released at
-    the same rate (an off function with no cut stays exactly at 0)."""
-    ct = underspeed_cut_target(omega, p[P_US_OMEGA], p[P_US_GAIN], p[P_US_CUT_MAX]) if on else 0.0
+def underspeed_update(c, omega, p, on, dt, omega_target=0.0):
+    """One update of the under-speed function over dt [s] (the held cut c, sensed shaft speed omega [rad/s],
+    circuit parameters p, on: the input U_UNDERSPEED_ON > 0.5, omega_target: the governor's target [rad/s], <= 0:
+    none): the rate-limited cut toward the droop law of the speed deficit below underspeed_threshold; when off,
+    the cut is released at the same rate (an off function with no cut stays exactly at 0)."""
+    thr = underspeed_threshold(omega_target, p)
+    ct = underspeed_cut_target(omega, thr, p[P_US_GAIN], p[P_US_CUT_MAX]) if on else 0.0
     return rate_limited(c, ct, p[P_US_RATE], dt)
 
 
@@ -672,10 +701,14 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     fill_recip(w)
     for i in range(N_X):
         w[W_X + i] = x[i]
-    # under-speed function: one rate-limited update per call (the call is one master tick at constant omega)
+    # under-speed function: one rate-limited update per call (the call is one master tick at constant omega), on
+    # the filtered speed (the filter runs while the function is on or a cut is left)
     cut = acc[ACC_US_CUT]
     if cut != 0.0 or u[U_UNDERSPEED_ON] > 0.5:
-        cut = underspeed_update(cut, omega, p, u[U_UNDERSPEED_ON] > 0.5, dt * n_steps)
+        t_call = dt * n_steps
+        omega_f = speed_filtered(acc[ACC_US_OMEGA_F], omega, p[P_US_TAU], t_call)
+        acc[ACC_US_OMEGA_F] = omega_f
+        cut = underspeed_update(cut, omega_f, p, u[U_UNDERSPEED_ON] > 0.5, t_call, u[U_TARGET_SPEED])
         acc[ACC_US_CUT] = cut
         w[W_R + R_X_US] = 1.0 - cut
     method = p[P_METHOD]

@@ -128,6 +128,11 @@ class CircuitParams(ParameterSet):
                                    gt=0.0, le=1000.0)
     underspeed_cut_max_1: float = P(unit="1", doc="largest displacement cut (fraction of full displacement)",
                                     gt=0.0, lt=1.0)
+    underspeed_margin_rpm: float = P(unit="r/min", doc="under-speed threshold below the governor's target speed "
+                                     "(used when the circuit sees a target; else underspeed_threshold_rpm)",
+                                     gt=0.0, lt=2000.0)
+    underspeed_filter_s: float = P(unit="s", doc="time constant of the first-order filter of the shaft speed the "
+                                   "under-speed function senses", gt=1e-4, lt=10.0)
     # solver and guards
     dt_default_s: float = P(unit="s", doc="default fixed step of the circuit", gt=1e-9, lt=1e-2)
     switch_substeps_1: float = P(unit="-", doc="sub-steps of a step of the extrapolated method across a switch of a "
