@@ -16,6 +16,9 @@ REPORT_COLUMNS = (("strategy", "strategy", "{}"), ("fuel_g_per_cycle", "fuel/cyc
                   ("volume_missed_l", "missed [l]", "{:.2f}"), ("min_speed_rpm", "min speed [r/min]", "{:.0f}"),
                   ("max_droop_rpm", "max droop [r/min]", "{:.0f}"), ("stall_events", "stalls", "{:.0f}"),
                   ("margin_short_time_s", "margin short [s]", "{:.2f}"),
+                  ("p_delivery_peak_bar", "peak p_D [bar]", "{:.0f}"),
+                  ("p_delivery_above_pc_time_s", "p_D > PC [s]", "{:.2f}"),
+                  ("underspeed_cut_max_1", "under-speed cut max", "{:.2f}"),
                   ("energy_balance_error_pct", "balance err [%]", "{:.3f}"), ("pareto", "Pareto", "{}"))
 
 

@@ -5,7 +5,9 @@ block (:class:`~mobilecosim.cycles.strategies.StrategyBlock`) as external blocks
 starts from the system's steady start at the cycle's first instant (levers in neutral), runs until the operator
 has finished the last segment (the cycle time is a result), and returns a :class:`CycleRun`: the traces, the
 per-segment record and the summary (fuel per cycle and per hour, cycle time, volumes, fuel per load work, lowest
-speed and droop, stall events, time with the LS margin short, and the energy account from fuel to load work).
+speed and droop, stall events, time with the LS margin short, peak delivery pressure and the time above the
+pressure compensator's setting, the under-speed cut (largest, time active), and the energy account from fuel to
+load work).
 """
 
 from __future__ import annotations
@@ -203,6 +205,8 @@ def _summary(system, cyc, strat: Strategy, asl, sb, op: Operator, ds, bal, sec, 
             missed[a] += v * 1e3
     ev = res.event
     cycle_time = t_end / reps
+    pfig = system.delivery_pressure_figures(ds)
+    cut = ds["hyd_acc_underspeed_cut_1"].values if "hyd_acc_underspeed_cut_1" in ds else np.zeros(n_ticks)
     acc = account_from(bal, sec)
     summary = {
         "strategy": label or strat.spec, "cycle": cyc.name, "machine": system.machine.name,
@@ -222,6 +226,10 @@ def _summary(system, cyc, strat: Strategy, asl, sb, op: Operator, ds, bal, sec, 
         "energy_balance_error_pct": float(bal["energy_balance_error_pct"]),
         "valve_block_link_error_pct": sec["valve_block_link_error_pct"],
         "idle_time_s": float(sum(r.duration_s for r in op.records if r.kind == "idle")),
+        "p_delivery_peak_bar": pfig["p_delivery_peak_bar"],
+        "p_delivery_above_pc_time_s": pfig["p_delivery_above_pc_time_s"], "pc_setting_bar": pfig["pc_setting_bar"],
+        "underspeed_cut_max_1": float(cut.max()) if cut.size else 0.0,
+        "underspeed_cut_time_s": float(np.count_nonzero(cut > 0.0) * h),
         "limits_applied": sb.applied, "wall_s": float(ds.attrs.get("wall_s", math.nan)),
     }
     return summary, acc
@@ -266,6 +274,10 @@ def _traces(ds: xr.Dataset, acts: list[str], summary: dict) -> xr.Dataset:
     # the variables are gathered first and the Dataset is built once (an assignment per variable merged it each
     # time: about a tenth of a 20 s cycle run's wall time)
     data = {v: ds[v].variable.copy() for v in TRACE_VARS if v in ds}
+    if "hyd_acc_underspeed_cut_1" in ds:
+        data["underspeed_cut_1"] = ("time_s", ds["hyd_acc_underspeed_cut_1"].values.copy(),
+                                    {"units": "1", "long_name": "under-speed displacement cut (fraction of full "
+                                                                "displacement; 0 = none)"})
     data["demand_flow_l_min"] = ("time_s", ds["ext_operator_flow_demand_m3_s"].values / L_MIN_M3_S,
                                  {"units": "l/min", "long_name": "operator's demanded flow (sum of the sections)"})
     data["segment_1"] = ("time_s", ds["ext_operator_segment_1"].values,

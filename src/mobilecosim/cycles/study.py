@@ -40,6 +40,8 @@ TABLE_FIELDS = (("fuel_g_per_cycle", "g"), ("cycle_time_s", "s"), ("fuel_g_per_h
                 ("fuel_g_per_h_vs_reference_pct", "%"), ("volume_delivered_l", "l"), ("volume_missed_l", "l"),
                 ("flow_shortfall_l", "l"), ("fuel_g_per_kWh_load", "g/kWh"), ("min_speed_rpm", "r/min"),
                 ("max_droop_rpm", "r/min"), ("stall_events", "1"), ("margin_short_time_s", "s"),
+                ("p_delivery_peak_bar", "bar"), ("p_delivery_above_pc_time_s", "s"), ("underspeed_cut_max_1", "1"),
+                ("underspeed_cut_time_s", "s"),
                 ("energy_balance_error_pct", "%"), ("account_closure_error_pct", "%"), ("pareto", "1"),
                 ("completed", "1"), ("wall_s", "s"))
 

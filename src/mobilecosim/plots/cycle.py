@@ -22,8 +22,9 @@ def _title(summary: dict, what: str) -> str:
 
 def traces_figure(runs: list[dict], path, summary: dict) -> Path:
     """Speed (and its target), LS pressure, delivered and demanded flow, fuel rate against time, one colour per
-    strategy."""
-    fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
+    strategy; a fifth panel with the under-speed displacement cut when it acted in any run."""
+    cut = any("underspeed_cut_1" in r["traces"] and float(r["traces"]["underspeed_cut_1"].max()) > 0.0 for r in runs)
+    fig, axes = plt.subplots(5 if cut else 4, 1, figsize=(11, 12 if cut else 10), sharex=True)
     for i, r in enumerate(runs):
         tr, lab, c = r["traces"], short_label(r["summary"]["strategy"]), f"C{i % 10}"
         t = tr.time_s.values
@@ -37,11 +38,15 @@ def traces_figure(runs: list[dict], path, summary: dict) -> Path:
         n = max(1, int(round(0.1 / max(float(t[1] - t[0]) if t.size > 1 else 0.1, 1e-9))))
         f = np.convolve(tr.fuel_rate_g_s.values, np.ones(n) / n, mode="same")
         axes[3].plot(t, f, color=c, lw=0.8)
+        if cut and "underspeed_cut_1" in tr:
+            axes[4].plot(t, tr.underspeed_cut_1.values, color=c, lw=0.8)
     axes[0].set_ylabel("speed [r/min]\n(dashed: target)")
     axes[1].set_ylabel("pressure [bar]\n(delivery; dotted: load)")
     axes[2].set_ylabel("flow [l/min]\n(delivered; dashed: demand)")
     axes[3].set_ylabel("fuel rate [g/s]\n(0.1 s mean)")
-    axes[3].set_xlabel("time [s]")
+    if cut:
+        axes[4].set_ylabel("under-speed cut [1]\n(of full displacement)")
+    axes[-1].set_xlabel("time [s]")
     axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     for ax in axes:
         ax.grid(alpha=0.3)

@@ -7,7 +7,8 @@ import xarray as xr
 
 
 def run_summary(ds: xr.Dataset, wall_s: float) -> dict:
-    """fuel_g, mean shaft power, hydraulic energy to the load, real-time ratio, energy balance error; the machine;
+    """fuel_g, mean shaft power, hydraulic energy to the load, real-time ratio, energy balance error, peak delivery
+    pressure and the time above the pressure compensator's setting (with a native circuit); the machine;
     whether the run completed and, if not, the physical event (what, when)."""
     t_phys = float(ds.time_s.size * ds.attrs["h_s"])
     out = {
@@ -24,6 +25,10 @@ def run_summary(ds: xr.Dataset, wall_s: float) -> dict:
         "energy_balance_error_pct": float(ds.attrs["energy_balance_error_pct"]),
         "shaft_momentum_residual_N_m_s": float(ds.attrs["shaft_momentum_residual_N_m_s"]),
     }
+    # delivery pressure against the pressure compensator's setting (CoupledSystem.delivery_pressure_figures)
+    for k in ("p_delivery_peak_bar", "p_delivery_above_pc_time_s", "pc_setting_bar"):
+        if k in ds.attrs:
+            out[k] = float(ds.attrs[k])
     if "event_kind" in ds.attrs:
         out["event"] = {"kind": str(ds.attrs["event_kind"]), "time_s": float(ds.attrs["event_time_s"]),
                         "speed_rpm": float(ds.attrs["event_speed_rpm"]),
