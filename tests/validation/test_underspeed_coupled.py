@@ -9,10 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mobilecosim.cosim.external import ConstantBlock
 from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.cycles import run_cycle
 from mobilecosim.cycles.cycle import Cycle
+from mobilecosim.errors import InputError
 from mobilecosim.studies.summary import run_summary
 
 import math
@@ -129,3 +131,16 @@ def test_cycle_summary_reports_the_delivery_pressure(heavy_runs):
         assert s["p_delivery_peak_bar"] == float(p.max())
         assert s["p_delivery_above_pc_time_s"] == pytest.approx(np.count_nonzero(p > s["pc_setting_bar"]) * h,
                                                                 rel=1e-12)
+
+
+def test_a_block_that_sets_the_target_must_pass_it_to_the_pump_control(system):
+    """With the under-speed function on, an external block writing target_speed_rad_s alone would leave the
+    threshold on the scenario's target profile: refused with one line naming the input to write."""
+    sc = Scenario.from_dict({"name": "ext_target", "duration_s": 0.1, "target_speed_rpm": 1500,
+                             "flow_demand_l_min": 30, "load_pressure_bar": 50, "underspeed_cut_on_1": 1})
+    blk = ConstantBlock({"target_speed_rad_s": 150.0}, period_s=system.h, name="speed")
+    with pytest.raises(InputError, match="must write governor_target_rad_s too"):
+        system.simulate(sc, external=[blk])
+    ok = ConstantBlock({"target_speed_rad_s": 150.0, "governor_target_rad_s": 150.0}, period_s=system.h,
+                       name="speed")
+    assert system.simulate(sc, external=[ok]).attrs["completed"] == 1

@@ -311,6 +311,13 @@ class CoupledSystem:
     def scenario_start(self, sc: Scenario, blocks: Sequence[ExternalBlock] = ()) -> "ScenarioStart":
         """The steady start of a scenario (see :meth:`simulate`); starts the external blocks."""
         sc.check_limits(scenario_limits(self))   # in the scenario's keys and units, before any SI conversion
+        us_on = (sc.underspeed_cut_on_1 is not None and float(np.max(sc.profile("underspeed_cut_on_1")[:, 1])) > 0.5
+                 or any("underspeed_cut_on_1" in b.outputs for b in blocks))
+        for b in blocks:
+            if us_on and "target_speed_rad_s" in b.outputs and "governor_target_rad_s" not in b.outputs:
+                raise InputError(f"external block '{b.name}' sets target_speed_rad_s with the under-speed function on "
+                                 f"(underspeed_cut_on_1): its threshold follows the circuit input governor_target_rad_s,"
+                                 f" so the block must write governor_target_rad_s too")
         prof, n0, pl0_bar, v0 = self._profiles(sc)
         n_init = sc.initial_speed_rpm or n0
         lo, hi = self.engine_speed_range_rpm
