@@ -75,12 +75,21 @@ def test_sensed_speed_is_a_first_order_filter(circuit):
 
 
 def test_off_function_leaves_the_sensing_alone(circuit):
-    """With the function off and no cut, the kernel skips it: the sensed speed stays at 0 (not started)."""
+    """With the function off and no cut, the kernel skips it: the sensed speed stays at 0 (not started); switched
+    off after a cut, the sensing stops once the cut is released, so that a later switch-on starts it afresh."""
     w = 1000.0 * RPM_RAD_S
     x, u = circuit.initial_state(100.0 * BAR_PA, 50.0 * L_MIN_M3_S, w)
     acc = circuit.new_acc()
     circuit.advance(x, w, u, 2.5e-4, 8, acc)
     assert acc[K.ACC_US_OMEGA_F] == 0.0 and acc[K.ACC_US_CUT] == 0.0
+    u[K.U_UNDERSPEED_ON], u[K.U_TARGET_SPEED] = 1.0, 1500.0 * RPM_RAD_S
+    for _ in range(20):
+        circuit.advance(x, w, u, 2.5e-4, 8, acc)
+    assert acc[K.ACC_US_CUT] > 0.0 and acc[K.ACC_US_OMEGA_F] == w
+    u[K.U_UNDERSPEED_ON] = 0.0
+    for _ in range(200):                  # 0.4 s: the rate limit releases any cut up to 2 in that time
+        circuit.advance(x, w, u, 2.5e-4, 8, acc)
+    assert acc[K.ACC_US_CUT] == 0.0 and acc[K.ACC_US_OMEGA_F] == 0.0
 
 
 @pytest.fixture(scope="module")

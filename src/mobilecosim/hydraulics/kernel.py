@@ -20,8 +20,9 @@ Accumulators ``acc`` (ACC_*, added to, never reset here): energies [J] (shaft wo
     outlet (p_D - p_in) Q, load work p_L Q_valve, valve loss (p_D - p_L) Q_valve, pump losses = shaft - hydraulic,
     pilot flow work p_D Q_pilot), volumes [m^3] (pump outlet, through the valve), elapsed steps, and a status:
     ACC_STATUS = 0 ok, 1 non-finite state, 2 state out of its physical range; then ACC_FAIL_STEP (step index in
-    this call) and ACC_FAIL_INDEX (state index) say where; ACC_US_CUT holds the under-speed cut and ACC_US_OMEGA_F the
-    under-speed function's filtered shaft speed [rad/s] (held states, updated once per call; 0 = not started). The kernel never raises.
+    this call) and ACC_FAIL_INDEX (state index) say where; ACC_US_CUT holds the under-speed cut and ACC_US_OMEGA_F
+    the under-speed function's filtered shaft speed [rad/s] (held states, updated once per call; 0 = not
+    started). The kernel never raises.
 Solvers (P_METHOD): METHOD_EXTRAPOLATED (default: Richardson-extrapolated linearly implicit Euler, 2nd order,
     L-stable: x = 2 LIE(h/2)∘LIE(h/2) - LIE(h), exact Jacobian; a step is redone from its start in
     P_SWITCH_SUBSTEPS sub-steps when a non-smooth element switched on the way (switch_mode: stop contacts,
@@ -710,6 +711,8 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         acc[ACC_US_OMEGA_F] = omega_f
         cut = underspeed_update(cut, omega_f, p, u[U_UNDERSPEED_ON] > 0.5, t_call, u[U_TARGET_SPEED])
         acc[ACC_US_CUT] = cut
+        if cut == 0.0 and not u[U_UNDERSPEED_ON] > 0.5:
+            acc[ACC_US_OMEGA_F] = 0.0    # off and released: the sensing stops (a later switch-on starts it afresh)
         w[W_R + R_X_US] = 1.0 - cut
     method = p[P_METHOD]
     n_switch = int(p[P_SWITCH_SUBSTEPS])
