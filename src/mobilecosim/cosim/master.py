@@ -117,8 +117,12 @@ class PhysicalEvent:
 # signals of the last tick (recorded row k-1), by name -> record column
 _LAST_TICK_SIGNALS = {"rack_1": K.RC_RACK, "fuel_kg_per_cyl_cycle": K.RC_FUEL_KG, "soi_rad_btdc": K.RC_SOI_RAD,
                       "engine_torque_Nm": K.RC_T_ENG, "pump_torque_Nm": K.RC_T_PUMP}
-_FIXED_DESTINATIONS = {"target_speed_rad_s": K.EXT_TARGET_SPEED, "external_torque_Nm": K.EXT_EXT_TORQUE,
-                       "rack_1": K.EXT_RACK, "soi_rad_btdc": K.EXT_SOI, "pump_torque_Nm": K.EXT_PUMP_TORQUE}
+# output destinations of external blocks -> override slot (kernel.EXT_*, before the hydraulic inputs)
+FIXED_DESTINATIONS = {"target_speed_rad_s": K.EXT_TARGET_SPEED, "external_torque_Nm": K.EXT_EXT_TORQUE,
+                      "rack_1": K.EXT_RACK, "soi_rad_btdc": K.EXT_SOI, "pump_torque_Nm": K.EXT_PUMP_TORQUE}
+# master accumulators -> Dataset attribute (kernel.MA_*)
+MASTER_ACC_ATTRS = {"shaft_work_engine_J": K.MA_W_ENGINE, "shaft_work_pump_J": K.MA_W_PUMP,
+                    "shaft_work_external_J": K.MA_W_EXT, "shaft_momentum_residual_N_m_s": K.MA_KE_RESID}
 
 
 class ExternalWiring:
@@ -137,7 +141,7 @@ class ExternalWiring:
         self.periods = [period_ticks(b, self.h) for b in self.blocks]
         self.ext_v = np.zeros(K.EXT_HYD_U0 + n_u)
         self.ext_on = np.zeros(K.EXT_HYD_U0 + n_u, dtype=np.int64)
-        dest = {k: (v, 1.0) for k, v in _FIXED_DESTINATIONS.items()}
+        dest = {k: (v, 1.0) for k, v in FIXED_DESTINATIONS.items()}
         for name, j in h_u_names.items():
             dest[name] = (K.EXT_HYD_U0 + j, 1.0)
         for alias, (target, factor) in h_alias.items():
@@ -600,7 +604,5 @@ class Master:
         data = {k: ("time_s", v, {"units": u, "long_name": d}) for k, (v, u, d) in dv.items()}
         data.update(extra or {})
         ds = xr.Dataset(data, coords=coords)
-        ds.attrs.update({"h_s": self.h, "shaft_work_engine_J": m_acc[K.MA_W_ENGINE],
-                         "shaft_work_pump_J": m_acc[K.MA_W_PUMP], "shaft_work_external_J": m_acc[K.MA_W_EXT],
-                         "shaft_momentum_residual_N_m_s": m_acc[K.MA_KE_RESID]})
+        ds.attrs.update({"h_s": self.h, **{a: m_acc[i] for a, i in MASTER_ACC_ATTRS.items()}})
         return ds

@@ -28,19 +28,29 @@ from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, DEFAULT_OUTER_STEP_S,
 from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.hydraulics.circuit import Circuit
+from mobilecosim.layouts import names_in_order
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, MG_KG, RPM_RAD_S
 
 DEG = math.pi / 180.0
 VALVE_ALIAS_FLOW_M3_S = 1.0e-3   # any flow: the valve area for a flow demand at the nominal margin is linear in it
 FOUR_PI = 4.0 * math.pi   # crank angle of one four-stroke cycle [rad]
 
-ENGINE_ACC_NAMES = ["fuel_energy_J", "indicated_work_J", "friction_work_J", "wall_heat_J", "exhaust_enthalpy_J",
-                    "fuel_burned_kg", "air_in_kg", "exhaust_out_kg", "time_s", "T_em_dt_K_s", "pmax_Pa", "status",
-                    "fuel_injected_kg", "inner_steps", "brake_work_J", "air_trapped_kg", "manifold_heat_J",
-                    "pumping_work_J"]
-HYD_ACC_NAMES = ["shaft_work_J", "hydraulic_work_J", "load_work_J", "valve_loss_J", "pump_loss_J", "pilot_work_J",
-                 "pump_volume_m3", "valve_volume_m3", "steps", "status", "fail_step", "fail_index",
-                 "underspeed_cut_1"]   # the last: held state of the under-speed function (kernel.ACC_US_CUT)
+# accumulator names keyed by the kernels' index constants (mobilecosim.layouts: a missing name fails at import);
+# the master sizes its accumulator arrays from these lists
+ENGINE_ACC_NAMES = list(names_in_order({
+    EK.A_FUEL_ENERGY: "fuel_energy_J", EK.A_IND_WORK: "indicated_work_J", EK.A_FRIC_WORK: "friction_work_J",
+    EK.A_WALL_HEAT: "wall_heat_J", EK.A_EXH_ENTH: "exhaust_enthalpy_J", EK.A_FUEL_BURNED: "fuel_burned_kg",
+    EK.A_AIR_IN: "air_in_kg", EK.A_EXH_OUT: "exhaust_out_kg", EK.A_TIME: "time_s", EK.A_TEM_DT: "T_em_dt_K_s",
+    EK.A_PMAX: "pmax_Pa", EK.A_STATUS: "status", EK.A_FUEL_INJ: "fuel_injected_kg", EK.A_NSTEPS: "inner_steps",
+    EK.A_BRAKE_WORK: "brake_work_J", EK.A_AIR_TRAPPED: "air_trapped_kg", EK.A_MAN_HEAT: "manifold_heat_J",
+    EK.A_PUMP_WORK: "pumping_work_J"}, EK.N_ACC, "the engine accumulators"))
+HYD_ACC_NAMES = list(names_in_order({
+    HK.ACC_W_SHAFT: "shaft_work_J", HK.ACC_W_HYD: "hydraulic_work_J", HK.ACC_W_LOAD: "load_work_J",
+    HK.ACC_W_VALVE: "valve_loss_J", HK.ACC_W_PUMP_LOSS: "pump_loss_J", HK.ACC_W_PILOT: "pilot_work_J",
+    HK.ACC_V_PUMP: "pump_volume_m3", HK.ACC_V_VALVE: "valve_volume_m3", HK.ACC_STEPS: "steps",
+    HK.ACC_STATUS: "status", HK.ACC_FAIL_STEP: "fail_step", HK.ACC_FAIL_INDEX: "fail_index",
+    HK.ACC_US_CUT: "underspeed_cut_1"},   # the last: held state of the under-speed function (kernel.ACC_US_CUT)
+    HK.N_ACC, "the circuit accumulators"))
 # circuit inputs a profile or an external block can set, by name (SI); the anti-stall inputs: docs/theory/pump.md
 HYD_INPUTS = {"valve_area_m2": HK.U_VALVE_AREA, "p_load_Pa": HK.U_P_LOAD,
               "pump_torque_limit_Nm": HK.U_TORQUE_LIMIT, "underspeed_cut_on_1": HK.U_UNDERSPEED_ON}

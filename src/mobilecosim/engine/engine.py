@@ -18,6 +18,7 @@ from mobilecosim.engine import kernel as K
 from mobilecosim.engine.kinematics import cylinder_volume
 from mobilecosim.engine.params import EngineParams
 from mobilecosim.errors import InputError, SimulationError, check_range
+from mobilecosim.layouts import names_in_order
 from mobilecosim.params.schema import load_set
 from mobilecosim.units import BAR_PA, G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
 
@@ -33,6 +34,17 @@ MIN_CYCLES = 4                   # at least this many cycles before convergence 
 MAX_CYCLES = 80                  # a point that has not converged by then raises SimulationError
 WORK_SCALE_FUEL_SHARE = 0.1      # convergence scale of the indicated work: at least this share of the fuel energy
 WORK_SCALE_MIN_J = 1.0           # ... and at least 1 J (motored points have small net work)
+
+# names of the per-cylinder bookkeeping entries of the state, keyed by the kernel's index constants (one source:
+# a new C_* entry without a name fails here at import)
+CYL_STATE_NAMES = names_in_order({
+    K.C_P_REF: "p_ref_Pa", K.C_T_REF: "T_ref_K", K.C_V_REF: "V_ref_m3", K.C_FUEL: "fuel_kg", K.C_AGE: "age_rad",
+    K.C_TAU: "tau_rad", K.C_BETA: "beta_1", K.C_K1: "K1_1", K.C_K3: "K3_1", K.C_K4: "K4_1", K.C_XB: "xb_1",
+    K.C_XNORM: "xnorm_1", K.C_COMB: "burning_1", K.C_PHASE: "phase_1", K.C_PMAX_CYC: "pmax_cycle_Pa",
+    K.C_PMAX_LAST: "pmax_last_Pa", K.C_DUR: "duration_rad", K.C_QB: "q_burn_J_kg"}, K.NC, "the engine cylinder state")
+# names of the volume entries (each volume: NV_VOL entries)
+VOL_STATE_NAMES = names_in_order({K.V_M: "m_kg", K.V_E: "E_J", K.V_F: "m_burned_kg", K.V_T: "T_K"}, K.NV_VOL,
+                                 "an engine volume state")
 
 
 @dataclass
@@ -246,16 +258,18 @@ class Engine:
 
     @property
     def state_names(self) -> list[str]:
-        """Name of every entry of the state array."""
+        """Name of every entry of the state array (length ``kernel.state_size``; the per-cylinder names are
+        :data:`CYL_STATE_NAMES`, in the order of the kernel's ``C_*`` constants)."""
         n = self.n_cylinders
         names = ["theta_rad"]
         vols = ["intake_manifold", "exhaust_manifold"] + [f"cyl{k}" for k in range(n)]
         for v in vols:
-            names += [f"{v}.m_kg", f"{v}.E_J", f"{v}.m_burned_kg", f"{v}.T_K"]
-        cyl = ["p_ref_Pa", "T_ref_K", "V_ref_m3", "fuel_kg", "age_rad", "tau_rad", "beta_1", "K1_1", "K3_1",
-               "K4_1", "xb_1", "xnorm_1", "burning_1", "phase_1", "pmax_cycle_Pa", "pmax_last_Pa", "duration_rad"]
+            names += [f"{v}.{c}" for c in VOL_STATE_NAMES]
+        cyl = CYL_STATE_NAMES
         for k in range(n):
             names += [f"cyl{k}.{c}" for c in cyl]
+        if len(names) != K.state_size(n):
+            raise RuntimeError(f"engine state names: {len(names)} for {K.state_size(n)} entries")
         return names
 
     def describe_state(self, state: np.ndarray) -> dict[str, Any]:
