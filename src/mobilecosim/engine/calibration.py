@@ -32,8 +32,12 @@ from mobilecosim.engine.datasheet import DEFAULT_TABLE_STEP_RPM, DataSheet
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, Engine
 from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.params.schema import atomic_write_text
+from mobilecosim.units import BAR_PA
 
-SOI_SEARCH_DEG = (-5.0, 30.0)        # bracket of the MBT search [deg BTDC]
+SOI_SEARCH_DEG = (-5.0, 30.0)        # first bracket of the MBT search [deg BTDC] (then the set's SOI range)
+SOI_EDGE_DEG = 0.5                   # an optimum this close to a bracket end is "at the end" [deg]
+MBT_MAX_RESTARTS = 8                 # brackets tried by one MBT search (failed probes, extensions)
+DURATION_MAX_HALVINGS = 8            # halvings of the duration bracket after a failed end probe
 SOI_XTOL_DEG = 0.01                  # MBT location tolerance [deg]
 CAL_CONV_REL_TOL = 1.0e-7            # cyclic convergence during calibration (MBT needs a smooth torque(SOI))
 TORQUE_RTOL = 2.0e-4                 # fuel search: relative torque tolerance
@@ -74,22 +78,81 @@ def rated_targets(ds: DataSheet) -> RatedTargets:
                         float(ds.soi_rated_deg_btdc))
 
 
+class MbtOutOfRange(SimulationError):
+    """The MBT timing at a point lies beyond the engine set's allowed SOI range (``side``: 'late' or 'early')."""
+
+    def __init__(self, message: str, *, speed_rpm: float, fuel_mg: float, side: str, limit_deg: float,
+                 torque_Nm: float):
+        super().__init__(message)
+        self.speed_rpm, self.fuel_mg, self.side, self.limit_deg, self.torque_Nm = (speed_rpm, fuel_mg, side,
+                                                                                  limit_deg, torque_Nm)
+
+
+class _ProbeFailed(Exception):
+    def __init__(self, soi: float, reason: str):
+        super().__init__(reason)
+        self.soi, self.reason = soi, reason
+
+
+def _bounded_max(neg_torque, lo: float, hi: float) -> tuple[float, float]:
+    """(soi, -torque) of scipy's bounded Brent search over [lo, hi] (raises _ProbeFailed from a probe)."""
+    res = minimize_scalar(neg_torque, bounds=(lo, hi), method="bounded", options={"xatol": SOI_XTOL_DEG})
+    return float(res.x), float(res.fun)
+
+
 def mbt(engine: Engine, speed_rpm: float, fuel_mg: float, state=None,
         ca_step_deg: float = DEFAULT_CA_STEP_DEG, rel_tol: float = CAL_CONV_REL_TOL) -> tuple[float, float, np.ndarray]:
-    """MBT timing: SOI [deg BTDC] maximising brake torque at fixed speed and fuel; returns (soi, torque, state)."""
+    """MBT timing: SOI [deg BTDC] maximising brake torque at fixed speed and fuel; returns (soi, torque, state).
+
+    The search runs over SOI_SEARCH_DEG first (where MBT of every shipped engine lies); when the optimum sits at
+    an end of that bracket it continues over the engine set's allowed SOI range (``soi_min_deg_btdc``,
+    ``soi_max_deg_btdc``). A probe whose cycle fails (SimulationError: no converged cycle, combustion not
+    complete at exhaust opening) narrows the bracket to the other side of it and the search restarts; it does
+    not abort. An optimum at an end of the allowed range raises :class:`MbtOutOfRange`."""
     box = {"state": state}
+    smin, smax = engine.soi_range_deg_btdc
 
     def neg_torque(soi):
-        r = engine.run_point(speed_rpm, fuel_mg, float(soi), ca_step_deg, state=box["state"], rel_tol=rel_tol)
+        try:
+            r = engine.run_point(speed_rpm, fuel_mg, float(soi), ca_step_deg, state=box["state"], rel_tol=rel_tol)
+        except SimulationError as exc:
+            raise _ProbeFailed(float(soi), str(exc)) from None
         box["state"] = r.state
         return -r.torque_Nm
 
-    res = minimize_scalar(neg_torque, bounds=SOI_SEARCH_DEG, method="bounded",
-                          options={"xatol": SOI_XTOL_DEG})
-    soi = float(res.x)
-    if soi - SOI_SEARCH_DEG[0] < 0.5 or SOI_SEARCH_DEG[1] - soi < 0.5:
-        raise SimulationError(f"MBT search at {speed_rpm:g} r/min hit the SOI bracket {SOI_SEARCH_DEG} deg")
-    return soi, -float(res.fun), box["state"]
+    lo, hi = max(SOI_SEARCH_DEG[0], smin), min(SOI_SEARCH_DEG[1], smax)
+    soi = neg = None
+    for _ in range(MBT_MAX_RESTARTS):
+        try:
+            soi, neg = _bounded_max(neg_torque, lo, hi)
+        except _ProbeFailed as f:
+            # a failed cycle lies towards an end of the bracket: keep the side away from it
+            if f.soi - lo < hi - f.soi:
+                lo = f.soi + SOI_EDGE_DEG
+            else:
+                hi = f.soi - SOI_EDGE_DEG
+            if hi - lo < 2.0 * SOI_EDGE_DEG:
+                raise SimulationError(f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg: no SOI gives a "
+                                      f"converged cycle ({f.reason})") from None
+            soi = None
+            continue
+        if soi - lo < SOI_EDGE_DEG and lo > smin:          # optimum at the late end: extend to the allowed range
+            lo, hi = smin, min(lo + 2.0 * SOI_EDGE_DEG, hi)
+        elif hi - soi < SOI_EDGE_DEG and hi < smax:        # ... at the early end
+            lo, hi = max(hi - 2.0 * SOI_EDGE_DEG, lo), smax
+        else:
+            break
+        soi = None
+    if soi is None:
+        raise SimulationError(f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg did not settle in "
+                              f"{MBT_MAX_RESTARTS} brackets")
+    if soi - smin < SOI_EDGE_DEG or smax - soi < SOI_EDGE_DEG:
+        side, limit = ("late", smin) if soi - smin < SOI_EDGE_DEG else ("early", smax)
+        raise MbtOutOfRange(f"MBT search at {speed_rpm:g} r/min hit the engine set's SOI limit {limit:g} deg BTDC "
+                            f"({'soi_min_deg_btdc' if side == 'late' else 'soi_max_deg_btdc'}): MBT lies "
+                            f"{'later' if side == 'late' else 'earlier'}", speed_rpm=speed_rpm, fuel_mg=fuel_mg,
+                            side=side, limit_deg=limit, torque_Nm=-neg)
+    return soi, -neg, box["state"]
 
 
 def fuel_for_torque(engine: Engine, speed_rpm: float, torque_Nm: float, fuel_guess_mg: float, state=None,
@@ -110,28 +173,66 @@ def fuel_for_torque(engine: Engine, speed_rpm: float, torque_Nm: float, fuel_gue
     raise SimulationError(f"calibration: no fuel found for {torque_Nm:g} N m at {speed_rpm:g} r/min")
 
 
-def tune_burn_duration(engine: Engine, rated: RatedTargets, log, state=None) -> tuple[float, np.ndarray]:
+def tune_burn_duration(engine: Engine, rated: RatedTargets, log, state=None, ds: DataSheet | None = None
+                       ) -> tuple[float, np.ndarray]:
     """Step 1a: the Watson duration [deg CA] that puts MBT at the data-sheet timing at the rated point.
-    Returns (duration, warm state)."""
+    Returns (duration, warm state).
+
+    Brent's root search over DURATION_BRACKET_DEG. An MBT beyond the engine's SOI range at a probed duration
+    counts as MBT at that limit (the sign of the error is known: a longer burn moves MBT earlier); a probe whose
+    MBT search fails altogether moves that end of the bracket half-way towards the other end, so a solution
+    inside the bracket is still found. Without a solution the error names the data sheet's timing."""
     base = engine.params
     cache = {"state": state}
+    memo: dict[float, float] = {}
 
     def mbt_error(dur):
-        e = Engine(base.replace(watson_duration_deg=float(dur)))
-        soi, tq, st = mbt(e, rated.speed_rpm, rated.fuel_mg, cache["state"])
-        cache["state"] = st
-        log(f"  Watson duration {dur:7.3f} deg -> MBT {soi:6.3f} deg BTDC, torque {tq:8.3f} N m")
-        return soi - rated.soi_deg_btdc
+        dur = float(dur)
+        if dur in memo:
+            return memo[dur]
+        e = Engine(base.replace(watson_duration_deg=dur))
+        try:
+            soi, tq, st = mbt(e, rated.speed_rpm, rated.fuel_mg, cache["state"])
+            cache["state"] = st
+            log(f"  Watson duration {dur:7.3f} deg -> MBT {soi:6.3f} deg BTDC, torque {tq:8.3f} N m")
+        except MbtOutOfRange as exc:
+            soi = exc.limit_deg
+            log(f"  Watson duration {dur:7.3f} deg -> MBT {exc.side}r than the SOI limit {soi:g} deg BTDC")
+        memo[dur] = soi - rated.soi_deg_btdc
+        return memo[dur]
 
     log(f"step 1: Watson duration for MBT = {rated.soi_deg_btdc:g} deg BTDC at {rated.speed_rpm:g} r/min, "
         f"fuel {rated.fuel_mg:.4f} mg")
-    try:
-        dur = brentq(mbt_error, *DURATION_BRACKET_DEG, xtol=DURATION_XTOL_DEG)
-    except ValueError:      # brentq: no sign change over the bracket
-        raise SimulationError(f"calibration: no Watson duration in {DURATION_BRACKET_DEG} deg CA puts MBT at "
-                              f"{rated.soi_deg_btdc:g} deg BTDC at {rated.speed_rpm:g} r/min; check the data-sheet "
-                              f"injection timing") from None
+    a, b = DURATION_BRACKET_DEG
+    for end in ("lower", "upper"):
+        for _ in range(DURATION_MAX_HALVINGS):
+            x = a if end == "lower" else b
+            try:
+                mbt_error(x)
+                break
+            except SimulationError as exc:      # this end gives no MBT at all: move it half-way inwards
+                log(f"  Watson duration {x:7.3f} deg: {exc}")
+                if end == "lower":
+                    a = 0.5 * (a + b)
+                else:
+                    b = 0.5 * (a + b)
+        else:
+            raise SimulationError(f"calibration: the MBT search fails at every probed Watson duration near the "
+                                  f"{end} end of {DURATION_BRACKET_DEG} deg CA at {rated.speed_rpm:g} r/min")
+    fa, fb = mbt_error(a), mbt_error(b)
+    if fa * fb > 0:
+        what = (f"data sheet '{ds.name}': " if ds is not None else "calibration: ")
+        raise InputError(f"{what}soi_rated_deg_btdc = {rated.soi_deg_btdc:g} deg BTDC cannot be the MBT timing at "
+                         f"rated_speed_rpm = {rated.speed_rpm:g} with the rated fuel (BMEP {_bmep_bar(engine, rated.torque_Nm):.1f} "
+                         f"bar): Watson durations {a:g}-{b:g} deg CA give MBT {fa + rated.soi_deg_btdc:.1f} to "
+                         f"{fb + rated.soi_deg_btdc:.1f} deg BTDC") from None
+    dur = brentq(mbt_error, a, b, xtol=DURATION_XTOL_DEG)
     return float(dur), cache["state"]
+
+
+def _bmep_bar(engine: Engine, torque_Nm: float) -> float:
+    """Brake mean effective pressure [bar] of a brake torque [N m]: 4 pi T / V_d (four-stroke)."""
+    return 4.0 * math.pi * torque_Nm / engine.displacement_m3 / BAR_PA
 
 
 def set_friction_offset(engine: Engine, rated: RatedTargets, log, state=None) -> float:
@@ -162,12 +263,49 @@ def full_load_tables(engine: Engine, ds: DataSheet, speeds: list[float], rated: 
         if above and n == above[0]:
             st, guess = rated_state, out[below[0]][0]
         tgt = float(curve.torque_Nm(n))
-        f, soi, tq, st = fuel_for_torque(engine, n, tgt, guess, st, log)
+        try:
+            f, soi, tq, st = fuel_for_torque(engine, n, tgt, guess, st, log)
+        except SimulationError as exc:
+            raise InputError(_unmet_point_message(engine, ds, n, tgt, exc)) from None
         out[n] = (f, soi, tq, tgt)
         if n == below[0]:
             rated_state = st
         guess = f
     return out
+
+
+def _torque_origin(ds: DataSheet, speed_rpm: float) -> str:
+    """Which data-sheet value fixes the full-load torque at ``speed_rpm``, in the sheet's own keys."""
+    n = float(speed_rpm)
+    if abs(n - ds.max_torque_speed_rpm) <= 1e-6:
+        return f"max_torque_Nm = {ds.max_torque_Nm:g} (at max_torque_speed_rpm = {ds.max_torque_speed_rpm:g})"
+    if abs(n - ds.rated_speed_rpm) <= 1e-6:
+        return f"rated_power_kW = {ds.rated_power_kW:g} at rated_speed_rpm = {ds.rated_speed_rpm:g}"
+    for pn, pt in ds.full_load_points_rpm_Nm:
+        if abs(n - pn) <= 1e-6:
+            return f"full_load_points_rpm_Nm entry [{pn:g}, {pt:g}]"
+    where = ("full_load_speed_min_rpm" if abs(n - ds.full_load_speed_min_rpm) <= 1e-6 else
+             "full_load_speed_max_rpm" if abs(n - ds.full_load_speed_max_rpm) <= 1e-6 else "")
+    return (f"the full-load curve{' at ' + where if where else ''} through max_torque_Nm = {ds.max_torque_Nm:g} "
+            f"at {ds.max_torque_speed_rpm:g} r/min")
+
+
+def _unmet_point_message(engine: Engine, ds: DataSheet, speed_rpm: float, torque_Nm: float,
+                         exc: SimulationError) -> str:
+    """One line: the data-sheet point the model cannot meet, in the sheet's keys, its BMEP and a way out."""
+    head = (f"data sheet '{ds.name}': {torque_Nm:.1f} N m at {speed_rpm:g} r/min ({_torque_origin(ds, speed_rpm)}; "
+            f"BMEP {_bmep_bar(engine, torque_Nm):.1f} bar) cannot be met")
+    if isinstance(exc, MbtOutOfRange) and exc.side == "late":
+        return (f"{head}: its MBT timing lies after the engine set's latest injection soi_min_deg_btdc = "
+                f"{exc.limit_deg:g} deg BTDC (the model's MBT retards as the speed falls from the rated timing "
+                f"soi_rated_deg_btdc = {ds.soi_rated_deg_btdc:g} at {ds.rated_speed_rpm:g} r/min, docs/theory/"
+                f"engine.md 'MBT timing at low speed'); raise full_load_speed_min_rpm, or allow later injection "
+                f"(engine override soi_min_deg_btdc)")
+    if isinstance(exc, MbtOutOfRange):
+        return (f"{head}: its MBT timing lies before the engine set's earliest injection soi_max_deg_btdc = "
+                f"{exc.limit_deg:g} deg BTDC; check soi_rated_deg_btdc = {ds.soi_rated_deg_btdc:g} and the "
+                f"speed range (full_load_speed_max_rpm = {ds.full_load_speed_max_rpm:g})")
+    return f"{head}: {exc}"
 
 
 def calibrate(engine: Engine, datasheet: DataSheet, *, table_step_rpm: float = DEFAULT_TABLE_STEP_RPM,
@@ -195,7 +333,7 @@ def calibrate(engine: Engine, datasheet: DataSheet, *, table_step_rpm: float = D
     base = engine.params
     if not (0.0 < duration_scale < 10.0):
         raise InputError(f"duration_scale={duration_scale:g} is out of range: allowed (0, 10)")
-    dur, st = tune_burn_duration(engine, rated, log)
+    dur, st = tune_burn_duration(engine, rated, log, ds=ds)
     if duration_scale != 1.0:
         dur, st = dur * duration_scale, None     # the MBT search's warm state belongs to the tuned duration
     e1 = Engine(base.replace(watson_duration_deg=dur))
