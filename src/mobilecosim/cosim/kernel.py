@@ -39,12 +39,13 @@ EXT_TARGET_SPEED = 0       # rad/s, replaces the target-speed profile
 EXT_EXT_TORQUE = 1         # N m, replaces the external-torque profile
 EXT_RACK = 2               # 1, replaces the governor output (the governor keeps running, its output is unused)
 EXT_SOI = 3                # rad BTDC, replaces the engine's MBT start-of-injection table
-EXT_PUMP_TORQUE = 4        # N m, replaces the circuit's mean pump torque (a whole-circuit block)
+EXT_PUMP_TORQUE = 4        # N m, replaces the circuit's mean pump torque at the pump shaft (a whole-circuit block)
 EXT_HYD_U0 = 5             # EXT_HYD_U0 + j replaces hydraulic input u[j] (after the profiles)
 
-# shaft parameter layout
-SP_J, SP_OMEGA_MIN, SP_OMEGA_MAX = 0, 1, 2
-SP_SIZE = 3
+# shaft parameter layout; SP_RATIO: pump drive ratio i = pump speed / engine speed (docs/theory/cosim.md,
+# "Pump drive ratio"): the circuit runs at i omega and its torque reaches the engine shaft as i T_pump
+SP_J, SP_OMEGA_MIN, SP_OMEGA_MAX, SP_RATIO = 0, 1, 2, 3
+SP_SIZE = 4
 
 # master accumulators [J]
 MA_W_ENGINE, MA_W_PUMP, MA_W_EXT, MA_KE_RESID = 0, 1, 2, 3   # [J], [J], [J], MA_KE_RESID: momentum residual [N m s]
@@ -107,6 +108,7 @@ def _ticks(eng_fn, hyd_fn, flfuel_fn, soi_fn, eng, hyd, ctl, prof, run):
     n_ea = eng_acc.size
     n_ha = hyd_acc.size
     J = shaft_p[SP_J]
+    ratio = shaft_p[SP_RATIO]
     n_u = hyd_u.size
     any_ext = False
     for i in range(ext_on.size):
@@ -141,9 +143,10 @@ def _ticks(eng_fn, hyd_fn, flfuel_fn, soi_fn, eng, hyd, ctl, prof, run):
                 soi = ext_v[EXT_SOI]
         fuel = rack * flfuel_fn(eng_tab, omega)
         te = eng_fn(eng_state, eng_p, eng_tab, omega, fuel, soi, h, dtheta_max, eng_acc)
-        tp = hyd_fn(hyd_x, hyd_p, hyd_tab, omega, hyd_u, h / n_sub, n_sub, hyd_acc)
+        # pump torque reflected to the engine shaft (exact at ratio 1: 1.0 * x == x)
+        tp = ratio * hyd_fn(hyd_x, hyd_p, hyd_tab, ratio * omega, hyd_u, h / n_sub, n_sub, hyd_acc)
         if any_ext and ext_on[EXT_PUMP_TORQUE] != 0:
-            tp = ext_v[EXT_PUMP_TORQUE]
+            tp = ratio * ext_v[EXT_PUMP_TORQUE]
         rec[r, RC_T] = t
         rec[r, RC_OMEGA] = omega
         rec[r, RC_OMEGA_TARGET] = omega_target

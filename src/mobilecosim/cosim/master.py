@@ -390,7 +390,8 @@ class Master:
     """Multi-rate fixed-step master. ``h`` is the macro (engine/ECU) step; the circuit takes ``n_sub`` steps per tick."""
 
     def __init__(self, engine: EngineBlock, circuit: CircuitBlock | None, governor_p: np.ndarray,
-                 shaft_inertia_kg_m2: float, speed_limits_rpm: tuple[float, float], h_s: float = 2.0e-3):
+                 shaft_inertia_kg_m2: float, speed_limits_rpm: tuple[float, float], h_s: float = 2.0e-3,
+                 pump_drive_ratio: float = 1.0):
         if h_s <= 0:
             raise InputError(f"macro step h_s={h_s} must be > 0")
         self.engine = engine
@@ -401,6 +402,7 @@ class Master:
         self.shaft_p[K.SP_J] = shaft_inertia_kg_m2
         self.shaft_p[K.SP_OMEGA_MIN] = speed_limits_rpm[0] * RPM_RAD_S
         self.shaft_p[K.SP_OMEGA_MAX] = speed_limits_rpm[1] * RPM_RAD_S
+        self.shaft_p[K.SP_RATIO] = pump_drive_ratio    # pump speed / engine speed (circuit sees ratio * omega)
 
     def run(self, duration_s: float, omega0_rad_s: float, profiles: list[Profile], *, rack0: float,
             chunk_ticks: int = 500, progress: Callable[[int, int], None] | None = None,

@@ -28,7 +28,10 @@ Profile = Union[float, list[tuple[float, float]]]
 
 # allowed value range of each profile in the file, in the field's unit, whatever system runs it (the system's own
 # limits, e.g. its engine's speed range, are checked when it runs the scenario: scenario_limits)
-PROFILE_RANGES = {"target_speed_rpm": (600.0, 2600.0), "flow_demand_l_min": (0.0, 250.0),
+# speeds: any engine the model accepts (engine.params: speed_min_rpm >= 300, speed_max_rpm <= 6000 r/min); the
+# machine's own range (engine, driveline) is checked by scenario_limits
+SPEED_RANGE_RPM = (300.0, 6000.0)
+PROFILE_RANGES = {"target_speed_rpm": SPEED_RANGE_RPM, "flow_demand_l_min": (0.0, 250.0),
                   "valve_opening_1": (0.0, 1.0), "load_pressure_bar": (0.0, P_LS_MAX_BAR),
                   "external_torque_Nm": (-500.0, 1000.0), "pump_torque_limit_Nm": (0.0, PUMP_TORQUE_LIMIT_MAX_NM),
                   "underspeed_cut_on_1": (0.0, 1.0)}
@@ -94,7 +97,7 @@ class Scenario(BaseModel):
     name: str = "scenario"
     description: str = ""
     duration_s: float = Field(gt=0.0, le=3600.0, description="physical time to simulate [s]")
-    initial_speed_rpm: float | None = Field(default=None, ge=600.0, le=2600.0,
+    initial_speed_rpm: float | None = Field(default=None, ge=SPEED_RANGE_RPM[0], le=SPEED_RANGE_RPM[1],
                                             description="initial shaft speed; default: target speed at t=0")
     target_speed_rpm: Profile = Field(description="governor target speed [r/min]")
     flow_demand_l_min: Profile | None = Field(default=None, description="valve opening expressed as the flow it passes at the nominal margin [l/min]")
@@ -167,11 +170,16 @@ def scenario_limits(system) -> dict[str, tuple[float, float, str]]:
     from mobilecosim.units import L_MIN_M3_S
 
     lo, hi = system.engine.speed_range_rpm
+    why = "the engine's speed range"
+    s_lo, s_hi = getattr(system, "speed_limits_rpm", (lo, hi))    # the driveline's stall / over-speed limits
+    if s_lo > lo or s_hi < hi:
+        lo, hi = max(lo, s_lo), min(hi, s_hi)
+        why = "the engine's speed range within the driveline's speed_min_rpm / speed_max_rpm"
     c = system.circuit
     probe = L_MIN_M3_S   # the orifice flow is linear in the area: scale the area of a 1 l/min demand
     q_max = c.circuit.valve_area_max_m2 / c.valve_area_for_flow(probe)
-    return {"target_speed_rpm": (lo, hi, "the engine's speed range"),
-            "initial_speed_rpm": (lo, hi, "the engine's speed range"),
+    return {"target_speed_rpm": (lo, hi, why),
+            "initial_speed_rpm": (lo, hi, why),
             "load_pressure_bar": (0.0, P_LS_MAX_BAR, "the circuit's accepted load pressure"),
             "flow_demand_l_min": (0.0, float(np.floor(q_max * 10.0) / 10.0),
                                   "the flow of the fully open valve at the nominal margin")}

@@ -107,6 +107,9 @@ class CoupledSystem:
         self.ca_step_deg = float(ca_step_deg)
         lo_e, hi_e = engine.speed_range_rpm
         self.speed_limits_rpm = (max(shaft.speed_min_rpm, 0.0), shaft.speed_max_rpm)
+        # pump speed / engine speed (driveline pump_drive_ratio_1): the circuit runs at ratio * omega and its
+        # torque acts on the engine shaft as ratio * T_pump (docs/theory/cosim.md, "Pump drive ratio")
+        self.pump_drive_ratio = float(shaft.pump_drive_ratio_1)
         self.engine_speed_range_rpm = (lo_e, hi_e)
 
     @classmethod
@@ -197,7 +200,7 @@ class CoupledSystem:
             cir.fn, cir.record, cir.acc_names, cir.status_index, cir.n_sub = CK.null_circuit, [], [], -1, 1
             cir.state_names, cir.native = [], False
         return Master(self._engine_block(e_state), cir, self.governor.kernel_args(), self.shaft.inertia_kg_m2,
-                      self.speed_limits_rpm, h_s=self.h)
+                      self.speed_limits_rpm, h_s=self.h, pump_drive_ratio=self.pump_drive_ratio)
 
     # ---- initial conditions ----------------------------------------------------------------------------------
     def engine_state_at(self, speed_rpm: float, torque_Nm: float, *, cycles: int | None = None):
@@ -329,13 +332,16 @@ class CoupledSystem:
             u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, flow_demand_m3_s=v0 * L_MIN_M3_S, **anti)
         else:
             u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, valve_area_m2=v0, **anti)
-        x0 = self.circuit.solve_steady(u0, omega0)
+        ratio = self.pump_drive_ratio
+        x0 = self.circuit.solve_steady(u0, ratio * omega0)
         pump = sc.pump and not any("pump_torque_Nm" in b.outputs for b in blocks)
         t_ext0 = float(sc.profile("external_torque_Nm")[0, 1])
         held: dict[str, float] = {}
         if blocks:
             x0, u0, t_ext0, held = self._start_blocks(blocks, sc, x0, u0, omega0, t_ext0)
-        t_pump0 = self.circuit.outputs(x0, omega0, u0)[HK.AUX_TORQUE] if pump else held.get("pump_torque_Nm", 0.0)
+        # pump torque on the engine shaft (ratio * the torque at the pump shaft)
+        t_pump0 = ratio * (self.circuit.outputs(x0, ratio * omega0, u0)[HK.AUX_TORQUE] if pump
+                           else held.get("pump_torque_Nm", 0.0))
         e0, fuel0 = self.engine_state_at(n_init, t_pump0 + t_ext0)
         rack0 = fuel0 / self.engine.full_load_fuel_mg(n_init)
         late = {k: v for k, v in held.items() if k not in ("rack_1", "target_speed_rad_s", "soi_rad_btdc")}
@@ -376,7 +382,7 @@ class CoupledSystem:
             elif name in alias:
                 u[HK.U_VALVE_AREA] = v * alias[name][1]
         if not np.array_equal(u, u0):
-            x0 = self.circuit.solve_steady(u, omega0)
+            x0 = self.circuit.solve_steady(u, self.pump_drive_ratio * omega0)
         return x0, u, held.get("external_torque_Nm", t_ext0), held
 
     def _derive(self, ds: xr.Dataset) -> xr.Dataset:

@@ -81,8 +81,11 @@ class StudyConfig(BaseModel):
         speed range of the engine map it interpolates (it would be extrapolated beyond)."""
         self.check_engine_range(*system.engine.speed_range_rpm)
         pump = system.circuit.pump
-        self.check_engine_range(pump.speed_min_rpm, pump.speed_max_rpm,
-                                "the pump's speed range (its barrel-torque map)")
+        r = getattr(system, "pump_drive_ratio", 1.0)     # engine speeds at which the pump is in its range
+        self.check_engine_range(pump.speed_min_rpm / r, pump.speed_max_rpm / r,
+                                "the pump's speed range (its barrel-torque map)" if r == 1.0 else
+                                f"the engine speeds that keep the pump in its speed range [{pump.speed_min_rpm:g}, "
+                                f"{pump.speed_max_rpm:g}] r/min at drive ratio {r:g}")
         if method == "fast":
             table = system.engine.params.table_speed_rpm   # the engine map's speeds (studies.engine_map)
             self.check_engine_range(float(min(table)), float(max(table)),

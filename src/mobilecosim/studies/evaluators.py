@@ -57,7 +57,7 @@ def study_system(system: CoupledSystem, cfg: StudyConfig) -> CoupledSystem:
 
 
 def _flow_infeasible(system: CoupledSystem, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> dict | None:
-    qmax = system.circuit.max_flow_l_min(speed_rpm, p_ls_bar)
+    qmax = system.circuit.max_flow_l_min(system.pump_drive_ratio * speed_rpm, p_ls_bar)   # pump speed
     if flow_l_min > qmax:
         return {"status": STATUS_INFEASIBLE_FLOW,
                 "reason": f"{flow_l_min:g} l/min > {qmax:.1f} l/min at full displacement at {speed_rpm:g} r/min"}
@@ -73,10 +73,14 @@ class FastEvaluator:
         self.map = engine_map or build_engine_map(self.system.engine, ca_step_deg=self.system.ca_step_deg)
 
     def pump_point(self, p_ls_bar, flow_l_min, speed_rpm):
+        """Circuit steady state at engine speed ``speed_rpm`` (the pump runs at the drive ratio times it); the
+        torque AUX_TORQUE of the returned outputs is the one on the engine shaft (ratio x the pump's)."""
         c = self.system.circuit
-        omega = speed_rpm * RPM_RAD_S
+        ratio = self.system.pump_drive_ratio
+        omega = ratio * (speed_rpm * RPM_RAD_S)
         x, u = c.initial_state(p_ls_bar * BAR_PA, flow_l_min * L_MIN_M3_S, omega)
         aux = c.outputs(x, omega, u)
+        aux[HK.AUX_TORQUE] = ratio * aux[HK.AUX_TORQUE]
         return x, u, aux
 
     def __call__(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> dict:
