@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from mobilecosim.cli._common import cli_errors, emit_json, load_machine, print_table
+from mobilecosim.errors import ParameterError
 
 machine_app = typer.Typer(no_args_is_help=True)
 
@@ -46,6 +47,11 @@ def show(machine: str = typer.Argument(..., help="shipped machine name or machin
 def check(machine: str = typer.Argument(..., help="machine YAML file (or shipped name)")) -> None:
     """Validate a machine file: every component resolves and every value is in its range (one line per error)."""
     m = load_machine(machine)
+    errors, warns = m.consistency()
+    if errors:
+        raise ParameterError(errors[0])
+    for w in warns:
+        typer.echo(f"warning: {w}", err=True)
     state = "calibrated engine" if m.calibrated else ("engine from the data sheet only: run `mobilecosim engine "
                                                       "calibrate --machine FILE --out SET.yaml` before simulating")
     typer.echo(f"machine {m.name}: valid ({state}); content hash {m.content_hash()}")

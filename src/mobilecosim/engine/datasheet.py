@@ -203,3 +203,59 @@ class FullLoadCurve:
 def load_datasheet(name_or_path) -> DataSheet:
     """A shipped data sheet by name, or a YAML path."""
     return load_set(DataSheet, name_or_path)
+
+
+# ---- plausibility of a data sheet (machine check, engine set from a data sheet) --------------------------------
+# Heywood 1988, Internal Combustion Engine Fundamentals, sec. 2.7: maximum BMEP of naturally aspirated four-stroke
+# Diesels 700-900 kPa, about 700 kPa at rated power; turbocharged four-stroke Diesels from 1000 kPa up.
+BMEP_TYPICAL_MAX_TORQUE_BAR = (7.0, 9.0)
+BMEP_NA_LIMIT_BAR = 10.0      # the lower end of Heywood's turbocharged range: no NA engine of the class reaches it
+# Heywood 1988, sec. 2.2: mean piston speed at maximum rated speed 8-15 m/s
+MEAN_PISTON_SPEED_TYPICAL_M_S = (8.0, 15.0)
+# correlations.md (project reference): minimum BSFC of a NA DI Diesel 215-235 g/kWh; at rated speed about 5 % above
+# the minimum (the paper's engine: 240 g/kWh); above 280 g/kWh (20 % over the class minimum) assumed implausible
+BSFC_RATED_TYPICAL_G_KWH = (215.0, 280.0)
+
+
+def bmep_bar(ds: DataSheet, torque_Nm: float) -> float:
+    """Brake mean effective pressure [bar] of a brake torque [N m] of this engine: 4 pi T / V_d (four-stroke)."""
+    return 2.0 * FOUR_STROKE_REVS_PER_CYCLE * math.pi * torque_Nm / ds.displacement_m3 / 1e5
+
+
+def plausibility(ds: DataSheet) -> tuple[list[str], list[str]]:
+    """(errors, warnings): one line each, in the data sheet's own keys, with the figure each value implies and the
+    plausible range with its source. Errors: values no naturally aspirated DI Diesel of the class has (the model
+    is not built for them); warnings: values outside the typical range."""
+    errors: list[str] = []
+    warns: list[str] = []
+    sheet = f"data sheet '{ds.name}'"
+    b_max = bmep_bar(ds, ds.max_torque_Nm)
+    lo, hi = BMEP_TYPICAL_MAX_TORQUE_BAR
+    line = (f"{sheet}: max_torque_Nm = {ds.max_torque_Nm:g} from {ds.displacement_m3 * 1e3:.3g} l implies BMEP "
+            f"{b_max:.1f} bar; plausible for a naturally aspirated 4-stroke Diesel {lo:g}-{hi:g} bar (Heywood 1988, "
+            f"sec. 2.7)")
+    if b_max >= BMEP_NA_LIMIT_BAR:
+        errors.append(line + f"; {BMEP_NA_LIMIT_BAR:g} bar and above are turbocharged values")
+    elif not lo <= b_max <= hi:
+        warns.append(line)
+    for n, t in ds.full_load_points_rpm_Nm:
+        b = bmep_bar(ds, t)
+        if b >= BMEP_NA_LIMIT_BAR:
+            errors.append(f"{sheet}: full_load_points_rpm_Nm entry [{n:g}, {t:g}] implies BMEP {b:.1f} bar; "
+                          f"plausible for a naturally aspirated 4-stroke Diesel {lo:g}-{hi:g} bar (Heywood 1988, "
+                          f"sec. 2.7)")
+    b_r = bmep_bar(ds, ds.rated_torque_Nm)
+    if b_r >= BMEP_NA_LIMIT_BAR:
+        errors.append(f"{sheet}: rated_power_kW = {ds.rated_power_kW:g} at rated_speed_rpm = {ds.rated_speed_rpm:g} "
+                      f"implies BMEP {b_r:.1f} bar at rated; plausible about 7 bar (Heywood 1988, sec. 2.7)")
+    sp = 2.0 * ds.stroke_mm * 1e-3 * ds.rated_speed_rpm / 60.0
+    lo, hi = MEAN_PISTON_SPEED_TYPICAL_M_S
+    if not lo <= sp <= hi:
+        warns.append(f"{sheet}: rated_speed_rpm = {ds.rated_speed_rpm:g} with stroke_mm = {ds.stroke_mm:g} implies a "
+                     f"mean piston speed of {sp:.1f} m/s; typical at rated speed {lo:g}-{hi:g} m/s (Heywood 1988, "
+                     f"sec. 2.2)")
+    lo, hi = BSFC_RATED_TYPICAL_G_KWH
+    if not lo <= ds.bsfc_rated_g_kWh <= hi:
+        warns.append(f"{sheet}: bsfc_rated_g_kWh = {ds.bsfc_rated_g_kWh:g} is outside {lo:g}-{hi:g} g/kWh (minimum "
+                     f"BSFC of a NA DI Diesel 215-235 g/kWh, correlations.md; 280 assumed as the upper end)")
+    return errors, warns

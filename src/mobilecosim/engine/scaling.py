@@ -143,6 +143,11 @@ def start_tables(ds: DataSheet, soi_range: tuple[float, float],
 def engine_params_from_datasheet(ds: DataSheet, *, defaults: str | Path = DEFAULT_DEFAULTS, name: str | None = None,
                                  table_step_rpm: float = DEFAULT_TABLE_STEP_RPM) -> EngineParams:
     """A complete, validated (uncalibrated) engine set from a data sheet, the size rules and the class defaults."""
+    from mobilecosim.engine.datasheet import plausibility
+
+    errors, _ = plausibility(ds)
+    if errors:      # values the model is not built for: say so in the sheet's keys, before any table is built
+        raise ParameterError(errors[0])
     values, sources, origin = load_defaults(defaults)
     for k, (v, s) in size_rules(ds, values["p_ambient_Pa"], values["T_ambient_K"]).items():
         values[k], sources[k] = v, s

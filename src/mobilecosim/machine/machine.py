@@ -316,6 +316,38 @@ class Machine:
         """One row per component: set name and where it came from."""
         return [{"component": c, "set": self._sets[c].name, "origin": self._sets[c].origin} for c in self._parts()]
 
+    def consistency(self) -> tuple[list[str], list[str]]:
+        """(errors, warnings) of ``machine check``, one line each: the data sheet's plausibility in its own keys
+        (:func:`mobilecosim.engine.datasheet.plausibility`), and limits that do not fit together: the engine's
+        speed range beyond the driveline's stall / over-speed limits or, through the pump drive ratio, beyond the
+        pump's speed range; a governor speed window that is not a whole number of firing intervals (720 deg /
+        cylinders) of this engine."""
+        from mobilecosim.engine.datasheet import plausibility
+
+        errors, warns = plausibility(self.datasheet) if self.datasheet is not None else ([], [])
+        e, sh, pump, gov = self._sets["engine"], self._sets["driveline"], self._sets["pump"], self._sets["governor"]
+        lo, hi = float(e.speed_min_rpm), float(e.speed_max_rpm)
+        if hi > sh.speed_max_rpm:
+            warns.append(f"engine set '{e.name}': speed_max_rpm = {hi:g} lies beyond the driveline's over-speed "
+                         f"limit speed_max_rpm = {sh.speed_max_rpm:g} r/min (driveline '{sh.name}')")
+        if lo < sh.speed_min_rpm:
+            warns.append(f"engine set '{e.name}': speed_min_rpm = {lo:g} lies below the driveline's stall limit "
+                         f"speed_min_rpm = {sh.speed_min_rpm:g} r/min (driveline '{sh.name}')")
+        r = float(sh.pump_drive_ratio_1)
+        if hi * r > pump.speed_max_rpm or lo * r < pump.speed_min_rpm:
+            warns.append(f"engine speed range [{lo:g}, {hi:g}] r/min at pump_drive_ratio_1 = {r:g} runs the pump at "
+                         f"[{lo * r:g}, {hi * r:g}] r/min, beyond pump '{pump.name}' speed_min_rpm / speed_max_rpm "
+                         f"[{pump.speed_min_rpm:g}, {pump.speed_max_rpm:g}] r/min (a drive ratio of at most "
+                         f"{pump.speed_max_rpm / hi:.3g} keeps it below its maximum)")
+        n_cyl = int(e.n_cylinders_1)
+        firing = 720.0 / n_cyl
+        w = float(gov.speed_window_deg)
+        if w > 0 and abs(w / firing - round(w / firing)) > 1e-6:
+            warns.append(f"governor '{gov.name}': speed_window_deg = {w:g} is not a whole number of firing intervals "
+                         f"of the {n_cyl}-cylinder engine ({firing:g} deg CA); the measured speed then ripples at "
+                         f"the firing frequency")
+        return errors, warns
+
     def _check_engine_matches_datasheet(self) -> None:
         e, ds = self._sets["engine"], self._sets["datasheet"]
         if ds is None:
