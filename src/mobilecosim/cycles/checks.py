@@ -95,7 +95,7 @@ def flow_limited_duration_check(system, low_rpm: float = 1200.0, high_rpm: float
     cyc = flow_limited_cycle(flow_l_min, p_bar, volume_l)
     lo = run_cycle(cyc, f"constant:{low_rpm:g}", system=system)
     hi = run_cycle(cyc, f"constant:{high_rpm:g}", system=system)
-    q_full_lo = system.circuit.max_flow_l_min(low_rpm, p_bar)
+    q_full_lo = system.circuit.max_flow_l_min(system.pump_drive_ratio * low_rpm, p_bar)
     fe = FastEvaluator(StudyConfig(), system)
     q_hi = float(fe(p_bar, flow_l_min, high_rpm)["delivered_flow_l_min"])
     d_lo, d_hi = lo.segments[0]["duration_s"], hi.segments[0]["duration_s"]
@@ -125,7 +125,7 @@ def _deficit_time_s(tr, system, t0: float, t1: float) -> float:
     sel = (t >= t0) & (t < t1)
     h = float(t[1] - t[0])
     p = tr.p_load_bar.values[sel]
-    q_max = np.array([system.circuit.max_flow_l_min(max(n, 1.0), pp) for n, pp in
+    q_max = np.array([system.circuit.max_flow_l_min(system.pump_drive_ratio * max(n, 1.0), pp) for n, pp in
                       zip(tr.speed_rpm.values[sel], p)])
     d = tr.demand_flow_l_min.values[sel]
     deficit = np.maximum(d - q_max, 0.0).sum() * h

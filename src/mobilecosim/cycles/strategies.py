@@ -505,7 +505,7 @@ def fuel_table(system, *, use_cache: bool = True) -> dict:
     speeds = np.arange(math.ceil(lo / TABLE_SPEED_STEP_RPM) * TABLE_SPEED_STEP_RPM, n_hi + 1e-9,
                        TABLE_SPEED_STEP_RPM)
     fe = FastEvaluator(StudyConfig(margin_bar=None), system)
-    q_top = system.circuit.max_flow_l_min(float(speeds[-1]), 100.0)
+    q_top = system.circuit.max_flow_l_min(system.pump_drive_ratio * float(speeds[-1]), 100.0)   # pump speed
     P, Q = np.array(TABLE_P_LS_BAR), np.array(TABLE_FLOW_FRACTIONS) * q_top
     fuel = np.full((P.size, Q.size, speeds.size), np.nan)
     torque = np.full_like(fuel, np.nan)

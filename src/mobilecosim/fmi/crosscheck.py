@@ -28,8 +28,12 @@ NS = 1_000_000_000   # libcosim time unit [ns per s]
 
 def export_set(system, folder) -> dict[str, Path]:
     """Export the engine, circuit, governor and shaft FMUs of ``system`` into ``folder``."""
+    from mobilecosim.errors import InputError
     from mobilecosim.fmi.export import export_fmu
 
+    if system.pump_drive_ratio != 1.0:   # the four FMUs share one shaft speed: no gear between engine and pump
+        raise InputError(f"driveline pump_drive_ratio_1 = {system.pump_drive_ratio:g}: the four-FMU cross-check "
+                         f"connects the pump to the engine shaft directly; it needs pump_drive_ratio_1 = 1")
     folder = Path(folder)
     return {k: export_fmu(k, folder / f"{k}.fmu", system=system) for k in ("engine", "circuit", "governor", "shaft")}
 

@@ -634,7 +634,8 @@ class MachineSlave(MobilecosimSlave):
                     "shaft": np.array([st.omega_start]), "fuel": np.zeros(1)}
         v = self.v
         v["speed_rad_s"], v["rack_1"] = st.omega_start, st.rack0
-        v["pump_torque_Nm"] = self.system.circuit.outputs(st.x0, st.omega0, st.u0)[HK.AUX_TORQUE]
+        r = self.system.pump_drive_ratio     # torque on the engine shaft of a pump at r * omega
+        v["pump_torque_Nm"] = r * self.system.circuit.outputs(st.x0, r * st.omega0, st.u0)[HK.AUX_TORQUE]
         v["engine_torque_Nm"] = v["pump_torque_Nm"] + v["external_torque_Nm"]
         self._circuit_outputs(st.x0)
 

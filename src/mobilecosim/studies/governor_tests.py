@@ -84,9 +84,10 @@ def zn_speed_rpm(system: CoupledSystem) -> float:
 def make_rig(system: CoupledSystem, speed_rpm: float | None = None) -> Rig:
     """The governor test rig at ``speed_rpm`` (default: the machine's rated speed)."""
     speed_rpm = system.rated_speed_rpm if speed_rpm is None else float(speed_rpm)
-    omega = speed_rpm * RPM_RAD_S
+    r = system.pump_drive_ratio                  # pump speed / engine speed; the torque on the engine is r T_pump
+    omega = r * (speed_rpm * RPM_RAD_S)
     x0, u0 = system.circuit.initial_state(0.0, 0.0, omega)
-    t_sb = float(system.circuit.outputs(x0, omega, u0)[HK.AUX_TORQUE])
+    t_sb = r * float(system.circuit.outputs(x0, omega, u0)[HK.AUX_TORQUE])
     t_fl = float(system.engine.run_point(speed_rpm, system.engine.full_load_fuel_mg(speed_rpm),
                                          ca_step_deg=system.ca_step_deg).torque_Nm)
     return Rig(system, speed_rpm, x0, u0, t_sb, t_fl)
