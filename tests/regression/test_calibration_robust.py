@@ -78,3 +78,46 @@ def test_made_up_engine_calibrates_from_1000_rpm(tmp_path):
     # the calibration's own tolerances (tests/regression/test_calibration_command.py)
     assert abs(chk["rated_power_dev_pct"]) <= 2.0 and abs(chk["max_torque_dev_pct"]) <= 2.0
     assert abs(chk["bsfc_rated_dev_pct"]) <= 3.0
+
+
+class _Params:
+    def __init__(self, dur=150.0):
+        self.watson_duration_deg = dur
+
+    def replace(self, watson_duration_deg):
+        return _Params(watson_duration_deg)
+
+
+def _fake_duration_search(monkeypatch, soi_of_duration):
+    """tune_burn_duration over a fake engine whose MBT [deg BTDC] is soi_of_duration(duration) (may raise)."""
+    monkeypatch.setattr(C, "Engine", lambda params: SimpleNamespace(params=params, displacement_m3=1.6e-3))
+
+    def fake_mbt(engine, speed, fuel, state=None):
+        return soi_of_duration(engine.params.watson_duration_deg), 80.0, None
+
+    monkeypatch.setattr(C, "mbt", fake_mbt)
+    rated = C.RatedTargets(3000.0, 23.4, 78.9, 14.0)
+    return C.tune_burn_duration(SimpleNamespace(params=_Params(), displacement_m3=1.6e-3), rated, lambda *_: None)
+
+
+def test_duration_search_survives_an_mbt_beyond_the_soi_range_at_240_deg(monkeypatch):
+    def soi(dur):              # MBT earlier than the set's 30 deg limit for long burns
+        if dur > 200.0:
+            raise C.MbtOutOfRange("x", speed_rpm=3000.0, fuel_mg=23.4, side="early", limit_deg=30.0, torque_Nm=80.0)
+        return dur / 10.0 - 1.0
+    dur, _ = _fake_duration_search(monkeypatch, soi)
+    assert dur == pytest.approx(150.0, abs=C.DURATION_XTOL_DEG)
+
+
+def test_duration_search_survives_a_failed_240_deg_probe(monkeypatch):
+    def soi(dur):              # no converged cycle at all at the 240 deg end
+        if dur > 200.0:
+            raise SimulationError("no converged cycle")
+        return dur / 10.0
+    dur, _ = _fake_duration_search(monkeypatch, soi)
+    assert dur == pytest.approx(140.0, abs=C.DURATION_XTOL_DEG)
+
+
+def test_duration_search_without_a_root_names_the_sheets_timing(monkeypatch):
+    with pytest.raises(C.InputError, match="soi_rated_deg_btdc = 14 deg BTDC cannot be the MBT timing"):
+        _fake_duration_search(monkeypatch, lambda dur: 2.0)
