@@ -120,3 +120,13 @@ def test_drive_ratio_runs_the_pump_at_ratio_times_speed_and_reflects_its_torque(
     if ratio == 1.0:
         assert rec[0, CK.RC_T_PUMP] == 0.1 * omega                      # exact at ratio 1
 
+
+
+def test_full_load_curve_below_zero_is_one_line(tmp_path):
+    # a maximum torque just below the rated speed: the two-point parabola falls below zero at 1000 r/min
+    _sheet(tmp_path, max_torque_speed_rpm=2800.0, max_torque_Nm=95.0)
+    r = CliRunner().invoke(app, ["machine", "check", str(_machine(tmp_path))])
+    assert r.exit_code == 2, r.output
+    line = r.output.strip()
+    assert "\n" not in line and len(line) < 400, line           # was 1227 characters of internal arrays
+    assert "max_torque_speed_rpm = 2800" in line and "full_load_speed_min_rpm" in line

@@ -244,6 +244,18 @@ def plausibility(ds: DataSheet) -> tuple[list[str], list[str]]:
             errors.append(f"{sheet}: full_load_points_rpm_Nm entry [{n:g}, {t:g}] implies BMEP {b:.1f} bar; "
                           f"plausible for a naturally aspirated 4-stroke Diesel {lo:g}-{hi:g} bar (Heywood 1988, "
                           f"sec. 2.7)")
+    curve = ds.full_load_curve()
+    speeds = ds.table_speeds_rpm()
+    torques = [float(curve.torque_Nm(n)) for n in speeds]
+    i = int(np.argmin(torques))
+    if torques[i] <= 0.0:
+        where = ("full_load_speed_min_rpm" if speeds[i] == ds.full_load_speed_min_rpm else
+                 "full_load_speed_max_rpm" if speeds[i] == ds.full_load_speed_max_rpm else "")
+        errors.append(f"{sheet}: the full-load curve through max_torque_Nm = {ds.max_torque_Nm:g} at "
+                      f"max_torque_speed_rpm = {ds.max_torque_speed_rpm:g} and the rated point "
+                      f"({ds.rated_torque_Nm:.4g} N m at {ds.rated_speed_rpm:g}) falls to {torques[i]:.0f} N m at "
+                      f"{speeds[i]:g} r/min{' (' + where + ')' if where else ''} ({curve.shape}); give more points "
+                      f"(full_load_points_rpm_Nm) or check max_torque_speed_rpm and the speed range")
     b_r = bmep_bar(ds, ds.rated_torque_Nm)
     if b_r >= BMEP_NA_LIMIT_BAR:
         errors.append(f"{sheet}: rated_power_kW = {ds.rated_power_kW:g} at rated_speed_rpm = {ds.rated_speed_rpm:g} "
