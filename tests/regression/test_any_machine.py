@@ -130,3 +130,22 @@ def test_full_load_curve_below_zero_is_one_line(tmp_path):
     line = r.output.strip()
     assert "\n" not in line and len(line) < 400, line           # was 1227 characters of internal arrays
     assert "max_torque_speed_rpm = 2800" in line and "full_load_speed_min_rpm" in line
+
+
+@pytest.mark.slow
+def test_made_up_machine_runs_at_its_rated_speed():
+    """The made-up 3-cylinder machine at 3000 r/min (refused before: target_speed_rpm <= 2600, and no drive ratio
+    to keep the pump in its range) with a 120 bar, 60 l/min load: it completes, the governor holds the speed, and
+    the energy chain closes with the pump's torque reflected through the 0.8 drive (a torque not reflected would
+    leave 20 % of the pump shaft work unaccounted)."""
+    sysm = Machine.load(EXAMPLE / "machine.yaml").system()
+    sc = Scenario.from_yaml(EXAMPLE / "rated_speed.yaml")
+    ds = sysm.simulate(sc)
+    assert bool(ds.attrs["completed"])
+    t = ds.time_s.values
+    # PI governor: no steady error; 1 % covers what is left of the recovery 0.6 s after the load step
+    assert ds.speed_rpm.values[t > 0.9].mean() == pytest.approx(3000.0, rel=0.01)
+    assert ds.attrs["energy_balance_error_pct"] < 0.1             # the tolerance of the other coupled runs
+    w_pump = ds.attrs["shaft_work_pump_J"]                        # sum of (0.8 T_pump) omega h on the engine shaft
+    w_circuit = float(ds.hyd_acc_shaft_work_J.values[-1])        # the circuit's own T_pump (0.8 omega) dt
+    assert w_pump == pytest.approx(w_circuit, rel=1e-6)
