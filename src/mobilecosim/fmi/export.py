@@ -175,6 +175,9 @@ def export_fmu(kind: str, out, system=None, **kw) -> Path:
     if kind == "governor":
         return export_governor(system.governor, out)
     if kind == "shaft":
+        if system.pump_drive_ratio != 1.0:   # the shaft FMU is one inertia with the pump torque on it directly
+            raise InputError(f"driveline pump_drive_ratio_1 = {system.pump_drive_ratio:g}: the shaft FMU has no pump "
+                             f"drive; export the whole machine (kind 'machine') or use pump_drive_ratio_1 = 1")
         return export_shaft(system.shaft, out, h_s=system.h, **kw)
     return export_machine(system, out, **kw)
 
