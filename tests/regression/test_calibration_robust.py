@@ -121,3 +121,11 @@ def test_duration_search_survives_a_failed_240_deg_probe(monkeypatch):
 def test_duration_search_without_a_root_names_the_sheets_timing(monkeypatch):
     with pytest.raises(C.InputError, match="soi_rated_deg_btdc = 14 deg BTDC cannot be the MBT timing"):
         _fake_duration_search(monkeypatch, lambda dur: 2.0)
+
+
+def test_an_optimum_beyond_a_failed_probe_is_named_not_looped():
+    eng = FakeEngine(5.0, fail_below=8.0)       # the optimum lies where the cycle fails
+    with pytest.raises(SimulationError, match="where the cycle fails") as ei:
+        C.mbt(eng, 1500.0, 20.0)
+    assert not isinstance(ei.value, C.MbtOutOfRange)
+    assert len(eng.probes) < 80

@@ -122,15 +122,18 @@ def mbt(engine: Engine, speed_rpm: float, fuel_mg: float, state=None,
 
     lo, hi = max(SOI_SEARCH_DEG[0], smin), min(SOI_SEARCH_DEG[1], smax)
     soi = neg = None
+    failed = ""
     for _ in range(MBT_MAX_RESTARTS):
         try:
             soi, neg = _bounded_max(neg_torque, lo, hi)
         except _ProbeFailed as f:
-            # a failed cycle lies towards an end of the bracket: keep the side away from it
+            # a failed cycle lies towards an end of the bracket: keep the side away from it, and never search
+            # beyond it again (the allowed range shrinks to the side that runs)
             if f.soi - lo < hi - f.soi:
-                lo = f.soi + SOI_EDGE_DEG
+                lo = smin = f.soi + SOI_EDGE_DEG
             else:
-                hi = f.soi - SOI_EDGE_DEG
+                hi = smax = f.soi - SOI_EDGE_DEG
+            failed = f.reason
             if hi - lo < 2.0 * SOI_EDGE_DEG:
                 raise SimulationError(f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg: no SOI gives a "
                                       f"converged cycle ({f.reason})") from None
@@ -148,6 +151,9 @@ def mbt(engine: Engine, speed_rpm: float, fuel_mg: float, state=None,
                               f"{MBT_MAX_RESTARTS} brackets")
     if soi - smin < SOI_EDGE_DEG or smax - soi < SOI_EDGE_DEG:
         side, limit = ("late", smin) if soi - smin < SOI_EDGE_DEG else ("early", smax)
+        if limit not in engine.soi_range_deg_btdc:       # the edge of a failed probe, not of the allowed range
+            raise SimulationError(f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg: the optimum lies "
+                                  f"beyond {limit:.2f} deg BTDC, where the cycle fails ({failed})")
         raise MbtOutOfRange(f"MBT search at {speed_rpm:g} r/min hit the engine set's SOI limit {limit:g} deg BTDC "
                             f"({'soi_min_deg_btdc' if side == 'late' else 'soi_max_deg_btdc'}): MBT lies "
                             f"{'later' if side == 'late' else 'earlier'}", speed_rpm=speed_rpm, fuel_mg=fuel_mg,
