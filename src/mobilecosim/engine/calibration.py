@@ -203,7 +203,8 @@ def tune_burn_duration(engine: Engine, rated: RatedTargets, log, state=None, ds:
             log(f"  Watson duration {dur:7.3f} deg -> MBT {soi:6.3f} deg BTDC, torque {tq:8.3f} N m")
         except MbtOutOfRange as exc:
             soi = exc.limit_deg
-            log(f"  Watson duration {dur:7.3f} deg -> MBT {exc.side}r than the SOI limit {soi:g} deg BTDC")
+            log(f"  Watson duration {dur:7.3f} deg -> MBT {'earlier' if exc.side == 'early' else 'later'} than "
+                f"the SOI limit {soi:g} deg BTDC")
         memo[dur] = soi - rated.soi_deg_btdc
         return memo[dur]
 
