@@ -129,3 +129,33 @@ def test_an_optimum_beyond_a_failed_probe_is_named_not_looped():
         C.mbt(eng, 1500.0, 20.0)
     assert not isinstance(ei.value, C.MbtOutOfRange)
     assert len(eng.probes) < 80
+
+
+# A 1.47 l 4-cylinder NA DI Diesel rated at 5000 r/min: the full-load curve of ADVISOR's fc_ci37 map (NREL ADVISOR
+# 2003, non-proprietary; "data interpreted from Heywood 1988, p. 859", fig. 15-22), torque by speed as in that file.
+# Its BSFC at rated is the map's 295 g/kWh; the injection timing is not in the map: 20 deg BTDC assumed.
+CI37 = "ADVISOR fc_ci37 (Heywood 1988 fig. 15-22)"
+CI37_SHEET = {k: {"value": v, "source": CI37} for k, v in {
+    "n_cylinders_1": 4, "bore_mm": 76.5, "stroke_mm": 80.0, "compression_ratio_1": 18.5, "rated_power_kW": 36.75,
+    "rated_speed_rpm": 5000.0, "max_torque_Nm": 84.81, "max_torque_speed_rpm": 3000.0, "bsfc_rated_g_kWh": 295.0,
+    "soi_rated_deg_btdc": 20.0, "full_load_speed_min_rpm": 1500.0, "full_load_speed_max_rpm": 5000.0,
+    "full_load_points_rpm_Nm": [[1500.0, 70.77], [2000.0, 78.96], [2500.0, 84.22], [3500.0, 84.22],
+                                [4000.0, 81.89], [4500.0, 76.04]]}.items()}
+
+
+@pytest.mark.slow
+def test_engine_rated_at_5000_rpm_calibrates_past_a_failed_240_deg_probe():
+    """Before: the duration search's 240 deg end put MBT beyond the SOI bracket and the error aborted the search,
+    although the root lies inside (60, 240) deg."""
+    from mobilecosim.engine.datasheet import DataSheet
+    from mobilecosim.engine.engine import Engine
+    from mobilecosim.engine.scaling import engine_params_from_datasheet
+
+    ds = DataSheet.from_values({k: e["value"] for k, e in CI37_SHEET.items()},
+                               sources={k: e["source"] for k, e in CI37_SHEET.items()}, name="ci37")
+    lines = []
+    eng, res = C.calibrate(Engine(engine_params_from_datasheet(ds)), ds, log=lines.append)
+    assert any("240.000 deg -> MBT earlier than the SOI limit" in s for s in lines)
+    assert 60.0 < res.watson_duration_deg < 240.0
+    for n, t_model, t_target in zip(res.speeds_rpm, res.torque_Nm, res.target_torque_Nm):
+        assert t_model == pytest.approx(t_target, rel=C.TORQUE_RTOL), n     # the fuel search's own tolerance
