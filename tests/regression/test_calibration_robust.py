@@ -159,3 +159,20 @@ def test_engine_rated_at_5000_rpm_calibrates_past_a_failed_240_deg_probe():
     assert 60.0 < res.watson_duration_deg < 240.0
     for n, t_model, t_target in zip(res.speeds_rpm, res.torque_Nm, res.target_torque_Nm):
         assert t_model == pytest.approx(t_target, rel=C.TORQUE_RTOL), n     # the fuel search's own tolerance
+
+
+def test_an_incomplete_combustion_probe_narrows_the_bracket_too():
+    """run_point reports incomplete combustion at exhaust opening (an early SOI) as InputError: a failed probe."""
+    from mobilecosim.errors import InputError
+
+    class Early(FakeEngine):
+        def run_point(self, speed, fuel, soi, ca_step, state=None, rel_tol=None):
+            if soi > 15.0:         # the second golden-section probe (16.6 deg) fails
+                self.probes.append(soi)
+                raise InputError("less than 99% of the fuel burned before exhaust valve opening")
+            return super().run_point(speed, fuel, soi, ca_step, state, rel_tol)
+
+    eng = Early(12.0)
+    soi, _, _ = C.mbt(eng, 4000.0, 20.0)
+    assert soi == pytest.approx(12.0, abs=C.SOI_XTOL_DEG)
+    assert max(eng.probes) > 15.0

@@ -106,17 +106,17 @@ def mbt(engine: Engine, speed_rpm: float, fuel_mg: float, state=None,
 
     The search runs over SOI_SEARCH_DEG first (where MBT of every shipped engine lies); when the optimum sits at
     an end of that bracket it continues over the engine set's allowed SOI range (``soi_min_deg_btdc``,
-    ``soi_max_deg_btdc``). A probe whose cycle fails (SimulationError: no converged cycle, combustion not
-    complete at exhaust opening) narrows the bracket to the other side of it and the search restarts; it does
-    not abort. An optimum at an end of the allowed range raises :class:`MbtOutOfRange`."""
+    ``soi_max_deg_btdc``). A probe whose cycle fails (run_point's SimulationError or status InputError: no
+    converged cycle, combustion not complete at exhaust opening) narrows the bracket to the other side of it and
+    the search restarts; it does not abort. An optimum at an end of the allowed range raises :class:`MbtOutOfRange`."""
     box = {"state": state}
     smin, smax = engine.soi_range_deg_btdc
 
     def neg_torque(soi):
         try:
             r = engine.run_point(speed_rpm, fuel_mg, float(soi), ca_step_deg, state=box["state"], rel_tol=rel_tol)
-        except SimulationError as exc:
-            raise _ProbeFailed(float(soi), str(exc)) from None
+        except (SimulationError, InputError) as exc:   # the cycle's status (run_point: incomplete combustion at
+            raise _ProbeFailed(float(soi), str(exc)) from None   # EVO, fuel beyond stoichiometric) or no cycle
         box["state"] = r.state
         return -r.torque_Nm
 
@@ -272,7 +272,7 @@ def full_load_tables(engine: Engine, ds: DataSheet, speeds: list[float], rated: 
         tgt = float(curve.torque_Nm(n))
         try:
             f, soi, tq, st = fuel_for_torque(engine, n, tgt, guess, st, log)
-        except SimulationError as exc:
+        except (SimulationError, InputError) as exc:    # InputError: the fuel it needs is beyond stoichiometric
             raise InputError(_unmet_point_message(engine, ds, n, tgt, exc)) from None
         out[n] = (f, soi, tq, tgt)
         if n == below[0]:
@@ -298,7 +298,7 @@ def _torque_origin(ds: DataSheet, speed_rpm: float) -> str:
 
 
 def _unmet_point_message(engine: Engine, ds: DataSheet, speed_rpm: float, torque_Nm: float,
-                         exc: SimulationError) -> str:
+                         exc: Exception) -> str:
     """One line: the data-sheet point the model cannot meet, in the sheet's keys, its BMEP and a way out."""
     head = (f"data sheet '{ds.name}': {torque_Nm:.1f} N m at {speed_rpm:g} r/min ({_torque_origin(ds, speed_rpm)}; "
             f"BMEP {_bmep_bar(engine, torque_Nm):.1f} bar) cannot be met")
