@@ -176,3 +176,30 @@ def test_an_incomplete_combustion_probe_narrows_the_bracket_too():
     soi, _, _ = C.mbt(eng, 4000.0, 20.0)
     assert soi == pytest.approx(12.0, abs=C.SOI_XTOL_DEG)
     assert max(eng.probes) > 15.0
+
+
+# A 6.54 l V8 air-cooled NA DI Diesel: the full-load curve of ADVISOR's fc_ci119 map (Heywood 1988 fig. 15-21, as
+# CI37 above); BSFC at the rated 3200 r/min interpolated in the map (236 g/kWh at 3000, 249 at 3500 r/min); the
+# injection timing is not in the map: 16 deg BTDC assumed.
+CI119 = "ADVISOR fc_ci119 (Heywood 1988 fig. 15-21)"
+CI119_SHEET = {
+    "n_cylinders_1": 8, "bore_mm": 102.0, "stroke_mm": 100.0, "compression_ratio_1": 18.0, "rated_power_kW": 119.0,
+    "rated_speed_rpm": 3200.0, "max_torque_Nm": 400.0, "max_torque_speed_rpm": 2000.0, "bsfc_rated_g_kWh": 241.0,
+    "soi_rated_deg_btdc": 16.0, "full_load_speed_min_rpm": 1000.0, "full_load_speed_max_rpm": 3500.0,
+    "full_load_points_rpm_Nm": [[1000.0, 310.0], [1500.0, 380.0], [2500.0, 392.0], [3000.0, 368.0],
+                                [3500.0, 330.0]]}
+
+
+@pytest.mark.slow
+def test_engine_of_6p5_l_calibrates_at_1000_rpm():
+    """Before: "MBT search at 1000 r/min hit the SOI bracket (-5.0, 30.0) deg" (its MBT there is -5.6 deg)."""
+    from mobilecosim.engine.datasheet import DataSheet
+    from mobilecosim.engine.engine import Engine
+    from mobilecosim.engine.scaling import engine_params_from_datasheet
+
+    ds = DataSheet.from_values(CI119_SHEET, sources={k: CI119 for k in CI119_SHEET}, name="ci119")
+    eng, res = C.calibrate(Engine(engine_params_from_datasheet(ds)), ds, log=None)
+    assert res.speeds_rpm[0] == 1000.0
+    assert eng.params.soi_min_deg_btdc < res.soi_deg[0] < C.SOI_SEARCH_DEG[0]     # beyond the old bracket
+    for n, t_model, t_target in zip(res.speeds_rpm, res.torque_Nm, res.target_torque_Nm):
+        assert t_model == pytest.approx(t_target, rel=C.TORQUE_RTOL), n
