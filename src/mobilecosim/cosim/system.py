@@ -28,18 +28,28 @@ from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.hydraulics.circuit import Circuit
+from mobilecosim.layouts import names_in_order
 from mobilecosim.units import BAR_PA, DEG_RAD, KW_W, L_MIN_M3_S, MG_KG, RPM_RAD_S
 
 VALVE_ALIAS_FLOW_M3_S = 1.0e-3   # any flow: the valve area for a flow demand at the nominal margin is linear in it
 
-ENGINE_ACC_NAMES = ["fuel_energy_J", "indicated_work_J", "friction_work_J", "wall_heat_J", "exhaust_enthalpy_J",
-                    "fuel_burned_kg", "air_in_kg", "exhaust_out_kg", "time_s", "T_em_dt_K_s", "pmax_Pa", "status",
-                    "fuel_injected_kg", "inner_steps", "brake_work_J", "air_trapped_kg", "manifold_heat_J",
-                    "pumping_work_J"]
-HYD_ACC_NAMES = ["shaft_work_J", "hydraulic_work_J", "load_work_J", "valve_loss_J", "pump_loss_J", "pilot_work_J",
-                 "pump_volume_m3", "valve_volume_m3", "steps", "status", "fail_step", "fail_index",
-                 "underspeed_cut_1", "underspeed_speed_sensed_rad_s"]
-# the last two: held states of the under-speed function (kernel.ACC_US_CUT, ACC_US_OMEGA_F), in the kernel's order
+# accumulator names keyed by the kernels' index constants (mobilecosim.layouts: a missing name fails at import);
+# the master sizes its accumulator arrays from these lists
+ENGINE_ACC_NAMES = list(names_in_order({
+    EK.A_FUEL_ENERGY: "fuel_energy_J", EK.A_IND_WORK: "indicated_work_J", EK.A_FRIC_WORK: "friction_work_J",
+    EK.A_WALL_HEAT: "wall_heat_J", EK.A_EXH_ENTH: "exhaust_enthalpy_J", EK.A_FUEL_BURNED: "fuel_burned_kg",
+    EK.A_AIR_IN: "air_in_kg", EK.A_EXH_OUT: "exhaust_out_kg", EK.A_TIME: "time_s", EK.A_TEM_DT: "T_em_dt_K_s",
+    EK.A_PMAX: "pmax_Pa", EK.A_STATUS: "status", EK.A_FUEL_INJ: "fuel_injected_kg", EK.A_NSTEPS: "inner_steps",
+    EK.A_BRAKE_WORK: "brake_work_J", EK.A_AIR_TRAPPED: "air_trapped_kg", EK.A_MAN_HEAT: "manifold_heat_J",
+    EK.A_PUMP_WORK: "pumping_work_J"}, EK.N_ACC, "the engine accumulators"))
+HYD_ACC_NAMES = list(names_in_order({
+    HK.ACC_W_SHAFT: "shaft_work_J", HK.ACC_W_HYD: "hydraulic_work_J", HK.ACC_W_LOAD: "load_work_J",
+    HK.ACC_W_VALVE: "valve_loss_J", HK.ACC_W_PUMP_LOSS: "pump_loss_J", HK.ACC_W_PILOT: "pilot_work_J",
+    HK.ACC_V_PUMP: "pump_volume_m3", HK.ACC_V_VALVE: "valve_volume_m3", HK.ACC_STEPS: "steps",
+    HK.ACC_STATUS: "status", HK.ACC_FAIL_STEP: "fail_step", HK.ACC_FAIL_INDEX: "fail_index",
+    HK.ACC_US_CUT: "underspeed_cut_1", HK.ACC_US_OMEGA_F: "underspeed_speed_sensed_rad_s"},
+    # the last two: held states of the under-speed function (kernel.ACC_US_CUT, ACC_US_OMEGA_F)
+    HK.N_ACC, "the circuit accumulators"))
 # circuit inputs a profile or an external block can set, by name (SI); the anti-stall inputs: docs/theory/pump.md
 HYD_INPUTS = {"valve_area_m2": HK.U_VALVE_AREA, "p_load_Pa": HK.U_P_LOAD,
               "pump_torque_limit_Nm": HK.U_TORQUE_LIMIT, "underspeed_cut_on_1": HK.U_UNDERSPEED_ON,
@@ -100,6 +110,9 @@ class CoupledSystem:
         self.ca_step_deg = float(ca_step_deg)
         lo_e, hi_e = engine.speed_range_rpm
         self.speed_limits_rpm = (max(shaft.speed_min_rpm, 0.0), shaft.speed_max_rpm)
+        # pump speed / engine speed (driveline pump_drive_ratio_1): the circuit runs at ratio * omega and its
+        # torque acts on the engine shaft as ratio * T_pump (docs/theory/cosim.md, "Pump drive ratio")
+        self.pump_drive_ratio = float(shaft.pump_drive_ratio_1)
         self.engine_speed_range_rpm = (lo_e, hi_e)
 
     @classmethod
@@ -190,7 +203,7 @@ class CoupledSystem:
             cir.fn, cir.record, cir.acc_names, cir.status_index, cir.n_sub = CK.null_circuit, [], [], -1, 1
             cir.state_names, cir.native = [], False
         return Master(self._engine_block(e_state), cir, self.governor.kernel_args(), self.shaft.inertia_kg_m2,
-                      self.speed_limits_rpm, h_s=self.h)
+                      self.speed_limits_rpm, h_s=self.h, pump_drive_ratio=self.pump_drive_ratio)
 
     # ---- initial conditions ----------------------------------------------------------------------------------
     def engine_state_at(self, speed_rpm: float, torque_Nm: float, *, cycles: int | None = None):
@@ -339,13 +352,16 @@ class CoupledSystem:
             u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, flow_demand_m3_s=v0 * L_MIN_M3_S, **anti)
         else:
             u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, valve_area_m2=v0, **anti)
-        x0 = self.circuit.solve_steady(u0, omega0)
+        ratio = self.pump_drive_ratio
+        x0 = self.circuit.solve_steady(u0, ratio * omega0)
         pump = sc.pump and not any("pump_torque_Nm" in b.outputs for b in blocks)
         t_ext0 = float(sc.profile("external_torque_Nm")[0, 1])
         held: dict[str, float] = {}
         if blocks:
             x0, u0, t_ext0, held = self._start_blocks(blocks, sc, x0, u0, omega0, t_ext0)
-        t_pump0 = self.circuit.outputs(x0, omega0, u0)[HK.AUX_TORQUE] if pump else held.get("pump_torque_Nm", 0.0)
+        # pump torque on the engine shaft (ratio * the torque at the pump shaft)
+        t_pump0 = ratio * (self.circuit.outputs(x0, ratio * omega0, u0)[HK.AUX_TORQUE] if pump
+                           else held.get("pump_torque_Nm", 0.0))
         e0, fuel0 = self.engine_state_at(n_init, t_pump0 + t_ext0)
         rack0 = fuel0 / self.engine.full_load_fuel_mg(n_init)
         late = {k: v for k, v in held.items() if k not in ("rack_1", "target_speed_rad_s", "soi_rad_btdc")}
@@ -386,7 +402,7 @@ class CoupledSystem:
             elif name in alias:
                 u[HK.U_VALVE_AREA] = v * alias[name][1]
         if not np.array_equal(u, u0):
-            x0 = self.circuit.solve_steady(u, omega0)
+            x0 = self.circuit.solve_steady(u, self.pump_drive_ratio * omega0)
         return x0, u, held.get("external_torque_Nm", t_ext0), held
 
     def _derive(self, ds: xr.Dataset) -> xr.Dataset:

@@ -17,6 +17,11 @@ Limits: the speed itself is never clipped. The master stops the run after a tick
 [``speed_min_rpm``, ``speed_max_rpm``] of this set (or not finite) and reports a stall or over-speed event; the shaft
 FMU holds the shaft at 0 (``stalled_1``) once ω falls below ``speed_min_rpm``. With the FMU's ``work_inputs`` W is the
 engine's minus the pump's cumulative shaft work over the step (less T_ext ω_k h) instead of the torque form.
+
+A pump drive ratio i (gearbox or belt between engine and pump, ``pump_drive_ratio_1``; lossless, its inertia lumped
+in ``coupling_inertia_kg_m2``) runs the pump at ω_pump = i ω and puts T̄_p = i T_pump (the torque at the pump shaft
+reflected to the engine shaft) into the balance; ``pump_inertia_kg_m2`` is then the pump's inertia reflected to the
+engine shaft (i² J_pump). docs/theory/cosim.md, "Pump drive ratio".
 """
 
 from __future__ import annotations
@@ -37,6 +42,9 @@ class ShaftParams(ParameterSet):
     pump_inertia_kg_m2: float = P(unit="kg m^2", doc="pump barrel, pistons, shaft", ge=0.0, le=5.0)
     speed_min_rpm: float = P(unit="r/min", doc="below this the run stops (stall)", ge=0.0, le=2000.0)
     speed_max_rpm: float = P(unit="r/min", doc="above this the run stops (overspeed)", gt=1000.0, le=6000.0)
+    pump_drive_ratio_1: float = P(unit="1", doc="pump drive ratio i = pump speed / engine speed (gearbox or belt; "
+                                  "1: pump on the crankshaft); the pump's torque acts on the engine as i T_pump",
+                                  gt=0.2, le=5.0, default=1.0)
 
     @property
     def inertia_kg_m2(self) -> float:
