@@ -14,7 +14,7 @@ SRC = Path(mobilecosim.__file__).resolve().parent
 
 # bottom to top; a unit is a sub-package or a module directly under mobilecosim ("mobilecosim": the facade)
 LAYERS = (
-    ("base", {"errors", "units", "jit", "provenance", "fileio", "resolve", "textio", "_version"}),
+    ("base", {"errors", "units", "jit", "provenance", "fileio", "resolve", "textio", "_version", "layouts"}),
     ("parameters", {"params"}),
     ("components", {"engine", "hydraulics", "control", "driveline"}),
     ("machine", {"machine"}),
