@@ -15,5 +15,5 @@ parameters:
   max_torque_speed_rpm: {value: 1400.0, source: "paper Table 1"}
   bsfc_rated_g_kWh: {value: 240.0, source: "paper Table 1"}
   soi_rated_deg_btdc: {value: 13.0, source: "paper Table 1 (fuel injection timing at 2200 r/min)"}
-  full_load_speed_min_rpm: {value: 1000.0, source: "full-load sweep of issue 2 (1000..2400 r/min); the paper's Figs. 1-2 cover this range"}
-  full_load_speed_max_rpm: {value: 2400.0, source: "full-load sweep of issue 2 (1000..2400 r/min); the paper's Figs. 1-2 cover this range"}
+  full_load_speed_min_rpm: {value: 1000.0, source: "range of the model's full-load sweep (1000..2400 r/min); the paper's Figs. 1-2 cover this range"}
+  full_load_speed_max_rpm: {value: 2400.0, source: "range of the model's full-load sweep (1000..2400 r/min); the paper's Figs. 1-2 cover this range"}

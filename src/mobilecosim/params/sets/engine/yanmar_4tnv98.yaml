@@ -218,7 +218,7 @@ parameters:
     - 2200.0
     - 2300.0
     - 2400.0
-    source: full-load sweep of issue 2 (1000..2400 r/min step 100)
+    source: the model's full-load sweep (1000..2400 r/min step 100)
   full_load_fuel_mg_per_cycle:
     value:
     - 45.06953
