@@ -39,7 +39,8 @@ def _scenario(tmp_path, **kw):
     ({"flow_demand_l_min": [[0, 60], [2, 60], [2, 299]]},
      "flow_demand_l_min=299 l/min at t=2 s is out of range: allowed [0, 250] l/min"),
     ({"target_speed_rpm": 700.0}, "target_speed_rpm=700 r/min is out of range: allowed [800, 2600] r/min"),
-    ({"initial_speed_rpm": 3000.0}, "initial_speed_rpm=3000 r/min is out of range: allowed [600, 2600] r/min"),
+    # the initial speed is held to the engine's range too, as the target speed
+    ({"initial_speed_rpm": 3000.0}, "initial_speed_rpm=3000 r/min is out of range: allowed [800, 2600] r/min"),
     ({"duration_s": -1.0}, "duration_s=-1 s is out of range: allowed (0, 3600] s"),
 ])
 def test_scenario_value_out_of_range_is_reported_in_the_files_key_and_unit(tmp_path, system, kw, needle):
