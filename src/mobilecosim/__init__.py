@@ -25,10 +25,6 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
     __version__ = "0.0.0+unknown"
 
-from mobilecosim.jit import configure_cache as _configure_cache
-
-_configure_cache()   # numba's cache in a per-user folder keyed by version + source hash (never in the package)
-
 from mobilecosim.errors import InputError, MobilecosimError, ParameterError, SimulationError
 
 # public name -> module that defines it (imported on first access: numba, xarray and dask load only when needed)

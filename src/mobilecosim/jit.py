@@ -25,16 +25,21 @@ The cost is speed: the fused multiply-adds and reassociated sums are gone (measu
 "Determinism"). A faster kernel must get its speed from the algorithm or the memory layout, not from these flags.
 ``nnan``/``ninf`` are excluded anyway: the kernels' status checks rely on NaN and inf being detectable.
 
-Where compiled kernels are cached (issue 12): never in the installed package. ``configure_cache()`` (called when
-``mobilecosim`` is imported, before any kernel is decorated) points numba's cache at a per-user folder,
-``$MOBILECOSIM_NUMBA_CACHE`` or ``~/.cache/mobilecosim/numba``, in a sub-folder keyed by the package version, a
-hash of every ``.py`` file of the package and the CPU (numba's own cache additionally keys on the CPU name and
-features). Numba's index checks only the source file of each cached function, so a kernel that inlines or links
-another module's function (the coupled loop calls the engine and circuit kernels) would otherwise keep a stale
-copy after that module changed; with the source hash in the folder name any change of any module starts a new,
-empty cache. A ``NUMBA_CACHE_DIR`` set by the user wins (the determinism test uses it for a cold cache); that folder is
-not keyed by the sources: clear it after changing ``FASTMATH`` or a kernel.
-``mobilecosim compile`` (run by the README's set-up command) fills the cache ahead of the first real command.
+Where compiled kernels are cached (issues 12, 19): never in the installed package, and only the package's own
+functions. Importing this module (every kernel module does, before its first ``@njit``) registers
+:class:`PackageCacheLocator` with numba: a cache locator that answers for functions defined in this package's
+files only and puts them in a per-user folder, ``$MOBILECOSIM_NUMBA_CACHE`` or ``~/.cache/mobilecosim/numba``, in a
+sub-folder keyed by the package version, a hash of every ``.py`` file of the package and the CPU (numba's own cache
+additionally keys on the CPU name and features). Numba's index checks only the source file of each cached function,
+so a kernel that inlines or links another module's function (the coupled loop calls the engine and circuit
+kernels) would otherwise keep a stale copy after that module changed; with the source hash in the folder name any
+change of any module starts a new, empty cache. Nothing is set in the process environment: other numba code in the
+same process caches where numba puts it by default, and Dask workers find the same folder because they import the
+same modules. A ``NUMBA_CACHE_DIR`` set by the user wins (the locator then declines and numba's own answers; the
+determinism test uses it for a cold cache); that folder is not keyed by the sources: clear it after changing ``FASTMATH`` or a kernel.
+``mobilecosim compile`` (run by the README's set-up command) fills the cache ahead of the first real command and
+removes cache folders no process has used for :data:`CACHE_MAX_AGE_DAYS` days (:func:`prune_cache`), so that
+several checkouts or versions on one machine keep their own caches.
 """
 
 from __future__ import annotations
@@ -44,14 +49,21 @@ import os
 import platform
 from pathlib import Path
 
+from numba.core import caching as _caching
+from numba.core import config as _numba_config
+from numba.core.caching import _CacheLocator, _SourceFileBackedLocatorMixin
+
 FASTMATH = False
 """The ``fastmath`` argument of every ``@njit`` in the package (strict IEEE 754; see the module docstring)."""
 
 
 CACHE_ENV = "MOBILECOSIM_NUMBA_CACHE"
 """Environment variable naming the root folder of the package's numba cache (default ``~/.cache/mobilecosim/numba``)."""
-CACHE_KEEP = 3
-"""Cache folders (source versions) kept under the root by :func:`prune_cache`; older ones are removed."""
+CACHE_MAX_AGE_DAYS = 30.0
+"""Cache folders not used for this many days are removed by :func:`prune_cache` (the one in use never is). Every
+process that decorates a package kernel marks its folder as used (:data:`USED_STAMP`); a folder is a few MB."""
+USED_STAMP = "last_used"
+"""File in each cache folder whose modification time is the folder's last use."""
 
 
 def source_hash() -> str:
@@ -78,33 +90,80 @@ def cache_dir() -> Path:
     return cache_root() / f"{__version__}-{source_hash()}-{cpu}"
 
 
-def configure_cache() -> Path | None:
-    """Point numba's cache at :func:`cache_dir` unless the user set ``NUMBA_CACHE_DIR``; returns the folder used (None
-    when the user's folder is used). Must run before the package's kernels are defined. Numba is not imported here
-    (``import mobilecosim`` stays fast): before numba's import the folder goes into ``NUMBA_CACHE_DIR``, which numba
-    reads when it loads and which worker processes (the studies' Dask workers) inherit, so they use the same cache."""
-    import sys
-
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return None
-    d = cache_dir()
-    os.environ["NUMBA_CACHE_DIR"] = str(d)
-    if "numba" in sys.modules:   # numba already loaded: its config was read, set it there too
-        from numba.core import config
-
-        config.CACHE_DIR = str(d)
-    return d
+_PACKAGE_DIR = Path(__file__).resolve().parent
+_process_cache_dir: Path | None = None
 
 
-def prune_cache(keep: int = CACHE_KEEP) -> list[Path]:
-    """Remove all but the ``keep`` most recently used cache folders under :func:`cache_root`; returns those removed."""
+def process_cache_dir() -> Path:
+    """:func:`cache_dir`, computed once per process (the sources are hashed once) and marked as used."""
+    global _process_cache_dir
+    if _process_cache_dir is None:
+        d = cache_dir()
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+            (d / USED_STAMP).touch()
+        except OSError:
+            pass           # an unwritable folder: the locator below declines and numba decides
+        _process_cache_dir = d
+    return _process_cache_dir
+
+
+class PackageCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
+    """Numba cache locator for the functions defined in this package's own files: they are cached in
+    :func:`process_cache_dir` (one sub-folder per source folder, as numba's ``NUMBA_CACHE_DIR`` locator does).
+    Declines (numba's next locator decides) for any other file and when the user set ``NUMBA_CACHE_DIR``."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(process_cache_dir() / self.get_suitable_cache_subpath(py_file))
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if _numba_config.CACHE_DIR:       # the user's NUMBA_CACHE_DIR wins
+            return None
+        try:
+            Path(py_file).resolve().relative_to(_PACKAGE_DIR)
+        except (OSError, ValueError):
+            return None                   # not one of this package's files
+        return super().from_function(py_func, py_file)
+
+
+def _register_locator() -> None:
+    """Put :class:`PackageCacheLocator` first in numba's list of cache locators (once per process)."""
+    impl = getattr(_caching, "CacheImpl", None) or getattr(_caching, "_CacheImpl")   # renamed in numba 0.60+
+    if PackageCacheLocator not in impl._locator_classes:
+        impl._locator_classes.insert(0, PackageCacheLocator)
+
+
+_register_locator()
+
+
+def prune_cache(max_age_days: float = CACHE_MAX_AGE_DAYS, *, now: float | None = None) -> list[Path]:
+    """Remove the cache folders under :func:`cache_root` not used for ``max_age_days`` days (last use: the
+    :data:`USED_STAMP` file's time, else the folder's), never this process's own :func:`cache_dir`; returns those
+    removed. Other checkouts and versions in use on the machine keep their folders."""
     import shutil
+    import time
 
     root = cache_root()
     if not root.is_dir():
         return []
-    dirs = sorted((d for d in root.iterdir() if d.is_dir()), key=lambda d: d.stat().st_mtime, reverse=True)
-    gone = dirs[keep:]
-    for d in gone:
-        shutil.rmtree(d, ignore_errors=True)
-    return gone
+    limit = (time.time() if now is None else now) - max_age_days * 86400.0
+    current = cache_dir().resolve()
+    gone = []
+    for d in root.iterdir():
+        if not d.is_dir() or d.resolve() == current:
+            continue
+        stamp = d / USED_STAMP
+        try:
+            used = (stamp if stamp.exists() else d).stat().st_mtime
+        except OSError:
+            continue
+        if used < limit:
+            shutil.rmtree(d, ignore_errors=True)
+            gone.append(d)
+    return sorted(gone)

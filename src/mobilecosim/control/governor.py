@@ -28,6 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 from mobilecosim.params.schema import P, ParameterSet, load_set
 
 # kernel parameter layout

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 from mobilecosim.cosim.kernel import ticks_inline
 from mobilecosim.engine import kernel as EK
 from mobilecosim.hydraulics import kernel as HK

@@ -35,6 +35,8 @@ import math
 
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
+
 R_MOLAR_J_MOL_K = 8.3143            # gas constant as written in the correlation [J/(mol K)] (Heywood eq. 10.37)
 HH_SP_CONST = 0.36                  # Hardenberg-Hase: constant term [deg CA]
 HH_SP_COEF = 0.22                   # Hardenberg-Hase: mean-piston-speed coefficient [deg CA s/m]

@@ -5,6 +5,8 @@
 
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
+
 
 @njit(cache=True, error_model="numpy")
 def chen_flynn_fmep(p_max_Pa, sp_m_s, a_Pa, b_1, c_Pa_s_m, d_Pa_s2_m2):

@@ -8,6 +8,8 @@ import math
 
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
+
 WOSCHNI_CONST = 3.26           # Woschni: leading constant (SI form with p in kPa) [-]
 WOSCHNI_B_EXP = -0.2           # Woschni: bore exponent
 WOSCHNI_P_EXP = 0.8            # Woschni: pressure exponent

@@ -8,6 +8,8 @@ import math
 
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
+
 
 @njit(cache=True, error_model="numpy")
 def cylinder_volume(theta_rad, bore_m, stroke_m, conrod_m, compression_ratio):
