@@ -3,11 +3,15 @@
 Numba compiles a kernel the first time it is called with a new type signature and caches the machine code on disk
 (a per-user folder keyed by the package version, its source hash and the CPU: :mod:`mobilecosim.jit`). Without this
 step the first command after an install pays the compilation (tens of seconds; every Dask worker of the first study
-too). :func:`compile_all` calls every kernel the commands use once, through the same public functions and hence
-with the same argument types, on tiny problems: an engine point, the circuit's steady state, a short coupled run
-(the master's cached loop), the steady study's task and fast path on a one-point grid (which also builds the
-engine map of the fast path into the map cache, ``MOBILECOSIM_CACHE``), and a matplotlib figure (its font cache).
-It changes no result: the kernels are the same whether they are compiled now or at their first use.
+too). :func:`compile_all` calls every kernel the README's commands use once, through the same public functions and
+hence with the same argument types, on tiny problems: an engine point, the circuit's steady state, a short coupled
+run (the master's cached loop), the steady study's task and fast path on a one-point grid (which also builds the
+engine map of the fast path into the map cache, ``MOBILECOSIM_CACHE``), a short working cycle under the map-based
+strategy (which builds that strategy's fuel table of the machine into the same cache: the first ``study cycle``
+would otherwise spend most of its time there), the step test's fixed-step and reference kernels, the pump's
+torque and efficiency functions of ``pump maps``, and a matplotlib figure (its font cache). It changes no result:
+the kernels are the same whether they are compiled now or at their first use, and the cached tables are the ones
+the commands would build.
 """
 
 from __future__ import annotations
@@ -18,6 +22,12 @@ from pathlib import Path
 from typing import Callable
 
 WARM_SCENARIO_S = 0.05        # physical time of the short coupled run [s] (25 master ticks)
+WARM_STEP_TEST_S = 0.06       # physical time of the short step test [s] (up to its first load step, 0.05 s)
+WARM_CYCLE = {                # one actuator, one short time-given segment
+    "name": "compile", "repetitions": 1,
+    "actuators": {"a": {"max_flow_l_min": 40.0}},
+    "segments": [{"name": "s", "duration_s": 0.1, "actuators": {"a": {"flow_l_min": 30.0, "p_bar": 50.0}}}],
+}
 
 
 def compile_all(machine: str | None = None, report: Callable[[str], None] = print) -> dict[str, float]:
@@ -60,6 +70,28 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         with tempfile.TemporaryDirectory() as d:
             run_steady_map(cfg, Path(d), system=sysm, method="simulated", in_process=True, figures=False)
     part("steady study (one point)", study)
+
+    def cycle():
+        from mobilecosim.cycles import run_cycle
+        from mobilecosim.cycles.cycle import Cycle
+
+        run_cycle(Cycle.from_dict(WARM_CYCLE, origin="compile"), "map_based", system=m.system())
+    part("working cycle (map-based fuel table)", cycle)
+
+    def step_test():
+        from mobilecosim.hydraulics.steptest import step_test as run_step_test
+
+        run_step_test(m.circuit(), t_end_s=WARM_STEP_TEST_S)
+    part("step test", step_test)
+
+    def pump_maps():
+        from mobilecosim.hydraulics.barrel import piston_model_pact
+        from mobilecosim.hydraulics.pump import efficiency_maps, pack_loss
+
+        c = m.circuit()
+        efficiency_maps(pack_loss(c.pump, c.fluid), p_bar=[100.0], speed_rpm=[n_mid])
+        piston_model_pact(c.pump, c.fluid, 100e5, 0.5, n_mid)
+    part("pump maps", pump_maps)
 
     def figures():
         import matplotlib
