@@ -18,16 +18,11 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 """
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("mobilecosim")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
-    __version__ = "0.0.0+unknown"
 
 from mobilecosim.errors import InputError, MobilecosimError, ParameterError, SimulationError
 
-# public name -> module that defines it (imported on first access: numba, xarray and dask load only when needed)
+# public name -> module that defines it (imported on first access: numba, xarray and dask load only when needed;
+# __version__ too)
 _LAZY = {
     "Machine": "mobilecosim.machine",
     "load_machine": "mobilecosim.machine",
@@ -52,7 +47,20 @@ _LAZY = {
 __all__ = ["__version__", "MobilecosimError", "ParameterError", "InputError", "SimulationError", *_LAZY]
 
 
+def _package_version() -> str:
+    """The installed distribution's version (importlib.metadata costs a few hundred ms: read on first use)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mobilecosim")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
+        return "0.0.0+unknown"
+
+
 def __getattr__(name: str):
+    if name == "__version__":
+        v = globals()["__version__"] = _package_version()
+        return v
     mod = _LAZY.get(name)
     if mod is None:
         raise AttributeError(f"module 'mobilecosim' has no attribute '{name}'")

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import typer
 
-from mobilecosim import __version__
-
 app = typer.Typer(no_args_is_help=True, add_completion=False,
                   help="mobilecosim: Diesel engine + load-sensing pump co-simulation toolkit.")
 
@@ -44,6 +42,8 @@ def compile_cmd(machine: str = typer.Option(None, "--machine", help="machine nam
 @app.command()
 def version() -> None:
     """Print the package version."""
+    from mobilecosim import __version__
+
     typer.echo(__version__)
 
 

@@ -14,7 +14,6 @@ import math
 import sys
 from typing import Any, Callable
 
-import numpy as np
 import typer
 
 from mobilecosim.errors import InputError, MobilecosimError
@@ -55,6 +54,8 @@ def output_path(path, what: str = "--out"):
 
 
 def _plain(obj: Any) -> Any:
+    import numpy as np      # here, not at the top: --help and the commands without arrays start without numpy
+
     if isinstance(obj, dict):
         return {str(k): _plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
