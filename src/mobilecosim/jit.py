@@ -134,7 +134,7 @@ class PackageCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
 
 def _register_locator() -> None:
     """Put :class:`PackageCacheLocator` first in numba's list of cache locators (once per process)."""
-    impl = getattr(_caching, "CacheImpl", None) or getattr(_caching, "_CacheImpl")   # the older name
+    impl = getattr(_caching, "CacheImpl", None) or _caching._CacheImpl   # the older name
     if PackageCacheLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, PackageCacheLocator)
 

@@ -55,7 +55,7 @@ def test_local_cluster_is_quiet_and_errors_still_propagate(tmp_path):
         except OSError:
             pass          # already taken by something else: the same situation
         r = subprocess.run([sys.executable, str(tmp_path / "run.py")], env=env, capture_output=True, text=True,
-                           timeout=600, cwd=tmp_path)
+                           check=False, timeout=600, cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-3000:]
     assert [ln for ln in r.stdout.splitlines() if ln.startswith("rep")] == [f"rep {i} [0, 1, 2, 3]" for i in range(3)]
     assert "raised: task 7 failed" in r.stdout

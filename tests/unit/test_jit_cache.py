@@ -89,7 +89,7 @@ def _probe(tmp_path, name, env_extra, drop=("NUMBA_CACHE_DIR",)):
     env.update(env_extra)
     res = tmp_path / f"{name}.json"
     r = subprocess.run([sys.executable, str(tmp_path / "probe.py"), str(res), str(ext)], env=env,
-                       capture_output=True, text=True, timeout=600)
+                       capture_output=True, text=True, check=False, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     return json.loads(res.read_text())
 

@@ -15,7 +15,6 @@ from numba import njit
 
 import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 
-
 PR_NEVER_CHOKED = 0.6   # pressure ratio above which no gas with gamma >= 1.1 is choked ((2/2.1)^11 = 0.585)
 
 

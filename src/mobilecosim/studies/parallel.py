@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import logging
 import os
-from contextlib import contextmanager
-from typing import Any, Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager, suppress
+from typing import Any
 
 SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
 """Loggers (with their children) silenced while a local cluster shuts down."""
@@ -73,9 +74,7 @@ def run_on_cluster(fn: Callable, jobs: Sequence[tuple[str, tuple]], on_result: C
             client.close()         # someone else's scheduler and workers: they stay as they are
         else:
             with quiet_shutdown():
-                try:
+                with suppress(Exception):     # a worker already gone has nothing left to say
                     client.run(quiet_worker_shutdown)
-                except Exception:  # noqa: BLE001 - a worker already gone has nothing left to say
-                    pass
                 client.close()
                 cluster.close()
