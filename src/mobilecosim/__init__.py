@@ -19,15 +19,10 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 
 from importlib import import_module
 
-from mobilecosim._version import __version__
-
-from mobilecosim.jit import configure_cache as _configure_cache
-
-_configure_cache()   # numba's cache in a per-user folder keyed by version + source hash (never in the package)
-
 from mobilecosim.errors import InputError, MobilecosimError, ParameterError, SimulationError
 
-# public name -> module that defines it (imported on first access: numba, xarray and dask load only when needed)
+# public name -> module that defines it (imported on first access: numba, xarray and dask load only when needed;
+# __version__ too)
 _LAZY = {
     "Machine": "mobilecosim.machine",
     "load_machine": "mobilecosim.machine",
@@ -53,6 +48,11 @@ __all__ = ["__version__", "MobilecosimError", "ParameterError", "InputError", "S
 
 
 def __getattr__(name: str):
+    if name == "__version__":      # importlib.metadata costs a few hundred ms: read on first use
+        from mobilecosim._version import __version__ as v
+
+        globals()["__version__"] = v
+        return v
     mod = _LAZY.get(name)
     if mod is None:
         raise AttributeError(f"module 'mobilecosim' has no attribute '{name}'")

@@ -35,6 +35,7 @@ import math
 
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 from mobilecosim.units import BAR_PA
 
 R_MOLAR_J_MOL_K = 8.3143            # gas constant as written in the correlation [J/(mol K)] (Heywood eq. 10.37)

@@ -8,6 +8,7 @@ import math
 
 from numba import njit
 
+import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 from mobilecosim.units import KPA_PA
 
 WOSCHNI_CONST = 3.26           # Woschni: leading constant (SI form with p in kPa) [-]
