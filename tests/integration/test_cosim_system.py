@@ -178,14 +178,16 @@ def test_simulate_cli_rejects_bad_scenarios(tmp_path, bad, message):
     assert message in r.stderr and "Traceback" not in r.stderr
 
 
-def test_a_scenario_declaring_fmus_needs_the_opener(system):
+def test_a_scenario_declaring_fmus_needs_the_opener(system, tmp_path):
     """The core does not import the FMI layer: a scenario that declares FMUs runs only with an opener
     (``open_external``; `mobilecosim simulate` passes the FMI importer), else one error naming the FMU, and
     nothing has run. The opener is called with the scenario."""
     from mobilecosim.errors import InputError
 
+    fmu = tmp_path / "gov.fmu"
+    fmu.write_bytes(b"")          # the scenario checks that the file exists; nothing opens it here
     sc = Scenario.from_dict({**STEP, "duration_s": 0.1,
-                             "external": [{"fmu": "gov.fmu", "name": "ecu", "period_s": 0.002,
+                             "external": [{"fmu": str(fmu), "name": "ecu", "period_s": 0.002,
                                            "outputs": {"rack_1": "rack_1"}}]})
     with pytest.raises(InputError, match=r"declares FMUs \(external: ecu\).*open_external"):
         system.simulate(sc)
