@@ -6,7 +6,7 @@ Rule: **no value-changing fast-math flags** (``FASTMATH = False``, strict IEEE 7
 test_determinism.py) compiles the kernels cold in a subprocess (empty ``NUMBA_CACHE_DIR``) and compares every
 probed result bit for bit against a second, warm process.
 
-Why (issue 13, measured): with fast-math flags (``contract``, ``reassoc``, ``arcp``, ``afn``) LLVM may compile
+Why (measured): with fast-math flags (``contract``, ``reassoc``, ``arcp``, ``afn``) LLVM may compile
 the *same* function to different arithmetic in different compilation units, and numba runs two copies of a
 kernel that another kernel calls: the callee's own library and a ``linkonce_odr`` copy linked into (and optimised
 again with) the caller's module. Which copy a non-inlined call reaches is decided when the object code is loaded:

@@ -1,4 +1,4 @@
-"""Ahead-of-time compile step (``mobilecosim compile``, run by the README's set-up command; issue 12).
+"""Ahead-of-time compile step (``mobilecosim compile``, run by the README's set-up command).
 
 Numba compiles a kernel the first time it is called with a new type signature and caches the machine code on disk
 (a per-user folder keyed by the package version, its source hash and the CPU: :mod:`mobilecosim.jit`). Without this

@@ -1,4 +1,4 @@
-"""The master's loop specialised to the package's own engine and circuit kernels, cached on disk (issue 12).
+"""The master's loop specialised to the package's own engine and circuit kernels, cached on disk.
 
 :func:`mobilecosim.cosim.kernel.run_ticks` takes the component kernels as first-class function arguments, which
 numba cannot cache across processes; it is compiled in every process. ``run_ticks_native`` is the same loop body

@@ -27,7 +27,7 @@ from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-MARGIN_SHORT_BAR = 2.0          # issue 9: time with the LS margin short by more than 2 bar
+MARGIN_SHORT_BAR = 2.0          # time with the LS margin short by more than 2 bar
 TIME_CAP_FACTOR = 6.0           # a run stops at this multiple of the cycle's nominal time (a cycle that cannot end)
 TIME_CAP_MIN_S = 30.0
 J_PER_KWH = 3.6e6

@@ -30,7 +30,7 @@ from mobilecosim.cosim.external import ExternalBlock
 from mobilecosim.errors import InputError
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-ECU_PERIOD_S = 0.01          # issue 9: ECU-like rate, 10-20 ms
+ECU_PERIOD_S = 0.01          # ECU-like rate, 10-20 ms
 TORQUE_LIMIT_INPUT = "pump_torque_limit_Nm"      # the pump control's limiter (<= 0: off)
 UNDERSPEED_INPUT = "underspeed_cut_on_1"        # the engine-speed-sensing displacement cut (1 on / 0 off)
 TARGET_INPUT = "governor_target_rad_s"          # the governor's target as the pump control sees it (the cut's threshold)

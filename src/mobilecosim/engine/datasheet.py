@@ -35,7 +35,7 @@ FOUR_STROKE_REVS_PER_CYCLE = 2.0    # one working cycle per two crank revolution
 DISPLACEMENT_REL_TOL = 0.015        # stated displacement vs bore, stroke and cylinders (rounding of the sheet)
 POINT_SPEED_TOL_RPM = 1e-6          # two data points closer than this in speed are the same point
 MAX_TORQUE_REL_TOL = 1e-3           # a further full-load point may exceed the stated maximum by rounding only
-DEFAULT_TABLE_STEP_RPM = 100.0      # speed step of the calibrated tables (issue 2: 1000..2400 step 100)
+DEFAULT_TABLE_STEP_RPM = 100.0      # speed step of the calibrated tables (the shipped sheets: 1000..2400 step 100)
 
 
 class DataSheet(ParameterSet):
