@@ -15,6 +15,8 @@ from fmpy.validation import validate_fmu
 from mobilecosim.fmi import crosscheck as X
 from mobilecosim.fmi.export import KINDS
 
+from cli_helpers import cli
+
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_fmpy_validation_reports_nothing(fmus, kind):
@@ -164,15 +166,12 @@ def test_machine_fmu_reproduces_the_native_coupled_run(fmus, system):
 
 def test_cli_export_writes_a_valid_fmu_and_refuses_bad_input(tmp_path):
     out = tmp_path / "gov.fmu"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "fmu", "export", "governor", "--out", str(out),
-                        "--json"], capture_output=True, text=True, timeout=300)
+    r = cli("fmu", "export", "governor", "--out", str(out), "--json")
     assert r.returncode == 0, r.stderr
     assert '"validation_problems": []' in r.stdout and out.is_file()
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "fmu", "export", "pump", "--out", str(out)],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("fmu", "export", "pump", "--out", str(out))
     assert r.returncode == 2 and "kind 'pump' unknown" in r.stderr and "Traceback" not in r.stderr
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "fmu", "export", "engine", "--out",
-                        str(tmp_path / "e.zip")], capture_output=True, text=True, timeout=300)
+    r = cli("fmu", "export", "engine", "--out", str(tmp_path / "e.zip"))
     assert r.returncode == 2 and "must end in .fmu" in r.stderr
     assert not (tmp_path / "e.zip").exists()
 
@@ -180,13 +179,10 @@ def test_cli_export_writes_a_valid_fmu_and_refuses_bad_input(tmp_path):
 def test_cli_export_takes_the_machine(tmp_path):
     # the second machine's governor: its own set (gains tuned on that machine), named in the model description
     out = tmp_path / "gov2.fmu"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "fmu", "export", "governor", "--machine",
-                        "perkins_ad3152_ls45", "--out", str(out), "--json"], capture_output=True, text=True,
-                       timeout=300)
+    r = cli("fmu", "export", "governor", "--machine", "perkins_ad3152_ls45", "--out", str(out), "--json")
     assert r.returncode == 0, r.stderr
     from fmpy import read_model_description
 
     assert "'perkins_ad3152'" in read_model_description(str(out)).description
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "fmu", "export", "governor", "--machine",
-                        "no_such_machine", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    r = cli("fmu", "export", "governor", "--machine", "no_such_machine", "--out", str(out))
     assert r.returncode == 2 and "no_such_machine" in r.stderr and "Traceback" not in r.stderr

@@ -7,8 +7,6 @@ longer period must change its destination only at its exchange ticks."""
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -19,6 +17,8 @@ from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.fmi.importer import FmuBlock
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
+
+from cli_helpers import cli
 
 SIGNALS = ["speed_rpm", "fuel_rate_g_s", "pump_torque_Nm", "p_delivery_bar", "rack_1"]
 ROUNDING = 1e-9   # same arithmetic in double precision: differences only from the order of operations
@@ -217,14 +217,12 @@ def test_scenario_file_with_the_c_governor_fmu_runs_from_the_cli(tmp_path, syste
                         "start": {"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"},
                         "parameters": {"kp_1_per_rad_s": g.kp_1_per_rad_s, "ki_1_per_rad": g.ki_1_per_rad}}]}
     (tmp_path / "sc.yaml").write_text(yaml.safe_dump(sc))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(tmp_path / "sc.yaml"), "--out",
-                        str(tmp_path / "out"), "--json"], capture_output=True, text=True, timeout=600)
+    r = cli("simulate", str(tmp_path / "sc.yaml"), "--out", str(tmp_path / "out"), "--json")
     assert r.returncode == 0, r.stderr[-2000:]
     ds = xr.open_dataset(tmp_path / "out" / "run.nc")
     np.testing.assert_array_equal(ds["ext_ecu_rack_1"].values, ds.rack_1.values)
     sc["external"][0]["fmu"] = "nothere.fmu"
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(sc))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(tmp_path / "bad.yaml"), "--out",
-                        str(tmp_path / "out2")], capture_output=True, text=True, timeout=600)
+    r = cli("simulate", str(tmp_path / "bad.yaml"), "--out", str(tmp_path / "out2"))
     assert r.returncode == 2 and "nothere.fmu does not exist" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "out2" / "run.nc").exists()

@@ -1,8 +1,6 @@
 """The coupled engine-pump system: energy bookkeeping, determinism, governor specs, CLI, failures."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,6 +10,8 @@ from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.studies.governor_tests import (SPEC_MAX_OVERSHOOT_PCT, SPEC_MAX_RECOVERY_TIME_S,
                                                 SPEC_MAX_STEADY_STATE_ERROR_PCT, check_governor)
+
+from cli_helpers import cli
 
 STEP = {"name": "t", "duration_s": 3.0, "target_speed_rpm": 1800,
         "flow_demand_l_min": [[0, 40], [1, 40], [1, 110]], "load_pressure_bar": [[0, 120], [2, 120], [2, 60]]}
@@ -132,8 +132,7 @@ def test_simulate_cli_stall_writes_results_and_exits_3(tmp_path):
     sc = tmp_path / "overload.yaml"
     sc.write_text(json.dumps(OVERLOAD))
     out = tmp_path / "out"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(sc), "--out", str(out), "--json"],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("simulate", str(sc), "--out", str(out), "--json")
     assert r.returncode == 3, r.stderr
     summ = json.loads(r.stdout)
     assert summ["completed"] is False and summ["event"]["kind"] == "stall"
@@ -148,8 +147,7 @@ def test_simulate_cli_writes_results(tmp_path):
     sc = tmp_path / "s.yaml"
     sc.write_text(json.dumps({**STEP, "duration_s": 0.5}))
     out = tmp_path / "out"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(sc), "--out", str(out), "--json"],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("simulate", str(sc), "--out", str(out), "--json")
     assert r.returncode == 0, r.stderr
     summ = json.loads(r.stdout)
     assert summ["duration_s"] == pytest.approx(0.5) and summ["fuel_g"] > 0
@@ -172,7 +170,6 @@ def test_simulate_cli_writes_results(tmp_path):
 def test_simulate_cli_rejects_bad_scenarios(tmp_path, bad, message):
     sc = tmp_path / "bad.yaml"
     sc.write_text(json.dumps(bad))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(sc), "--out", str(tmp_path / "o")],
-                       capture_output=True, text=True, timeout=120)
+    r = cli("simulate", str(sc), "--out", str(tmp_path / "o"))
     assert r.returncode == 2, r.stderr
     assert message in r.stderr and "Traceback" not in r.stderr

@@ -2,8 +2,6 @@
 and its one-line errors; a user's callable as a strategy."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -13,17 +11,14 @@ from mobilecosim.cycles import Cycle, StrategyInputs
 from mobilecosim.cycles.study import FIGURES, NETCDF, REPORT, SUMMARY, read_traces, run_cycle_study
 from mobilecosim.units import RPM_RAD_S
 
+from cli_helpers import cli as _cli
+
 SHORT = {"name": "short", "operator": {"reaction_time_s": 0.2, "lever_ramp_1_s": 5.0},
          "actuators": {"boom": {"max_flow_l_min": 100}, "swing": {"max_flow_l_min": 80}},
          "segments": [{"name": "lift", "actuators": {"boom": {"flow_l_min": 80, "p_bar": 120, "volume_l": 2.0},
                                                      "swing": {"flow_l_min": 40, "p_bar": 80}}},
                       {"name": "wait", "idle": True, "duration_s": 0.5},
                       {"name": "turn", "duration_s": 1.0, "actuators": {"swing": {"flow_l_min": 60, "p_bar": 90}}}]}
-
-
-def _cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "mobilecosim.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout)
 
 
 def _step_up(inp: StrategyInputs) -> float:

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from cli_helpers import cli
+
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
 PY_BLOCKS = re.findall(r"```python\n(.*?)```", README, flags=re.S)
@@ -50,6 +52,5 @@ def _readme_commands():
 
 @pytest.mark.parametrize("words", _readme_commands(), ids=" ".join)
 def test_readme_command_exists(words):
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", *words, "--help"], capture_output=True, text=True,
-                       timeout=120)
+    r = cli(*words, "--help")
     assert r.returncode == 0, r.stderr

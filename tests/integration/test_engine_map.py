@@ -2,8 +2,6 @@
 points (independent call path), the brake balance, the fast path's cache and the CLI output."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -11,6 +9,8 @@ import xarray as xr
 
 from mobilecosim.engine import Engine
 from mobilecosim.studies import engine_map as EM
+
+from cli_helpers import cli
 
 SMALL_SPEEDS = np.array([1000.0, 1500.0, 2000.0, 2400.0])
 SMALL_FRACS = np.array([0.25, 0.5, 0.75, 1.0])
@@ -108,9 +108,7 @@ def test_default_grid_is_the_fast_paths(eng):
 def test_cli_writes_netcdf_figure_and_nan_free_json(tmp_path):
     out = tmp_path / "map"
     env = {**__import__("os").environ, "MOBILECOSIM_CACHE": str(tmp_path / "cache")}
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "engine", "map", "--out", str(out), "--json",
-                        "--speed-step", "500", "--fuel-steps", "4"], capture_output=True, text=True, timeout=600,
-                       env=env)
+    r = cli("engine", "map", "--out", str(out), "--json", "--speed-step", "500", "--fuel-steps", "4", env=env)
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert d["nodes"] == 16 and not d["map_from_cache"]
@@ -128,8 +126,7 @@ def test_overlay_of_a_wrong_file_is_one_clear_error(tmp_path):
     bad = tmp_path / "run.nc"
     xr.Dataset({"x": ("t", [1.0, 2.0])}).to_netcdf(bad, engine="h5netcdf")
     for opt, needle in (("--study", "not a steady-study result"), ("--run", "not a run result")):
-        r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "engine", "map", "--out", str(tmp_path / "o"),
-                            opt, str(bad), "--speed-step", "500", "--fuel-steps", "4"], capture_output=True,
-                           text=True, timeout=600)
+        r = cli("engine", "map", "--out", str(tmp_path / "o"), opt, str(bad), "--speed-step", "500",
+                "--fuel-steps", "4")
         assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
         assert not (tmp_path / "o" / "engine_map.nc").exists()

@@ -2,24 +2,19 @@
 package; the second machine through the component commands."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 import mobilecosim
 
+from cli_helpers import cli as _cli
+
 COMMANDS = [("simulate",), ("study", "steady-map"), ("study", "sensitivity"), ("study", "cycle"), ("governor", "tune"), ("governor", "check"),
             ("engine", "full-load"), ("engine", "point"), ("engine", "part-load"), ("engine", "calibrate"),
             ("engine", "report"),
             ("pump", "steady"), ("pump", "maps"), ("pump", "check"), ("pump", "max-flow"), ("pump", "fit-pact"),
             ("pump", "fit-losses"), ("hydraulics", "step-test")]
-
-
-def _cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "mobilecosim.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout)
 
 
 @pytest.mark.parametrize("cmd", COMMANDS, ids=" ".join)

@@ -2,8 +2,6 @@
 one-at-a-time changes move it the way the physics says, Morris' indices, files, resume and the command."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,6 +10,8 @@ import xarray as xr
 import mobilecosim as mc
 from mobilecosim.studies.sensitivity import load_ranges
 from mobilecosim.studies.steady_map import StaleResultsError
+
+from cli_helpers import cli
 
 CFG = {"n_p_ls": 3, "n_flow": 3, "speed_step_rpm": 250.0}
 KEEP = ("pump_viscous", "pump_loss_split", "ls_margin")       # no re-calibration: a few seconds per case
@@ -100,17 +100,15 @@ def test_command_writes_results_and_refuses_bad_input(tmp_path):
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(yaml.safe_dump({"n_p_ls": 2, "n_flow": 2, "speed_step_rpm": 500.0}))
     out = tmp_path / "o"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "study", "sensitivity", "--out", str(out),
-                        "--config", str(cfg), "--ranges", str(rf), "--trajectories", "0", "--workers", "1",
-                        "--json"], capture_output=True, text=True, timeout=600)
+    r = cli("study", "sensitivity", "--out", str(out), "--config", str(cfg), "--ranges", str(rf), "--trajectories", "0",
+            "--workers", "1", "--json")
     assert r.returncode == 0, r.stderr
     s = json.loads(r.stdout)
     assert s["top_three"][0]["parameter"] == "ls_margin" and (out / "sensitivity.nc").exists()
     d["parameters"]["ls_margin"]["low"] = 16.0
     rf.write_text(yaml.safe_dump(d))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "study", "sensitivity", "--out", str(tmp_path / "b"),
-                        "--config", str(cfg), "--ranges", str(rf), "--trajectories", "0"],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("study", "sensitivity", "--out", str(tmp_path / "b"), "--config", str(cfg), "--ranges", str(rf),
+            "--trajectories", "0")
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "ls_margin" in r.stderr and "15 bar lies outside its range [16, 25] bar" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1

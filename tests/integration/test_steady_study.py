@@ -13,6 +13,8 @@ import yaml
 from mobilecosim.studies.config import StudyConfig
 from mobilecosim.studies.steady_map import MANIFEST, STATUS_OK, all_tasks, assemble, run_steady_map, run_tasks
 
+from cli_helpers import cli
+
 MACHINE_MARGIN_BAR = 15.0    # the paper machine's circuit set (ls_default: margin_setting_Pa = 15 bar)
 SMALL = dict(p_ls_min_bar=30.0, p_ls_max_bar=200.0, n_p_ls=2, flow_min_l_min=40.0, flow_max_l_min=120.0, n_flow=2,
              speed_min_rpm=1500.0, speed_max_rpm=2200.0, speed_step_rpm=350.0)
@@ -96,12 +98,13 @@ def test_killed_study_resumes_to_the_same_dataset(tmp_path):
     proc.wait(timeout=60)
     assert 20 <= n_at_kill < n_total, f"the kill did not land mid-run ({n_at_kill} of {n_total})"
     saved = len(_task_files(out / "partial"))
-    r = subprocess.run(_cli_study(cfg_file, out), capture_output=True, text=True, timeout=600)
+    # the restart and the uninterrupted reference run in this process (the killed run needed its own)
+    r = cli(*_cli_study(cfg_file, out)[3:])
     assert r.returncode == 0, r.stderr
     import json
 
     assert json.loads(r.stdout)["timing"]["tasks_loaded_from_previous_run"] == saved
-    r = subprocess.run(_cli_study(cfg_file, tmp_path / "full"), capture_output=True, text=True, timeout=600)
+    r = cli(*_cli_study(cfg_file, tmp_path / "full")[3:])
     assert r.returncode == 0, r.stderr
     ds_resumed = xr.open_dataset(out / "steady_map.nc")
     ds_full = xr.open_dataset(tmp_path / "full" / "steady_map.nc")
@@ -136,8 +139,7 @@ def test_runs_on_a_dask_cluster_with_the_machine_rebuilt_from_its_content(tmp_pa
 ])
 def test_invalid_config_is_a_clear_error(tmp_path, bad, message):
     cfg_file = _write_cfg(tmp_path / "bad.yaml", **bad)
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file),
-                        "--out", str(tmp_path / "o"), "--fast"], capture_output=True, text=True, timeout=120)
+    r = cli("study", "steady-map", "--config", str(cfg_file), "--out", str(tmp_path / "o"), "--fast")
     assert r.returncode == 2
     assert message in r.stderr and "Traceback" not in r.stderr
 
@@ -150,8 +152,7 @@ def test_fast_cli_json_figures_and_report(tmp_path):
 
     cfg_file = _write_cfg(tmp_path / "cfg.yaml", **SMALL)
     out = tmp_path / "fast"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file),
-                        "--out", str(out), "--fast", "--json"], capture_output=True, text=True, timeout=300)
+    r = cli("study", "steady-map", "--config", str(cfg_file), "--out", str(out), "--fast", "--json")
     assert r.returncode == 0, r.stderr
     summ = json.loads(r.stdout)
     assert summ["headline"]["n_points"] == 4 and summ["timing"]["tasks"] > 0

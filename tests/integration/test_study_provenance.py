@@ -3,8 +3,6 @@ keyed by study config, steady criterion, resolved machine and model code; the co
 run; every result names the machine that made it."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -17,13 +15,10 @@ from mobilecosim.studies.steady_map import StaleResultsError, run_steady_map, ru
 from mobilecosim.studies.tasks import STATUS_OK, Task
 from mobilecosim.units import BAR_PA, L_MIN_M3_S
 
+from cli_helpers import cli as _cli
+
 TINY = dict(p_ls_min_bar=50.0, p_ls_max_bar=150.0, n_p_ls=2, flow_min_l_min=40.0, flow_max_l_min=80.0, n_flow=2,
             speed_min_rpm=1500.0, speed_max_rpm=2000.0, speed_step_rpm=500.0)
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "mobilecosim.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=600)
 
 
 def _write(path, doc):

@@ -11,6 +11,8 @@ from mobilecosim.engine import Engine, EngineParams
 from mobilecosim.errors import InputError, ParameterError
 from mobilecosim.params.schema import resolve_set_path
 
+from cli_helpers import cli as _cli
+
 
 def _copy_set(tmp_path, mutate):
     src = resolve_set_path("engine", "yanmar_4tnv98")
@@ -79,10 +81,23 @@ def test_fuel_above_trapped_air_is_reported_not_nan():
         eng.run_point(2200.0, 0.99 * eng.stoichiometric_fuel_limit_mg())
 
 
-def _cli(*args):
+def _console(*args):
+    """The installed ``mobilecosim`` console script in its own process (``python -m mobilecosim.cli`` without one)."""
     exe = shutil.which("mobilecosim")
     cmd = [exe] if exe else [sys.executable, "-m", "mobilecosim.cli"]
-    return subprocess.run(cmd + list(args), capture_output=True, text=True)
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=300)
+
+
+def test_console_script_exit_codes():
+    """The one genuine process of the command line (the other CLI tests run it in process, tests/cli_helpers.py):
+    exit code 0 and the version on stdout; a bad option value is one line on stderr and exit code 2."""
+    from mobilecosim import __version__
+
+    r = _console("version")
+    assert r.returncode == 0 and r.stdout.strip() == __version__, r.stderr
+    r = _console("engine", "point", "--speed", "-2200", "--fuel", "40")
+    assert r.returncode == 2 and "--speed=-2200 r/min is out of range" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr and r.stdout == ""
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -1,14 +1,14 @@
 """Machine files: resolution, provenance, rebuild from the resolved content, and errors in the user's unit and key."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 import yaml
 
 from mobilecosim.errors import MobilecosimError, ParameterError
 from mobilecosim.machine import DEFAULT_MACHINE, Machine, available_machines
+
+from cli_helpers import cli
 
 PAPER = {"kind": "machine", "name": "mine", "description": "test machine",
          "engine": {"set": "yanmar_4tnv98", "datasheet": "yanmar_4tnv98"},
@@ -107,24 +107,20 @@ def test_engine_from_a_data_sheet_alone_must_be_calibrated_first():
 def test_machine_check_cli_reports_in_the_users_unit(tmp_path):
     f = tmp_path / "bad.yaml"
     f.write_text(yaml.safe_dump({**PAPER, "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3_rev": 0.5}}}))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "machine", "check", str(f)], capture_output=True,
-                       text=True, timeout=120)
+    r = cli("machine", "check", str(f))
     assert r.returncode == 2
     assert "pump.displacement_max_cm3_rev=0.5 cm3/rev is out of range: allowed (1, 1000) cm3/rev" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
     good = tmp_path / "good.yaml"
     good.write_text(yaml.safe_dump(PAPER))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "machine", "check", str(good)], capture_output=True,
-                       text=True, timeout=120)
+    r = cli("machine", "check", str(good))
     assert r.returncode == 0 and "valid" in r.stdout
 
 
 def test_machine_list_and_show_json():
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "machine", "list", "--json"], capture_output=True,
-                       text=True, timeout=120)
+    r = cli("machine", "list", "--json")
     assert r.returncode == 0 and {row["name"] for row in json.loads(r.stdout)} >= {"paper_yanmar_casappa"}
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "machine", "show", "perkins_ad3152_ls45", "--json"],
-                       capture_output=True, text=True, timeout=120)
+    r = cli("machine", "show", "perkins_ad3152_ls45", "--json")
     assert r.returncode == 0
     assert json.loads(r.stdout)["components"]["datasheet"]["parameters"]["rated_speed_rpm"]["value"] == 2000.0
 
