@@ -113,7 +113,9 @@ def test_scenario_with_a_whole_circuit_fmu(system, fmus, short_scenario, short_n
     assert _max_rel(short_native, ext, "speed_rpm") < 1e-3
     for v in ("fuel_rate_g_s", "pump_torque_Nm"):
         assert float(ext[v].mean() / short_native[v].mean()) == pytest.approx(1.0, abs=1e-3), v
-    assert ext.attrs["energy_balance_error_pct"] < 0.1
+    # exact by construction but for round-off: with the circuit outside, its shaft work is a sink of the account
+    # (1000 ticks: n eps = 1.1e-13 relative; it was held to 0.1 %)
+    assert ext.attrs["energy_balance_error_pct"] / 100.0 < 1e-12
     assert "p_delivery_bar" not in ext and "ext_pump_p_delivery_Pa" in ext
 
 
@@ -156,7 +158,10 @@ def test_speed_strategy_block_holds_its_output_between_exchanges(system):
         assert w == pytest.approx(ds.speed_rpm.values[k] * RPM_RAD_S, rel=1e-14)
         assert p_l == pytest.approx(ds.p_load_bar.values[k] * BAR_PA, rel=1e-14)
     assert ds.speed_rpm.values[-1] > 1900.0    # the engine followed the raised target
-    assert ds.attrs["energy_balance_error_pct"] < 0.1
+    # the account closes to its hydraulic link's residual (tests/integration/test_cosim_system.py; it was 0.1 %)
+    a = ds.attrs
+    resid_hyd_J = a["hydraulic_link_error_pct"] / 100.0 * a["energy_hydraulic_J"]
+    assert a["energy_balance_error_pct"] / 100.0 * a["energy_fuel_J"] <= resid_hyd_J * (1 + 1e-6) + 1e-6
 
 
 def test_external_torque_block_equals_the_torque_profile(system):

@@ -31,9 +31,10 @@ def step_run(system):
 # updated with the same flux values (fuel = wall + exhaust + manifold heat + gas content change + indicated work);
 # the master's shaft update changes the kinetic energy by exactly the work of the tick, J/2 (w1^2 - w0^2) =
 # (Te - Tp - Text) w0 h; the master's pump work and the circuit's shaft work sum the same torques at the same
-# held speed. What is left is the round-off of summing some 1500 ticks of float64 terms (n eps ~ 1e-13 relative
-# at most; measured 4e-15, 2e-15 and 8e-15 relative on this run): asserted at 1e-9 relative.
-EXACT_REL = 1e-9
+# held speed. What is left is the round-off of summing some 1500 ticks of float64 terms (n eps = 1500 x 1.1e-16 =
+# 1.7e-13 relative for terms of one sign; measured 4e-15, 2e-15 and 8e-15 relative on this run): asserted at
+# 1e-12 relative, the order of that bound (it was 1e-9, five orders above what was measured; issue 20).
+EXACT_REL = 1e-12
 # The hydraulic link of energy_balance is not exact by construction: the circuit's works are trapezoidal sums over
 # its sub-steps (second order in the step, like the default method), while the elastic energy of the delivery
 # volume is taken from its pressures at the run's two ends; the delivery node also exchanges the volume swept by the

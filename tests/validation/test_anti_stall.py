@@ -187,7 +187,11 @@ def test_anti_stall_prevents_the_stall(step_runs, which):
     assert d.attrs["completed"] == 1
     n_min = float(d.speed_rpm.min())
     assert n_min > system.shaft.speed_min_rpm + 200.0
-    assert d.attrs["energy_balance_error_pct"] < 0.1
+    # the energy account closes to its hydraulic link's residual, the one link not exact by construction
+    # (tests/integration/test_cosim_system.py; it was held to 0.1 % of the fuel energy)
+    a = d.attrs
+    resid_hyd_J = a["hydraulic_link_error_pct"] / 100.0 * a["energy_hydraulic_J"]
+    assert a["energy_balance_error_pct"] / 100.0 * a["energy_fuel_J"] <= resid_hyd_J * (1 + 1e-6) + 1e-6
     if which == "underspeed":
         assert float(d.hyd_acc_underspeed_cut_1.max()) > 0.0
         assert n_min < system.circuit.circuit.underspeed_threshold_rpm      # it acted below the threshold

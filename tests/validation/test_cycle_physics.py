@@ -6,10 +6,27 @@ import mobilecosim as mc
 from mobilecosim.cycles import checks, run_cycle
 from mobilecosim.cycles.strategies import DEFAULT_STRATEGIES
 
-# the coupled model's own energy bookkeeping closes to about 1e-2 % on a transient (tests/integration); the
-# account of a cycle run adds the valve block's sections, which must sum to the circuit's load work exactly
-ACCOUNT_TOL_PCT = 1.0             # issue 9: the account closes to 1 % of the fuel energy
+# What the construction guarantees (issue 20; the account's closure used to be held to issue 9's 1 % of the fuel
+# energy, measured 1.4e-4 to 1.9e-3 %): the coupled model's links are exact but for round-off (engine, brake,
+# shaft, pump shaft; tests/integration/test_cosim_system.py), so the chain from fuel to the sinks closes to the
+# hydraulic link's residual (trapezoidal sums against the oil's elastic energy, second order in the step, bounded by
+# 1e-4 of the hydraulic work: test_cosim_system.HYD_LINK_REL; measured 4.9e-6 and, ECO, 6.2e-5 on dig_dump); the
+# account swaps the circuit's load work for the valve block's sections, which sum to it but for round-off.
 VALVE_BLOCK_LINK_TOL_PCT = 1e-9   # a sum of the same per-tick products in another order (round-off only)
+HYD_LINK_REL = 1e-4               # the hydraulic link's bound (above)
+ROUND_OFF_REL = 1e-11             # sums over at most 1e4 ticks: n eps = 1.1e-12 (engine link measured 1.4e-14)
+
+
+def _closes_to_the_hydraulic_residual(a: dict) -> None:
+    """The account of a cycle run closes to its hydraulic link's residual (see above); ``a``: CycleRun.account."""
+    fuel = a["fuel"]
+    split = sum(v for k, v in a.items() if k.startswith(("load_", "compensator_")))
+    w_hyd = split + a["margin_loss"] + a["pilot"] + a["oil_storage"]     # the hydraulic work to its link residual
+    assert a["engine_link_error_pct"] / 100.0 < ROUND_OFF_REL, a
+    assert a["hydraulic_link_error_pct"] / 100.0 < HYD_LINK_REL, a
+    resid_hyd_J = a["hydraulic_link_error_pct"] / 100.0 * w_hyd
+    link_J = a["valve_block_link_error_pct"] / 100.0 * max(abs(split), 1.0)
+    assert a["closure_error_pct"] / 100.0 * fuel <= resid_hyd_J * (1.0 + 1e-3) + link_J + ROUND_OFF_REL * fuel, a
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +69,7 @@ def test_energy_account_closes_on_dig_dump_for_every_shipped_strategy(system):
         run = run_cycle("dig_dump", spec, system=system)
         s, a = run.summary, run.account
         assert s["completed"], (spec, s["event"])
-        assert a["closure_error_pct"] < ACCOUNT_TOL_PCT, (spec, a)
+        _closes_to_the_hydraulic_residual(a)
         assert a["valve_block_link_error_pct"] < VALVE_BLOCK_LINK_TOL_PCT, (spec, a)
         # every section's compensator throttles a non-negative power: p_L is the highest section pressure
         assert all(a[k] >= 0.0 for k in a if k.startswith("compensator_")), (spec, a)
@@ -71,7 +88,9 @@ def test_anti_stall_through_a_cycle_run(system):
     for k in ("underspeed", "torque_limiter"):
         assert r[k]["completed"] and r[k]["stall_events"] == 0, (k, r[k])
         assert r[k]["min_speed_rpm"] > 600.0
-        assert r[k]["energy_balance_error_pct"] < ACCOUNT_TOL_PCT
+        # the coupled balance closes to the hydraulic residual, at most HYD_LINK_REL of the hydraulic work, which
+        # is less than the fuel energy (measured 3.2e-4 and 2.7e-3 %; it was held to 1 %)
+        assert r[k]["energy_balance_error_pct"] / 100.0 < HYD_LINK_REL
 
 
 def test_eco_mode_writes_its_pump_power_limit(system):

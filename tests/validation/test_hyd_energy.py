@@ -2,8 +2,9 @@
 
 The kernel accumulates energies with the trapezoidal rule over the steps of a call (docs/theory/hydraulics.md).
 Recomputing the same sums from the states and outputs recorded at every step of a transient must give the
-accumulators to rounding (1e-9 relative: a few thousand float64 terms), and the balances exact by construction
-hold to rounding too."""
+accumulators to rounding: the same per-step products summed in another order, 400 terms of one sign, n eps = 400 x
+1.1e-16 = 4.4e-14 relative at most (measured 1.3e-16 to 1.3e-15): asserted at 1e-12 (issue 20; it was 1e-9). The
+balances exact by construction hold to rounding too."""
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.hydraulics.steptest import step_scenario
 
 T_S = 0.1        # transient: the step test's +80 bar load step applied at t = 0, inputs constant after
+RESUM_REL = 1e-12   # the same sums in another order (module docstring)
 
 
 @pytest.fixture(scope="module")
@@ -40,12 +42,12 @@ def test_accumulated_energies_are_the_integrals_of_the_record(record):
     W_valve = trap((pd - pl) * A[:, K.AUX_Q_VALVE])
     W_pilot = trap((pd - p_in) * A[:, K.AUX_Q_PILOT])
     W_shaft = trap(A[:, K.AUX_TORQUE]) * w
-    assert acc[K.ACC_W_HYD] == pytest.approx(W_hyd, rel=1e-9)
-    assert acc[K.ACC_W_LOAD] == pytest.approx(W_load, rel=1e-9)
-    assert acc[K.ACC_W_VALVE] == pytest.approx(W_valve, rel=1e-9)
-    assert acc[K.ACC_W_PILOT] == pytest.approx(W_pilot, rel=1e-9)
-    assert acc[K.ACC_W_SHAFT] == pytest.approx(W_shaft, rel=1e-9)
-    assert acc[K.ACC_V_PUMP] == pytest.approx(trap(A[:, K.AUX_Q_PUMP]), rel=1e-9)
-    assert acc[K.ACC_V_VALVE] == pytest.approx(trap(A[:, K.AUX_Q_VALVE]), rel=1e-9)
+    assert acc[K.ACC_W_HYD] == pytest.approx(W_hyd, rel=RESUM_REL)
+    assert acc[K.ACC_W_LOAD] == pytest.approx(W_load, rel=RESUM_REL)
+    assert acc[K.ACC_W_VALVE] == pytest.approx(W_valve, rel=RESUM_REL)
+    assert acc[K.ACC_W_PILOT] == pytest.approx(W_pilot, rel=RESUM_REL)
+    assert acc[K.ACC_W_SHAFT] == pytest.approx(W_shaft, rel=RESUM_REL)
+    assert acc[K.ACC_V_PUMP] == pytest.approx(trap(A[:, K.AUX_Q_PUMP]), rel=RESUM_REL)
+    assert acc[K.ACC_V_VALVE] == pytest.approx(trap(A[:, K.AUX_Q_VALVE]), rel=RESUM_REL)
     # exact by construction: pump loss is shaft minus hydraulic work
     assert acc[K.ACC_W_PUMP_LOSS] == pytest.approx(acc[K.ACC_W_SHAFT] - acc[K.ACC_W_HYD], rel=1e-12)
