@@ -7,6 +7,10 @@ from mobilecosim.warmup import compile_all
 
 def test_compile_all_runs_every_part(monkeypatch, tmp_path):
     monkeypatch.setenv("MOBILECOSIM_CACHE", str(tmp_path / "maps"))
+    # its last step prunes old numba cache folders under the cache root: here an empty one, not the folders the
+    # other test processes (pytest-xdist) load kernels from (numba's own cache folder was set at its import;
+    # tests/unit/test_jit_cache.py checks the pruning)
+    monkeypatch.setenv("MOBILECOSIM_NUMBA_CACHE", str(tmp_path / "numba_root"))
     lines = []
     before = Engine.from_set().run_point(1500.0, 30.0)
     times = compile_all(report=lines.append)
