@@ -4,18 +4,21 @@ This folder is on ``sys.path`` for the tests (pytest's rootdir-relative import o
 import :mod:`cli_helpers` (the command line run in process) directly.
 """
 
-# Files that start first (pytest-xdist, --dist loadfile, addopts in pyproject.toml): the cold-compile determinism
-# test compiles every kernel in its own subprocesses with their own empty cache, so it is the one that cannot use
-# what the other worker compiles; started first it runs while the other worker fills the shared numba cache, and
-# the later tests of both workers load from it instead of compiling the same kernels at the same time.
-FIRST = ("integration/test_determinism.py",)
+# Files that start first, in this order (pytest-xdist, --dist loadfile --no-loadscope-reorder: addopts in
+# pyproject.toml). The cold-compile determinism test compiles every kernel in its own subprocesses with their own
+# empty cache, so it is the one that cannot use what the other worker compiles: started first, it runs while the
+# other worker fills the shared numba cache, and the later tests of both workers load from it instead of compiling
+# the same kernels at the same time. Then the files that take longest (measured, issue 20), so that no long file
+# is left for the end while the other worker idles.
+FIRST = ("integration/test_determinism.py", "integration/test_steady_study.py",
+         "integration/test_study_provenance.py", "unit/test_hyd_kernel.py", "integration/test_sensitivity_study.py")
 
 
 def pytest_collection_modifyitems(session, config, items):
-    """Move the files of :data:`FIRST` to the front (a stable sort: the order within and of the others is kept).
-    Every xdist worker collects and sorts alike, as the scheduler requires."""
-    def first(item) -> int:
+    """Move the files of :data:`FIRST` to the front in its order (a stable sort: the order within a file and of the
+    other files is kept). Every xdist worker collects and sorts alike, as the scheduler requires."""
+    def rank(item) -> int:
         path = item.nodeid.split("::", 1)[0]
-        return 0 if any(path.endswith(f) for f in FIRST) else 1
+        return next((i for i, f in enumerate(FIRST) if path.endswith(f)), len(FIRST))
 
-    items.sort(key=first)
+    items.sort(key=rank)
