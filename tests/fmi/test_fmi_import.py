@@ -7,8 +7,6 @@ longer period must change its destination only at its exchange ticks."""
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -19,6 +17,8 @@ from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.fmi.importer import FmuBlock
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
+
+from cli_helpers import cli
 
 SIGNALS = ["speed_rpm", "fuel_rate_g_s", "pump_torque_Nm", "p_delivery_bar", "rack_1"]
 ROUNDING = 1e-9   # same arithmetic in double precision: differences only from the order of operations
@@ -113,7 +113,9 @@ def test_scenario_with_a_whole_circuit_fmu(system, fmus, short_scenario, short_n
     assert _max_rel(short_native, ext, "speed_rpm") < 1e-3
     for v in ("fuel_rate_g_s", "pump_torque_Nm"):
         assert float(ext[v].mean() / short_native[v].mean()) == pytest.approx(1.0, abs=1e-3), v
-    assert ext.attrs["energy_balance_error_pct"] < 0.1
+    # exact by construction but for round-off: with the circuit outside, its shaft work is a sink of the account
+    # (1000 ticks: n eps = 1.1e-13 relative; it was held to 0.1 %)
+    assert ext.attrs["energy_balance_error_pct"] / 100.0 < 1e-12
     assert "p_delivery_bar" not in ext and "ext_pump_p_delivery_Pa" in ext
 
 
@@ -156,7 +158,10 @@ def test_speed_strategy_block_holds_its_output_between_exchanges(system):
         assert w == pytest.approx(ds.speed_rpm.values[k] * RPM_RAD_S, rel=1e-14)
         assert p_l == pytest.approx(ds.p_load_bar.values[k] * BAR_PA, rel=1e-14)
     assert ds.speed_rpm.values[-1] > 1900.0    # the engine followed the raised target
-    assert ds.attrs["energy_balance_error_pct"] < 0.1
+    # the account closes to its hydraulic link's residual (tests/integration/test_cosim_system.py; it was 0.1 %)
+    a = ds.attrs
+    resid_hyd_J = a["hydraulic_link_error_pct"] / 100.0 * a["energy_hydraulic_J"]
+    assert a["energy_balance_error_pct"] / 100.0 * a["energy_fuel_J"] <= resid_hyd_J * (1 + 1e-6) + 1e-6
 
 
 def test_external_torque_block_equals_the_torque_profile(system):
@@ -217,14 +222,12 @@ def test_scenario_file_with_the_c_governor_fmu_runs_from_the_cli(tmp_path, syste
                         "start": {"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"},
                         "parameters": {"kp_1_per_rad_s": g.kp_1_per_rad_s, "ki_1_per_rad": g.ki_1_per_rad}}]}
     (tmp_path / "sc.yaml").write_text(yaml.safe_dump(sc))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(tmp_path / "sc.yaml"), "--out",
-                        str(tmp_path / "out"), "--json"], capture_output=True, text=True, timeout=600)
+    r = cli("simulate", str(tmp_path / "sc.yaml"), "--out", str(tmp_path / "out"), "--json")
     assert r.returncode == 0, r.stderr[-2000:]
     ds = xr.open_dataset(tmp_path / "out" / "run.nc")
     np.testing.assert_array_equal(ds["ext_ecu_rack_1"].values, ds.rack_1.values)
     sc["external"][0]["fmu"] = "nothere.fmu"
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(sc))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(tmp_path / "bad.yaml"), "--out",
-                        str(tmp_path / "out2")], capture_output=True, text=True, timeout=600)
+    r = cli("simulate", str(tmp_path / "bad.yaml"), "--out", str(tmp_path / "out2"))
     assert r.returncode == 2 and "nothere.fmu does not exist" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "out2" / "run.nc").exists()

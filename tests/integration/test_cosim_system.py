@@ -1,8 +1,6 @@
 """The coupled engine-pump system: energy bookkeeping, determinism, governor specs, CLI, failures."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,6 +10,8 @@ from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.studies.governor_tests import (SPEC_MAX_OVERSHOOT_PCT, SPEC_MAX_RECOVERY_TIME_S,
                                                 SPEC_MAX_STEADY_STATE_ERROR_PCT, check_governor)
+
+from cli_helpers import cli
 
 STEP = {"name": "t", "duration_s": 3.0, "target_speed_rpm": 1800,
         "flow_demand_l_min": [[0, 40], [1, 40], [1, 110]], "load_pressure_bar": [[0, 120], [2, 120], [2, 60]]}
@@ -31,9 +31,10 @@ def step_run(system):
 # updated with the same flux values (fuel = wall + exhaust + manifold heat + gas content change + indicated work);
 # the master's shaft update changes the kinetic energy by exactly the work of the tick, J/2 (w1^2 - w0^2) =
 # (Te - Tp - Text) w0 h; the master's pump work and the circuit's shaft work sum the same torques at the same
-# held speed. What is left is the round-off of summing some 1500 ticks of float64 terms (n eps ~ 1e-13 relative
-# at most; measured 4e-15, 2e-15 and 8e-15 relative on this run): asserted at 1e-9 relative.
-EXACT_REL = 1e-9
+# held speed. What is left is the round-off of summing some 1500 ticks of float64 terms (n eps = 1500 x 1.1e-16 =
+# 1.7e-13 relative for terms of one sign; measured 4e-15, 2e-15 and 8e-15 relative on this run): asserted at
+# 1e-12 relative, the order of that bound (it was 1e-9, five orders above what was measured; issue 20).
+EXACT_REL = 1e-12
 # The hydraulic link of energy_balance is not exact by construction: the circuit's works are trapezoidal sums over
 # its sub-steps (second order in the step, like the default method), while the elastic energy of the delivery
 # volume is taken from its pressures at the run's two ends; the delivery node also exchanges the volume swept by the
@@ -132,8 +133,7 @@ def test_simulate_cli_stall_writes_results_and_exits_3(tmp_path):
     sc = tmp_path / "overload.yaml"
     sc.write_text(json.dumps(OVERLOAD))
     out = tmp_path / "out"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(sc), "--out", str(out), "--json"],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("simulate", str(sc), "--out", str(out), "--json")
     assert r.returncode == 3, r.stderr
     summ = json.loads(r.stdout)
     assert summ["completed"] is False and summ["event"]["kind"] == "stall"
@@ -148,8 +148,7 @@ def test_simulate_cli_writes_results(tmp_path):
     sc = tmp_path / "s.yaml"
     sc.write_text(json.dumps({**STEP, "duration_s": 0.5}))
     out = tmp_path / "out"
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(sc), "--out", str(out), "--json"],
-                       capture_output=True, text=True, timeout=300)
+    r = cli("simulate", str(sc), "--out", str(out), "--json")
     assert r.returncode == 0, r.stderr
     summ = json.loads(r.stdout)
     assert summ["duration_s"] == pytest.approx(0.5) and summ["fuel_g"] > 0
@@ -172,8 +171,7 @@ def test_simulate_cli_writes_results(tmp_path):
 def test_simulate_cli_rejects_bad_scenarios(tmp_path, bad, message):
     sc = tmp_path / "bad.yaml"
     sc.write_text(json.dumps(bad))
-    r = subprocess.run([sys.executable, "-m", "mobilecosim.cli", "simulate", str(sc), "--out", str(tmp_path / "o")],
-                       capture_output=True, text=True, timeout=120)
+    r = cli("simulate", str(sc), "--out", str(tmp_path / "o"))
     assert r.returncode == 2, r.stderr
     assert message in r.stderr and "Traceback" not in r.stderr
 
