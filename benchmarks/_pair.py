@@ -18,11 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-START_LEAD_S = 150.0        # time for every process to import and load (or compile) its kernels before the start
+START_LEAD_S = 150.0  # time for every process to import and load (or compile) its kernels before the start
 
 
-def run_pair(trees: list[Path], child_src: str, child_args: list[str], seconds: float, cpu: int,
-             unit: str) -> tuple[dict, dict]:
+def run_pair(
+    trees: list[Path], child_src: str, child_args: list[str], seconds: float, cpu: int, unit: str
+) -> tuple[dict, dict]:
     """Run ``child_src`` once per tree concurrently on core ``cpu``; returns (rows, docs): per tree the median,
     10th percentile and minimum of the child's ``ns`` windows [ns per ``unit``] and the tree's commit, and the
     child's whole JSON. Trees are keyed by their folder's name (a label; the path is not recorded)."""
@@ -35,9 +36,15 @@ def run_pair(trees: list[Path], child_src: str, child_args: list[str], seconds: 
     procs = {}
     for t, label in zip(trees, labels):
         env = {**os.environ, "PYTHONPATH": str(t.resolve() / "src")}
-        procs[label] = (commit_of(t), subprocess.Popen(
-            ["taskset", "-c", str(cpu), sys.executable, "-c", child_src, str(start), str(seconds), *child_args],
-            env=env, stdout=subprocess.PIPE, text=True))
+        procs[label] = (
+            commit_of(t),
+            subprocess.Popen(
+                ["taskset", "-c", str(cpu), sys.executable, "-c", child_src, str(start), str(seconds), *child_args],
+                env=env,
+                stdout=subprocess.PIPE,
+                text=True,
+            ),
+        )
     rows, docs = {}, {}
     for t, (commit, pr) in procs.items():
         out, _ = pr.communicate()
@@ -47,10 +54,17 @@ def run_pair(trees: list[Path], child_src: str, child_args: list[str], seconds: 
             continue
         ns = np.array(d["ns"])
         docs[t] = d
-        rows[t] = {"commit": commit, "windows": len(ns), "median_ns": float(np.median(ns)), "p10_ns": float(np.percentile(ns, 10)),
-                   "min_ns": float(ns.min())}
-        print(f"{t}: ns per {unit} median {rows[t]['median_ns']:.1f}  p10 {rows[t]['p10_ns']:.1f}  "
-              f"min {rows[t]['min_ns']:.1f}  ({len(ns)} windows)")
+        rows[t] = {
+            "commit": commit,
+            "windows": len(ns),
+            "median_ns": float(np.median(ns)),
+            "p10_ns": float(np.percentile(ns, 10)),
+            "min_ns": float(ns.min()),
+        }
+        print(
+            f"{t}: ns per {unit} median {rows[t]['median_ns']:.1f}  p10 {rows[t]['p10_ns']:.1f}  "
+            f"min {rows[t]['min_ns']:.1f}  ({len(ns)} windows)"
+        )
     return rows, docs
 
 

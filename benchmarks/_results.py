@@ -14,6 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def commit_of(tree: Path = ROOT) -> str:
     """The commit checked out in git tree ``tree`` (12 hex digits; ``+dirty`` when tracked files differ from it),
     or ``unknown`` outside a git tree. Result documents record this, never the tree's folder."""
+
     def git(*args):
         return subprocess.run(["git", "-C", str(tree), *args], capture_output=True, text=True)
 

@@ -22,8 +22,8 @@ from _pair import pair_args, run_pair  # noqa: E402  (benchmarks/_pair.py, besid
 from _results import write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
 
 OUT = Path(__file__).with_name("results") / "circuit_pair.json"
-OUTER_STEP_S = 2e-3         # the master's macro step (one circuit_advance call)
-WINDOW_S = 0.05             # simulated time per timed window (25 calls): the start of the load-step transient
+OUTER_STEP_S = 2e-3  # the master's macro step (one circuit_advance call)
+WINDOW_S = 0.05  # simulated time per timed window (25 calls): the start of the load-step transient
 
 CHILD = r"""
 import json, sys, time
@@ -72,9 +72,16 @@ def main() -> dict:
     rows, docs = run_pair(a.trees, CHILD, [str(OUTER_STEP_S), str(WINDOW_S)], a.seconds, a.cpu, "circuit step")
     same = len({json.dumps((d["x"], d["acc"])) for d in docs.values()}) <= 1
     print(f"final state and accumulators of the last window bit-identical across trees: {same}")
-    doc = {"benchmark": "circuit kernel, trees concurrently on one core, thread CPU time per window",
-           "outer_step_s": OUTER_STEP_S, "window_s": WINDOW_S, "seconds": a.seconds, "cpu": a.cpu,
-           "load_average": os.getloadavg(), "bit_identical": same, "trees": rows}
+    doc = {
+        "benchmark": "circuit kernel, trees concurrently on one core, thread CPU time per window",
+        "outer_step_s": OUTER_STEP_S,
+        "window_s": WINDOW_S,
+        "seconds": a.seconds,
+        "cpu": a.cpu,
+        "load_average": os.getloadavg(),
+        "bit_identical": same,
+        "trees": rows,
+    }
     print(f"load average {os.getloadavg()[0]:.2f}")
     write_json(doc, OUT)
     return doc

@@ -56,18 +56,33 @@ def main() -> dict:
         clone = d / "clone"
         subprocess.run(["git", "clone", "-q", a.tree, str(clone)], check=True)
         subprocess.run(["git", "-C", str(clone), "checkout", "-q", a.rev], check=True)
-        rev = subprocess.run(["git", "-C", str(clone), "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True).stdout.strip()
-        env = {**os.environ, "PYTHONPATH": str(clone / "src"), "NUMBA_CACHE_DIR": str(d / "numba"),
-               "MOBILECOSIM_NUMBA_CACHE": str(d / "numba"), "MOBILECOSIM_CACHE": str(d / "mcache")}
+        rev = subprocess.run(
+            ["git", "-C", str(clone), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+        ).stdout.strip()
+        env = {
+            **os.environ,
+            "PYTHONPATH": str(clone / "src"),
+            "NUMBA_CACHE_DIR": str(d / "numba"),
+            "MOBILECOSIM_NUMBA_CACHE": str(d / "numba"),
+            "MOBILECOSIM_CACHE": str(d / "mcache"),
+        }
         env.pop("PYTHONDONTWRITEBYTECODE", None)
-        has_compile = "compile" in subprocess.run([sys.executable, "-m", "mobilecosim.cli", "--help"], cwd=clone,
-                                                  env=env, capture_output=True, text=True).stdout
+        has_compile = (
+            "compile"
+            in subprocess.run(
+                [sys.executable, "-m", "mobilecosim.cli", "--help"], cwd=clone, env=env, capture_output=True, text=True
+            ).stdout
+        )
         compile_s = None
         if has_compile:
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "mobilecosim.cli", "compile"], cwd=clone, env=env, check=True,
-                           capture_output=True)
+            subprocess.run(
+                [sys.executable, "-m", "mobilecosim.cli", "compile"],
+                cwd=clone,
+                env=env,
+                check=True,
+                capture_output=True,
+            )
             compile_s = time.perf_counter() - t0
         rows = {}
         for name, args in cmds.items():
@@ -75,9 +90,14 @@ def main() -> dict:
             warm = _run(clone, env, args, d / "w")
             rows[name] = {"cold_s": cold, "warm_s": warm, "cold_over_warm": cold / warm}
             print(f"{name:22s} cold {cold:7.2f} s  warm {warm:7.2f} s  ratio {cold / warm:5.2f}", flush=True)
-    doc = {"benchmark": "cold start vs warm, fresh clone (issue 12)", "rev": rev,
-           "compile_step_s": compile_s, "load_average_1min": os.getloadavg()[0], "commands": rows,
-           "goals": {"first command": "<= 1.5x warm", "first study": "<= 1.2x warm"}}
+    doc = {
+        "benchmark": "cold start vs warm, fresh clone (issue 12)",
+        "rev": rev,
+        "compile_step_s": compile_s,
+        "load_average_1min": os.getloadavg()[0],
+        "commands": rows,
+        "goals": {"first command": "<= 1.5x warm", "first study": "<= 1.2x warm"},
+    }
     if compile_s is not None:
         print(f"compile step (README set-up): {compile_s:.1f} s")
     print(f"load average {os.getloadavg()[0]:.2f}")

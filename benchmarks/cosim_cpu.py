@@ -20,15 +20,15 @@ import os
 import time
 from pathlib import Path
 
-from cosim import SCEN  # noqa: E402  (benchmarks/cosim.py, beside this script: the same scenario)
 from _results import write_json  # noqa: E402
+from cosim import SCEN  # noqa: E402  (benchmarks/cosim.py, beside this script: the same scenario)
 
 from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.cosim.system import CoupledSystem
 
 OUT = Path(__file__).with_name("results") / "cosim_cpu.json"
-LONG_S = 10.0       # simulated seconds of the long run (as cosim.py)
-SHORT_S = 1.0       # ... of the short run whose cost (start-up + 1 s) is subtracted
+LONG_S = 10.0  # simulated seconds of the long run (as cosim.py)
+SHORT_S = 1.0  # ... of the short run whose cost (start-up + 1 s) is subtracted
 
 
 def _cpu(system: CoupledSystem, duration_s: float) -> float:
@@ -45,18 +45,27 @@ def main() -> dict:
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
     system = CoupledSystem.default()
-    system.simulate(Scenario.from_dict({**SCEN, "duration_s": 0.01}))   # compile / load the cache
+    system.simulate(Scenario.from_dict({**SCEN, "duration_s": 0.01}))  # compile / load the cache
     ratios = []
     for _ in range(a.rounds):
         long_cpu = _cpu(system, LONG_S)
         short_cpu = _cpu(system, SHORT_S)
         ratios.append((long_cpu - short_cpu) / (LONG_S - SHORT_S))
     best = min(ratios)
-    doc = {"benchmark": "coupled engine + LS pump co-simulation, thread CPU time per simulated second, one core",
-           "scenario": SCEN, "rounds": a.rounds, "realtime_ratio_cpu": best, "realtime_ratio_cpu_all": ratios,
-           "goal_realtime_ratio": 0.01, "load_average": os.getloadavg()}
-    print(f"coupled loop, thread CPU time: realtime_ratio = {best:.4f} (min of {a.rounds}; all "
-          + ", ".join(f"{r:.4f}" for r in ratios) + f"); load average {os.getloadavg()[0]:.2f}")
+    doc = {
+        "benchmark": "coupled engine + LS pump co-simulation, thread CPU time per simulated second, one core",
+        "scenario": SCEN,
+        "rounds": a.rounds,
+        "realtime_ratio_cpu": best,
+        "realtime_ratio_cpu_all": ratios,
+        "goal_realtime_ratio": 0.01,
+        "load_average": os.getloadavg(),
+    }
+    print(
+        f"coupled loop, thread CPU time: realtime_ratio = {best:.4f} (min of {a.rounds}; all "
+        + ", ".join(f"{r:.4f}" for r in ratios)
+        + f"); load average {os.getloadavg()[0]:.2f}"
+    )
     write_json(doc, OUT)
     return doc
 

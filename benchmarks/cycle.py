@@ -84,15 +84,22 @@ def one_core() -> dict:
         r = run_cycle(cyc, "constant:2200", system=system)
         walls.append(time.perf_counter() - t)
         loops.append(r.summary["wall_s"])
-    return {"cycle": cyc.name, "physical_s": r.summary["run_time_s"], "strategy": r.summary["strategy"],
-            "first_run_s_with_compile": first_s, "run_cycle_s": walls, "median_run_cycle_s": statistics.median(walls),
-            "median_loop_s": statistics.median(loops),
-            # the steady start (circuit and engine steady solve, one engine cycle for the start phase) and the
-            # post-processing (derived signals, energy account, traces): in the run_cycle figure, outside the loop
-            "median_outside_loop_s": statistics.median(w - lp for w, lp in zip(walls, loops)),
-            "median_realtime_ratio": statistics.median(walls) / r.summary["run_time_s"],
-            "target_s": TARGET_ONE_CORE_S, "energy_balance_error_pct": first.summary["energy_balance_error_pct"],
-            "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None}
+    return {
+        "cycle": cyc.name,
+        "physical_s": r.summary["run_time_s"],
+        "strategy": r.summary["strategy"],
+        "first_run_s_with_compile": first_s,
+        "run_cycle_s": walls,
+        "median_run_cycle_s": statistics.median(walls),
+        "median_loop_s": statistics.median(loops),
+        # the steady start (circuit and engine steady solve, one engine cycle for the start phase) and the
+        # post-processing (derived signals, energy account, traces): in the run_cycle figure, outside the loop
+        "median_outside_loop_s": statistics.median(w - lp for w, lp in zip(walls, loops)),
+        "median_realtime_ratio": statistics.median(walls) / r.summary["run_time_s"],
+        "target_s": TARGET_ONE_CORE_S,
+        "energy_balance_error_pct": first.summary["energy_balance_error_pct"],
+        "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+    }
 
 
 def study(cold: bool) -> dict:
@@ -105,8 +112,9 @@ def study(cold: bool) -> dict:
     # the study runs on two workers: it must not inherit this process's one-core affinity
     pre = ["taskset", "-c", "0,1"] if sys.platform.startswith("linux") else []
     t = time.perf_counter()
-    p = subprocess.run([*pre, sys.executable, "-c", STUDY_SCRIPT, ",".join(CYCLES)], capture_output=True, text=True,
-                       env=env)
+    p = subprocess.run(
+        [*pre, sys.executable, "-c", STUDY_SCRIPT, ",".join(CYCLES)], capture_output=True, text=True, env=env
+    )
     wall = time.perf_counter() - t
     if p.returncode != 0:
         raise RuntimeError(p.stderr[-2000:])
@@ -124,23 +132,30 @@ def main() -> dict:
     res["load_average_at_start"] = load
     res["one_core"] = one_core()
     oc = res["one_core"]
-    print(f"20 s cycle on one core: median {oc['median_run_cycle_s']:.3f} s per run_cycle (loop {oc['median_loop_s']:.3f} s, "
-          f"start and post-processing {oc['median_outside_loop_s']:.3f} s) "
-          f"for {oc['physical_s']:.2f} s physical; target < {TARGET_ONE_CORE_S} s; first run with compile "
-          f"{oc['first_run_s_with_compile']:.1f} s")
+    print(
+        f"20 s cycle on one core: median {oc['median_run_cycle_s']:.3f} s per run_cycle "
+        f"(loop {oc['median_loop_s']:.3f} s, "
+        f"start and post-processing {oc['median_outside_loop_s']:.3f} s) "
+        f"for {oc['physical_s']:.2f} s physical; target < {TARGET_ONE_CORE_S} s; first run with compile "
+        f"{oc['first_run_s_with_compile']:.1f} s"
+    )
     if not skip_study:
-        study(cold=False)      # fills the caches (numba, fuel table) so that the next run is warm
+        study(cold=False)  # fills the caches (numba, fuel table) so that the next run is warm
         res["study_warm"] = study(cold=False)
         res["study_cold"] = study(cold=True)
         for k in ("study_warm", "study_cold"):
-            print(f"5 strategies x 3 cycles on 2 workers, {k[6:]}: {res[k]['process_wall_s']:.1f} s "
-                  f"(target < {TARGET_STUDY_S} s warm)")
+            print(
+                f"5 strategies x 3 cycles on 2 workers, {k[6:]}: {res[k]['process_wall_s']:.1f} s "
+                f"(target < {TARGET_STUDY_S} s warm)"
+            )
         for c, d in res["study_warm"]["cycles"].items():
             for r in d["runs"]:
-                print(f"  {c:12s} {r['strategy'][:44]:44s} fuel {r['fuel_g_per_cycle']:7.2f} g/cycle "
-                      f"({r['fuel_vs_reference_pct']:+5.1f} %), cycle {r['cycle_time_s']:6.2f} s "
-                      f"({r['cycle_time_vs_reference_pct']:+5.1f} %), {r['fuel_g_per_h']:6.0f} g/h, "
-                      f"balance {r['account_closure_error_pct']:.3f} %")
+                print(
+                    f"  {c:12s} {r['strategy'][:44]:44s} fuel {r['fuel_g_per_cycle']:7.2f} g/cycle "
+                    f"({r['fuel_vs_reference_pct']:+5.1f} %), cycle {r['cycle_time_s']:6.2f} s "
+                    f"({r['cycle_time_vs_reference_pct']:+5.1f} %), {r['fuel_g_per_h']:6.0f} g/h, "
+                    f"balance {r['account_closure_error_pct']:.3f} %"
+                )
     res["load_average_at_end"] = os.getloadavg() if hasattr(os, "getloadavg") else None
     print(f"load average at start {load}, at end {res['load_average_at_end']}")
     write_json(res, OUT)

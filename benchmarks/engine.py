@@ -40,7 +40,7 @@ def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=3.0, outer_step_s=2e-3, 
     st = eng.initial_state()
     acc = np.zeros(K.N_ACC)
     n = int(round(physical_s / outer_step_s))
-    n_warm = int(round(2.0 / outer_step_s))                                         # compile + 2 s warm-up
+    n_warm = int(round(2.0 / outer_step_s))  # compile + 2 s warm-up
     _loop(st, p, tables, omega, n_warm, outer_step_s, math.radians(ca_step_deg), acc)
     walls = []
     torque = 0.0
@@ -49,15 +49,21 @@ def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=3.0, outer_step_s=2e-3, 
         t0 = time.perf_counter()
         torque = _loop(st, p, tables, omega, n, outer_step_s, math.radians(ca_step_deg), acc)
         walls.append(time.perf_counter() - t0)
-    best = min(walls)              # the machine is shared: the fastest repeat is the least disturbed one
+    best = min(walls)  # the machine is shared: the fastest repeat is the least disturbed one
     median = float(np.median(walls))
     steps = acc[K.A_NSTEPS]
     cyl_deg = eng.n_cylinders * math.degrees(omega * physical_s)
     return {
-        "speed_rpm": speed_rpm, "ca_step_deg": ca_step_deg, "outer_step_s": outer_step_s,
-        "physical_s": physical_s, "wall_s": best, "real_time_factor": physical_s / best,
-        "real_time_factor_median": physical_s / median, "repeats": repeats,
-        "ns_per_cylinder_degree": best / cyl_deg * 1e9, "inner_steps": int(steps),
+        "speed_rpm": speed_rpm,
+        "ca_step_deg": ca_step_deg,
+        "outer_step_s": outer_step_s,
+        "physical_s": physical_s,
+        "wall_s": best,
+        "real_time_factor": physical_s / best,
+        "real_time_factor_median": physical_s / median,
+        "repeats": repeats,
+        "ns_per_cylinder_degree": best / cyl_deg * 1e9,
+        "inner_steps": int(steps),
         "mean_torque_Nm": torque,
     }
 
@@ -65,13 +71,19 @@ def bench(speed_rpm=2200.0, ca_step_deg=1.0, physical_s=3.0, outer_step_s=2e-3, 
 def main():
     rows = [bench(), bench(ca_step_deg=0.5, physical_s=1.2), bench(speed_rpm=1000.0)]
     for r in rows:
-        print(f"{r['speed_rpm']:6.0f} r/min  {r['ca_step_deg']:4.2f} deg CA: "
-              f"real-time factor {r['real_time_factor']:7.1f}"
-              f" (median {r['real_time_factor_median']:6.1f})"
-              f"  ({r['ns_per_cylinder_degree']:6.1f} ns per cylinder-degree, torque {r['mean_torque_Nm']:.2f} N m)")
-    doc = {"benchmark": "engine kernel, full load, compiled 2 ms outer loop, one core",
-           "cpu": platform.processor() or platform.machine(), "affinity": sorted(os.sched_getaffinity(0)),
-           "results": rows, "goal_real_time_factor_2200rpm_1deg": 100.0}
+        print(
+            f"{r['speed_rpm']:6.0f} r/min  {r['ca_step_deg']:4.2f} deg CA: "
+            f"real-time factor {r['real_time_factor']:7.1f}"
+            f" (median {r['real_time_factor_median']:6.1f})"
+            f"  ({r['ns_per_cylinder_degree']:6.1f} ns per cylinder-degree, torque {r['mean_torque_Nm']:.2f} N m)"
+        )
+    doc = {
+        "benchmark": "engine kernel, full load, compiled 2 ms outer loop, one core",
+        "cpu": platform.processor() or platform.machine(),
+        "affinity": sorted(os.sched_getaffinity(0)),
+        "results": rows,
+        "goal_real_time_factor_2200rpm_1deg": 100.0,
+    }
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(doc, indent=2))
     print(f"written {OUT}")

@@ -20,10 +20,10 @@ from _pair import pair_args, run_pair  # noqa: E402  (benchmarks/_pair.py, besid
 from _results import write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
 
 OUT = Path(__file__).with_name("results") / "engine_pair.json"
-SPEED_RPM = 2000.0          # the cosim benchmark's speed
-FUEL_FRACTION = 0.8         # of full-load fuel (part load as in the coupled benchmark)
-CALLS_PER_WINDOW = 30       # 60 ms simulated per window
-OUTER_STEP_S = 2e-3         # the master's macro step
+SPEED_RPM = 2000.0  # the cosim benchmark's speed
+FUEL_FRACTION = 0.8  # of full-load fuel (part load as in the coupled benchmark)
+CALLS_PER_WINDOW = 30  # 60 ms simulated per window
+OUTER_STEP_S = 2e-3  # the master's macro step
 
 CHILD = r"""
 import json, math, sys, time
@@ -63,11 +63,23 @@ print(json.dumps({"late": len(v) == 0, "ns": v}))
 
 def main() -> dict:
     a = pair_args()
-    rows, _ = run_pair(a.trees, CHILD, [str(SPEED_RPM), str(FUEL_FRACTION), str(CALLS_PER_WINDOW), str(OUTER_STEP_S)],
-                       a.seconds, a.cpu, "cylinder-degree")
-    doc = {"benchmark": "engine kernel, trees concurrently on one core, thread CPU time per window",
-           "speed_rpm": SPEED_RPM, "fuel_fraction": FUEL_FRACTION, "seconds": a.seconds, "cpu": a.cpu,
-           "load_average": os.getloadavg(), "trees": rows}
+    rows, _ = run_pair(
+        a.trees,
+        CHILD,
+        [str(SPEED_RPM), str(FUEL_FRACTION), str(CALLS_PER_WINDOW), str(OUTER_STEP_S)],
+        a.seconds,
+        a.cpu,
+        "cylinder-degree",
+    )
+    doc = {
+        "benchmark": "engine kernel, trees concurrently on one core, thread CPU time per window",
+        "speed_rpm": SPEED_RPM,
+        "fuel_fraction": FUEL_FRACTION,
+        "seconds": a.seconds,
+        "cpu": a.cpu,
+        "load_average": os.getloadavg(),
+        "trees": rows,
+    }
     print(f"load average {os.getloadavg()[0]:.2f}")
     write_json(doc, OUT)
     return doc

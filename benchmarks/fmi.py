@@ -36,13 +36,17 @@ def main() -> dict:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
     system = CoupledSystem.default()
     sc = Scenario.from_yaml(ROOT / "scenarios" / "load_step.yaml")
-    res: dict = {"benchmark": "FMI: libcosim four-FMU co-simulation and FMPy single FMUs vs the native master",
-                 "scenario": "scenarios/load_step.yaml", "duration_s": sc.duration_s, "h_s": system.h,
-                 "cpu": platform.processor() or platform.machine(),
-                 "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None}
+    res: dict = {
+        "benchmark": "FMI: libcosim four-FMU co-simulation and FMPy single FMUs vs the native master",
+        "scenario": "scenarios/load_step.yaml",
+        "duration_s": sc.duration_s,
+        "h_s": system.h,
+        "cpu": platform.processor() or platform.machine(),
+        "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+    }
     nat_walls, ds = [], None
     for _ in range(REPEATS):
-        ds = system.simulate(sc)                       # the first one also compiles the loop (not in wall_s)
+        ds = system.simulate(sc)  # the first one also compiles the loop (not in wall_s)
         nat_walls.append(float(ds.attrs["wall_s"]))
     fig_nat = X.native_figures(ds)
     with tempfile.TemporaryDirectory() as td:
@@ -59,38 +63,51 @@ def main() -> dict:
             lc_walls.append(r["wall_s"] * sc.duration_s / r["timed_s"])
         singles = [X.fmpy_single(k, fmus[k], ds, system) for k in ("engine", "circuit", "governor")]
     sim = sc.duration_s
-    res.update({
-        "native": fig_nat, "libcosim": fig_lc, "libcosim_vs_native": X.compare(fig_nat, fig_lc),
-        "libcosim_coupling_power_error_pct": X.coupling_power_error_pct(run),
-        "libcosim_work_coupling": fig_lw, "libcosim_work_coupling_vs_native": X.compare(fig_nat, fig_lw),
-        "one_injection_fuel_pct": 100.0 / (fig_nat["mean_speed_rpm"] / 120.0 * 4 * sim),
-        "fmpy_single_fmu_vs_native": singles,
-        "realtime_ratio_native_median": statistics.median(nat_walls) / sim,
-        "realtime_ratio_native_min_max": [min(nat_walls) / sim, max(nat_walls) / sim],
-        "realtime_ratio_libcosim_median": statistics.median(lc_walls) / sim,
-        "realtime_ratio_libcosim_min_max": [min(lc_walls) / sim, max(lc_walls) / sim],
-        "repeats": REPEATS,
-    })
+    res.update(
+        {
+            "native": fig_nat,
+            "libcosim": fig_lc,
+            "libcosim_vs_native": X.compare(fig_nat, fig_lc),
+            "libcosim_coupling_power_error_pct": X.coupling_power_error_pct(run),
+            "libcosim_work_coupling": fig_lw,
+            "libcosim_work_coupling_vs_native": X.compare(fig_nat, fig_lw),
+            "one_injection_fuel_pct": 100.0 / (fig_nat["mean_speed_rpm"] / 120.0 * 4 * sim),
+            "fmpy_single_fmu_vs_native": singles,
+            "realtime_ratio_native_median": statistics.median(nat_walls) / sim,
+            "realtime_ratio_native_min_max": [min(nat_walls) / sim, max(nat_walls) / sim],
+            "realtime_ratio_libcosim_median": statistics.median(lc_walls) / sim,
+            "realtime_ratio_libcosim_min_max": [min(lc_walls) / sim, max(lc_walls) / sim],
+            "repeats": REPEATS,
+        }
+    )
     res["libcosim_over_native"] = res["realtime_ratio_libcosim_median"] / res["realtime_ratio_native_median"]
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text(json.dumps(res, indent=2))
     print(f"load_step, {sim:g} s at h = {system.h * 1e3:g} ms")
     print(f"{'figure':24s} {'native':>12s} {'libcosim':>12s} {'diff %':>9s} {'work-coupled':>13s} {'diff %':>9s}")
     for k in fig_nat:
-        print(f"{k:24s} {fig_nat[k]:12.5g} {fig_lc[k]:12.5g} {res['libcosim_vs_native'][k + '_diff_pct']:9.4f} "
-              f"{fig_lw[k]:13.5g} {res['libcosim_work_coupling_vs_native'][k + '_diff_pct']:9.4f}")
-    print(f"(one injection = {res['one_injection_fuel_pct']:.3f} % of the run's fuel; torque coupling under the "
-          f"one-step exchange lag gives the shaft {res['libcosim_coupling_power_error_pct']:.3f} % more work than the "
-          f"engine delivered)")
+        print(
+            f"{k:24s} {fig_nat[k]:12.5g} {fig_lc[k]:12.5g} {res['libcosim_vs_native'][k + '_diff_pct']:9.4f} "
+            f"{fig_lw[k]:13.5g} {res['libcosim_work_coupling_vs_native'][k + '_diff_pct']:9.4f}"
+        )
+    print(
+        f"(one injection = {res['one_injection_fuel_pct']:.3f} % of the run's fuel; torque coupling under the "
+        f"one-step exchange lag gives the shaft {res['libcosim_coupling_power_error_pct']:.3f} % more work than the "
+        f"engine delivered)"
+    )
     for s in singles:
-        print(f"FMPy, {s['kind']:8s} FMU vs native: largest difference of {s['output']} = {s['max_abs_diff']:.3g} "
-              f"({s['max_diff_pct_of_range']:.2g} % of its range)")
-    print(f"real-time ratio, one core, median of {REPEATS} (min-max): native "
-          f"{res['realtime_ratio_native_median']:.4f} ({res['realtime_ratio_native_min_max'][0]:.4f}-"
-          f"{res['realtime_ratio_native_min_max'][1]:.4f}), libcosim 4 FMUs "
-          f"{res['realtime_ratio_libcosim_median']:.3f} "
-          f"({res['realtime_ratio_libcosim_min_max'][0]:.3f}-{res['realtime_ratio_libcosim_min_max'][1]:.3f}); "
-          f"libcosim / native = {res['libcosim_over_native']:.0f}")
+        print(
+            f"FMPy, {s['kind']:8s} FMU vs native: largest difference of {s['output']} = {s['max_abs_diff']:.3g} "
+            f"({s['max_diff_pct_of_range']:.2g} % of its range)"
+        )
+    print(
+        f"real-time ratio, one core, median of {REPEATS} (min-max): native "
+        f"{res['realtime_ratio_native_median']:.4f} ({res['realtime_ratio_native_min_max'][0]:.4f}-"
+        f"{res['realtime_ratio_native_min_max'][1]:.4f}), libcosim 4 FMUs "
+        f"{res['realtime_ratio_libcosim_median']:.3f} "
+        f"({res['realtime_ratio_libcosim_min_max'][0]:.3f}-{res['realtime_ratio_libcosim_min_max'][1]:.3f}); "
+        f"libcosim / native = {res['libcosim_over_native']:.0f}"
+    )
     print(f"written {OUT}")
     return res
 

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 OUT = Path(__file__).with_name("results") / "fmi_cycles.json"
-SIM_S = 0.02          # physical time per cycle [s] (10 outer steps)
+SIM_S = 0.02  # physical time per cycle [s] (10 outer steps)
 REPORT = 100
 
 
@@ -50,8 +50,12 @@ def main(n_cycles: int = 1000) -> dict:
         readings, torques = [], []
         t0 = time.perf_counter()
         for i in range(n_cycles):
-            fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
-                            instanceName=f"engine{i}")
+            fmu = FMU2Slave(
+                guid=md.guid,
+                unzipDirectory=unzip,
+                modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName=f"engine{i}",
+            )
             fmu.instantiate()
             fmu.setupExperiment(startTime=0.0)
             fmu.enterInitializationMode()
@@ -72,21 +76,35 @@ def main(n_cycles: int = 1000) -> dict:
     cyc = np.array([r[0] for r in readings[1:]], dtype=float)
     fit = lambda col: float(np.polyfit(cyc, [r[col] for r in readings[1:]], 1)[0]) if cyc.size >= 2 else 0.0  # noqa
     slope, slope_trim = fit(1), fit(2)
-    res = {"benchmark": "engine FMU instantiate/simulate/free cycles in one process (FMPy)", "cycles": n_cycles,
-           "sim_s_per_cycle": SIM_S, "wall_s": wall, "wall_per_cycle_s": wall / n_cycles,
-           "rss_kB_after_first": readings[0][1], "rss_kB_after_last": readings[-1][1],
-           "rss_trimmed_kB_after_first": readings[0][2], "rss_trimmed_kB_after_last": readings[-1][2],
-           "rss_readings_kB_cycle_raw_trimmed": readings, "rss_growth_kB_per_cycle": slope,
-           "rss_trimmed_growth_kB_per_cycle": slope_trim,
-           "identical_results": len(set(torques)) == 1}
+    res = {
+        "benchmark": "engine FMU instantiate/simulate/free cycles in one process (FMPy)",
+        "cycles": n_cycles,
+        "sim_s_per_cycle": SIM_S,
+        "wall_s": wall,
+        "wall_per_cycle_s": wall / n_cycles,
+        "rss_kB_after_first": readings[0][1],
+        "rss_kB_after_last": readings[-1][1],
+        "rss_trimmed_kB_after_first": readings[0][2],
+        "rss_trimmed_kB_after_last": readings[-1][2],
+        "rss_readings_kB_cycle_raw_trimmed": readings,
+        "rss_growth_kB_per_cycle": slope,
+        "rss_trimmed_growth_kB_per_cycle": slope_trim,
+        "identical_results": len(set(torques)) == 1,
+    }
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text(json.dumps(res, indent=2))
-    print(f"{n_cycles} cycles in {wall:.1f} s ({wall / n_cycles * 1e3:.0f} ms per cycle), all results identical: "
-          f"{res['identical_results']}")
-    print(f"resident memory after cycle 1: {readings[0][1] / 1024:.1f} MiB, after cycle {n_cycles}: "
-          f"{readings[-1][1] / 1024:.1f} MiB, growth {slope:.2f} kB per cycle (fit over cycles {REPORT}..{n_cycles})")
-    print(f"after malloc_trim: {readings[0][2] / 1024:.1f} MiB -> {readings[-1][2] / 1024:.1f} MiB, growth "
-          f"{slope_trim:.2f} kB per cycle")
+    print(
+        f"{n_cycles} cycles in {wall:.1f} s ({wall / n_cycles * 1e3:.0f} ms per cycle), all results identical: "
+        f"{res['identical_results']}"
+    )
+    print(
+        f"resident memory after cycle 1: {readings[0][1] / 1024:.1f} MiB, after cycle {n_cycles}: "
+        f"{readings[-1][1] / 1024:.1f} MiB, growth {slope:.2f} kB per cycle (fit over cycles {REPORT}..{n_cycles})"
+    )
+    print(
+        f"after malloc_trim: {readings[0][2] / 1024:.1f} MiB -> {readings[-1][2] / 1024:.1f} MiB, growth "
+        f"{slope_trim:.2f} kB per cycle"
+    )
     print(f"written {OUT}")
     return res
 

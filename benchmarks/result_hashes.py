@@ -39,7 +39,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "results" / "result_hashes.json"
 SCENARIO = HERE.parent / "scenarios" / "load_step.yaml"
-WALL_CLOCK_VARS = {"wall_s"}                    # per-task compute time of a study: not a result
+WALL_CLOCK_VARS = {"wall_s"}  # per-task compute time of a study: not a result
 
 
 def _update(h, name: str, arr) -> None:
@@ -74,9 +74,12 @@ def compare(old: dict, new: dict) -> dict:
         if ov is None:
             out[run] = {"same_total_hash": old.get("hashes", {}).get(run) == new["hashes"][run]}
             continue
-        out[run] = {"same": sum(1 for k in ov if nv.get(k) == ov[k]),
-                    "changed": sorted(k for k in ov if k in nv and nv[k] != ov[k]),
-                    "added": sorted(set(nv) - set(ov)), "removed": sorted(set(ov) - set(nv))}
+        out[run] = {
+            "same": sum(1 for k in ov if nv.get(k) == ov[k]),
+            "changed": sorted(k for k in ov if k in nv and nv[k] != ov[k]),
+            "added": sorted(set(nv) - set(ov)),
+            "removed": sorted(set(ov) - set(nv)),
+        }
     return out
 
 
@@ -110,9 +113,18 @@ def steady(method: str) -> str:
     if method == "fast":
         cfg = mc.StudyConfig(n_p_ls=3, n_flow=3)
     else:
-        cfg = mc.StudyConfig(p_ls_min_bar=50.0, p_ls_max_bar=50.0, n_p_ls=1, flow_min_l_min=90.0,
-                             flow_max_l_min=90.0, n_flow=1, speed_min_rpm=1500.0, speed_max_rpm=1600.0,
-                             speed_step_rpm=100.0, baselines_rpm=(1500.0,))
+        cfg = mc.StudyConfig(
+            p_ls_min_bar=50.0,
+            p_ls_max_bar=50.0,
+            n_p_ls=1,
+            flow_min_l_min=90.0,
+            flow_max_l_min=90.0,
+            n_flow=1,
+            speed_min_rpm=1500.0,
+            speed_max_rpm=1600.0,
+            speed_step_rpm=100.0,
+            baselines_rpm=(1500.0,),
+        )
     ds, _ = mc.run_steady_map(cfg, out_dir=None, method=method, in_process=True, figures=False)
     return dataset_arrays(ds, skip=WALL_CLOCK_VARS)
 
@@ -137,10 +149,12 @@ def source_commit() -> str:
 
     where = Path(mobilecosim.__file__).resolve().parent
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True,
-                              check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=where, capture_output=True,
-                               text=True, check=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "."], cwd=where, capture_output=True, text=True, check=True
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown (not a git checkout)"
     return head + ("-dirty" if dirty else "")
@@ -149,13 +163,24 @@ def source_commit() -> str:
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=OUT, help="JSON file to write")
-    ap.add_argument("--duration-s", type=float, default=None,
-                    help="length of the coupled load-step run [s] (default: the scenario's 10 s)")
+    ap.add_argument(
+        "--duration-s",
+        type=float,
+        default=None,
+        help="length of the coupled load-step run [s] (default: the scenario's 10 s)",
+    )
     ap.add_argument("--no-simulated", action="store_true", help="skip the simulated one-point study")
-    ap.add_argument("--compare", type=Path, default=None,
-                    help="an earlier JSON of this script: print, per run, which variables kept their hash")
-    ap.add_argument("--reuse-cache", action="store_true",
-                    help="use the engine maps cached in MOBILECOSIM_CACHE (default: build them afresh)")
+    ap.add_argument(
+        "--compare",
+        type=Path,
+        default=None,
+        help="an earlier JSON of this script: print, per run, which variables kept their hash",
+    )
+    ap.add_argument(
+        "--reuse-cache",
+        action="store_true",
+        help="use the engine maps cached in MOBILECOSIM_CACHE (default: build them afresh)",
+    )
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="mc_hash_cache_") as cache:
         if not a.reuse_cache:
@@ -164,8 +189,11 @@ def main(argv=None) -> dict:
 
 
 def _run(a) -> dict:
-    runs = {"circuit_step": circuit_step, "coupled_load_step": lambda: coupled_load_step(a.duration_s),
-            "steady_fast": lambda: steady("fast")}
+    runs = {
+        "circuit_step": circuit_step,
+        "coupled_load_step": lambda: coupled_load_step(a.duration_s),
+        "steady_fast": lambda: steady("fast"),
+    }
     if not a.no_simulated:
         runs["steady_simulated"] = lambda: steady("simulated")
     hashes, variables, wall = {}, {}, {}
@@ -175,8 +203,14 @@ def _run(a) -> dict:
         hashes[name], variables[name] = hash_arrays(arrays), variable_hashes(arrays)
         wall[name] = round(time.perf_counter() - t0, 1)
         print(f"{name:20s} {hashes[name]}  ({wall[name]} s)", flush=True)
-    doc = {"commit": source_commit(), "coupled_duration_s": a.duration_s or "scenario",
-           "fresh_cache": not a.reuse_cache, "hashes": hashes, "variables": variables, "wall_s": wall}
+    doc = {
+        "commit": source_commit(),
+        "coupled_duration_s": a.duration_s or "scenario",
+        "fresh_cache": not a.reuse_cache,
+        "hashes": hashes,
+        "variables": variables,
+        "wall_s": wall,
+    }
     if a.compare is not None:
         doc["compared_with"] = json.loads(a.compare.read_text()).get("commit", str(a.compare.name))
         doc["comparison"] = compare(json.loads(a.compare.read_text()), doc)

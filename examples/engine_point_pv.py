@@ -22,8 +22,10 @@ from mobilecosim.engine import kernel as K  # noqa: E402  (trace column indices)
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("example_output")
 engine = mc.load_machine("paper_yanmar_casappa").engine()
 r = engine.run_point(speed_rpm=1800.0, fuel_mg_per_cycle=35.0, trace=True)
-print(f"torque {r.torque_Nm:.1f} N m, power {r.power_kW:.2f} kW, BSFC {r.bsfc_g_kWh:.1f} g/kWh, "
-      f"peak pressure {r.pmax_bar:.1f} bar, lambda {r.lambda_:.2f}")
+print(
+    f"torque {r.torque_Nm:.1f} N m, power {r.power_kW:.2f} kW, BSFC {r.bsfc_g_kWh:.1f} g/kWh, "
+    f"peak pressure {r.pmax_bar:.1f} bar, lambda {r.lambda_:.2f}"
+)
 print(f"energy balance error {100 * r.energy_balance_error:.3f} % of the fuel energy")
 
 p, v = r.trace[:, K.TR_P], r.trace[:, K.TR_V]
@@ -31,8 +33,10 @@ p, v = r.trace[:, K.TR_P], r.trace[:, K.TR_V]
 # and the volume at the step end, so each step contributes p_mean (V_k - V_k-1) (wrapping round the cycle)
 w_pdv = float(np.sum(p * (v - np.roll(v, 1))))
 w_ind = r.indicated_work_J / engine.n_cylinders
-print(f"indicated work per cylinder: {w_ind:.1f} J from the energy accumulators, {w_pdv:.1f} J as the integral "
-      f"of p dV ({100 * (w_pdv - w_ind) / w_ind:+.2f} %)")
+print(
+    f"indicated work per cylinder: {w_ind:.1f} J from the energy accumulators, {w_pdv:.1f} J as the integral "
+    f"of p dV ({100 * (w_pdv - w_ind) / w_ind:+.2f} %)"
+)
 
 fig, ax = plt.subplots(figsize=(6, 4.5))
 ax.loglog(v * 1e6, p / 1e5)

@@ -11,15 +11,26 @@ import numpy as np
 
 import mobilecosim as mc
 
-cfg = mc.StudyConfig(p_ls_min_bar=50, p_ls_max_bar=200, n_p_ls=3, flow_min_l_min=20, flow_max_l_min=80, n_flow=3,
-                     speed_min_rpm=1100, speed_max_rpm=2000, speed_step_rpm=100)
+cfg = mc.StudyConfig(
+    p_ls_min_bar=50,
+    p_ls_max_bar=200,
+    n_p_ls=3,
+    flow_min_l_min=20,
+    flow_max_l_min=80,
+    n_flow=3,
+    speed_min_rpm=1100,
+    speed_max_rpm=2000,
+    speed_step_rpm=100,
+)
 ds, summary = mc.run_steady_map(cfg, None, machine="perkins_ad3152_ls45", method="fast")
 print("optimal engine speed [r/min] (rows p_LS, columns Q; nan = no speed serves the point):")
 print("p_LS \\ Q  " + "  ".join(f"{q:6.0f}" for q in ds.flow_l_min.values))
 for p, row in zip(ds.p_ls_bar.values, ds.optimal_speed_rpm.values):
     print(f"{p:8.0f}  " + "  ".join(f"{n:6.0f}" for n in row))
 head = summary["headline"]
-print(f"points served {head['n_points_feasible']} of {head['n_points']}; mean saving "
-      f"{head['improvement_vs_1500_mean_pct']:.1f} % vs 1500 r/min, {head['improvement_vs_2000_mean_pct']:.1f} % vs "
-      f"2000 r/min")
+print(
+    f"points served {head['n_points_feasible']} of {head['n_points']}; mean saving "
+    f"{head['improvement_vs_1500_mean_pct']:.1f} % vs 1500 r/min, {head['improvement_vs_2000_mean_pct']:.1f} % vs "
+    f"2000 r/min"
+)
 assert np.isfinite(ds.optimal_speed_rpm.values).any()

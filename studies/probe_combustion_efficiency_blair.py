@@ -49,14 +49,29 @@ def probe(name: str, scale: float, plot_dir: Path | None = None) -> dict:
     check = datasheet_check(eng, ds)
     curves = part_load(eng, SPEEDS_RPM)
     if plot_dir is not None:
-        part_load_figure(curves, plot_dir, engine_set=f"{name} re-calibrated, smoke_loss_scale_1 = {scale:g}",
-                         filename=f"engine_bsfc_vs_load_{name}_smoke_loss_{scale:g}.png")
-    out = {"scale": scale, "calibrated": True, "friction_constant_A_bar": eng.params.cf_a_Pa / BAR_PA,
-           "watson_duration_deg": eng.params.watson_duration_deg, "datasheet_check": check, "speeds": []}
+        part_load_figure(
+            curves,
+            plot_dir,
+            engine_set=f"{name} re-calibrated, smoke_loss_scale_1 = {scale:g}",
+            filename=f"engine_bsfc_vs_load_{name}_smoke_loss_{scale:g}.png",
+        )
+    out = {
+        "scale": scale,
+        "calibrated": True,
+        "friction_constant_A_bar": eng.params.cf_a_Pa / BAR_PA,
+        "watson_duration_deg": eng.params.watson_duration_deg,
+        "datasheet_check": check,
+        "speeds": [],
+    }
     for c in curves:
         full = c.points[-1]
-        out["speeds"].append({**c.summary(), "lambda_full_load": full.lambda_,
-                              "combustion_efficiency_full_load": full.combustion_efficiency})
+        out["speeds"].append(
+            {
+                **c.summary(),
+                "lambda_full_load": full.lambda_,
+                "combustion_efficiency_full_load": full.combustion_efficiency,
+            }
+        )
     return out
 
 
@@ -67,13 +82,13 @@ def main(argv):
     if "--scales" in args:
         i = args.index("--scales")
         scales = tuple(float(x) for x in args[i + 1].split(","))
-        del args[i:i + 2]
+        del args[i : i + 2]
     plot_dir = None
     if "--plot" in args:
         i = args.index("--plot")
         plot_dir = Path(args[i + 1])
         plot_dir.mkdir(parents=True, exist_ok=True)
-        del args[i:i + 2]
+        del args[i : i + 2]
     name = args[0] if args else "yanmar_4tnv98"
     rows = [probe(name, s, plot_dir) for s in scales]
     if as_json:
@@ -84,11 +99,16 @@ def main(argv):
         if not r["calibrated"]:
             print(f"  s = {r['scale']:.3f}: cannot be calibrated to the data sheet: {r['why']}")
             continue
-        parts = [f"{s['speed_rpm']:.0f} r/min: eta_c {s['combustion_efficiency_full_load']:.4f} at lambda "
-                 f"{s['lambda_full_load']:.3f}, min {s['min_bsfc_g_kWh']:.1f} g/kWh at {100 * s['load_at_min']:.0f} %"
-                 f" load, rise {s['rise_to_full_load_pct']:.2f} %" for s in r["speeds"]]
-        print(f"  s = {r['scale']:.3f}: A {r['friction_constant_A_bar']:.3f} bar, duration "
-              f"{r['watson_duration_deg']:.1f} deg; " + "; ".join(parts))
+        parts = [
+            f"{s['speed_rpm']:.0f} r/min: eta_c {s['combustion_efficiency_full_load']:.4f} at lambda "
+            f"{s['lambda_full_load']:.3f}, min {s['min_bsfc_g_kWh']:.1f} g/kWh at {100 * s['load_at_min']:.0f} %"
+            f" load, rise {s['rise_to_full_load_pct']:.2f} %"
+            for s in r["speeds"]
+        ]
+        print(
+            f"  s = {r['scale']:.3f}: A {r['friction_constant_A_bar']:.3f} bar, duration "
+            f"{r['watson_duration_deg']:.1f} deg; " + "; ".join(parts)
+        )
         print(f"      data sheet: {json.dumps(r['datasheet_check'], default=float)}")
 
 

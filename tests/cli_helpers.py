@@ -49,7 +49,7 @@ def cli(*args, env: dict | None = None, cwd=None, timeout=None) -> CliResult:
 
     words = [str(a) for a in args]
     extra = None
-    if env is not None:   # only what differs from this process's environment (CliRunner sets it for the call)
+    if env is not None:  # only what differs from this process's environment (CliRunner sets it for the call)
         extra = {k: v for k, v in env.items() if os.environ.get(k) != v}
         extra.update({k: None for k in os.environ if k not in env})
     with _cwd(cwd):

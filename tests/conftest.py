@@ -10,13 +10,19 @@ import :mod:`cli_helpers` (the command line run in process) directly.
 # other worker fills the shared numba cache, and the later tests of both workers load from it instead of compiling
 # the same kernels at the same time. Then the files that take longest (measured, issue 20), so that no long file
 # is left for the end while the other worker idles.
-FIRST = ("integration/test_determinism.py", "integration/test_steady_study.py",
-         "integration/test_study_provenance.py", "unit/test_hyd_kernel.py", "integration/test_sensitivity_study.py")
+FIRST = (
+    "integration/test_determinism.py",
+    "integration/test_steady_study.py",
+    "integration/test_study_provenance.py",
+    "unit/test_hyd_kernel.py",
+    "integration/test_sensitivity_study.py",
+)
 
 
 def pytest_collection_modifyitems(session, config, items):
     """Move the files of :data:`FIRST` to the front in its order (a stable sort: the order within a file and of the
     other files is kept). Every xdist worker collects and sorts alike, as the scheduler requires."""
+
     def rank(item) -> int:
         path = item.nodeid.split("::", 1)[0]
         return next((i for i, f in enumerate(FIRST) if path.endswith(f)), len(FIRST))

@@ -10,7 +10,8 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
     ds, summary = mc.run_steady_map(mc.StudyConfig(n_p_ls=2, n_flow=2), machine=m, method="fast")
 
 :class:`Machine`, :func:`load_machine`, :func:`available_machines`, :class:`Engine`, :class:`Circuit`,
-:class:`CoupledSystem`, :class:`Scenario`, :class:`StudyConfig`, :func:`run_steady_map`, :func:`run_sensitivity`, :func:`load_set`,
+:class:`CoupledSystem`, :class:`Scenario`, :class:`StudyConfig`, :func:`run_steady_map`, :func:`run_sensitivity`,
+:func:`load_set`,
 :func:`load_cycle`, :func:`available_cycles`, :func:`run_cycle`, :func:`run_cycle_study`, :class:`AntiStall`,
 :class:`StrategyInputs`,
 :class:`DataSheet`; errors :class:`MobilecosimError`, :class:`ParameterError`, :class:`InputError`,
@@ -48,7 +49,7 @@ __all__ = ["__version__", "MobilecosimError", "ParameterError", "InputError", "S
 
 
 def __getattr__(name: str):
-    if name == "__version__":      # importlib.metadata costs a few hundred ms: read on first use
+    if name == "__version__":  # importlib.metadata costs a few hundred ms: read on first use
         from mobilecosim._version import __version__ as v
 
         globals()["__version__"] = v

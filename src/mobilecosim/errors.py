@@ -27,15 +27,23 @@ class InputError(MobilecosimError, ValueError):
         msg = str(self)
         if self.key is None or not msg.startswith(f"{self.key}="):
             return self
-        return type(self)(key + msg[len(self.key):], key=key, value=self.value)
+        return type(self)(key + msg[len(self.key) :], key=key, value=self.value)
 
 
 class SimulationError(MobilecosimError, RuntimeError):
     """A run diverged or a state left its physical range; the message names time, component and state."""
 
 
-def check_range(name: str, value: float, lo: float | None = None, hi: float | None = None,
-                *, lo_open: bool = False, hi_open: bool = False, unit: str = "") -> float:
+def check_range(
+    name: str,
+    value: float,
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> float:
     """Check ``lo <= value <= hi`` (or open bounds) and that value is finite; raise InputError naming it.
 
     Returns the value as float so that calls can be chained.
@@ -50,13 +58,13 @@ def check_range(name: str, value: float, lo: float | None = None, hi: float | No
     if not math.isfinite(v):
         raise InputError(f"{name}={value!r} must be a finite number", key=name, value=v)
     if (lo is not None and (v < lo or (lo_open and v == lo))) or (hi is not None and (v > hi or (hi_open and v == hi))):
-        raise InputError(f"{name}={v:g}{u} is out of range: allowed {range_text(lo, hi, lo_open, hi_open, unit)}",
-                         key=name, value=v)
+        raise InputError(
+            f"{name}={v:g}{u} is out of range: allowed {range_text(lo, hi, lo_open, hi_open, unit)}", key=name, value=v
+        )
     return v
 
 
-def range_text(lo: float | None, hi: float | None, lo_open: bool = False, hi_open: bool = False,
-               unit: str = "") -> str:
+def range_text(lo: float | None, hi: float | None, lo_open: bool = False, hi_open: bool = False, unit: str = "") -> str:
     """'[lo, hi] unit', '(lo, hi] unit', '>= lo unit', '< hi unit' ...: the allowed range of an input, as the
     messages of the package write it."""
     u = f" {unit}" if unit else ""

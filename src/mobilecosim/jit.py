@@ -36,7 +36,8 @@ kernels) would otherwise keep a stale copy after that module changed; with the s
 change of any module starts a new, empty cache. Nothing is set in the process environment: other numba code in the
 same process caches where numba puts it by default, and Dask workers find the same folder because they import the
 same modules. A ``NUMBA_CACHE_DIR`` set by the user wins (the locator then declines and numba's own answers; the
-determinism test uses it for a cold cache); that folder is not keyed by the sources: clear it after changing ``FASTMATH`` or a kernel.
+determinism test uses it for a cold cache); that folder is not keyed by the sources: clear it after changing
+``FASTMATH`` or a kernel.
 ``mobilecosim compile`` (run by the README's set-up command) fills the cache ahead of the first real command and
 removes cache folders no process has used for :data:`CACHE_MAX_AGE_DAYS` days (:func:`prune_cache`), so that
 several checkouts or versions on one machine keep their own caches.
@@ -103,7 +104,7 @@ def process_cache_dir() -> Path:
             d.mkdir(parents=True, exist_ok=True)
             (d / USED_STAMP).touch()
         except OSError:
-            pass           # an unwritable folder: the locator below declines and numba decides
+            pass  # an unwritable folder: the locator below declines and numba decides
         _process_cache_dir = d
     return _process_cache_dir
 
@@ -123,18 +124,18 @@ class PackageCacheLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
 
     @classmethod
     def from_function(cls, py_func, py_file):
-        if _numba_config.CACHE_DIR:       # the user's NUMBA_CACHE_DIR wins
+        if _numba_config.CACHE_DIR:  # the user's NUMBA_CACHE_DIR wins
             return None
         try:
             Path(py_file).resolve().relative_to(_PACKAGE_DIR)
         except (OSError, ValueError):
-            return None                   # not one of this package's files
+            return None  # not one of this package's files
         return super().from_function(py_func, py_file)
 
 
 def _register_locator() -> None:
     """Put :class:`PackageCacheLocator` first in numba's list of cache locators (once per process)."""
-    impl = getattr(_caching, "CacheImpl", None) or _caching._CacheImpl   # the older name
+    impl = getattr(_caching, "CacheImpl", None) or _caching._CacheImpl  # the older name
     if PackageCacheLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, PackageCacheLocator)
 

@@ -20,6 +20,8 @@ def names_in_order(by_index: Mapping[int, str], size: int, what: str) -> tuple[s
     if idx != list(range(size)) or len(set(names)) != len(names):
         missing = sorted(set(range(size)) - set(idx))
         extra = [i for i in idx if not 0 <= i < size]
-        raise RuntimeError(f"layout names of {what}: {len(by_index)} names for {size} entries (missing indices "
-                           f"{missing}, out of range {extra}, names must be distinct)")
+        raise RuntimeError(
+            f"layout names of {what}: {len(by_index)} names for {size} entries (missing indices "
+            f"{missing}, out of range {extra}, names must be distinct)"
+        )
     return tuple(names)

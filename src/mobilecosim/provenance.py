@@ -9,8 +9,18 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 # the code a simulated or fast steady result depends on: every physics package, the compiler flags and the study
 # evaluators
-MODEL_CODE = ("engine", "hydraulics", "control", "driveline", "cosim", "jit.py", "studies/evaluators.py",
-              "studies/engine_map.py", "studies/tasks.py", "studies/config.py")
+MODEL_CODE = (
+    "engine",
+    "hydraulics",
+    "control",
+    "driveline",
+    "cosim",
+    "jit.py",
+    "studies/evaluators.py",
+    "studies/engine_map.py",
+    "studies/tasks.py",
+    "studies/config.py",
+)
 HASH_CHARS = 16
 
 

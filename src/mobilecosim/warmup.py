@@ -21,10 +21,11 @@ import time
 from pathlib import Path
 from typing import Callable
 
-WARM_SCENARIO_S = 0.05        # physical time of the short coupled run [s] (25 master ticks)
-WARM_STEP_TEST_S = 0.06       # physical time of the short step test [s] (up to its first load step, 0.05 s)
-WARM_CYCLE = {                # one actuator, one short time-given segment
-    "name": "compile", "repetitions": 1,
+WARM_SCENARIO_S = 0.05  # physical time of the short coupled run [s] (25 master ticks)
+WARM_STEP_TEST_S = 0.06  # physical time of the short step test [s] (up to its first load step, 0.05 s)
+WARM_CYCLE = {  # one actuator, one short time-given segment
+    "name": "compile",
+    "repetitions": 1,
     "actuators": {"a": {"max_flow_l_min": 40.0}},
     "segments": [{"name": "s", "duration_s": 0.1, "actuators": {"a": {"flow_l_min": 30.0, "p_bar": 50.0}}}],
 }
@@ -55,9 +56,18 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         from mobilecosim.cosim.scenario import Scenario
 
         sysm = CoupledSystem.from_machine(m)
-        sysm.simulate(Scenario.from_dict({"name": "compile", "duration_s": WARM_SCENARIO_S,
-                                          "target_speed_rpm": n_mid,
-                                          "flow_demand_l_min": 30.0, "load_pressure_bar": 50.0}))
+        sysm.simulate(
+            Scenario.from_dict(
+                {
+                    "name": "compile",
+                    "duration_s": WARM_SCENARIO_S,
+                    "target_speed_rpm": n_mid,
+                    "flow_demand_l_min": 30.0,
+                    "load_pressure_bar": 50.0,
+                }
+            )
+        )
+
     part("coupled run", coupled)
 
     def study():
@@ -65,11 +75,21 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         from mobilecosim.studies.steady_map import run_steady_map
 
         sysm = CoupledSystem.from_machine(m)
-        cfg = StudyConfig(n_p_ls=1, n_flow=1, p_ls_min_bar=50.0, p_ls_max_bar=50.0, flow_min_l_min=30.0,
-                          flow_max_l_min=30.0, speed_min_rpm=n_mid, speed_max_rpm=n_mid, baselines_rpm=(n_mid,))
+        cfg = StudyConfig(
+            n_p_ls=1,
+            n_flow=1,
+            p_ls_min_bar=50.0,
+            p_ls_max_bar=50.0,
+            flow_min_l_min=30.0,
+            flow_max_l_min=30.0,
+            speed_min_rpm=n_mid,
+            speed_max_rpm=n_mid,
+            baselines_rpm=(n_mid,),
+        )
         run_steady_map(cfg, None, system=sysm, method="fast")
         with tempfile.TemporaryDirectory() as d:
             run_steady_map(cfg, Path(d), system=sysm, method="simulated", in_process=True, figures=False)
+
     part("steady study (one point)", study)
 
     def cycle():
@@ -77,12 +97,14 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         from mobilecosim.cycles.cycle import Cycle
 
         run_cycle(Cycle.from_dict(WARM_CYCLE, origin="compile"), "map_based", system=m.system())
+
     part("working cycle (map-based fuel table)", cycle)
 
     def step_test():
         from mobilecosim.hydraulics.steptest import step_test as run_step_test
 
         run_step_test(m.circuit(), t_end_s=WARM_STEP_TEST_S)
+
     part("step test", step_test)
 
     def pump_maps():
@@ -92,6 +114,7 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         c = m.circuit()
         efficiency_maps(pack_loss(c.pump, c.fluid), p_bar=[100.0], speed_rpm=[n_mid])
         piston_model_pact(c.pump, c.fluid, 100e5, 0.5, n_mid)
+
     part("pump maps", pump_maps)
 
     def figures():
@@ -106,6 +129,7 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         with tempfile.TemporaryDirectory() as d:
             fig.savefig(Path(d) / "x.png")
         plt.close(fig)
+
     part("figures", figures)
     gone = prune_cache()
     if gone:

@@ -8,14 +8,13 @@ import sys
 
 import numpy as np
 import pytest
+from cli_helpers import cli
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from mobilecosim.fmi import crosscheck as X
 from mobilecosim.fmi.export import KINDS
-
-from cli_helpers import cli
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -47,8 +46,12 @@ def _instance(path, name="i"):
     md = read_model_description(str(path))
     from fmpy import extract
 
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(path)),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     vr = {v.name: v.valueReference for v in md.modelVariables}
     return fmu, vr
 
@@ -79,7 +82,7 @@ def test_engine_step_multiple_is_substepped_and_other_steps_refused(fmus):
     fmu.setFMUstate(st)
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=4e-3)
     one = fmu.getReal([vr["brake_torque_Nm"], vr["brake_work_J"]])
-    assert one[0] == pytest.approx(two.mean(), rel=1e-12)     # the mean torque over both outer steps
+    assert one[0] == pytest.approx(two.mean(), rel=1e-12)  # the mean torque over both outer steps
     assert one[1] == pytest.approx(w_two, rel=1e-12)
     with pytest.raises(Exception, match="fmi2Discard|fmi2Error|failed"):
         fmu.doStep(currentCommunicationPoint=4e-3, communicationStepSize=3e-3)
@@ -122,13 +125,13 @@ def test_two_instances_in_one_process_keep_their_own_state(fmus):
     _init(f1, vr, {"rack_1": 0.3})
     _init(f2, vr, {"rack_1": 0.8})
     y1, y2 = [], []
-    for i in range(40):   # interleaved
+    for i in range(40):  # interleaved
         y1.append(_run(f1, vr, i * 2e-3, 1, 2e-3)[0])
         y2.append(_run(f2, vr, i * 2e-3, 1, 2e-3)[0])
     f3, _ = _instance(fmus["engine"], "e3")
     _init(f3, vr, {"rack_1": 0.8})
     np.testing.assert_array_equal(np.array(y2), _run(f3, vr, 0.0, 40, 2e-3))
-    assert np.mean(y2) > np.mean(y1) + 50.0    # more fuel, more torque: the instances did not share state
+    assert np.mean(y2) > np.mean(y1) + 50.0  # more fuel, more torque: the instances did not share state
     for f in (f1, f2, f3):
         f.terminate()
         f.freeInstance()
@@ -138,12 +141,14 @@ def test_repeated_instantiate_simulate_free_in_one_process(fmus):
     """pythonfmu 0.7 releases a reference it does not own at each instantiation; the entry script balances it
     (mobilecosim.fmi.export). 30 cycles of the governor FMU in a fresh process exit cleanly with equal results
     (benchmarks/fmi_cycles.py runs 1000 of the engine FMU and reports the memory)."""
-    code = (f"from fmpy import simulate_fmu\nres=set()\n"
-            f"for i in range(30):\n"
-            f"    r = simulate_fmu({str(fmus['governor'])!r}, stop_time=0.02, step_size=0.002, "
-            f"start_values={{'omega_target_rad_s': 210.0, 'start_rack_1': 0.4}})\n"
-            f"    res.add(float(r['rack_1'][-1]))\n"
-            f"assert len(res) == 1, res\nprint('ok', res)\n")
+    code = (
+        f"from fmpy import simulate_fmu\nres=set()\n"
+        f"for i in range(30):\n"
+        f"    r = simulate_fmu({str(fmus['governor'])!r}, stop_time=0.02, step_size=0.002, "
+        f"start_values={{'omega_target_rad_s': 210.0, 'start_rack_1': 0.4}})\n"
+        f"    res.add(float(r['rack_1'][-1]))\n"
+        f"assert len(res) == 1, res\nprint('ok', res)\n"
+    )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0 and p.stdout.startswith("ok"), p.stderr[-2000:]
 
@@ -153,14 +158,20 @@ def test_machine_fmu_reproduces_the_native_coupled_run(fmus, system):
     a native run of the same scenario (same start, same loop) to rounding."""
     from mobilecosim.cosim.scenario import Scenario
 
-    sc = Scenario.from_dict({"name": "c", "duration_s": 0.4, "target_speed_rpm": 1800, "flow_demand_l_min": 90,
-                             "load_pressure_bar": 120})
+    sc = Scenario.from_dict(
+        {"name": "c", "duration_s": 0.4, "target_speed_rpm": 1800, "flow_demand_l_min": 90, "load_pressure_bar": 120}
+    )
     nat = system.simulate(sc)
-    res = simulate_fmu(str(fmus["machine"]), stop_time=0.4, step_size=0.01, output_interval=0.01,
-                       start_values={"target_speed_rad_s": 1800 * np.pi / 30, "flow_demand_m3_s": 90 / 6e4,
-                                     "p_load_Pa": 120e5}, output=["speed_rad_s", "fuel_injected_kg"])
-    w_nat = nat.speed_rpm.values[5::5] * np.pi / 30     # speed at the start of ticks 5, 10, ... = end of steps
-    np.testing.assert_allclose(res["speed_rad_s"][1:-1], w_nat[:len(res) - 2], rtol=1e-12)
+    res = simulate_fmu(
+        str(fmus["machine"]),
+        stop_time=0.4,
+        step_size=0.01,
+        output_interval=0.01,
+        start_values={"target_speed_rad_s": 1800 * np.pi / 30, "flow_demand_m3_s": 90 / 6e4, "p_load_Pa": 120e5},
+        output=["speed_rad_s", "fuel_injected_kg"],
+    )
+    w_nat = nat.speed_rpm.values[5::5] * np.pi / 30  # speed at the start of ticks 5, 10, ... = end of steps
+    np.testing.assert_allclose(res["speed_rad_s"][1:-1], w_nat[: len(res) - 2], rtol=1e-12)
     assert res["fuel_injected_kg"][-1] == pytest.approx(nat.engine_acc_fuel_injected_kg.values[-1], rel=1e-12)
 
 

@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 import yaml
+from cli_helpers import cli
 
 from mobilecosim.cosim.external import ConstantBlock, FunctionBlock
 from mobilecosim.cosim.scenario import Scenario
@@ -18,20 +19,27 @@ from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.fmi.importer import FmuBlock
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
-from cli_helpers import cli
-
 SIGNALS = ["speed_rpm", "fuel_rate_g_s", "pump_torque_Nm", "p_delivery_bar", "rack_1"]
-ROUNDING = 1e-9   # same arithmetic in double precision: differences only from the order of operations
+ROUNDING = 1e-9  # same arithmetic in double precision: differences only from the order of operations
 
 
 def _c_governor(path, system, period_s=2e-3):
     g = system.governor.params
-    return FmuBlock(path, period_s=period_s, inputs={"omega_rad_s": "speed_rad_s", "omega_target_rad_s":
-                                                     "target_speed_rad_s"},
-                    outputs={"rack_1": "rack_1"}, start={"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"},
-                    parameters={"kp_1_per_rad_s": g.kp_1_per_rad_s, "ki_1_per_rad": g.ki_1_per_rad,
-                                "tracking_time_s": g.tracking_time_s, "rack_min_1": g.rack_min_1,
-                                "rack_max_1": g.rack_max_1, "speed_window_rad": math.radians(g.speed_window_deg)})
+    return FmuBlock(
+        path,
+        period_s=period_s,
+        inputs={"omega_rad_s": "speed_rad_s", "omega_target_rad_s": "target_speed_rad_s"},
+        outputs={"rack_1": "rack_1"},
+        start={"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"},
+        parameters={
+            "kp_1_per_rad_s": g.kp_1_per_rad_s,
+            "ki_1_per_rad": g.ki_1_per_rad,
+            "tracking_time_s": g.tracking_time_s,
+            "rack_min_1": g.rack_min_1,
+            "rack_max_1": g.rack_max_1,
+            "speed_window_rad": math.radians(g.speed_window_deg),
+        },
+    )
 
 
 def _max_rel(a, b, v):
@@ -60,9 +68,14 @@ def test_c_governor_fmu_in_the_load_step_matches_the_native_governor(system, c_g
 
 
 def test_exported_governor_fmu_replaces_the_native_governor(system, fmus, short_scenario, short_native):
-    blk = FmuBlock(fmus["governor"], period_s=2e-3, name="gov",
-                   inputs={"omega_rad_s": "speed_rad_s", "omega_target_rad_s": "target_speed_rad_s"},
-                   outputs={"rack_1": "rack_1"}, start={"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"})
+    blk = FmuBlock(
+        fmus["governor"],
+        period_s=2e-3,
+        name="gov",
+        inputs={"omega_rad_s": "speed_rad_s", "omega_target_rad_s": "target_speed_rad_s"},
+        outputs={"rack_1": "rack_1"},
+        start={"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"},
+    )
     try:
         ext = system.simulate(short_scenario, external=[blk])
     finally:
@@ -72,12 +85,16 @@ def test_exported_governor_fmu_replaces_the_native_governor(system, fmus, short_
 
 
 def _circuit_fmu_block(fmus, **start):
-    return FmuBlock(fmus["circuit"], period_s=2e-3, name="pump",
-                    inputs={"omega_rad_s": "speed_rad_s", "flow_demand_m3_s": "flow_demand_m3_s",
-                            "p_load_Pa": "p_load_Pa"},
-                    outputs={"pump_torque_Nm": "pump_torque_Nm"}, record=["p_delivery_Pa"],
-                    parameters={"valve_from_flow_demand": True, **start},
-                    start={} if start else {"start_omega_rad_s": "speed_rad_s"})
+    return FmuBlock(
+        fmus["circuit"],
+        period_s=2e-3,
+        name="pump",
+        inputs={"omega_rad_s": "speed_rad_s", "flow_demand_m3_s": "flow_demand_m3_s", "p_load_Pa": "p_load_Pa"},
+        outputs={"pump_torque_Nm": "pump_torque_Nm"},
+        record=["p_delivery_Pa"],
+        parameters={"valve_from_flow_demand": True, **start},
+        start={} if start else {"start_omega_rad_s": "speed_rad_s"},
+    )
 
 
 def test_whole_circuit_fmu_in_the_master_reproduces_the_native_circuit(system, fmus, short_scenario):
@@ -85,10 +102,15 @@ def test_whole_circuit_fmu_in_the_master_reproduces_the_native_circuit(system, f
     start as a native master run: its inputs are the scenario's valve and load profiles as master signals; the FMU
     runs the same kernel at the same held speed, so the runs agree to rounding."""
     st = system.scenario_start(short_scenario)
-    run = dict(duration_s=short_scenario.duration_s, omega0_rad_s=st.omega_start, profiles=st.profiles,
-               rack0=st.rack0, omega_history_rad_s=st.omega0)
+    run = dict(
+        duration_s=short_scenario.duration_s,
+        omega0_rad_s=st.omega_start,
+        profiles=st.profiles,
+        rack0=st.rack0,
+        omega_history_rad_s=st.omega0,
+    )
     nat = system.master(st.e0, st.x0, st.u0).run(**run).data
-    blk = _circuit_fmu_block(fmus, start_omega_rad_s=st.omega0)   # the speed the native x0 is steady at
+    blk = _circuit_fmu_block(fmus, start_omega_rad_s=st.omega0)  # the speed the native x0 is steady at
     try:
         ext = system.master(st.e0, st.x0, st.u0, pump=False, external_circuit=True).run(**run, external=[blk]).data
     finally:
@@ -96,8 +118,7 @@ def test_whole_circuit_fmu_in_the_master_reproduces_the_native_circuit(system, f
     for v in ("speed_rpm", "rack_1", "pump_torque_Nm", "engine_acc_fuel_injected_kg"):
         assert _max_rel(nat, ext, v) < ROUNDING, v
     # the FMU's delivery pressure after its step over tick k is the native state recorded at the end of tick k
-    np.testing.assert_allclose(ext["ext_pump_p_delivery_Pa"].values / BAR_PA, nat.p_delivery_bar.values,
-                               rtol=ROUNDING)
+    np.testing.assert_allclose(ext["ext_pump_p_delivery_Pa"].values / BAR_PA, nat.p_delivery_bar.values, rtol=ROUNDING)
 
 
 def test_scenario_with_a_whole_circuit_fmu(system, fmus, short_scenario, short_native):
@@ -121,14 +142,19 @@ def test_scenario_with_a_whole_circuit_fmu(system, fmus, short_scenario, short_n
 
 def test_python_load_block_reproduces_the_scenario_profiles(system, short_scenario, short_native):
     """A load model as a Python block (load pressure and flow demand) writing what the profiles give."""
-    def load(t, v):
-        return {"p_load_Pa": (150.0 if t < 1.5 else 60.0) * BAR_PA,
-                "flow_demand_m3_s": (40.0 if t < 1.0 else 120.0) * L_MIN_M3_S}
 
-    blk = FunctionBlock(load, start=load, period_s=2e-3, inputs=(), outputs=("p_load_Pa", "flow_demand_m3_s"),
-                        name="load")
-    sc = Scenario.from_dict({**short_scenario.model_dump(exclude={"external"}), "flow_demand_l_min": 0.0,
-                             "load_pressure_bar": 0.0})   # the profiles are replaced by the block
+    def load(t, v):
+        return {
+            "p_load_Pa": (150.0 if t < 1.5 else 60.0) * BAR_PA,
+            "flow_demand_m3_s": (40.0 if t < 1.0 else 120.0) * L_MIN_M3_S,
+        }
+
+    blk = FunctionBlock(
+        load, start=load, period_s=2e-3, inputs=(), outputs=("p_load_Pa", "flow_demand_m3_s"), name="load"
+    )
+    sc = Scenario.from_dict(
+        {**short_scenario.model_dump(exclude={"external"}), "flow_demand_l_min": 0.0, "load_pressure_bar": 0.0}
+    )  # the profiles are replaced by the block
     ext = system.simulate(sc, external=[blk])
     for v in SIGNALS:
         assert _max_rel(short_native, ext, v) < ROUNDING, v
@@ -143,21 +169,27 @@ def test_speed_strategy_block_holds_its_output_between_exchanges(system):
         seen.append((t, v["speed_rad_s"], v["circuit.p_L_Pa"]))
         return {"target_speed_rad_s": (1800.0 if t < 0.3 else 2000.0) * RPM_RAD_S + 0.01 * len(seen)}
 
-    blk = FunctionBlock(strategy, period_s=0.02, inputs=("speed_rad_s", "circuit.p_L_Pa"),
-                        outputs=("target_speed_rad_s",), name="strategy")
-    sc = Scenario.from_dict({"name": "s", "duration_s": 0.6, "target_speed_rpm": 1800, "flow_demand_l_min": 60,
-                             "load_pressure_bar": 100})
+    blk = FunctionBlock(
+        strategy,
+        period_s=0.02,
+        inputs=("speed_rad_s", "circuit.p_L_Pa"),
+        outputs=("target_speed_rad_s",),
+        name="strategy",
+    )
+    sc = Scenario.from_dict(
+        {"name": "s", "duration_s": 0.6, "target_speed_rpm": 1800, "flow_demand_l_min": 60, "load_pressure_bar": 100}
+    )
     ds = system.simulate(sc, external=[blk])
     tgt = ds.target_speed_rpm.values * RPM_RAD_S
     assert len(seen) == 30
     for j, (t, w, p_l) in enumerate(seen):
         k = int(round(t / system.h))
         assert k == 10 * j
-        np.testing.assert_allclose(tgt[k:k + 10], tgt[k], rtol=0, atol=0)
+        np.testing.assert_allclose(tgt[k : k + 10], tgt[k], rtol=0, atol=0)
         assert tgt[k] == pytest.approx((1800.0 if t < 0.3 else 2000.0) * RPM_RAD_S + 0.01 * (j + 1), rel=1e-14)
         assert w == pytest.approx(ds.speed_rpm.values[k] * RPM_RAD_S, rel=1e-14)
         assert p_l == pytest.approx(ds.p_load_bar.values[k] * BAR_PA, rel=1e-14)
-    assert ds.speed_rpm.values[-1] > 1900.0    # the engine followed the raised target
+    assert ds.speed_rpm.values[-1] > 1900.0  # the engine followed the raised target
     # the account closes to its hydraulic link's residual (tests/integration/test_cosim_system.py; it was 0.1 %)
     a = ds.attrs
     resid_hyd_J = a["hydraulic_link_error_pct"] / 100.0 * a["energy_hydraulic_J"]
@@ -165,8 +197,7 @@ def test_speed_strategy_block_holds_its_output_between_exchanges(system):
 
 
 def test_external_torque_block_equals_the_torque_profile(system):
-    base = {"name": "t", "duration_s": 0.4, "target_speed_rpm": 1800, "flow_demand_l_min": 60,
-            "load_pressure_bar": 100}
+    base = {"name": "t", "duration_s": 0.4, "target_speed_rpm": 1800, "flow_demand_l_min": 60, "load_pressure_bar": 100}
     nat = system.simulate(Scenario.from_dict({**base, "external_torque_Nm": 50.0}))
     blk = ConstantBlock({"external_torque_Nm": 50.0}, period_s=0.01, name="brake")
     ext = system.simulate(Scenario.from_dict(base), external=[blk])
@@ -187,13 +218,13 @@ def test_bad_blocks_get_one_clear_error(system, fmus, short_scenario):
         with pytest.raises(InputError, match=msg):
             system.simulate(short_scenario, external=[blk])
     st = system.scenario_start(short_scenario)
-    torque = FunctionBlock(lambda t, v: {"pump_torque_Nm": 1.0}, period_s=0.002, inputs=(),
-                           outputs=("pump_torque_Nm",))
+    torque = FunctionBlock(lambda t, v: {"pump_torque_Nm": 1.0}, period_s=0.002, inputs=(), outputs=("pump_torque_Nm",))
     with pytest.raises(InputError, match="without the native circuit"):
         system.master(st.e0, st.x0, st.u0).run(0.1, st.omega0, st.profiles, rack0=st.rack0, external=[torque])
     with pytest.raises(SimulationError, match="returned no value for 'rack_1'"):
-        system.simulate(short_scenario, external=[FunctionBlock(lambda t, v: {}, period_s=0.002, inputs=(),
-                                                                outputs=("rack_1",))])
+        system.simulate(
+            short_scenario, external=[FunctionBlock(lambda t, v: {}, period_s=0.002, inputs=(), outputs=("rack_1",))]
+        )
     two = [FunctionBlock(f, period_s=0.002, inputs=(), outputs=("rack_1",), name=n) for n in ("a", "b")]
     with pytest.raises(InputError, match="both write 'rack_1'"):
         system.simulate(short_scenario, external=two)
@@ -214,13 +245,24 @@ def test_scenario_file_with_the_c_governor_fmu_runs_from_the_cli(tmp_path, syste
 
     shutil.copy(c_governor_fmu, tmp_path / "gov.fmu")
     g = system.governor.params
-    sc = {"name": "fmu_gov", "duration_s": 0.5, "target_speed_rpm": 1900, "flow_demand_l_min": 80,
-          "load_pressure_bar": 120,
-          "external": [{"fmu": "gov.fmu", "name": "ecu", "period_s": 0.002,
-                        "inputs": {"omega_rad_s": "speed_rad_s", "omega_target_rad_s": "target_speed_rad_s"},
-                        "outputs": {"rack_1": "rack_1"},
-                        "start": {"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"},
-                        "parameters": {"kp_1_per_rad_s": g.kp_1_per_rad_s, "ki_1_per_rad": g.ki_1_per_rad}}]}
+    sc = {
+        "name": "fmu_gov",
+        "duration_s": 0.5,
+        "target_speed_rpm": 1900,
+        "flow_demand_l_min": 80,
+        "load_pressure_bar": 120,
+        "external": [
+            {
+                "fmu": "gov.fmu",
+                "name": "ecu",
+                "period_s": 0.002,
+                "inputs": {"omega_rad_s": "speed_rad_s", "omega_target_rad_s": "target_speed_rad_s"},
+                "outputs": {"rack_1": "rack_1"},
+                "start": {"start_rack_1": "rack_1", "start_omega_rad_s": "speed_rad_s"},
+                "parameters": {"kp_1_per_rad_s": g.kp_1_per_rad_s, "ki_1_per_rad": g.ki_1_per_rad},
+            }
+        ],
+    }
     (tmp_path / "sc.yaml").write_text(yaml.safe_dump(sc))
     r = cli("simulate", str(tmp_path / "sc.yaml"), "--out", str(tmp_path / "out"), "--json")
     assert r.returncode == 0, r.stderr[-2000:]

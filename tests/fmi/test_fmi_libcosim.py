@@ -42,6 +42,6 @@ def test_torque_coupling_error_is_the_exchange_lag_and_work_coupling_removes_it(
     err = X.coupling_power_error_pct(torque)
     d_fuel_torque = X.compare(nat, X.libcosim_figures(torque))["fuel_g_diff_pct"]
     d_fuel_work = X.compare(nat, X.libcosim_figures(work))["fuel_g_diff_pct"]
-    assert 0.5 < err < 2.0                        # the shaft got that much more work than the engine delivered
-    assert d_fuel_torque < -0.4                   # ... and the engine burned less fuel for it
+    assert 0.5 < err < 2.0  # the shaft got that much more work than the engine delivered
+    assert d_fuel_torque < -0.4  # ... and the engine burned less fuel for it
     assert abs(d_fuel_work) < 2.0 * one_injection_pct

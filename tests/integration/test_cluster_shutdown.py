@@ -10,7 +10,7 @@ from pathlib import Path
 
 import mobilecosim
 
-SCRIPT = r'''
+SCRIPT = r"""
 import logging, sys, time
 from mobilecosim.studies.parallel import run_on_cluster
 
@@ -39,23 +39,29 @@ if __name__ == "__main__":
         print("raised:", e, flush=True)
     after = {n: logging.getLogger(n).level for n in levels}
     print("levels restored:", after == levels, flush=True)
-'''
+"""
 
 
 def test_local_cluster_is_quiet_and_errors_still_propagate(tmp_path):
     (tmp_path / "run.py").write_text(SCRIPT)
     pkg_parent = str(Path(mobilecosim.__file__).resolve().parent.parent)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([pkg_parent] + [p for p in [os.environ.get("PYTHONPATH")]
-                                                                        if p])}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([pkg_parent] + [p for p in [os.environ.get("PYTHONPATH")] if p])}
     # hold the dashboard's default port, as another cluster on the machine would
     with socket.socket() as s:
         try:
             s.bind(("127.0.0.1", 8787))
             s.listen()
         except OSError:
-            pass          # already taken by something else: the same situation
-        r = subprocess.run([sys.executable, str(tmp_path / "run.py")], env=env, capture_output=True, text=True,
-                           check=False, timeout=600, cwd=tmp_path)
+            pass  # already taken by something else: the same situation
+        r = subprocess.run(
+            [sys.executable, str(tmp_path / "run.py")],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=False,
+            timeout=600,
+            cwd=tmp_path,
+        )
     assert r.returncode == 0, r.stderr[-3000:]
     assert [ln for ln in r.stdout.splitlines() if ln.startswith("rep")] == [f"rep {i} [0, 1, 2, 3]" for i in range(3)]
     assert "raised: task 7 failed" in r.stdout

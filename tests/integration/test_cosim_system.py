@@ -5,16 +5,24 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from cli_helpers import cli
 
 from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.cosim.system import CoupledSystem
-from mobilecosim.studies.governor_tests import (SPEC_MAX_OVERSHOOT_PCT, SPEC_MAX_RECOVERY_TIME_S,
-                                                SPEC_MAX_STEADY_STATE_ERROR_PCT, check_governor)
+from mobilecosim.studies.governor_tests import (
+    SPEC_MAX_OVERSHOOT_PCT,
+    SPEC_MAX_RECOVERY_TIME_S,
+    SPEC_MAX_STEADY_STATE_ERROR_PCT,
+    check_governor,
+)
 
-from cli_helpers import cli
-
-STEP = {"name": "t", "duration_s": 3.0, "target_speed_rpm": 1800,
-        "flow_demand_l_min": [[0, 40], [1, 40], [1, 110]], "load_pressure_bar": [[0, 120], [2, 120], [2, 60]]}
+STEP = {
+    "name": "t",
+    "duration_s": 3.0,
+    "target_speed_rpm": 1800,
+    "flow_demand_l_min": [[0, 40], [1, 40], [1, 110]],
+    "load_pressure_bar": [[0, 120], [2, 120], [2, 60]],
+}
 
 
 @pytest.fixture(scope="module")
@@ -50,8 +58,7 @@ def test_links_exact_by_construction_close_to_round_off(step_run):
     """fuel -> (wall heat, exhaust, manifold heat, gas energy change, indicated work); brake -> master shaft work;
     brake -> pump shaft + external + kinetic energy change; master pump work -> circuit shaft work."""
     a = step_run.attrs
-    for link in ("engine_link_error_pct", "brake_link_error_pct", "shaft_link_error_pct",
-                 "pump_shaft_link_error_pct"):
+    for link in ("engine_link_error_pct", "brake_link_error_pct", "shaft_link_error_pct", "pump_shaft_link_error_pct"):
         assert a[link] / 100.0 < EXACT_REL, link
     assert a["hydraulic_link_error_pct"] / 100.0 < HYD_LINK_REL
     # the whole chain closes to the hydraulic link's residual (the other links are exact)
@@ -76,13 +83,15 @@ def test_hydraulic_energy_from_the_recorded_pressures_and_flows(step_run):
     through the control valve (load work + valve loss = p_D x valve flow)."""
     d = step_run
     p_d = d.p_delivery_bar.values * 1e5
-    assert np.ptp(p_d) > 50e5                        # a transient: the estimate is not trivially exact
-    for acc, vol in (("hyd_acc_hydraulic_work_J", "hyd_acc_pump_volume_m3"),
-                     (("hyd_acc_load_work_J", "hyd_acc_valve_loss_J"), "hyd_acc_valve_volume_m3")):
+    assert np.ptp(p_d) > 50e5  # a transient: the estimate is not trivially exact
+    for acc, vol in (
+        ("hyd_acc_hydraulic_work_J", "hyd_acc_pump_volume_m3"),
+        (("hyd_acc_load_work_J", "hyd_acc_valve_loss_J"), "hyd_acc_valve_volume_m3"),
+    ):
         w = sum(d[a].values for a in acc) if isinstance(acc, tuple) else d[acc].values
         est, bound = _trace_work(p_d, d[vol].values)
         assert abs((w[-1] - w[0]) - est) <= bound, acc
-        assert bound < 2e-3 * (w[-1] - w[0])        # the bound is tight enough to mean something
+        assert bound < 2e-3 * (w[-1] - w[0])  # the bound is tight enough to mean something
 
 
 def test_steady_parts_hold_margin_flow_and_speed(step_run):
@@ -106,12 +115,17 @@ def test_governor_meets_paper_specs_on_load_rejection(system):
     assert rej["overshoot_pct"] <= SPEC_MAX_OVERSHOOT_PCT
     assert rej["steady_state_error_pct"] < SPEC_MAX_STEADY_STATE_ERROR_PCT
     assert rej["recovery_time_s"] <= SPEC_MAX_RECOVERY_TIME_S
-    assert rej["overshoot_pct"] > 0.1   # the step did disturb the speed
+    assert rej["overshoot_pct"] > 0.1  # the step did disturb the speed
     assert r["acceptance"]["steady_state_error_pct"] < SPEC_MAX_STEADY_STATE_ERROR_PCT
 
 
-OVERLOAD = {"name": "overload", "duration_s": 6.0, "target_speed_rpm": 2000, "flow_demand_l_min": 150,
-            "load_pressure_bar": [[0, 20], [0.5, 20], [0.5, 230]]}
+OVERLOAD = {
+    "name": "overload",
+    "duration_s": 6.0,
+    "target_speed_rpm": 2000,
+    "flow_demand_l_min": 150,
+    "load_pressure_bar": [[0, 20], [0.5, 20], [0.5, 230]],
+}
 
 
 def test_overload_stall_is_a_recorded_result(system):
@@ -120,8 +134,8 @@ def test_overload_stall_is_a_recorded_result(system):
     ds = system.simulate(Scenario.from_dict(OVERLOAD))
     a = ds.attrs
     assert a["completed"] == 0 and a["event_kind"] == "stall"
-    assert 0.5 < a["event_time_s"] < 6.0                       # after the load step, before the end
-    assert float(ds.time_s.values[-1]) == a["event_time_s"]     # the record ends at the event
+    assert 0.5 < a["event_time_s"] < 6.0  # after the load step, before the end
+    assert float(ds.time_s.values[-1]) == a["event_time_s"]  # the record ends at the event
     assert a["event_speed_rpm"] < a["event_limit_rpm"] == system.shaft.speed_min_rpm
     assert "component 'shaft', state 'speed'" in a["event_message"]
     # the recorded speed (start of each tick) falls from the target towards the limit the last tick crossed
@@ -158,16 +172,23 @@ def test_simulate_cli_writes_results(tmp_path):
     assert not list(out.glob(".*tmp*"))
 
 
-@pytest.mark.parametrize("bad, message", [
-    ({"duration_s": -1, "target_speed_rpm": 2000}, "duration_s"),
-    ({"duration_s": 1, "target_speed_rpm": 5000}, "target_speed_rpm=5000 r/min is out of range"),
-    ({"duration_s": 1, "target_speed_rpm": 2000, "flow_demand_l_min": [[1, 10], [0, 20]]}, "non-decreasing"),
-    ({"duration_s": 1, "target_sped_rpm": 2000}, "did you mean 'target_speed_rpm'"),
-    ({"duration_s": 1, "target_speed_rpm": 1200, "pump_torque_limit_Nm": -5},
-     "pump_torque_limit_Nm=-5 N m is out of range: allowed [0, 5000] N m"),
-    ({"duration_s": 1, "target_speed_rpm": 1200, "underspeed_cut_on_1": [[0, 0], [1, 2]]},
-     "underspeed_cut_on_1=2 at t=1 s is out of range: allowed [0, 1]"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"duration_s": -1, "target_speed_rpm": 2000}, "duration_s"),
+        ({"duration_s": 1, "target_speed_rpm": 5000}, "target_speed_rpm=5000 r/min is out of range"),
+        ({"duration_s": 1, "target_speed_rpm": 2000, "flow_demand_l_min": [[1, 10], [0, 20]]}, "non-decreasing"),
+        ({"duration_s": 1, "target_sped_rpm": 2000}, "did you mean 'target_speed_rpm'"),
+        (
+            {"duration_s": 1, "target_speed_rpm": 1200, "pump_torque_limit_Nm": -5},
+            "pump_torque_limit_Nm=-5 N m is out of range: allowed [0, 5000] N m",
+        ),
+        (
+            {"duration_s": 1, "target_speed_rpm": 1200, "underspeed_cut_on_1": [[0, 0], [1, 2]]},
+            "underspeed_cut_on_1=2 at t=1 s is out of range: allowed [0, 1]",
+        ),
+    ],
+)
 def test_simulate_cli_rejects_bad_scenarios(tmp_path, bad, message):
     sc = tmp_path / "bad.yaml"
     sc.write_text(json.dumps(bad))
@@ -183,10 +204,14 @@ def test_a_scenario_declaring_fmus_needs_the_opener(system, tmp_path):
     from mobilecosim.errors import InputError
 
     fmu = tmp_path / "gov.fmu"
-    fmu.write_bytes(b"")          # the scenario checks that the file exists; nothing opens it here
-    sc = Scenario.from_dict({**STEP, "duration_s": 0.1,
-                             "external": [{"fmu": str(fmu), "name": "ecu", "period_s": 0.002,
-                                           "outputs": {"rack_1": "rack_1"}}]})
+    fmu.write_bytes(b"")  # the scenario checks that the file exists; nothing opens it here
+    sc = Scenario.from_dict(
+        {
+            **STEP,
+            "duration_s": 0.1,
+            "external": [{"fmu": str(fmu), "name": "ecu", "period_s": 0.002, "outputs": {"rack_1": "rack_1"}}],
+        }
+    )
     with pytest.raises(InputError, match=r"declares FMUs \(external: ecu\).*open_external"):
         system.simulate(sc)
     seen = []

@@ -6,19 +6,28 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from cli_helpers import cli as _cli
 
 from mobilecosim.cycles import Cycle, StrategyInputs
 from mobilecosim.cycles.study import FIGURES, NETCDF, REPORT, SUMMARY, read_traces, run_cycle_study
 from mobilecosim.units import RPM_RAD_S
 
-from cli_helpers import cli as _cli
-
-SHORT = {"name": "short", "operator": {"reaction_time_s": 0.2, "lever_ramp_1_s": 5.0},
-         "actuators": {"boom": {"max_flow_l_min": 100}, "swing": {"max_flow_l_min": 80}},
-         "segments": [{"name": "lift", "actuators": {"boom": {"flow_l_min": 80, "p_bar": 120, "volume_l": 2.0},
-                                                     "swing": {"flow_l_min": 40, "p_bar": 80}}},
-                      {"name": "wait", "idle": True, "duration_s": 0.5},
-                      {"name": "turn", "duration_s": 1.0, "actuators": {"swing": {"flow_l_min": 60, "p_bar": 90}}}]}
+SHORT = {
+    "name": "short",
+    "operator": {"reaction_time_s": 0.2, "lever_ramp_1_s": 5.0},
+    "actuators": {"boom": {"max_flow_l_min": 100}, "swing": {"max_flow_l_min": 80}},
+    "segments": [
+        {
+            "name": "lift",
+            "actuators": {
+                "boom": {"flow_l_min": 80, "p_bar": 120, "volume_l": 2.0},
+                "swing": {"flow_l_min": 40, "p_bar": 80},
+            },
+        },
+        {"name": "wait", "idle": True, "duration_s": 0.5},
+        {"name": "turn", "duration_s": 1.0, "actuators": {"swing": {"flow_l_min": 60, "p_bar": 90}}},
+    ],
+}
 
 
 def _step_up(inp: StrategyInputs) -> float:
@@ -41,8 +50,11 @@ def test_study_outputs_table_traces_and_report(tmp_path):
     assert s["table"][1]["cycle_time_s"] >= ref["cycle_time_s"] - 0.011
     # Pareto: no run on the set is beaten in both figures by another run
     par = [r for r in s["table"] if r["pareto"]]
-    assert par and all(not (o["fuel_g_per_cycle"] < p["fuel_g_per_cycle"] and o["cycle_time_s"] < p["cycle_time_s"])
-                       for p in par for o in s["table"])
+    assert par and all(
+        not (o["fuel_g_per_cycle"] < p["fuel_g_per_cycle"] and o["cycle_time_s"] < p["cycle_time_s"])
+        for p in par
+        for o in s["table"]
+    )
     # the callable saw the demand: its target is 2000 r/min while a lever moves, one ECU period (10 ms = 5 ticks)
     # after the operator's sample (the blocks exchange the values held at the exchange tick)
     tr = read_traces(out / NETCDF, 2)
@@ -83,9 +95,12 @@ def test_command_lists_and_refuses_bad_input(tmp_path):
     assert {s["name"] for s in d["strategies"]} == {"constant", "eco", "auto_idle", "map_based", "feed_forward"}
     (tmp_path / "bad.yaml").write_text(
         "name: bad\nactuators: {boom: {max_flow_l_min: 100}}\nsegments:\n"
-        "  - {name: lift, actuators: {boom: {flow_l_min: 50, p_bar: 100, volume_l: -2}}}\n")
-    for args, words in (((("--cycle", tmp_path / "bad.yaml")), "segment 'lift', actuator 'boom': volume_l=-2 l"),
-                        (("--cycle", "dig_dump", "--strategy", "warp:9"), "strategy 'warp' unknown")):
+        "  - {name: lift, actuators: {boom: {flow_l_min: 50, p_bar: 100, volume_l: -2}}}\n"
+    )
+    for args, words in (
+        ((("--cycle", tmp_path / "bad.yaml")), "segment 'lift', actuator 'boom': volume_l=-2 l"),
+        (("--cycle", "dig_dump", "--strategy", "warp:9"), "strategy 'warp' unknown"),
+    ):
         r = _cli("study", "cycle", *args, "--out", tmp_path / "o")
         assert r.returncode == 2, (args, r.stderr)
         err = [ln for ln in r.stderr.splitlines() if ln.startswith("error:")]

@@ -15,7 +15,7 @@ import os
 import subprocess
 import sys
 
-PROBE = r'''
+PROBE = r"""
 import json, sys
 import numpy as np
 
@@ -85,7 +85,7 @@ steps = [circuit, engine, coupled]
 for step in (steps if order == "forward" else steps[::-1]):
     step()
 json.dump(out, open(sys.argv[1], "w"))
-'''
+"""
 
 
 def _probe(tmp_path, cache, name, order):
@@ -93,8 +93,9 @@ def _probe(tmp_path, cache, name, order):
     script.write_text(PROBE)
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "MOBILECOSIM_CACHE": str(tmp_path / "mcache")}
     res = tmp_path / f"{name}.json"
-    r = subprocess.run([sys.executable, str(script), str(res), order], env=env, capture_output=True, text=True,
-                       timeout=900)
+    r = subprocess.run(
+        [sys.executable, str(script), str(res), order], env=env, capture_output=True, text=True, timeout=900
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     return json.loads(res.read_text())
 
@@ -106,7 +107,7 @@ def test_cold_and_warm_compile_cache_give_identical_bits(tmp_path):
     assert any(cache.rglob("*.nbi")), "the cold run did not fill the numba cache"
     warm = _probe(tmp_path, cache, "warm", "forward")
     warm_rev = _probe(tmp_path, cache, "warm_reversed", "reverse")
-    assert cold["steady_task"][0] == 0            # the probed task is a served steady state
+    assert cold["steady_task"][0] == 0  # the probed task is a served steady state
     for k in cold:
         assert warm[k] == cold[k], f"{k}: warm-cache result differs from the cold compile"
         assert warm_rev[k] == cold[k], f"{k}: result depends on the order the process called the kernels"

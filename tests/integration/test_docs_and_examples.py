@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from cli_helpers import cli
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,17 +21,17 @@ def test_readme_has_python_blocks_and_examples_exist():
 
 @pytest.mark.parametrize("i", range(len(PY_BLOCKS)))
 def test_readme_python_block_runs(i, tmp_path):
-    r = subprocess.run([sys.executable, "-c", PY_BLOCKS[i]], cwd=tmp_path, capture_output=True, text=True,
-                       timeout=600)
+    r = subprocess.run([sys.executable, "-c", PY_BLOCKS[i]], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.strip()                      # each block prints what it computed
-    assert list(tmp_path.iterdir()) == []        # and writes nothing
+    assert r.stdout.strip()  # each block prints what it computed
+    assert list(tmp_path.iterdir()) == []  # and writes nothing
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=[p.name for p in EXAMPLES])
 def test_example_runs(script, tmp_path):
-    r = subprocess.run([sys.executable, str(script), str(tmp_path / "out")], cwd=tmp_path, capture_output=True,
-                       text=True, timeout=600)
+    r = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "out")], cwd=tmp_path, capture_output=True, text=True, timeout=600
+    )
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip()
 

@@ -8,10 +8,28 @@ from typer.testing import CliRunner
 
 from mobilecosim.cli import app
 
-FULL_LOAD_KEYS = {"speed_rpm", "torque_Nm", "power_kW", "bsfc_g_kWh", "soi_deg_btdc", "fuel_mg_per_cycle",
-                  "imep_bar", "pmax_bar", "lambda", "volumetric_efficiency", "exhaust_temperature_K"}
-BALANCE_KEYS = {"fuel_energy_J", "indicated_work_J", "brake_work_J", "friction_work_J", "wall_heat_J",
-                "exhaust_enthalpy_net_J", "mass_balance_error"}
+FULL_LOAD_KEYS = {
+    "speed_rpm",
+    "torque_Nm",
+    "power_kW",
+    "bsfc_g_kWh",
+    "soi_deg_btdc",
+    "fuel_mg_per_cycle",
+    "imep_bar",
+    "pmax_bar",
+    "lambda",
+    "volumetric_efficiency",
+    "exhaust_temperature_K",
+}
+BALANCE_KEYS = {
+    "fuel_energy_J",
+    "indicated_work_J",
+    "brake_work_J",
+    "friction_work_J",
+    "wall_heat_J",
+    "exhaust_enthalpy_net_J",
+    "mass_balance_error",
+}
 
 
 def _finite(d):
@@ -26,10 +44,15 @@ def test_full_load_json_and_figures(tmp_path):
     for row in rows:
         assert FULL_LOAD_KEYS <= set(row) and _finite(row)
     pngs = sorted(p.name for p in tmp_path.glob("*.png"))
-    assert pngs == ["engine_bsfc.png", "engine_power_torque.png", "engine_pressure_hrr.png",
-                    "engine_soi_vs_speed.png", "engine_torque_vs_soi.png"]
+    assert pngs == [
+        "engine_bsfc.png",
+        "engine_power_torque.png",
+        "engine_pressure_hrr.png",
+        "engine_soi_vs_speed.png",
+        "engine_torque_vs_soi.png",
+    ]
     assert all((tmp_path / p).stat().st_size > 10_000 for p in pngs)
-    assert not list(tmp_path.glob(".*"))          # no temporary files left behind
+    assert not list(tmp_path.glob(".*"))  # no temporary files left behind
 
 
 def test_point_json_has_energy_balance():
@@ -62,7 +85,7 @@ def test_part_load_json_and_figure(tmp_path):
         assert c["min_bsfc_g_kWh"] == min(bsfc)
         assert c["rise_to_full_load_pct"] == 100.0 * (c["bsfc_full_load_g_kWh"] / c["min_bsfc_g_kWh"] - 1.0)
         loads = [p["load"] for p in pts]
-        assert loads == sorted(loads)                                   # more fuel, more torque
+        assert loads == sorted(loads)  # more fuel, more torque
     png = tmp_path / "engine_bsfc_vs_load.png"
     assert png.stat().st_size > 10_000 and not list(tmp_path.glob(".*"))
 

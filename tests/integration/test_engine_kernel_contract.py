@@ -31,8 +31,8 @@ def test_njit_master_loop_matches_run_point():
     ref = eng.run_point(n_rpm, eng.full_load_fuel_mg(n_rpm))
     st = eng.initial_state()
     acc = np.zeros(K.N_ACC)
-    steps = 300                                   # 0.6 s = exactly 11 engine cycles at 2200 r/min
-    _master_loop(st, p, tables, omega, steps, 2e-3, math.radians(1.0), acc)   # warm-up
+    steps = 300  # 0.6 s = exactly 11 engine cycles at 2200 r/min
+    _master_loop(st, p, tables, omega, steps, 2e-3, math.radians(1.0), acc)  # warm-up
     acc[:] = 0.0
     t_mean = _master_loop(st, p, tables, omega, steps, 2e-3, math.radians(1.0), acc)
     assert acc[K.A_STATUS] == 0.0
@@ -60,7 +60,8 @@ def test_table_helpers_interpolate_and_clamp():
         assert K.soi_rad(tables, n * rpm) == pytest.approx(math.radians(s), rel=1e-12)
     mid = 0.5 * (q.table_speed_rpm[0] + q.table_speed_rpm[1])
     assert K.full_load_fuel_kg(tables, mid * rpm) == pytest.approx(
-        0.5e-6 * (q.full_load_fuel_mg_per_cycle[0] + q.full_load_fuel_mg_per_cycle[1]), rel=1e-12)
+        0.5e-6 * (q.full_load_fuel_mg_per_cycle[0] + q.full_load_fuel_mg_per_cycle[1]), rel=1e-12
+    )
     assert K.full_load_fuel_kg(tables, 1.0) == pytest.approx(q.full_load_fuel_mg_per_cycle[0] * 1e-6)
     assert K.soi_rad(tables, 1e4) == pytest.approx(math.radians(q.mbt_soi_deg_btdc[-1]))
 
@@ -79,7 +80,7 @@ def test_unphysical_state_sets_status_and_never_returns_nan():
     eng = Engine.from_set()
     p, tables = eng.kernel_args()
     st = eng.initial_state()
-    st[K.vol_base(2) + K.V_E] = -1.0e6          # internal energy of cylinder 0 far below any valid temperature
+    st[K.vol_base(2) + K.V_E] = -1.0e6  # internal energy of cylinder 0 far below any valid temperature
     acc = np.zeros(K.N_ACC)
     tq = K.engine_advance(st, p, tables, 230.0, 4e-5, 0.2, 2e-3, math.radians(1.0), acc)
     assert tq == 0.0 and int(acc[K.A_STATUS]) & K.STATUS_BAD_STATE
@@ -112,8 +113,9 @@ def test_speed_and_fuel_changing_every_outer_step():
     e_out = acc[K.A_IND_WORK] + acc[K.A_WALL_HEAT] + acc[K.A_MAN_HEAT] + acc[K.A_EXH_ENTH]
     # stored energy of the engine changes between start (ambient) and end (hot): bounded by a few cycles' worth
     u = [st[K.vol_base(v) + K.V_E] for v in range(6)]
-    assert abs(e_in - e_out - (sum(u) - sum(eng.initial_state()[K.vol_base(v) + K.V_E] for v in range(6)))) \
-        < 1e-6 * e_in
+    assert (
+        abs(e_in - e_out - (sum(u) - sum(eng.initial_state()[K.vol_base(v) + K.V_E] for v in range(6)))) < 1e-6 * e_in
+    )
 
 
 def test_injection_delay_is_a_time_shift_of_the_static_timing():
@@ -144,8 +146,8 @@ def test_smoke_limit_loss_releases_eta_c_of_the_fuel_and_the_balance_still_close
     omega = n_rpm * math.pi / 30.0
     st = eng.initial_state()
     acc = np.zeros(K.N_ACC)
-    steps = 300                                   # 0.6 s = exactly 11 engine cycles at 2200 r/min
-    _master_loop(st, p, tables, omega, 3 * steps, 2e-3, math.radians(1.0), acc)   # warm-up
+    steps = 300  # 0.6 s = exactly 11 engine cycles at 2200 r/min
+    _master_loop(st, p, tables, omega, 3 * steps, 2e-3, math.radians(1.0), acc)  # warm-up
     acc[:] = 0.0
     st0 = st.copy()
     _master_loop(st, p, tables, omega, steps, 2e-3, math.radians(1.0), acc)

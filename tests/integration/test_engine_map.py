@@ -6,11 +6,10 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from cli_helpers import cli
 
 from mobilecosim.engine import Engine
 from mobilecosim.studies import engine_map as EM
-
-from cli_helpers import cli
 
 SMALL_SPEEDS = np.array([1000.0, 1500.0, 2000.0, 2400.0])
 SMALL_FRACS = np.array([0.25, 0.5, 0.75, 1.0])
@@ -88,7 +87,7 @@ def test_cache_is_shared_and_an_older_cache_is_rebuilt(eng, small, tmp_path, mon
         np.testing.assert_array_equal(m.extra[k], m2.extra[k])
     # a cache file written before the extra figures existed is read as stale and rebuilt
     monkeypatch.setenv("MOBILECOSIM_CACHE", str(tmp_path))
-    sp, fr = np.array([1000.0, 1100.0, 1200.0, 1300.0]), SMALL_FRACS   # the smallest grid a bicubic spline takes
+    sp, fr = np.array([1000.0, 1100.0, 1200.0, 1300.0]), SMALL_FRACS  # the smallest grid a bicubic spline takes
     first = EM.build_engine_map(eng, speeds_rpm=sp, fractions=fr)
     (f,) = tmp_path.glob("engine_map_*.json")
     d = json.loads(f.read_text())
@@ -101,7 +100,7 @@ def test_cache_is_shared_and_an_older_cache_is_rebuilt(eng, small, tmp_path, mon
 
 def test_default_grid_is_the_fast_paths(eng):
     s, f = EM.map_grid(eng)
-    np.testing.assert_array_equal(s, eng.params.table_speed_rpm)   # build_engine_map's default speeds
+    np.testing.assert_array_equal(s, eng.params.table_speed_rpm)  # build_engine_map's default speeds
     np.testing.assert_array_equal(f, EM.MAP_FUEL_FRACTIONS)
 
 
@@ -113,9 +112,16 @@ def test_cli_writes_netcdf_figure_and_nan_free_json(tmp_path):
     d = json.loads(r.stdout)
     assert d["nodes"] == 16 and not d["map_from_cache"]
     ds = xr.open_dataset(out / "engine_map.nc")
-    for v, unit in (("bsfc_g_kWh", "g/kWh"), ("fuel_rate_g_s", "g/s"), ("indicated_efficiency_1", "1"),
-                    ("air_fuel_ratio_1", "1"), ("pmax_bar", "bar"), ("exhaust_temperature_K", "K"),
-                    ("torque_Nm", "N m"), ("bmep_bar", "bar")):
+    for v, unit in (
+        ("bsfc_g_kWh", "g/kWh"),
+        ("fuel_rate_g_s", "g/s"),
+        ("indicated_efficiency_1", "1"),
+        ("air_fuel_ratio_1", "1"),
+        ("pmax_bar", "bar"),
+        ("exhaust_temperature_K", "K"),
+        ("torque_Nm", "N m"),
+        ("bmep_bar", "bar"),
+    ):
         assert ds[v].dims == ("speed_rpm", "fuel_fraction") and ds[v].attrs["units"] == unit, v
     assert ds.attrs["engine_set"] == "yanmar_4tnv98"
     assert (out / "engine_map.png").stat().st_size > 20_000
@@ -126,7 +132,8 @@ def test_overlay_of_a_wrong_file_is_one_clear_error(tmp_path):
     bad = tmp_path / "run.nc"
     xr.Dataset({"x": ("t", [1.0, 2.0])}).to_netcdf(bad, engine="h5netcdf")
     for opt, needle in (("--study", "not a steady-study result"), ("--run", "not a run result")):
-        r = cli("engine", "map", "--out", str(tmp_path / "o"), opt, str(bad), "--speed-step", "500",
-                "--fuel-steps", "4")
+        r = cli(
+            "engine", "map", "--out", str(tmp_path / "o"), opt, str(bad), "--speed-step", "500", "--fuel-steps", "4"
+        )
         assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
         assert not (tmp_path / "o" / "engine_map.nc").exists()

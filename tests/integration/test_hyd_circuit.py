@@ -28,7 +28,7 @@ def test_study_grid_margin_flow_and_eq5(circ):
         for q in GRID_Q:
             for n in GRID_N:
                 pt = circ.steady_state(p, q, n)
-                q_max = circ.max_flow_l_min(n, p)      # full displacement at p_LS + margin
+                q_max = circ.max_flow_l_min(n, p)  # full displacement at p_LS + margin
                 if q > q_max + 0.5:
                     assert pt.saturated
                 if q < q_max - 0.5:
@@ -41,13 +41,14 @@ def test_study_grid_margin_flow_and_eq5(circ):
                 assert abs(pt.flow_l_min - q) <= 0.01 * q, (p, q, n, pt.flow_l_min)
                 # (torque and flow against the loss model written out: tests/validation/test_pump_loss_model.py)
                 assert pt.shaft_power_kW == pytest.approx(pt.torque_Nm * n * RPM_RAD_S / 1e3, rel=1e-9)
-                assert pt.hydraulic_power_load_kW == pytest.approx(p * BAR_PA * pt.flow_l_min * L_MIN_M3_S / 1e3,
-                                                                   rel=1e-6)
+                assert pt.hydraulic_power_load_kW == pytest.approx(
+                    p * BAR_PA * pt.flow_l_min * L_MIN_M3_S / 1e3, rel=1e-6
+                )
     assert n_unsat >= 34
 
 
 def test_saturation_flag_and_max_flow(circ):
-    assert circ.max_flow_l_min(2200, 5) > 180.0       # the paper's 180 l/min is reachable at 2200 r/min
+    assert circ.max_flow_l_min(2200, 5) > 180.0  # the paper's 180 l/min is reachable at 2200 r/min
     pt = circ.steady_state(50, 150, 1200)
     assert pt.saturated and pt.flow_l_min < 150 and pt.swash_fraction >= 1.0
     assert pt.flow_l_min == pytest.approx(pt.max_flow_l_min, rel=0.01)
@@ -78,19 +79,22 @@ def test_pressure_compensator_caps_delivery(circ, speed_rpm):
         circ.advance(x, w, u2, dt, int(round(0.005 / dt)))
         p_hist.append(x[K.X_PD])
     setting = circ.circuit.pc_setting_Pa
-    assert max(p_hist) - min(p_hist) < 0.5e5                      # settled
-    assert abs(x[K.X_PD] - setting) < 0.01 * setting              # within 1 % of 280 bar
-    assert x[K.X_PL] > x[K.X_PD]                                  # load above the cap: check valve closed
+    assert max(p_hist) - min(p_hist) < 0.5e5  # settled
+    assert abs(x[K.X_PD] - setting) < 0.01 * setting  # within 1 % of 280 bar
+    assert x[K.X_PL] > x[K.X_PD]  # load above the cap: check valve closed
     aux = circ.outputs(x, w, u2)
     assert aux[K.AUX_Q_VALVE] == 0.0 and aux[K.AUX_XD] < 0.1
 
 
-@pytest.mark.parametrize("p, q, n, match", [
-    (-5, 50, 1500, "p_ls_bar=-5"),
-    (50, 400, 1500, "flow_l_min=400"),
-    (50, 50, 3000, "speed_rpm=3000"),
-    (50, 0, 1500, "flow_l_min=0"),
-])
+@pytest.mark.parametrize(
+    "p, q, n, match",
+    [
+        (-5, 50, 1500, "p_ls_bar=-5"),
+        (50, 400, 1500, "flow_l_min=400"),
+        (50, 50, 3000, "speed_rpm=3000"),
+        (50, 0, 1500, "flow_l_min=0"),
+    ],
+)
 def test_bad_points_rejected(circ, p, q, n, match):
     with pytest.raises(InputError, match=match):
         circ.steady_state(p, q, n)
@@ -100,26 +104,40 @@ def test_study_grid_validation(circ):
     """The circuit's own limits (tests/unit/test_underspeed_relative.py checks them on the second machine)."""
     circ.validate_study_point(5, 15, 1200)
     with pytest.raises(InputError, match="p_ls_bar=270"):
-        circ.validate_study_point(270, 15, 1200)      # above pc_setting - margin = 265 bar
+        circ.validate_study_point(270, 15, 1200)  # above pc_setting - margin = 265 bar
     with pytest.raises(InputError, match="speed_rpm=800"):
-        circ.validate_study_point(50, 15, 800)        # below the pump map's 850 r/min
+        circ.validate_study_point(50, 15, 800)  # below the pump map's 850 r/min
 
 
 def test_cli_pump_steady_json():
     res = CliRunner().invoke(app, ["pump", "steady", "--p-ls", "50", "--flow", "90", "--speed", "1500", "--json"])
     assert res.exit_code == 0, res.output
     d = json.loads(res.output)
-    for k in ("p_delivery_bar", "margin_bar", "swash_fraction", "flow_l_min", "torque_Nm", "eta_v", "eta_hm",
-              "shaft_power_kW", "hydraulic_power_load_kW", "valve_loss_kW", "saturated"):
+    for k in (
+        "p_delivery_bar",
+        "margin_bar",
+        "swash_fraction",
+        "flow_l_min",
+        "torque_Nm",
+        "eta_v",
+        "eta_hm",
+        "shaft_power_kW",
+        "hydraulic_power_load_kW",
+        "valve_loss_kW",
+        "saturated",
+    ):
         assert k in d
     assert d["margin_bar"] == pytest.approx(15.0, abs=0.5) and d["saturated"] is False
 
 
-@pytest.mark.parametrize("args, match", [
-    # named by the option the user typed, in its unit
-    (["--p-ls", "-1", "--flow", "90", "--speed", "1500"], "--p-ls=-1 bar is out of range"),
-    (["--p-ls", "50", "--flow", "500", "--speed", "1500"], "--flow=500 l/min is out of range"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        # named by the option the user typed, in its unit
+        (["--p-ls", "-1", "--flow", "90", "--speed", "1500"], "--p-ls=-1 bar is out of range"),
+        (["--p-ls", "50", "--flow", "500", "--speed", "1500"], "--flow=500 l/min is out of range"),
+    ],
+)
 def test_cli_bad_input_one_line_exit_2(args, match):
     res = CliRunner().invoke(app, ["pump", "steady", *args, "--json"])
     assert res.exit_code == 2
@@ -135,8 +153,9 @@ def test_cli_fit_losses_malformed_csv(tmp_path):
 
 def test_cli_step_test_divergence_names_time_and_state():
     # explicit Euler far above its stability limit: a clear error with time and state, exit 2, no NaN output
-    res = CliRunner().invoke(app, ["hydraulics", "step-test", "--solver", "euler", "--dt", "1e-4", "--t-end", "0.1",
-                                   "--json"])
+    res = CliRunner().invoke(
+        app, ["hydraulics", "step-test", "--solver", "euler", "--dt", "1e-4", "--t-end", "0.1", "--json"]
+    )
     assert res.exit_code == 2
     assert "diverged at t=" in res.output and "state:" in res.output and "NaN" not in res.output
 
@@ -152,4 +171,4 @@ def test_grid_check_and_cli_check_agree_with_acceptance(circ):
     d = study_grid_check(circ, p_ls_bar=(5.0, 250.0), flow_l_min=(15.0, 180.0), speed_rpm=(1200.0, 2200.0))
     assert d["points_unsaturated"] + d["points_saturated"] == 8 and d["points_saturated"] >= 2
     assert d["max_margin_deviation_bar"] < 0.5 and d["max_flow_deviation_pct"] < 1.0
-    assert d["max_eq5_torque_deviation_pct"] < 1e-9        # the kernel's torque is the loss model's
+    assert d["max_eq5_torque_deviation_pct"] < 1e-9  # the kernel's torque is the loss model's

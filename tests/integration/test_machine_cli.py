@@ -5,16 +5,30 @@ import json
 from pathlib import Path
 
 import pytest
+from cli_helpers import cli as _cli
 
 import mobilecosim
 
-from cli_helpers import cli as _cli
-
-COMMANDS = [("simulate",), ("study", "steady-map"), ("study", "sensitivity"), ("study", "cycle"), ("governor", "tune"), ("governor", "check"),
-            ("engine", "full-load"), ("engine", "point"), ("engine", "part-load"), ("engine", "calibrate"),
-            ("engine", "report"),
-            ("pump", "steady"), ("pump", "maps"), ("pump", "check"), ("pump", "max-flow"), ("pump", "fit-pact"),
-            ("pump", "fit-losses"), ("hydraulics", "step-test")]
+COMMANDS = [
+    ("simulate",),
+    ("study", "steady-map"),
+    ("study", "sensitivity"),
+    ("study", "cycle"),
+    ("governor", "tune"),
+    ("governor", "check"),
+    ("engine", "full-load"),
+    ("engine", "point"),
+    ("engine", "part-load"),
+    ("engine", "calibrate"),
+    ("engine", "report"),
+    ("pump", "steady"),
+    ("pump", "maps"),
+    ("pump", "check"),
+    ("pump", "max-flow"),
+    ("pump", "fit-pact"),
+    ("pump", "fit-losses"),
+    ("hydraulics", "step-test"),
+]
 
 
 @pytest.mark.parametrize("cmd", COMMANDS, ids=" ".join)
@@ -35,13 +49,13 @@ def test_second_machine_through_the_component_commands(tmp_path):
     r = _cli("engine", "point", "--machine", "perkins_ad3152_ls45", "--speed", "1300", "--fuel", "45", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert d["torque_Nm"] == pytest.approx(165.0, rel=0.02)          # near its data-sheet maximum torque
+    assert d["torque_Nm"] == pytest.approx(165.0, rel=0.02)  # near its data-sheet maximum torque
     r = _cli("pump", "max-flow", "--machine", "perkins_ad3152_ls45", "--speed", "2000", "--json")
     assert r.returncode == 0, r.stderr
-    assert 80.0 < json.loads(r.stdout)["max_flow_l_min"] < 90.0        # 45 cm3/rev x 2000 r/min = 90 l/min geometric
+    assert 80.0 < json.loads(r.stdout)["max_flow_l_min"] < 90.0  # 45 cm3/rev x 2000 r/min = 90 l/min geometric
     r = _cli("hydraulics", "step-test", "--machine", "perkins_ad3152_ls45", "--t-end", "0.1", "--json")
     assert r.returncode == 0, r.stderr
-    assert json.loads(r.stdout)["max_pressure_error_bar"] < 1.0       # the default solver's accuracy (issue 3)
+    assert json.loads(r.stdout)["max_pressure_error_bar"] < 1.0  # the default solver's accuracy (issue 3)
     r = _cli("engine", "report", "--machine", "perkins_ad3152_ls45", "--out", tmp_path / "rep")
     assert r.returncode == 0, r.stderr
     assert json.loads((tmp_path / "rep" / "machine.json").read_text())["name"] == "perkins_ad3152_ls45"

@@ -11,8 +11,13 @@ from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.engine import kernel as EK
 from mobilecosim.hydraulics import kernel as HK
 
-SCEN = {"name": "native", "duration_s": 0.1, "target_speed_rpm": 1800, "flow_demand_l_min": 60,
-        "load_pressure_bar": 100}
+SCEN = {
+    "name": "native",
+    "duration_s": 0.1,
+    "target_speed_rpm": 1800,
+    "flow_demand_l_min": 60,
+    "load_pressure_bar": 100,
+}
 
 
 def _run(monkeypatch, use_native: bool):
@@ -22,8 +27,15 @@ def _run(monkeypatch, use_native: bool):
     sc = Scenario.from_dict(SCEN)
     st = sysm.scenario_start(sc)
     m = sysm.master(st.e0, st.x0, st.u0)
-    res = m.run(sc.duration_s, st.omega_start, st.profiles, rack0=st.rack0, omega_history_rad_s=st.omega0,
-                as_dataset=False, chunk_ticks=17)
+    res = m.run(
+        sc.duration_s,
+        st.omega_start,
+        st.profiles,
+        rack0=st.rack0,
+        omega_history_rad_s=st.omega0,
+        as_dataset=False,
+        chunk_ticks=17,
+    )
     monkeypatch.undo()
     return res
 

@@ -6,15 +6,14 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from cli_helpers import cli
 
 import mobilecosim as mc
 from mobilecosim.studies.sensitivity import load_ranges
 from mobilecosim.studies.steady_map import StaleResultsError
 
-from cli_helpers import cli
-
 CFG = {"n_p_ls": 3, "n_flow": 3, "speed_step_rpm": 250.0}
-KEEP = ("pump_viscous", "pump_loss_split", "ls_margin")       # no re-calibration: a few seconds per case
+KEEP = ("pump_viscous", "pump_loss_split", "ls_margin")  # no re-calibration: a few seconds per case
 
 
 def tiny_ranges():
@@ -35,7 +34,9 @@ def test_nominal_is_the_steady_studys_fast_headline(study):
     out, cfg, ds, summ = study
     _d, steady = mc.run_steady_map(cfg, None, method="fast", figures=False)
     h = steady["headline"]
-    assert summ["nominal"]["improvement_vs_2000_mean_pct"] == pytest.approx(h["improvement_vs_2000_mean_pct"], abs=1e-12)
+    assert summ["nominal"]["improvement_vs_2000_mean_pct"] == pytest.approx(
+        h["improvement_vs_2000_mean_pct"], abs=1e-12
+    )
     assert summ["nominal"]["improvement_vs_1500_max_pct"] == pytest.approx(h["improvement_vs_1500_max_pct"], abs=1e-12)
     assert summ["nominal"]["points_served_pct"] == pytest.approx(100 * h["n_points_feasible"] / h["n_points"])
     # the unchanged engine re-calibrated to its data sheet gives the shipped set (the calibration is
@@ -47,11 +48,15 @@ def test_one_at_a_time_changes_move_the_saving_as_the_physics_says(study):
     _out, _cfg, ds, summ = study
     eff = ds.oat_effect.sel(figure="improvement_vs_2000_mean_pct")
     # a larger viscous (speed-dependent) pump loss costs more at 2000 r/min than at the optimum: the saving grows
-    assert float(eff.sel(parameter="pump_viscous", end="high")) > 0 > float(eff.sel(parameter="pump_viscous",
-                                                                                   end="low"))
+    assert (
+        float(eff.sel(parameter="pump_viscous", end="high")) > 0 > float(eff.sel(parameter="pump_viscous", end="low"))
+    )
     # moving the loss into the speed-neutral terms (total held at the reference point) shrinks the saving
-    assert float(eff.sel(parameter="pump_loss_split", end="high")) < 0 < float(eff.sel(parameter="pump_loss_split",
-                                                                                      end="low"))
+    assert (
+        float(eff.sel(parameter="pump_loss_split", end="high"))
+        < 0
+        < float(eff.sel(parameter="pump_loss_split", end="low"))
+    )
     # a larger margin adds the same valve loss at every speed: the relative saving falls
     assert float(eff.sel(parameter="ls_margin", end="high")) < 0
     assert summ["table"][0]["largest_change_pp"] >= summ["table"][-1]["largest_change_pp"] > 0
@@ -100,15 +105,38 @@ def test_command_writes_results_and_refuses_bad_input(tmp_path):
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(yaml.safe_dump({"n_p_ls": 2, "n_flow": 2, "speed_step_rpm": 500.0}))
     out = tmp_path / "o"
-    r = cli("study", "sensitivity", "--out", str(out), "--config", str(cfg), "--ranges", str(rf), "--trajectories", "0",
-            "--workers", "1", "--json")
+    r = cli(
+        "study",
+        "sensitivity",
+        "--out",
+        str(out),
+        "--config",
+        str(cfg),
+        "--ranges",
+        str(rf),
+        "--trajectories",
+        "0",
+        "--workers",
+        "1",
+        "--json",
+    )
     assert r.returncode == 0, r.stderr
     s = json.loads(r.stdout)
     assert s["top_three"][0]["parameter"] == "ls_margin" and (out / "sensitivity.nc").exists()
     d["parameters"]["ls_margin"]["low"] = 16.0
     rf.write_text(yaml.safe_dump(d))
-    r = cli("study", "sensitivity", "--out", str(tmp_path / "b"), "--config", str(cfg), "--ranges", str(rf),
-            "--trajectories", "0")
+    r = cli(
+        "study",
+        "sensitivity",
+        "--out",
+        str(tmp_path / "b"),
+        "--config",
+        str(cfg),
+        "--ranges",
+        str(rf),
+        "--trajectories",
+        "0",
+    )
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "ls_margin" in r.stderr and "15 bar lies outside its range [16, 25] bar" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1

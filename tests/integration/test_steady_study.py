@@ -9,16 +9,24 @@ import time
 import numpy as np
 import pytest
 import yaml
+from cli_helpers import cli
 
 from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.studies.config import StudyConfig
-from mobilecosim.studies.steady_map import MANIFEST, STATUS_OK, all_tasks, assemble, run_steady_map, run_tasks
+from mobilecosim.studies.steady_map import MANIFEST, STATUS_OK, all_tasks, assemble, run_tasks
 
-from cli_helpers import cli
-
-MACHINE_MARGIN_BAR = 15.0    # the paper machine's circuit set (ls_default: margin_setting_Pa = 15 bar)
-SMALL = dict(p_ls_min_bar=30.0, p_ls_max_bar=200.0, n_p_ls=2, flow_min_l_min=40.0, flow_max_l_min=120.0, n_flow=2,
-             speed_min_rpm=1500.0, speed_max_rpm=2200.0, speed_step_rpm=350.0)
+MACHINE_MARGIN_BAR = 15.0  # the paper machine's circuit set (ls_default: margin_setting_Pa = 15 bar)
+SMALL = dict(
+    p_ls_min_bar=30.0,
+    p_ls_max_bar=200.0,
+    n_p_ls=2,
+    flow_min_l_min=40.0,
+    flow_max_l_min=120.0,
+    n_flow=2,
+    speed_min_rpm=1500.0,
+    speed_max_rpm=2200.0,
+    speed_step_rpm=350.0,
+)
 
 
 def _assert_fast_agrees_with_simulated(cfg, system=None, out=None):
@@ -38,7 +46,7 @@ def _assert_fast_agrees_with_simulated(cfg, system=None, out=None):
             assert a["speed_mean_rpm"] == pytest.approx(t.speed_rpm, rel=1e-3)
             assert a["margin_bar"] == pytest.approx(MACHINE_MARGIN_BAR, abs=0.5)
             assert a["delivered_flow_l_min"] == pytest.approx(t.flow_l_min, rel=0.01)
-    assert n_ok >= 8   # the check did compare a useful number of points
+    assert n_ok >= 8  # the check did compare a useful number of points
 
 
 def test_fast_path_agrees_with_simulation_within_1pct(tmp_path):
@@ -50,8 +58,17 @@ def test_second_machine_fast_path_agrees_with_simulation_within_1pct():
     """The same acceptance on the second machine (3-cylinder engine, 45 cm3/rev pump), from the API, in memory."""
     from mobilecosim.machine import Machine
 
-    cfg = StudyConfig(p_ls_min_bar=50.0, p_ls_max_bar=150.0, n_p_ls=2, flow_min_l_min=30.0, flow_max_l_min=70.0,
-                      n_flow=2, speed_min_rpm=1300.0, speed_max_rpm=2000.0, speed_step_rpm=350.0)
+    cfg = StudyConfig(
+        p_ls_min_bar=50.0,
+        p_ls_max_bar=150.0,
+        n_p_ls=2,
+        flow_min_l_min=30.0,
+        flow_max_l_min=70.0,
+        n_flow=2,
+        speed_min_rpm=1300.0,
+        speed_max_rpm=2000.0,
+        speed_step_rpm=350.0,
+    )
     _assert_fast_agrees_with_simulated(cfg, system=CoupledSystem.from_machine(Machine.load("perkins_ad3152_ls45")))
 
 
@@ -60,8 +77,17 @@ def _write_cfg(path, **kw):
     return path
 
 
-RESUME = dict(p_ls_min_bar=20.0, p_ls_max_bar=220.0, n_p_ls=4, flow_min_l_min=30.0, flow_max_l_min=150.0, n_flow=4,
-              speed_min_rpm=1200.0, speed_max_rpm=2200.0, speed_step_rpm=125.0)
+RESUME = dict(
+    p_ls_min_bar=20.0,
+    p_ls_max_bar=220.0,
+    n_p_ls=4,
+    flow_min_l_min=30.0,
+    flow_max_l_min=150.0,
+    n_flow=4,
+    speed_min_rpm=1200.0,
+    speed_max_rpm=2200.0,
+    speed_step_rpm=125.0,
+)
 
 
 def _task_files(partial):
@@ -70,8 +96,21 @@ def _task_files(partial):
 
 
 def _cli_study(cfg_file, out, *extra):
-    return [sys.executable, "-m", "mobilecosim.cli", "study", "steady-map", "--config", str(cfg_file), "--out",
-            str(out), "--workers", "1", "--json", *extra]
+    return [
+        sys.executable,
+        "-m",
+        "mobilecosim.cli",
+        "study",
+        "steady-map",
+        "--config",
+        str(cfg_file),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--json",
+        *extra,
+    ]
 
 
 def test_killed_study_resumes_to_the_same_dataset(tmp_path):
@@ -86,8 +125,9 @@ def test_killed_study_resumes_to_the_same_dataset(tmp_path):
     cfg = StudyConfig(**RESUME)
     out = tmp_path / "killed"
     n_total = len(all_tasks(cfg, extra_points=[(50.0, 90.0)]))
-    proc = subprocess.Popen(_cli_study(cfg_file, out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        _cli_study(cfg_file, out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
     n_at_kill = 0
     deadline = time.time() + 240
     while time.time() < deadline and proc.poll() is None:
@@ -132,12 +172,15 @@ def test_runs_on_a_dask_cluster_with_the_machine_rebuilt_from_its_content(tmp_pa
     assert np.isfinite(a.fuel_rate_g_s.values).sum() >= 4
 
 
-@pytest.mark.parametrize("bad, message", [
-    ({"p_ls_min_bar": 300}, "p_ls range reversed"),
-    ({"margin_bar": 0}, "margin_bar=0"),
-    ({"speed_min_rpm": 500}, "speed_min_rpm=500 r/min is outside the engine's range"),
-    ({"n_flows": 3}, "did you mean 'n_flow'"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"p_ls_min_bar": 300}, "p_ls range reversed"),
+        ({"margin_bar": 0}, "margin_bar=0"),
+        ({"speed_min_rpm": 500}, "speed_min_rpm=500 r/min is outside the engine's range"),
+        ({"n_flows": 3}, "did you mean 'n_flow'"),
+    ],
+)
 def test_invalid_config_is_a_clear_error(tmp_path, bad, message):
     cfg_file = _write_cfg(tmp_path / "bad.yaml", **bad)
     r = cli("study", "steady-map", "--config", str(cfg_file), "--out", str(tmp_path / "o"), "--fast")
@@ -160,7 +203,13 @@ def test_fast_cli_json_figures_and_report(tmp_path):
     ds = xr.open_dataset(out / "steady_map_fast.nc")
     assert ds.fuel_rate_g_s.dims == ("p_ls_bar", "flow_l_min", "speed_rpm")
     assert ds.system_sfc_g_kWh.attrs["units"] == "g/kWh" and "software_version" in ds.attrs
-    for f in ("fig14_working_points", "fig15_fuel_vs_speed", "fig16_optimal_speed", "fig17_system_sfc",
-              "fig18_improvement_vs_1500", "fig19_improvement_vs_2000"):
+    for f in (
+        "fig14_working_points",
+        "fig15_fuel_vs_speed",
+        "fig16_optimal_speed",
+        "fig17_system_sfc",
+        "fig18_improvement_vs_1500",
+        "fig19_improvement_vs_2000",
+    ):
         assert (out / f"{f}.png").stat().st_size > 5_000, f
     assert "Headline" in (out / "report.md").read_text()

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 import yaml
+from cli_helpers import cli as _cli
 
 from mobilecosim.machine import Machine
 from mobilecosim.studies.config import StudyConfig
@@ -15,10 +16,17 @@ from mobilecosim.studies.steady_map import StaleResultsError, run_steady_map, ru
 from mobilecosim.studies.tasks import STATUS_OK, Task
 from mobilecosim.units import BAR_PA, L_MIN_M3_S
 
-from cli_helpers import cli as _cli
-
-TINY = dict(p_ls_min_bar=50.0, p_ls_max_bar=150.0, n_p_ls=2, flow_min_l_min=40.0, flow_max_l_min=80.0, n_flow=2,
-            speed_min_rpm=1500.0, speed_max_rpm=2000.0, speed_step_rpm=500.0)
+TINY = dict(
+    p_ls_min_bar=50.0,
+    p_ls_max_bar=150.0,
+    n_p_ls=2,
+    flow_min_l_min=40.0,
+    flow_max_l_min=80.0,
+    n_flow=2,
+    speed_min_rpm=1500.0,
+    speed_max_rpm=2000.0,
+    speed_step_rpm=500.0,
+)
 
 
 def _write(path, doc):
@@ -38,7 +46,7 @@ def test_study_margin_bar_is_applied_to_the_circuit(method):
     for t in tasks:
         r = res[t.key]
         assert r["status"] == STATUS_OK, r
-        tol = 0.05 if method == "fast" else 0.5          # algebraic FC balance vs a run averaged over 4 cycles
+        tol = 0.05 if method == "fast" else 0.5  # algebraic FC balance vs a run averaged over 4 cycles
         assert r["margin_bar"] == pytest.approx(10.0, abs=tol)
         assert r["delivered_flow_l_min"] == pytest.approx(q, rel=0.01)
         assert r["valve_loss_kW"] == pytest.approx(10.0 * BAR_PA * q * L_MIN_M3_S / 1e3, rel=0.05)
@@ -52,10 +60,17 @@ def test_rerun_with_another_machine_refuses_then_force_recomputes(tmp_path):
     r = _cli("study", "steady-map", "--config", cfg, "--out", out, "--fast", "--json")
     assert r.returncode == 0, r.stderr
     n_tasks = json.loads(r.stdout)["timing"]["tasks"]
-    bigger = _write(tmp_path / "bigger_pump.yaml", {
-        "kind": "machine", "name": "paper_bigger_pump", "description": "the paper's machine with a 100 cm3 pump",
-        "engine": {"set": "yanmar_4tnv98", "datasheet": "yanmar_4tnv98"},
-        "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3_rev": 100}}, "circuit": "ls_default"})
+    bigger = _write(
+        tmp_path / "bigger_pump.yaml",
+        {
+            "kind": "machine",
+            "name": "paper_bigger_pump",
+            "description": "the paper's machine with a 100 cm3 pump",
+            "engine": {"set": "yanmar_4tnv98", "datasheet": "yanmar_4tnv98"},
+            "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3_rev": 100}},
+            "circuit": "ls_default",
+        },
+    )
     r = _cli("study", "steady-map", "--config", cfg, "--out", out, "--fast", "--machine", bigger)
     assert r.returncode == 2
     line = r.stderr.strip()
@@ -73,11 +88,14 @@ def test_rerun_with_another_machine_refuses_then_force_recomputes(tmp_path):
     assert m.content_hash() == ds.attrs["machine_hash"]
 
 
-@pytest.mark.parametrize("change, needle", [
-    ({"steady": {"max_time_s": 9.0}}, "steady criterion (max_time_s: 8.0 -> 9.0)"),
-    ({"n_flow": 3}, "study config (n_flow: 2 -> 3)"),
-    ({"margin_bar": 12.0}, "study config (margin_bar: None -> 12.0)"),
-])
+@pytest.mark.parametrize(
+    "change, needle",
+    [
+        ({"steady": {"max_time_s": 9.0}}, "steady criterion (max_time_s: 8.0 -> 9.0)"),
+        ({"n_flow": 3}, "study config (n_flow: 2 -> 3)"),
+        ({"margin_bar": 12.0}, "study config (margin_bar: None -> 12.0)"),
+    ],
+)
 def test_rerun_with_changed_config_or_criterion_is_refused(tmp_path, change, needle):
     out = tmp_path / "out"
     run_steady_map(StudyConfig(**TINY), out, method="fast", figures=False)
@@ -116,7 +134,10 @@ def test_same_study_resumes_and_result_names_its_machine(tmp_path):
     assert "## Machine" in report and "paper_yanmar_casappa" in report
     resolved = json.loads((out / "machine.json").read_text())
     assert resolved["components"]["engine"]["parameters"]["bore_m"] == {
-        "value": 0.098, "source": "paper Table 1", "set": "yanmar_4tnv98"}
+        "value": 0.098,
+        "source": "paper Table 1",
+        "set": "yanmar_4tnv98",
+    }
     assert Machine.from_resolved(resolved).content_hash() == Machine.load().content_hash()
 
 

@@ -17,8 +17,16 @@ def test_compile_all_runs_every_part(monkeypatch, tmp_path):
     lines = []
     before = Engine.from_set().run_point(1500.0, 30.0)
     times = compile_all(report=lines.append)
-    assert list(times) == ["engine point", "pump steady state", "coupled run", "steady study (one point)",
-                           "working cycle (map-based fuel table)", "step test", "pump maps", "figures"]
+    assert list(times) == [
+        "engine point",
+        "pump steady state",
+        "coupled run",
+        "steady study (one point)",
+        "working cycle (map-based fuel table)",
+        "step test",
+        "pump maps",
+        "figures",
+    ]
     assert all(t >= 0.0 for t in times.values()) and len(lines) >= len(times)
     after = Engine.from_set().run_point(1500.0, 30.0)
     assert after.torque_Nm == before.torque_Nm and after.bsfc_g_kWh == before.bsfc_g_kWh
@@ -33,6 +41,7 @@ def test_compile_all_runs_every_part(monkeypatch, tmp_path):
 
     def no_rebuild(*a, **k):
         raise AssertionError("the fuel table was rebuilt instead of read from the cache")
+
     monkeypatch.setattr("mobilecosim.studies.evaluators.FastEvaluator", no_rebuild)
     t = strategies.fuel_table(system)
     assert t["fuel_rate_g_s"].ndim == 3 and (t["fuel_rate_g_s"] > 0).any()

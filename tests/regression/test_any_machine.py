@@ -17,9 +17,9 @@ from mobilecosim.cli import app
 from mobilecosim.control.governor import GS_SIZE as CK_GS_SIZE
 from mobilecosim.cosim import kernel as CK
 from mobilecosim.cosim.scenario import Scenario
+from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.driveline.shaft import load_shaft
 from mobilecosim.engine.datasheet import load_datasheet, plausibility
-from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.machine import Machine
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "made_up_3cyl"
@@ -43,12 +43,12 @@ def _machine(tmp_path, **top):
 
 
 def test_scenario_speed_range_is_the_machines_not_the_papers():
-    sc = Scenario.from_dict({"duration_s": 0.1, "target_speed_rpm": 3000.0})      # refused (> 2600) before
+    sc = Scenario.from_dict({"duration_s": 0.1, "target_speed_rpm": 3000.0})  # refused (> 2600) before
     assert sc.profile("target_speed_rpm")[0, 1] == 3000.0
 
 
 def test_implausible_bmep_is_one_line_in_the_sheets_keys(tmp_path):
-    _sheet(tmp_path, max_torque_Nm=242.0)          # 1.6 l NA: BMEP 19 bar
+    _sheet(tmp_path, max_torque_Nm=242.0)  # 1.6 l NA: BMEP 19 bar
     r = CliRunner().invoke(app, ["machine", "check", str(_machine(tmp_path))])
     assert r.exit_code == 2, r.output
     line = r.output.strip()
@@ -66,12 +66,12 @@ def test_plausible_sheets_pass():
 
 def test_machine_check_warns_of_limits_that_do_not_fit(tmp_path):
     _sheet(tmp_path)
-    gov = {"set": "perkins_ad3152", "overrides": {"speed_window_deg": 180.0}}    # a 4-cylinder value
+    gov = {"set": "perkins_ad3152", "overrides": {"speed_window_deg": 180.0}}  # a 4-cylinder value
     m = Machine.load(_machine(tmp_path, governor=gov))
     _, warns = m.consistency()
     text = "\n".join(warns)
     assert "speed_window_deg = 180" in text and "3-cylinder" in text and "240 deg CA" in text
-    assert "over-speed limit speed_max_rpm = 2700" in text          # engine up to 3400 r/min, driveline 2700
+    assert "over-speed limit speed_max_rpm = 2700" in text  # engine up to 3400 r/min, driveline 2700
     assert "pump 'a10vso45_class'" in text and "pump_drive_ratio_1 = 1" in text
     # the example machine's 0.8 drive keeps the rated speed in the pump's range; only the +200 r/min margin
     # above full-load (3400 r/min) is beyond it
@@ -91,8 +91,8 @@ def _engine_const(state, p, tab, omega, fuel, soi, h, dth, acc):
 
 @njit
 def _pump_linear(x, p, tab, omega, u, dt, n, acc):
-    acc[0] = omega                  # the speed the circuit was run at
-    return 0.1 * omega              # its torque at the pump shaft [N m]
+    acc[0] = omega  # the speed the circuit was run at
+    return 0.1 * omega  # its torque at the pump shaft [N m]
 
 
 @njit
@@ -103,24 +103,54 @@ def _fl(tab, omega):
 @pytest.mark.parametrize("ratio", [1.0, 0.8])
 def test_drive_ratio_runs_the_pump_at_ratio_times_speed_and_reflects_its_torque(ratio):
     omega = 300.0
-    gov_p = np.array([0.0, 0.0, 1.0, 0.0, 1.0, 0.0])   # kp, ki, Tt, rack min, rack max, no speed window
+    gov_p = np.array([0.0, 0.0, 1.0, 0.0, 1.0, 0.0])  # kp, ki, Tt, rack min, rack max, no speed window
     gov_s = np.zeros(CK_GS_SIZE)
     shaft_p = np.array([1.0, 1.0, 1e4, ratio])
     shaft_s = np.array([omega])
     rec = np.zeros((1, CK.RC_FIXED + 1))
     hyd_acc = np.zeros(1)
     pt, pv = np.zeros((1, 1)), np.zeros((1, 1))
-    st, _ = CK.run_ticks(_engine_const, np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(0), -1,
-                         _pump_linear, np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), hyd_acc, -1,
-                         _fl, _fl, gov_s, gov_p, shaft_s, shaft_p, pt, pv, np.array([1]), np.array([CK.DEST_EXT_TORQUE]),
-                         0.0, 0, 1, 2e-3, 1, 0.01, np.zeros(0, dtype=np.int64), rec, np.zeros(CK.MA_SIZE),
-                         np.zeros(CK.EXT_HYD_U0 + 1), np.zeros(CK.EXT_HYD_U0 + 1, dtype=np.int64))
+    st, _ = CK.run_ticks(
+        _engine_const,
+        np.zeros(1),
+        np.zeros(1),
+        np.zeros(1),
+        np.zeros(0),
+        -1,
+        _pump_linear,
+        np.zeros(1),
+        np.zeros(1),
+        np.zeros(1),
+        np.zeros(1),
+        hyd_acc,
+        -1,
+        _fl,
+        _fl,
+        gov_s,
+        gov_p,
+        shaft_s,
+        shaft_p,
+        pt,
+        pv,
+        np.array([1]),
+        np.array([CK.DEST_EXT_TORQUE]),
+        0.0,
+        0,
+        1,
+        2e-3,
+        1,
+        0.01,
+        np.zeros(0, dtype=np.int64),
+        rec,
+        np.zeros(CK.MA_SIZE),
+        np.zeros(CK.EXT_HYD_U0 + 1),
+        np.zeros(CK.EXT_HYD_U0 + 1, dtype=np.int64),
+    )
     assert st == CK.ST_OK
-    assert hyd_acc[0] == ratio * omega                                  # pump speed
-    assert rec[0, CK.RC_T_PUMP] == ratio * (0.1 * ratio * omega)        # torque on the engine shaft
+    assert hyd_acc[0] == ratio * omega  # pump speed
+    assert rec[0, CK.RC_T_PUMP] == ratio * (0.1 * ratio * omega)  # torque on the engine shaft
     if ratio == 1.0:
-        assert rec[0, CK.RC_T_PUMP] == 0.1 * omega                      # exact at ratio 1
-
+        assert rec[0, CK.RC_T_PUMP] == 0.1 * omega  # exact at ratio 1
 
 
 def test_full_load_curve_below_zero_is_one_line(tmp_path):
@@ -129,7 +159,7 @@ def test_full_load_curve_below_zero_is_one_line(tmp_path):
     r = CliRunner().invoke(app, ["machine", "check", str(_machine(tmp_path))])
     assert r.exit_code == 2, r.output
     line = r.output.strip()
-    assert "\n" not in line and len(line) < 400, line           # was 1227 characters of internal arrays
+    assert "\n" not in line and len(line) < 400, line  # was 1227 characters of internal arrays
     assert "max_torque_speed_rpm = 2800" in line and "full_load_speed_min_rpm" in line
 
 
@@ -146,7 +176,7 @@ def test_made_up_machine_runs_at_its_rated_speed():
     t = ds.time_s.values
     # PI governor: no steady error; 1 % covers what is left of the recovery 0.6 s after the load step
     assert ds.speed_rpm.values[t > 0.9].mean() == pytest.approx(3000.0, rel=0.01)
-    assert ds.attrs["energy_balance_error_pct"] < 0.1             # the tolerance of the other coupled runs
-    w_pump = ds.attrs["shaft_work_pump_J"]                        # sum of (0.8 T_pump) omega h on the engine shaft
-    w_circuit = float(ds.hyd_acc_shaft_work_J.values[-1])        # the circuit's own T_pump (0.8 omega) dt
+    assert ds.attrs["energy_balance_error_pct"] < 0.1  # the tolerance of the other coupled runs
+    w_pump = ds.attrs["shaft_work_pump_J"]  # sum of (0.8 T_pump) omega h on the engine shaft
+    w_circuit = float(ds.hyd_acc_shaft_work_J.values[-1])  # the circuit's own T_pump (0.8 omega) dt
     assert w_pump == pytest.approx(w_circuit, rel=1e-6)

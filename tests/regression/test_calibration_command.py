@@ -20,11 +20,24 @@ from mobilecosim.params.schema import load_set
 MADE_UP = "made up for the test"
 # a 5.7 l 6-cylinder NA DI Diesel: BMEP 8.2 bar at maximum torque, 6.6 bar at rated; more full-load points than a
 # Table 1 gives, so that the curve is the PCHIP through four points
-MADE_UP_SHEET = {k: {"value": v, "source": MADE_UP} for k, v in {
-    "n_cylinders_1": 6, "bore_mm": 100.0, "stroke_mm": 120.0, "compression_ratio_1": 17.5, "rated_power_kW": 75.0,
-    "rated_speed_rpm": 2300.0, "max_torque_Nm": 370.0, "max_torque_speed_rpm": 1500.0, "bsfc_rated_g_kWh": 235.0,
-    "soi_rated_deg_btdc": 14.0, "full_load_speed_min_rpm": 1100.0, "full_load_speed_max_rpm": 2500.0,
-    "full_load_points_rpm_Nm": [[1100.0, 340.0], [1900.0, 356.0]]}.items()}
+MADE_UP_SHEET = {
+    k: {"value": v, "source": MADE_UP}
+    for k, v in {
+        "n_cylinders_1": 6,
+        "bore_mm": 100.0,
+        "stroke_mm": 120.0,
+        "compression_ratio_1": 17.5,
+        "rated_power_kW": 75.0,
+        "rated_speed_rpm": 2300.0,
+        "max_torque_Nm": 370.0,
+        "max_torque_speed_rpm": 1500.0,
+        "bsfc_rated_g_kWh": 235.0,
+        "soi_rated_deg_btdc": 14.0,
+        "full_load_speed_min_rpm": 1100.0,
+        "full_load_speed_max_rpm": 2500.0,
+        "full_load_points_rpm_Nm": [[1100.0, 340.0], [1900.0, 356.0]],
+    }.items()
+}
 
 
 def assert_meets_datasheet(chk: dict):
@@ -56,16 +69,24 @@ def test_calibrate_reproduces_shipped_set(tmp_path):
     assert new.mbt_soi_deg_btdc == pytest.approx(old.mbt_soi_deg_btdc, abs=0.5)
     assert "calibrated by `mobilecosim engine calibrate`" in new.sources["watson_duration_deg"]
     assert "yanmar_4tnv98" in new.sources["watson_duration_deg"]
-    assert new.sources["bore_m"] == old.sources["bore_m"]          # other provenance kept
+    assert new.sources["bore_m"] == old.sources["bore_m"]  # other provenance kept
     assert new.sources["injection_delay_ms"] == old.sources["injection_delay_ms"]
 
 
 def test_second_machine_calibrates_from_its_data_sheet_alone(tmp_path):
     """The shipped perkins_ad3152 set is what the command makes from the data sheet and the size rules."""
     mfile = tmp_path / "sheet_only.yaml"
-    mfile.write_text(yaml.safe_dump({"kind": "machine", "name": "perkins_sheet_only",
-                                     "engine": {"datasheet": "perkins_ad3152"}, "pump": "a10vso45_class",
-                                     "circuit": "ls_default"}))
+    mfile.write_text(
+        yaml.safe_dump(
+            {
+                "kind": "machine",
+                "name": "perkins_sheet_only",
+                "engine": {"datasheet": "perkins_ad3152"},
+                "pump": "a10vso45_class",
+                "circuit": "ls_default",
+            }
+        )
+    )
     out = tmp_path / "perkins.yaml"
     chk = _calibrate(["--machine", mfile, "--out", out, "--name", "perkins_ad3152"])
     assert_meets_datasheet(chk)
@@ -81,18 +102,31 @@ def test_second_machine_calibrates_from_its_data_sheet_alone(tmp_path):
 
 def test_made_up_engine_meets_its_data_sheet(tmp_path):
     mfile = tmp_path / "six.yaml"
-    mfile.write_text(yaml.safe_dump({
-        "kind": "machine", "name": "made_up_six", "description": "a made-up 6-cylinder machine",
-        "engine": {"datasheet": {"name": "made_up_six", "parameters": MADE_UP_SHEET}},
-        "pump": "casappa_lvp84", "circuit": "ls_default"}))
+    mfile.write_text(
+        yaml.safe_dump(
+            {
+                "kind": "machine",
+                "name": "made_up_six",
+                "description": "a made-up 6-cylinder machine",
+                "engine": {"datasheet": {"name": "made_up_six", "parameters": MADE_UP_SHEET}},
+                "pump": "casappa_lvp84",
+                "circuit": "ls_default",
+            }
+        )
+    )
     out = tmp_path / "six_engine.yaml"
     chk = _calibrate(["--machine", mfile, "--out", out, "--table-step", "200"])
     assert_meets_datasheet(chk)
-    assert len(chk["full_load_points"]) == 4            # max torque, rated and the two further points
+    assert len(chk["full_load_points"]) == 4  # max torque, rated and the two further points
     eng = Engine.from_set(out)
     assert eng.n_cylinders == 6 and eng.params.table_speed_rpm[0] == 1100.0
     # the calibrated set works in a machine file: the machine is now calibrated
-    mfile.write_text(yaml.safe_dump({**yaml.safe_load(mfile.read_text()),
-                                     "engine": {"set": str(out), "datasheet": {"name": "made_up_six",
-                                                                                "parameters": MADE_UP_SHEET}}}))
+    mfile.write_text(
+        yaml.safe_dump(
+            {
+                **yaml.safe_load(mfile.read_text()),
+                "engine": {"set": str(out), "datasheet": {"name": "made_up_six", "parameters": MADE_UP_SHEET}},
+            }
+        )
+    )
     assert Machine.load(mfile).calibrated

@@ -41,15 +41,15 @@ def test_mbt_inside_the_first_bracket_is_unchanged():
 
 
 def test_mbt_beyond_the_first_bracket_within_the_sets_range():
-    soi, _, _ = C.mbt(FakeEngine(-7.0), 1000.0, 20.0)           # "hit the SOI bracket (-5.0, 30.0)" before
+    soi, _, _ = C.mbt(FakeEngine(-7.0), 1000.0, 20.0)  # "hit the SOI bracket (-5.0, 30.0)" before
     assert soi == pytest.approx(-7.0, abs=C.SOI_XTOL_DEG)
 
 
 def test_a_failed_probe_narrows_the_bracket():
-    eng = FakeEngine(20.0, fail_below=10.0)   # the first golden-section probe (8.4 deg) fails
+    eng = FakeEngine(20.0, fail_below=10.0)  # the first golden-section probe (8.4 deg) fails
     soi, _, _ = C.mbt(eng, 1500.0, 20.0)
     assert soi == pytest.approx(20.0, abs=C.SOI_XTOL_DEG)
-    assert min(eng.probes) < 10.0                               # a probe failed and the search went on
+    assert min(eng.probes) < 10.0  # a probe failed and the search went on
 
 
 def test_mbt_beyond_the_allowed_range_is_named():
@@ -71,8 +71,19 @@ def test_unmet_point_message_names_the_sheet_keys():
 @pytest.mark.slow
 def test_made_up_engine_calibrates_from_1000_rpm(tmp_path):
     out = tmp_path / "cal.yaml"
-    r = CliRunner().invoke(app, ["engine", "calibrate", "--quiet", "--json", "--machine",
-                                 str(EXAMPLE / "machine_uncalibrated.yaml"), "--out", str(out)])
+    r = CliRunner().invoke(
+        app,
+        [
+            "engine",
+            "calibrate",
+            "--quiet",
+            "--json",
+            "--machine",
+            str(EXAMPLE / "machine_uncalibrated.yaml"),
+            "--out",
+            str(out),
+        ],
+    )
     assert r.exit_code == 0, r.output
     chk = json.loads(r.stdout)
     # the calibration's own tolerances (tests/regression/test_calibration_command.py)
@@ -101,19 +112,21 @@ def _fake_duration_search(monkeypatch, soi_of_duration):
 
 
 def test_duration_search_survives_an_mbt_beyond_the_soi_range_at_240_deg(monkeypatch):
-    def soi(dur):              # MBT earlier than the set's 30 deg limit for long burns
+    def soi(dur):  # MBT earlier than the set's 30 deg limit for long burns
         if dur > 200.0:
             raise C.MbtOutOfRange("x", speed_rpm=3000.0, fuel_mg=23.4, side="early", limit_deg=30.0, torque_Nm=80.0)
         return dur / 10.0 - 1.0
+
     dur, _ = _fake_duration_search(monkeypatch, soi)
     assert dur == pytest.approx(150.0, abs=C.DURATION_XTOL_DEG)
 
 
 def test_duration_search_survives_a_failed_240_deg_probe(monkeypatch):
-    def soi(dur):              # no converged cycle at all at the 240 deg end
+    def soi(dur):  # no converged cycle at all at the 240 deg end
         if dur > 200.0:
             raise SimulationError("no converged cycle")
         return dur / 10.0
+
     dur, _ = _fake_duration_search(monkeypatch, soi)
     assert dur == pytest.approx(140.0, abs=C.DURATION_XTOL_DEG)
 
@@ -124,7 +137,7 @@ def test_duration_search_without_a_root_names_the_sheets_timing(monkeypatch):
 
 
 def test_an_optimum_beyond_a_failed_probe_is_named_not_looped():
-    eng = FakeEngine(5.0, fail_below=8.0)       # the optimum lies where the cycle fails
+    eng = FakeEngine(5.0, fail_below=8.0)  # the optimum lies where the cycle fails
     with pytest.raises(SimulationError, match="where the cycle fails") as ei:
         C.mbt(eng, 1500.0, 20.0)
     assert not isinstance(ei.value, C.MbtOutOfRange)
@@ -135,12 +148,31 @@ def test_an_optimum_beyond_a_failed_probe_is_named_not_looped():
 # 2003, non-proprietary; "data interpreted from Heywood 1988, p. 859", fig. 15-22), torque by speed as in that file.
 # Its BSFC at rated is the map's 295 g/kWh; the injection timing is not in the map: 20 deg BTDC assumed.
 CI37 = "ADVISOR fc_ci37 (Heywood 1988 fig. 15-22)"
-CI37_SHEET = {k: {"value": v, "source": CI37} for k, v in {
-    "n_cylinders_1": 4, "bore_mm": 76.5, "stroke_mm": 80.0, "compression_ratio_1": 18.5, "rated_power_kW": 36.75,
-    "rated_speed_rpm": 5000.0, "max_torque_Nm": 84.81, "max_torque_speed_rpm": 3000.0, "bsfc_rated_g_kWh": 295.0,
-    "soi_rated_deg_btdc": 20.0, "full_load_speed_min_rpm": 1500.0, "full_load_speed_max_rpm": 5000.0,
-    "full_load_points_rpm_Nm": [[1500.0, 70.77], [2000.0, 78.96], [2500.0, 84.22], [3500.0, 84.22],
-                                [4000.0, 81.89], [4500.0, 76.04]]}.items()}
+CI37_SHEET = {
+    k: {"value": v, "source": CI37}
+    for k, v in {
+        "n_cylinders_1": 4,
+        "bore_mm": 76.5,
+        "stroke_mm": 80.0,
+        "compression_ratio_1": 18.5,
+        "rated_power_kW": 36.75,
+        "rated_speed_rpm": 5000.0,
+        "max_torque_Nm": 84.81,
+        "max_torque_speed_rpm": 3000.0,
+        "bsfc_rated_g_kWh": 295.0,
+        "soi_rated_deg_btdc": 20.0,
+        "full_load_speed_min_rpm": 1500.0,
+        "full_load_speed_max_rpm": 5000.0,
+        "full_load_points_rpm_Nm": [
+            [1500.0, 70.77],
+            [2000.0, 78.96],
+            [2500.0, 84.22],
+            [3500.0, 84.22],
+            [4000.0, 81.89],
+            [4500.0, 76.04],
+        ],
+    }.items()
+}
 
 
 @pytest.mark.slow
@@ -151,14 +183,17 @@ def test_engine_rated_at_5000_rpm_calibrates_past_a_failed_240_deg_probe():
     from mobilecosim.engine.engine import Engine
     from mobilecosim.engine.scaling import engine_params_from_datasheet
 
-    ds = DataSheet.from_values({k: e["value"] for k, e in CI37_SHEET.items()},
-                               sources={k: e["source"] for k, e in CI37_SHEET.items()}, name="ci37")
+    ds = DataSheet.from_values(
+        {k: e["value"] for k, e in CI37_SHEET.items()},
+        sources={k: e["source"] for k, e in CI37_SHEET.items()},
+        name="ci37",
+    )
     lines = []
     eng, res = C.calibrate(Engine(engine_params_from_datasheet(ds)), ds, log=lines.append)
     assert any("240.000 deg -> MBT earlier than the SOI limit" in s for s in lines)
     assert 60.0 < res.watson_duration_deg < 240.0
     for n, t_model, t_target in zip(res.speeds_rpm, res.torque_Nm, res.target_torque_Nm):
-        assert t_model == pytest.approx(t_target, rel=C.TORQUE_RTOL), n     # the fuel search's own tolerance
+        assert t_model == pytest.approx(t_target, rel=C.TORQUE_RTOL), n  # the fuel search's own tolerance
 
 
 def test_an_incomplete_combustion_probe_narrows_the_bracket_too():
@@ -167,7 +202,7 @@ def test_an_incomplete_combustion_probe_narrows_the_bracket_too():
 
     class Early(FakeEngine):
         def run_point(self, speed, fuel, soi, ca_step, state=None, rel_tol=None):
-            if soi > 15.0:         # the second golden-section probe (16.6 deg) fails
+            if soi > 15.0:  # the second golden-section probe (16.6 deg) fails
                 self.probes.append(soi)
                 raise InputError("less than 99% of the fuel burned before exhaust valve opening")
             return super().run_point(speed, fuel, soi, ca_step, state, rel_tol)
@@ -183,11 +218,20 @@ def test_an_incomplete_combustion_probe_narrows_the_bracket_too():
 # injection timing is not in the map: 16 deg BTDC assumed.
 CI119 = "ADVISOR fc_ci119 (Heywood 1988 fig. 15-21)"
 CI119_SHEET = {
-    "n_cylinders_1": 8, "bore_mm": 102.0, "stroke_mm": 100.0, "compression_ratio_1": 18.0, "rated_power_kW": 119.0,
-    "rated_speed_rpm": 3200.0, "max_torque_Nm": 400.0, "max_torque_speed_rpm": 2000.0, "bsfc_rated_g_kWh": 241.0,
-    "soi_rated_deg_btdc": 16.0, "full_load_speed_min_rpm": 1000.0, "full_load_speed_max_rpm": 3500.0,
-    "full_load_points_rpm_Nm": [[1000.0, 310.0], [1500.0, 380.0], [2500.0, 392.0], [3000.0, 368.0],
-                                [3500.0, 330.0]]}
+    "n_cylinders_1": 8,
+    "bore_mm": 102.0,
+    "stroke_mm": 100.0,
+    "compression_ratio_1": 18.0,
+    "rated_power_kW": 119.0,
+    "rated_speed_rpm": 3200.0,
+    "max_torque_Nm": 400.0,
+    "max_torque_speed_rpm": 2000.0,
+    "bsfc_rated_g_kWh": 241.0,
+    "soi_rated_deg_btdc": 16.0,
+    "full_load_speed_min_rpm": 1000.0,
+    "full_load_speed_max_rpm": 3500.0,
+    "full_load_points_rpm_Nm": [[1000.0, 310.0], [1500.0, 380.0], [2500.0, 392.0], [3000.0, 368.0], [3500.0, 330.0]],
+}
 
 
 @pytest.mark.slow
@@ -200,6 +244,6 @@ def test_engine_of_6p5_l_calibrates_at_1000_rpm():
     ds = DataSheet.from_values(CI119_SHEET, sources={k: CI119 for k in CI119_SHEET}, name="ci119")
     eng, res = C.calibrate(Engine(engine_params_from_datasheet(ds)), ds, log=None)
     assert res.speeds_rpm[0] == 1000.0
-    assert eng.params.soi_min_deg_btdc < res.soi_deg[0] < C.SOI_SEARCH_DEG[0]     # beyond the old bracket
+    assert eng.params.soi_min_deg_btdc < res.soi_deg[0] < C.SOI_SEARCH_DEG[0]  # beyond the old bracket
     for n, t_model, t_target in zip(res.speeds_rpm, res.torque_Nm, res.target_torque_Nm):
         assert t_model == pytest.approx(t_target, rel=C.TORQUE_RTOL), n

@@ -31,9 +31,14 @@ def test_shipped_data_sheet_is_paper_table_1():
     from mobilecosim.engine.datasheet import load_datasheet
 
     ds = load_datasheet("yanmar_4tnv98")
-    assert (ds.rated_power_kW, ds.rated_speed_rpm, ds.bsfc_rated_g_kWh, ds.max_torque_Nm, ds.max_torque_speed_rpm,
-            ds.soi_rated_deg_btdc) == (RATED_POWER_KW, RATED_SPEED_RPM, BSFC_RATED_G_KWH, MAX_TORQUE_NM,
-                                       MAX_TORQUE_SPEED_RPM, SOI_RATED_DEG_BTDC)
+    assert (
+        ds.rated_power_kW,
+        ds.rated_speed_rpm,
+        ds.bsfc_rated_g_kWh,
+        ds.max_torque_Nm,
+        ds.max_torque_speed_rpm,
+        ds.soi_rated_deg_btdc,
+    ) == (RATED_POWER_KW, RATED_SPEED_RPM, BSFC_RATED_G_KWH, MAX_TORQUE_NM, MAX_TORQUE_SPEED_RPM, SOI_RATED_DEG_BTDC)
     assert (ds.n_cylinders_1, ds.bore_mm, ds.stroke_mm, ds.compression_ratio_1) == (4, 98.0, 110.0, 18.5)
 
 
@@ -55,7 +60,7 @@ def test_rated_point_reproduces_the_data_sheet(full_load):
     r = next(p for p in pts if p.speed_rpm == RATED_SPEED_RPM)
     assert r.power_kW == pytest.approx(RATED_POWER_KW, rel=CAL_RTOL)
     assert r.bsfc_g_kWh == pytest.approx(BSFC_RATED_G_KWH, rel=CAL_RTOL)
-    assert r.soi_deg_btdc == pytest.approx(SOI_RATED_DEG_BTDC, abs=0.005)     # stored table, 3 decimals
+    assert r.soi_deg_btdc == pytest.approx(SOI_RATED_DEG_BTDC, abs=0.005)  # stored table, 3 decimals
 
 
 def test_max_torque_value_and_location(full_load):

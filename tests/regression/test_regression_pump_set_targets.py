@@ -8,9 +8,9 @@ import pytest
 from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.units import BAR_PA
 
-PUMP_DISPLACEMENT_CM3 = 84             # pump.displacement_cm3_per_rev: 180 l/min at 2200 r/min needs >= 82 cm3
-PUMP_SPEED_RANGE_RPM = [850, 2300]     # pump.speed_range_rpm: paper 2.2, barrel-torque map identified over it
-MARGIN_BAR = 15                        # system.margin_pressure_bar: paper section 3
+PUMP_DISPLACEMENT_CM3 = 84  # pump.displacement_cm3_per_rev: 180 l/min at 2200 r/min needs >= 82 cm3
+PUMP_SPEED_RANGE_RPM = [850, 2300]  # pump.speed_range_rpm: paper 2.2, barrel-torque map identified over it
+MARGIN_BAR = 15  # system.margin_pressure_bar: paper section 3
 
 
 def test_regression_pump_set_holds_the_paper_values():

@@ -17,7 +17,7 @@ def test_duration_factor_recalibration_meets_the_rated_point():
     base = m.params("engine")
     p = recalibrated_params(base, m.datasheet, 1.1)
     assert p.watson_duration_deg == pytest.approx(1.1 * base.watson_duration_deg, abs=1.1 * DURATION_XTOL_DEG)
-    assert p.cf_a_Pa != base.cf_a_Pa       # friction re-fitted to the slower burn
+    assert p.cf_a_Pa != base.cf_a_Pa  # friction re-fitted to the slower burn
     ds = m.datasheet
     r = Engine(p).run_point(ds.rated_speed_rpm, Engine(p).full_load_fuel_mg(ds.rated_speed_rpm))
     assert r.power_kW == pytest.approx(ds.rated_power_kW, rel=TORQUE_RTOL)

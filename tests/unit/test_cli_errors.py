@@ -34,7 +34,7 @@ OUTPUT_COMMANDS = [
 def _commands(group, prefix=()):
     """(path, click command) of every leaf command of the CLI."""
     for name, cmd in group.commands.items():
-        if hasattr(cmd, "commands"):      # a group (typer vendors its own click)
+        if hasattr(cmd, "commands"):  # a group (typer vendors its own click)
             yield from _commands(cmd, prefix + (name,))
         else:
             yield prefix + (name,), cmd
@@ -80,8 +80,11 @@ def test_an_output_of_the_wrong_kind_is_one_line_and_exit_2(tmp_path, argv, opt,
     assert lines == [lines[-1]] and lines[0].startswith(f"error: {opt}={wrong}"), r.output
 
 
-@pytest.mark.parametrize("argv,opt,kind", [c for c in OUTPUT_COMMANDS if c[2] == "folder"][:3],
-                         ids=lambda v: " ".join(v) if isinstance(v, list) else str(v))
+@pytest.mark.parametrize(
+    "argv,opt,kind",
+    [c for c in OUTPUT_COMMANDS if c[2] == "folder"][:3],
+    ids=lambda v: " ".join(v) if isinstance(v, list) else str(v),
+)
 def test_an_output_below_a_file_is_one_line_and_exit_2(tmp_path, argv, opt, kind):
     f = tmp_path / "a_file"
     f.write_text("x\n")
@@ -104,7 +107,7 @@ def test_units_in_brackets_survive_in_every_help_text():
                 unit = "[" + part.split("]")[0] + "]"
                 assert unit in text, (path, p.name, unit)
                 checked += 1
-    assert checked > 10          # the CLI has many units in brackets; none was skipped
+    assert checked > 10  # the CLI has many units in brackets; none was skipped
 
 
 def test_engine_point_help_shows_its_unit():
@@ -124,6 +127,7 @@ def test_part_load_speeds_are_named_by_the_option(speeds, bad):
 
 def test_the_output_check_runs_before_any_work(tmp_path, monkeypatch):
     """The check comes first: a wrong --out fails without loading the machine (in well under a run's time)."""
+
     def boom(*a, **k):
         raise AssertionError("the machine was loaded before the output check")
 

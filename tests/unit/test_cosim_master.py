@@ -10,15 +10,15 @@ from mobilecosim.cosim import kernel as K
 from mobilecosim.cosim.master import CircuitBlock, EngineBlock, Master, Profile
 from mobilecosim.errors import SimulationError
 
-TORQUE_PER_KG = 4.0e6     # mock engine: T = 4e6 N m per kg of fuel per cycle (60 mg -> 240 N m)
-FL_FUEL_KG = 60e-6        # mock full-load fuel
-DAMP = 0.4                # mock pump: T = DAMP * omega [N m s/rad]
+TORQUE_PER_KG = 4.0e6  # mock engine: T = 4e6 N m per kg of fuel per cycle (60 mg -> 240 N m)
+FL_FUEL_KG = 60e-6  # mock full-load fuel
+DAMP = 0.4  # mock pump: T = DAMP * omega [N m s/rad]
 
 
 @njit(cache=True)
 def mock_engine(state, p, tables, omega, fuel, soi, dt, dtheta, acc):
-    acc[0] += fuel * omega * dt / (4.0 * np.pi)   # fuel mass per cylinder over the step (2 revs per cycle)
-    state[0] += omega * dt                        # crank angle
+    acc[0] += fuel * omega * dt / (4.0 * np.pi)  # fuel mass per cylinder over the step (2 revs per cycle)
+    state[0] += omega * dt  # crank angle
     return TORQUE_PER_KG * fuel
 
 
@@ -35,15 +35,28 @@ def mock_soi(tables, omega):
 @njit(cache=True)
 def mock_pump(x, p, tables, omega, u, dt, n, acc):
     for _ in range(n):
-        x[0] += u[0] * dt          # integrates input 0 (to check routing and sub-stepping)
+        x[0] += u[0] * dt  # integrates input 0 (to check routing and sub-stepping)
         acc[0] += DAMP * omega * omega * dt
     return DAMP * omega + u[1]
 
 
 def _blocks(pump=True):
     eng = EngineBlock(mock_engine, np.zeros(1), np.zeros(1), np.zeros(1), ["fuel_kg"], mock_flfuel, mock_soi)
-    cir = CircuitBlock(mock_pump, np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(2), {"a": 0, "b": 1},
-                       record=[("x0", 0, "x0", 1.0, "1")], acc_names=["shaft_work_J"], n_sub=10) if pump else None
+    cir = (
+        CircuitBlock(
+            mock_pump,
+            np.zeros(1),
+            np.zeros(1),
+            np.zeros(1),
+            np.zeros(2),
+            {"a": 0, "b": 1},
+            record=[("x0", 0, "x0", 1.0, "1")],
+            acc_names=["shaft_work_J"],
+            n_sub=10,
+        )
+        if pump
+        else None
+    )
     return eng, cir
 
 
@@ -83,13 +96,13 @@ def test_open_loop_shaft_ramp_closed_form():
     # ticks are t0 + k h on integers, not accumulated
     assert np.array_equal(ds.time_s.values, np.arange(500) * m.h)
     # the kinetic energy changes by exactly the work exchanged at the held speed
-    dke = 0.5 * J * (w_end ** 2 - w0 ** 2)
+    dke = 0.5 * J * (w_end**2 - w0**2)
     work = ds.attrs["shaft_work_engine_J"] - ds.attrs["shaft_work_external_J"]
     assert dke == pytest.approx(work, rel=1e-10)
     # the momentum residual is second order: sum over ticks of -J dw^2/(2 w_k), dw = (T_e - T_ext) h / J
     dw = (te - text) * m.h / J
     w_k = ds.speed_rpm.values * np.pi / 30
-    expected = -J * dw ** 2 / 2 * np.sum(1.0 / w_k)
+    expected = -J * dw**2 / 2 * np.sum(1.0 / w_k)
     assert ds.attrs["shaft_momentum_residual_N_m_s"] == pytest.approx(expected, rel=0.01)
 
 
@@ -106,8 +119,10 @@ def test_pi_closed_loop_matches_continuous_reference():
     g = TORQUE_PER_KG * FL_FUEL_KG
     u0 = DAMP * w_ref / g
     step_t, step_T = 0.5, 60.0
-    prof = [Profile(np.array([0.0]), np.array([w_ref]), K.DEST_TARGET_SPEED),
-            Profile(np.array([0.0, step_t, step_t]), np.array([0.0, 0.0, step_T]), K.DEST_HYD_U0 + 1)]
+    prof = [
+        Profile(np.array([0.0]), np.array([w_ref]), K.DEST_TARGET_SPEED),
+        Profile(np.array([0.0, step_t, step_t]), np.array([0.0, 0.0, step_T]), K.DEST_HYD_U0 + 1),
+    ]
     res = m.run(4.0, w_ref, prof, rack0=u0)
     ds = res.data
 
@@ -117,11 +132,12 @@ def test_pi_closed_loop_matches_continuous_reference():
         u = kp * e + integ
         return [(g * u - DAMP * w - (step_T if t >= step_t else 0.0)) / J, ki * e]
 
-    sol = solve_ivp(rhs, (0, 4.0), [w_ref, u0], method="Radau", rtol=1e-10, atol=1e-12,
-                    t_eval=ds.time_s.values, max_step=1e-3)
+    sol = solve_ivp(
+        rhs, (0, 4.0), [w_ref, u0], method="Radau", rtol=1e-10, atol=1e-12, t_eval=ds.time_s.values, max_step=1e-3
+    )
     w_sim = ds.speed_rpm.values * np.pi / 30
     dip = w_ref - sol.y[0].min()
-    assert dip > 5.0   # the test does exercise the loop
+    assert dip > 5.0  # the test does exercise the loop
     assert np.max(np.abs(w_sim - sol.y[0])) < 0.02 * dip
     # PI: no steady-state error after the transient
     assert abs(w_sim[-1] - w_ref) < 0.01 * dip
@@ -131,14 +147,16 @@ def test_anti_windup_limits_overshoot_after_saturation():
     """With tracking anti-windup the integrator does not wind up while the rack is at its limit."""
     eng, _ = _blocks(pump=False)
     J = 1.0
-    prof = [Profile(np.array([0.0, 0.2, 0.2]), np.array([150.0, 150.0, 230.0]), K.DEST_TARGET_SPEED),
-            Profile(np.array([0.0]), np.array([100.0]), K.DEST_EXT_TORQUE)]
+    prof = [
+        Profile(np.array([0.0, 0.2, 0.2]), np.array([150.0, 150.0, 230.0]), K.DEST_TARGET_SPEED),
+        Profile(np.array([0.0]), np.array([100.0]), K.DEST_EXT_TORQUE),
+    ]
     over = {}
     for tt in (0.05, 1e3):
         m = Master(eng, None, _gov(0.01, 0.05, tt=tt), J, (10.0, 5000.0))
         res = m.run(6.0, 150.0, prof, rack0=100.0 / (TORQUE_PER_KG * FL_FUEL_KG))
         w = res.data.speed_rpm.values * np.pi / 30
-        assert res.data.rack_1.values.max() == pytest.approx(1.0)   # it did saturate
+        assert res.data.rack_1.values.max() == pytest.approx(1.0)  # it did saturate
         over[tt] = w.max() - 230.0
     assert over[0.05] < 0.5 * over[1e3]
 
@@ -146,8 +164,10 @@ def test_anti_windup_limits_overshoot_after_saturation():
 def test_routing_substeps_and_determinism():
     eng, cir = _blocks()
     m = Master(eng, cir, _gov(0.02, 0.05), 1.0, (10.0, 5000.0))
-    prof = [Profile(np.array([0.0]), np.array([200.0]), K.DEST_TARGET_SPEED),
-            Profile(np.array([0.0]), np.array([3.0]), K.DEST_HYD_U0 + 0)]
+    prof = [
+        Profile(np.array([0.0]), np.array([200.0]), K.DEST_TARGET_SPEED),
+        Profile(np.array([0.0]), np.array([3.0]), K.DEST_HYD_U0 + 0),
+    ]
     r1 = m.run(1.0, 200.0, prof, rack0=0.3)
     r2 = m.run(1.0, 200.0, prof, rack0=0.3)
     # x0 integrates u[0]=3 over the hydraulic sub-steps: 3 * 1 s
@@ -164,10 +184,10 @@ def test_overspeed_is_a_recorded_event_not_a_crash():
     res = m.run(5.0, 200.0, [], rack0=1.0)
     ev = res.event
     assert not res.completed and ev.kind == "over_speed"
-    assert ev.time_s == pytest.approx(200.0 / 240.0, abs=2e-3)          # speed ramp, one tick of 1 ms
+    assert ev.time_s == pytest.approx(200.0 / 240.0, abs=2e-3)  # speed ramp, one tick of 1 ms
     assert ev.speed_rpm > ev.limit_rpm == pytest.approx(400.0 * 30 / np.pi)
     assert "component 'shaft', state 'speed'" in ev.message and f"t={ev.time_s:.4f} s" in ev.message
-    assert float(res.data.time_s.values[-1]) == ev.time_s                   # record written up to the event
+    assert float(res.data.time_s.values[-1]) == ev.time_s  # record written up to the event
     assert res.data.attrs["event_kind"] == "over_speed"
     with pytest.raises(SimulationError, match="over-speed"):
         res.raise_on_event()

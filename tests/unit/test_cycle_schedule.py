@@ -8,15 +8,22 @@ from mobilecosim.cycles.cycle import Cycle
 from mobilecosim.cycles.operator import Operator
 from mobilecosim.errors import InputError
 
-PERIOD_S = 0.01        # the operator's default sampling period: segment starts fall on its exchanges
-ROUND_OFF = 1e-9       # the clock is a sum of exact periods: equal up to round-off
+PERIOD_S = 0.01  # the operator's default sampling period: segment starts fall on its exchanges
+ROUND_OFF = 1e-9  # the clock is a sum of exact periods: equal up to round-off
 
 ACTS = {"boom": {"max_flow_l_min": 100}, "arm": {"max_flow_l_min": 120}}
 
 
 def _cycle(*segs, reaction_s=0.3, repetitions=1):
-    return Cycle.from_dict({"name": "c", "actuators": ACTS, "repetitions": repetitions,
-                            "operator": {"reaction_time_s": reaction_s}, "segments": list(segs)})
+    return Cycle.from_dict(
+        {
+            "name": "c",
+            "actuators": ACTS,
+            "repetitions": repetitions,
+            "operator": {"reaction_time_s": reaction_s},
+            "segments": list(segs),
+        }
+    )
 
 
 def _starts(cyc, t_end=30.0):
@@ -38,8 +45,11 @@ MOVE_A = {"name": "a", "duration_s": 2.0, "actuators": {"boom": {"flow_l_min": 6
 def test_start_s_is_the_time_from_the_start_of_the_repetition():
     """Before: the gap was an idle segment with the reaction time added before and after it, so a segment given
     at 5 s started at 2 + 0.3 + 3 + 0.3 = 5.6 s."""
-    cyc = _cycle(MOVE_A, {"name": "b", "start_s": 5.0, "duration_s": 1.0,
-                          "actuators": {"arm": {"lever_1": 0.5, "p_bar": 50}}}, repetitions=2)
+    cyc = _cycle(
+        MOVE_A,
+        {"name": "b", "start_s": 5.0, "duration_s": 1.0, "actuators": {"arm": {"lever_1": 0.5, "p_bar": 50}}},
+        repetitions=2,
+    )
     op = Operator(cyc)
     op.start(0.0, {})
     v, k = 0.0, 0
@@ -59,8 +69,9 @@ def test_start_s_is_the_time_from_the_start_of_the_repetition():
 
 
 def test_a_segment_placed_too_close_starts_one_reaction_time_after_its_predecessor():
-    cyc = _cycle(MOVE_A, {"name": "b", "start_s": 2.1, "duration_s": 1.0,
-                          "actuators": {"arm": {"flow_l_min": 40, "p_bar": 50}}})
+    cyc = _cycle(
+        MOVE_A, {"name": "b", "start_s": 2.1, "duration_s": 1.0, "actuators": {"arm": {"flow_l_min": 40, "p_bar": 50}}}
+    )
     assert _starts(cyc)["b"] == pytest.approx(2.3, abs=ROUND_OFF)
 
 
@@ -68,8 +79,11 @@ def test_a_segment_placed_too_close_starts_one_reaction_time_after_its_predecess
 def test_an_idle_segment_costs_its_duration(idle_s, b_start_s):
     """Before: an idle segment cost its duration plus twice the reaction time (3.6 s and 2.7 s here). A pause
     shorter than the reaction time still leaves the operator one reaction time after the last move."""
-    cyc = _cycle(MOVE_A, {"name": "pause", "idle": True, "duration_s": idle_s},
-                 {"name": "b", "duration_s": 1.0, "actuators": {"arm": {"flow_l_min": 40, "p_bar": 50}}})
+    cyc = _cycle(
+        MOVE_A,
+        {"name": "pause", "idle": True, "duration_s": idle_s},
+        {"name": "b", "duration_s": 1.0, "actuators": {"arm": {"flow_l_min": 40, "p_bar": 50}}},
+    )
     starts = _starts(cyc)
     assert starts["pause"] == pytest.approx(2.0, abs=ROUND_OFF)
     assert starts["b"] == pytest.approx(b_start_s, abs=ROUND_OFF)
@@ -92,12 +106,17 @@ def test_valve_capacity_counts_the_flows_that_run_at_the_same_time(paper_system)
     the fully open valve's 296.7 l/min (paper machine). Before, the check added the full-lever flows (400 l/min)
     and refused the schedule."""
     acts = {"boom": {"max_flow_l_min": 200}, "arm": {"max_flow_l_min": 200}}
-    seg = {"name": "s", "duration_s": 4.0,
-           "actuators": {"boom": {"lever_1": [[0, 1.0], [1.5, 1.0], [2.0, 0.0]], "p_bar": 100},
-                         "arm": {"lever_1": [[0, 0.0], [2.0, 0.0], [2.5, 1.0]], "p_bar": 100}}}
+    seg = {
+        "name": "s",
+        "duration_s": 4.0,
+        "actuators": {
+            "boom": {"lever_1": [[0, 1.0], [1.5, 1.0], [2.0, 0.0]], "p_bar": 100},
+            "arm": {"lever_1": [[0, 0.0], [2.0, 0.0], [2.5, 1.0]], "p_bar": 100},
+        },
+    }
     cyc = Cycle.from_dict({"name": "c", "actuators": acts, "segments": [seg]})
     assert cyc.simultaneous_flow_l_min(cyc.segments[0]) == pytest.approx((200.0, 0.0))
-    cyc.check_machine(paper_system)          # accepted
+    cyc.check_machine(paper_system)  # accepted
     # the same two sections together exceed the valve: refused with the time and the sum
     both = {**seg, "actuators": {"boom": {"lever_1": 1.0, "p_bar": 100}, "arm": {"lever_1": 0.6, "p_bar": 100}}}
     cyc2 = Cycle.from_dict({"name": "c2", "actuators": acts, "segments": [both]})
@@ -109,10 +128,18 @@ def test_valve_capacity_counts_the_flows_that_run_at_the_same_time(paper_system)
 
 def _run(strategy, fuel_g, time_s, missed_l):
     """A run's summary and account as the study assembles them (the figures the Pareto set reads)."""
-    return {"summary": {"strategy": strategy, "fuel_g_per_cycle": fuel_g, "cycle_time_s": time_s,
-                        "fuel_g_per_h": fuel_g / time_s * 3600.0, "volume_missed_l": missed_l,
-                        "completed": True},
-            "account": {"closure_error_pct": 0.0, "fuel": 1.0}, "segments": []}
+    return {
+        "summary": {
+            "strategy": strategy,
+            "fuel_g_per_cycle": fuel_g,
+            "cycle_time_s": time_s,
+            "fuel_g_per_h": fuel_g / time_s * 3600.0,
+            "volume_missed_l": missed_l,
+            "completed": True,
+        },
+        "account": {"closure_error_pct": 0.0, "fuel": 1.0},
+        "segments": [],
+    }
 
 
 def test_the_pareto_set_counts_the_volume_not_delivered():
@@ -122,9 +149,15 @@ def test_the_pareto_set_counts_the_volume_not_delivered():
     import mobilecosim as mc
     from mobilecosim.cycles.study import assemble
 
-    runs = [_run("constant:speed_rpm=2200", 40.0, 20.0, 2.21), _run("constant:speed_rpm=1500", 33.0, 20.0, 4.12),
-            _run("constant:speed_rpm=1800", 36.0, 20.0, 4.50)]
+    runs = [
+        _run("constant:speed_rpm=2200", 40.0, 20.0, 2.21),
+        _run("constant:speed_rpm=1500", 33.0, 20.0, 4.12),
+        _run("constant:speed_rpm=1800", 36.0, 20.0, 4.50),
+    ]
     _ds, s = assemble(_cycle(MOVE_A), mc.load_machine(), runs, [r["summary"]["strategy"] for r in runs])
     pareto = {r["strategy"]: r["pareto"] for r in s["table"]}
-    assert pareto == {"constant:speed_rpm=2200": True, "constant:speed_rpm=1500": True,
-                      "constant:speed_rpm=1800": False}
+    assert pareto == {
+        "constant:speed_rpm=2200": True,
+        "constant:speed_rpm=1500": True,
+        "constant:speed_rpm=1800": False,
+    }

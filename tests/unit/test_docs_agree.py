@@ -28,10 +28,14 @@ def _table_rows(text: str, heading: str) -> dict[str, list[str]]:
 
 def test_every_study_config_key_is_documented():
     rows = _table_rows((DOCS / "theory" / "steady_study.md").read_text(), "## Study config")
-    keys = [k for k in StudyConfig.model_fields if k != "steady"] + [f"steady.{k}" for k in SteadyCriterion.model_fields]
+    keys = [k for k in StudyConfig.model_fields if k != "steady"] + [
+        f"steady.{k}" for k in SteadyCriterion.model_fields
+    ]
     assert sorted(rows) == sorted(keys)
-    for k, f in [*StudyConfig.model_fields.items(), *((f"steady.{k}", v) for k, v in
-                                                      SteadyCriterion.model_fields.items())]:
+    for k, f in [
+        *StudyConfig.model_fields.items(),
+        *((f"steady.{k}", v) for k, v in SteadyCriterion.model_fields.items()),
+    ]:
         if k == "steady" or f.default is None:
             continue
         default = list(f.default) if isinstance(f.default, tuple) else [f.default]
@@ -55,7 +59,23 @@ def test_every_run_summary_figure_is_explained():
     text = (DOCS / "scenarios.md").read_text()
     keys = re.findall(r'"(\w+)":', inspect.getsource(summary.run_summary))
     assert "shaft_momentum_residual_N_m_s" in keys
-    missing = [k for k in keys if f"`{k}`" not in text and k not in ("machine", "machine_hash", "completed",
-                                                                      "duration_s", "wall_s", "kind", "time_s",
-                                                                      "speed_rpm", "limit_rpm", "message", "event")]
+    missing = [
+        k
+        for k in keys
+        if f"`{k}`" not in text
+        and k
+        not in (
+            "machine",
+            "machine_hash",
+            "completed",
+            "duration_s",
+            "wall_s",
+            "kind",
+            "time_s",
+            "speed_rpm",
+            "limit_rpm",
+            "message",
+            "event",
+        )
+    ]
     assert not missing, missing

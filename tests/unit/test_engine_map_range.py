@@ -12,7 +12,7 @@ from mobilecosim.units import KW_W, RPM_RAD_S
 
 SPEEDS = np.array([1000.0, 1500.0, 2000.0, 2400.0])
 FRACS = np.linspace(0.1, 1.0, 10)
-ROUND_OFF = 1e-9      # relative: linear interpolation of an exactly linear law
+ROUND_OFF = 1e-9  # relative: linear interpolation of an exactly linear law
 
 
 def _willans_ds():
@@ -21,8 +21,8 @@ def _willans_ds():
     fl_torque = np.array([220.0, 228.0, 212.0, 186.0])
     friction = np.array([14.0, 20.0, 27.0, 33.0])
     T = FRACS[None, :] * (fl_torque + friction)[:, None] - friction[:, None]
-    a = 0.2 * SPEEDS / 1000.0                      # g/s at zero brake torque
-    b = 0.9e-2 * SPEEDS / 1000.0                   # g/s per N m
+    a = 0.2 * SPEEDS / 1000.0  # g/s at zero brake torque
+    b = 0.9e-2 * SPEEDS / 1000.0  # g/s per N m
     fr = a[:, None] + b[:, None] * T
     ds = xr.Dataset(coords={"speed_rpm": SPEEDS, "fuel_fraction": FRACS})
     ds["torque_Nm"] = (("speed_rpm", "fuel_fraction"), T)
@@ -35,7 +35,7 @@ def test_map_figure_grid_has_no_hole_below_full_load_and_follows_the_willans_lin
     """Before, the contours were drawn on the nodes, and the nodes without brake power blanked a wedge at low
     torque (2000-2400 r/min on the shipped engine) and filled a spurious triangle."""
     ds, a, b = _willans_ds()
-    nn, tt, bsfc, _low = bsfc_on_torque_grid(ds, n_speeds=29, n_torques=80)   # 50 r/min apart: on the nodes
+    nn, tt, bsfc, _low = bsfc_on_torque_grid(ds, n_speeds=29, n_torques=80)  # 50 r/min apart: on the nodes
     t_fl = np.interp(nn, SPEEDS, ds.full_load_torque_Nm.values)
     inside = tt[None, :] <= t_fl[:, None]
     assert np.isfinite(bsfc[inside]).all() and np.isnan(bsfc[~inside]).all()
@@ -84,5 +84,5 @@ def test_torque_vs_soi_sweep_reaches_every_calibrated_mbt(mbts):
 
     sweep = soi_sweep_deg(mbts)
     assert sweep[0] <= min(mbts) - SOI_SWEEP_MARGIN_DEG and sweep[-1] >= max(mbts) + SOI_SWEEP_MARGIN_DEG
-    assert set(SOI_SWEEP_DEG) <= set(sweep)          # the paper's sweep stays inside
+    assert set(SOI_SWEEP_DEG) <= set(sweep)  # the paper's sweep stays inside
     assert np.allclose(np.diff(sweep), 2.0)

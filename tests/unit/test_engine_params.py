@@ -6,12 +6,11 @@ import sys
 
 import pytest
 import yaml
+from cli_helpers import cli as _cli
 
 from mobilecosim.engine import Engine, EngineParams
 from mobilecosim.errors import InputError, ParameterError
 from mobilecosim.params.schema import resolve_set_path
-
-from cli_helpers import cli as _cli
 
 
 def _copy_set(tmp_path, mutate):
@@ -51,14 +50,17 @@ def test_table_length_mismatch_rejected(tmp_path):
         Engine.from_set(f)
 
 
-@pytest.mark.parametrize("kw, match", [
-    (dict(speed_rpm=-100.0, fuel_mg_per_cycle=40.0), "speed_rpm=-100"),
-    (dict(speed_rpm=2200.0, fuel_mg_per_cycle=-1.0), "fuel_mg_per_cycle=-1"),
-    (dict(speed_rpm=2200.0, fuel_mg_per_cycle=90.0), "richer than stoichiometric"),
-    (dict(speed_rpm=2200.0, fuel_mg_per_cycle=40.0, soi_deg_btdc=400.0), "soi_deg_btdc=400"),
-    (dict(speed_rpm=2200.0, fuel_mg_per_cycle=40.0, ca_step_deg=0.0), "ca_step_deg=0"),
-    (dict(speed_rpm=float("nan"), fuel_mg_per_cycle=40.0), "speed_rpm"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(speed_rpm=-100.0, fuel_mg_per_cycle=40.0), "speed_rpm=-100"),
+        (dict(speed_rpm=2200.0, fuel_mg_per_cycle=-1.0), "fuel_mg_per_cycle=-1"),
+        (dict(speed_rpm=2200.0, fuel_mg_per_cycle=90.0), "richer than stoichiometric"),
+        (dict(speed_rpm=2200.0, fuel_mg_per_cycle=40.0, soi_deg_btdc=400.0), "soi_deg_btdc=400"),
+        (dict(speed_rpm=2200.0, fuel_mg_per_cycle=40.0, ca_step_deg=0.0), "ca_step_deg=0"),
+        (dict(speed_rpm=float("nan"), fuel_mg_per_cycle=40.0), "speed_rpm"),
+    ],
+)
 def test_run_point_rejects_bad_inputs(kw, match):
     with pytest.raises(InputError, match=match):
         Engine.from_set().run_point(**kw)
@@ -68,8 +70,7 @@ def test_incomplete_combustion_at_exhaust_opening_is_refused_with_a_message():
     """A burn that cannot reach 99 % before exhaust opening (300 deg duration independent of phi, and a slow diffusion
     shape K3 = 2 / phi^0.644, so that 99 % needs t' ~ 0.95) is refused with the speed, fuel and SOI named, not
     returned as a point with lost fuel."""
-    p = Engine.from_set().params.replace(watson_duration_deg=300.0, watson_duration_phi_exp_1=0.0,
-                                         watson_k3_coef_1=2.0)
+    p = Engine.from_set().params.replace(watson_duration_deg=300.0, watson_duration_phi_exp_1=0.0, watson_k3_coef_1=2.0)
     with pytest.raises(InputError, match=r"burned before exhaust valve opening at 2200 r/min, fuel 40 mg, SOI 13"):
         Engine(p).run_point(2200.0, 40.0, 13.0)
 
@@ -100,13 +101,16 @@ def test_console_script_exit_codes():
     assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr and r.stdout == ""
 
 
-@pytest.mark.parametrize("args, needle", [
-    # out-of-range option values are named by the option the user typed, in its unit
-    (["engine", "point", "--speed", "-2200", "--fuel", "40"], "--speed=-2200 r/min is out of range"),
-    (["engine", "point", "--speed", "2200", "--fuel", "200"], "--fuel=200 mg is richer than stoichiometric"),
-    (["engine", "point", "--speed", "2200", "--fuel", "40", "--soi", "-200"], "--soi=-200 deg BTDC"),
-    (["engine", "full-load", "--set", "no_such_engine"], "no engine parameter set named"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        # out-of-range option values are named by the option the user typed, in its unit
+        (["engine", "point", "--speed", "-2200", "--fuel", "40"], "--speed=-2200 r/min is out of range"),
+        (["engine", "point", "--speed", "2200", "--fuel", "200"], "--fuel=200 mg is richer than stoichiometric"),
+        (["engine", "point", "--speed", "2200", "--fuel", "40", "--soi", "-200"], "--soi=-200 deg BTDC"),
+        (["engine", "full-load", "--set", "no_such_engine"], "no engine parameter set named"),
+    ],
+)
 def test_cli_errors_are_one_line_exit_2(args, needle):
     r = _cli(*args)
     assert r.returncode == 2

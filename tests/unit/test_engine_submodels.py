@@ -5,8 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from mobilecosim.engine.combustion import (combustion_efficiency, ignition_delay_deg, watson_constants,
-                                           watson_fraction_raw)
+from mobilecosim.engine.combustion import (
+    combustion_efficiency,
+    ignition_delay_deg,
+    watson_constants,
+    watson_fraction_raw,
+)
 from mobilecosim.engine.heat_transfer import woschni_h, woschni_velocity
 from mobilecosim.engine.kernel import _exchange
 from mobilecosim.engine.kinematics import cylinder_volume
@@ -16,7 +20,7 @@ B, S, L, RC = 0.098, 0.110, 0.1925, 18.5
 
 
 def test_slider_crank_volume_end_points_and_displacement():
-    vd = math.pi / 4 * B ** 2 * S
+    vd = math.pi / 4 * B**2 * S
     vc = vd / (RC - 1)
     assert cylinder_volume(0.0, B, S, L, RC) == pytest.approx(vc, rel=1e-12)
     assert cylinder_volume(math.pi, B, S, L, RC) == pytest.approx(vc + vd, rel=1e-12)
@@ -25,8 +29,8 @@ def test_slider_crank_volume_end_points_and_displacement():
     assert 4 * vd * 1e6 == pytest.approx(3319, rel=1e-3)
     # long-rod expansion: x = a (1 - cos theta) + a^2 sin^2(theta) / (2 l) + O(a^4 / l^3)
     th, rod, a = 1.0, 10.0, S / 2
-    x = a * (1 - math.cos(th)) + a ** 2 * math.sin(th) ** 2 / (2 * rod)
-    assert cylinder_volume(th, B, S, rod, RC) == pytest.approx(vc + math.pi / 4 * B ** 2 * x, rel=1e-7)  # next: 2e-8
+    x = a * (1 - math.cos(th)) + a**2 * math.sin(th) ** 2 / (2 * rod)
+    assert cylinder_volume(th, B, S, rod, RC) == pytest.approx(vc + math.pi / 4 * B**2 * x, rel=1e-7)  # next: 2e-8
 
 
 def test_orifice_choked_and_incompressible_limits():
@@ -79,8 +83,8 @@ def test_hardenberg_hase_product_form():
 def test_watson_fraction_shape():
     beta, k1, k3, k4 = watson_constants(0.4, 0.7, 2200.0, 0.926, 0.37, 0.26, 1.25e-8, 2.4, 14.2, 0.644, 0.79, 0.25)
     assert 0.0 <= beta <= 1.0
-    assert k3 == pytest.approx(14.2 / 0.7 ** 0.644)
-    assert k4 == pytest.approx(0.79 * k3 ** 0.25)
+    assert k3 == pytest.approx(14.2 / 0.7**0.644)
+    assert k4 == pytest.approx(0.79 * k3**0.25)
     tp = np.linspace(0, 1, 201)
     xb = np.array([watson_fraction_raw(t, beta, k1, 5000.0, k3, k4) for t in tp])
     assert xb[0] == 0.0 and np.all(np.diff(xb) >= 0)
@@ -89,15 +93,15 @@ def test_watson_fraction_shape():
     assert watson_constants(0.05, 1.0, 2200.0, 0.926, 0.37, 0.26, 1.25e-8, 2.4, 14.2, 0.644, 0.79, 0.25)[0] == 0.0
     # long delay at low load -> large premixed fraction: 1 - 0.926 * 0.3^0.37 / 2^0.26
     b2 = watson_constants(2.0, 0.3, 1000.0, 0.926, 0.37, 0.26, 1.25e-8, 2.4, 14.2, 0.644, 0.79, 0.25)[0]
-    assert b2 == pytest.approx(1 - 0.926 * 0.3 ** 0.37 / 2.0 ** 0.26)
+    assert b2 == pytest.approx(1 - 0.926 * 0.3**0.37 / 2.0**0.26)
 
 
 def test_woschni_closed_form():
     # h = 3.26 B^-0.2 p_kPa^0.8 T^-0.55 w^0.8
     h = woschni_h(0.1, 50e5, 1200.0, 20.0)
-    assert h == pytest.approx(3.26 * 0.1 ** -0.2 * 5000 ** 0.8 * 1200 ** -0.55 * 20 ** 0.8, rel=1e-12)
+    assert h == pytest.approx(3.26 * 0.1**-0.2 * 5000**0.8 * 1200**-0.55 * 20**0.8, rel=1e-12)
     # motored: w = C1 Sp exactly when p = p_mot
-    w = woschni_velocity(2.28, 3.24e-3, 8.0, 8e-4, 1e5 * 2 ** 1.33, 1e5, 330.0, 8e-4, 4e-4, 1.33)
+    w = woschni_velocity(2.28, 3.24e-3, 8.0, 8e-4, 1e5 * 2**1.33, 1e5, 330.0, 8e-4, 4e-4, 1.33)
     assert w == pytest.approx(2.28 * 8.0, rel=1e-9)
 
 
@@ -108,9 +112,11 @@ def test_woschni_anisits_burn_duration():
 
     assert burn_duration(2.5, 1.0, 1.0, 0.6, 0.5) == pytest.approx(2.5, rel=1e-15)
     assert burn_duration(2.5, 0.7, 1200.0 / 2200.0, 0.6, 0.5) == pytest.approx(
-        2.5 * 0.7 ** 0.6 * (1200.0 / 2200.0) ** 0.5, rel=1e-14)
+        2.5 * 0.7**0.6 * (1200.0 / 2200.0) ** 0.5, rel=1e-14
+    )
     assert burn_duration(2.5, 0.8, 1.0, 0.6, 0.5) / burn_duration(2.5, 0.6, 1.0, 0.6, 0.5) == pytest.approx(
-        (0.8 / 0.6) ** 0.6, rel=1e-14)
+        (0.8 / 0.6) ** 0.6, rel=1e-14
+    )
 
 
 def test_woschni_swirl_term_in_the_packed_c1():
@@ -121,7 +127,7 @@ def test_woschni_swirl_term_in_the_packed_c1():
 
     eng = Engine.from_set()
     q = eng.params
-    cu_cm = math.pi * q.bore_m * q.swirl_ratio_1 * 1.0 / (2.0 * q.stroke_m * 1.0)   # n = 1 rev/s, any n cancels
+    cu_cm = math.pi * q.bore_m * q.swirl_ratio_1 * 1.0 / (2.0 * q.stroke_m * 1.0)  # n = 1 rev/s, any n cancels
     p, _ = eng.kernel_args()
     assert p[K.P_WC1_GX] == pytest.approx(6.18 + 0.417 * cu_cm, rel=1e-12)
     assert p[K.P_WC1_CP] == pytest.approx(2.28 + 0.308 * cu_cm, rel=1e-12)

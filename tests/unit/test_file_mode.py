@@ -38,7 +38,7 @@ def test_every_writer_honours_the_umask(tmp_path, umask):
     _save(fig, tmp_path / "f.png")
     for f in ("a.txt", "r.nc", "r.csv", "f.png"):
         assert _mode(tmp_path / f) == expected, f
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]   # no temporary file left behind
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary file left behind
 
 
 def test_parameter_set_written_by_a_command_has_the_normal_mode(tmp_path, umask):

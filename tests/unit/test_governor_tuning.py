@@ -5,14 +5,19 @@ import pytest
 from numba import njit
 
 from mobilecosim.control.governor import GP_KI, GP_KP, GP_SIZE, GP_TT, GP_UMAX, GP_UMIN, ziegler_nichols_pi
-from mobilecosim.control.tuning import (K_START_1_PER_RAD_S, REL_TOL, find_ultimate_gain, load_step_metrics,
-                                        oscillation_growth)
-from mobilecosim.studies.governor_tests import ZN_K_START
+from mobilecosim.control.tuning import (
+    K_START_1_PER_RAD_S,
+    REL_TOL,
+    find_ultimate_gain,
+    load_step_metrics,
+    oscillation_growth,
+)
 from mobilecosim.cosim import kernel as K
 from mobilecosim.cosim.master import EngineBlock, Master, Profile
+from mobilecosim.studies.governor_tests import ZN_K_START
 
 DELAY_TICKS = 6
-GAIN = 4.0e6      # N m per kg of fuel per cycle
+GAIN = 4.0e6  # N m per kg of fuel per cycle
 FL = 60e-6
 
 
@@ -75,14 +80,21 @@ def test_ultimate_gain_and_period_match_exact_discrete_loop_from_the_production_
         m = Master(eng, None, gp, J, (1.0, 1e5), h_s=h)
         text = GAIN * rack0 * FL
         # the equilibrium holds at w_ref; a 1 rad/s initial offset excites the loop
-        res = m.run(3.0, w_ref + 1.0, [Profile(np.array([0.0]), np.array([w_ref]), K.DEST_TARGET_SPEED),
-                                       Profile(np.array([0.0]), np.array([text]), K.DEST_EXT_TORQUE)], rack0=rack0)
+        res = m.run(
+            3.0,
+            w_ref + 1.0,
+            [
+                Profile(np.array([0.0]), np.array([w_ref]), K.DEST_TARGET_SPEED),
+                Profile(np.array([0.0]), np.array([text]), K.DEST_EXT_TORQUE),
+            ],
+            rack0=rack0,
+        )
         return res.data.time_s.values, res.data.speed_rpm.values
 
     ku_exact, tu_exact = _exact_discrete_ultimate(h, J, c_damp, DELAY_TICKS)
     ku, tu = find_ultimate_gain(response, t_from=0.1)
-    assert calls[0] == K_START_1_PER_RAD_S == ZN_K_START          # the search began at the production start
-    assert ku_exact / K_START_1_PER_RAD_S > 5.0     # ... 6x below the answer (three doublings to the bracket)
+    assert calls[0] == K_START_1_PER_RAD_S == ZN_K_START  # the search began at the production start
+    assert ku_exact / K_START_1_PER_RAD_S > 5.0  # ... 6x below the answer (three doublings to the bracket)
     # REL_TOL 1 %: the bracket [lo, hi] holds Ku and Ku is its geometric mean, so within 0.5 %; the oscillation
     # fit decides the side of each gain, one more half-width of margin
     assert ku == pytest.approx(ku_exact, rel=REL_TOL)

@@ -30,7 +30,9 @@ def test_bulk_modulus_derivative_vs_finite_difference(n):
     for p in (1e5, 1e6, 1e7, 3e7):
         h = p * 1e-6
         E, dE = bulk_modulus(p, E_L, AIR, n, P_ATM, P_MIN)
-        fd = (bulk_modulus(p + h, E_L, AIR, n, P_ATM, P_MIN)[0] - bulk_modulus(p - h, E_L, AIR, n, P_ATM, P_MIN)[0]) / (2 * h)
+        fd = (bulk_modulus(p + h, E_L, AIR, n, P_ATM, P_MIN)[0] - bulk_modulus(p - h, E_L, AIR, n, P_ATM, P_MIN)[0]) / (
+            2 * h
+        )
         assert dE == pytest.approx(fd, rel=1e-5)
 
 
@@ -43,10 +45,10 @@ def test_orifice_turbulent_limit_and_laminar_slope():
     K, A, tr = 0.7 * math.sqrt(2 / 865.0), 1e-5, 2e4
     dp = 1.5e6
     q = orifice(K, A, dp, tr)[0]
-    assert q == pytest.approx(K * A * math.sqrt(dp), rel=1e-4)          # sqrt law for dp >> dp_tr
+    assert q == pytest.approx(K * A * math.sqrt(dp), rel=1e-4)  # sqrt law for dp >> dp_tr
     q_small = orifice(K, A, 1.0, tr)[0]
-    assert q_small == pytest.approx(K * A * 1.0 / math.sqrt(tr), rel=1e-8)   # linear (laminar) near 0
-    assert orifice(K, A, -dp, tr)[0] == pytest.approx(-q)                 # odd in dp
+    assert q_small == pytest.approx(K * A * 1.0 / math.sqrt(tr), rel=1e-8)  # linear (laminar) near 0
+    assert orifice(K, A, -dp, tr)[0] == pytest.approx(-q)  # odd in dp
 
 
 def test_orifice_derivatives_vs_finite_difference():
@@ -92,12 +94,14 @@ def test_secant_modulus_between_the_tangent_values():
     from mobilecosim.hydraulics.fluid import strain_potential
 
     for p2 in (5e5, 20e5, 100e5, 280e5):
-        eps = 1.0 - math.exp(-(strain_potential(p2, E_L, AIR, 1.0, P_ATM, P_MIN)
-                               - strain_potential(0.0, E_L, AIR, 1.0, P_ATM, P_MIN)))
+        eps = 1.0 - math.exp(
+            -(strain_potential(p2, E_L, AIR, 1.0, P_ATM, P_MIN) - strain_potential(0.0, E_L, AIR, 1.0, P_ATM, P_MIN))
+        )
         Ks = p2 / eps
         assert bulk_modulus(0.0, E_L, AIR, 1.0, P_ATM, P_MIN)[0] < Ks < bulk_modulus(p2, E_L, AIR, 1.0, P_ATM, P_MIN)[0]
-        eps0 = 1.0 - math.exp(-(strain_potential(p2, E_L, 0.0, 1.0, P_ATM, P_MIN)
-                                - strain_potential(0.0, E_L, 0.0, 1.0, P_ATM, P_MIN)))
+        eps0 = 1.0 - math.exp(
+            -(strain_potential(p2, E_L, 0.0, 1.0, P_ATM, P_MIN) - strain_potential(0.0, E_L, 0.0, 1.0, P_ATM, P_MIN))
+        )
         assert p2 / eps0 == pytest.approx(E_L, rel=p2 / E_L)
 
 

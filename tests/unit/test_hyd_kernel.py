@@ -10,9 +10,9 @@ from mobilecosim.hydraulics import kernel as K
 from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.units import L_MIN_M3_S, RPM_RAD_S
 
-mpmath.mp.dps = 40     # exact reference solves of the 11 x 11 systems
+mpmath.mp.dps = 40  # exact reference solves of the 11 x 11 systems
 
-SCALES = np.array([20.0, 20.0, 20.0, 20.0, 1e-7, 1e-4, 1e-9, 1e-6, 1e-9, 1e-6, 20.0])   # FD perturbation per state
+SCALES = np.array([20.0, 20.0, 20.0, 20.0, 1e-7, 1e-4, 1e-9, 1e-6, 1e-9, 1e-6, 20.0])  # FD perturbation per state
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,7 @@ def _states(circ):
     for mode in ("boundary", "volume"):
         x, u = circ.initial_state(100e5, 100 * L_MIN_M3_S, w, load_mode=mode)
         out.append((x, u))
-        y = x.copy()   # off-equilibrium: FC past underlap, swash moving, PC metering (both its edges open)
+        y = x.copy()  # off-equilibrium: FC past underlap, swash moving, PC metering (both its edges open)
         y[K.X_XFC] = 2e-5
         y[K.X_VFC] = 0.05
         y[K.X_OMEGA] = -3.0
@@ -35,7 +35,7 @@ def _states(circ):
         y[K.X_PM] = 40e5
         y[K.X_PL] = x[K.X_PL] - 2e5
         out.append((y, u))
-        z = x.copy()   # in contact: FC beyond its stop, swash beyond max stop, check valve in its ramp
+        z = x.copy()  # in contact: FC beyond its stop, swash beyond max stop, check valve in its ramp
         z[K.X_XFC] = -circ.circuit.fc_stroke_m - 1e-5
         z[K.X_VFC] = -0.1
         z[K.X_ALPHA] = circ.pump.alpha_max_rad + 1e-3
@@ -78,7 +78,7 @@ def test_structured_solve_equals_dense_solve(circ):
         for a, _ in K.MECH_PAIRS:
             for b, _ in K.MECH_PAIRS:
                 if a != b:
-                    assert np.all(J[a:a + 2, b:b + 2] == 0.0)
+                    assert np.all(J[a : a + 2, b : b + 2] == 0.0)
         for g in (1e-6, 5e-5, 1e-3):
             r = rng.normal(size=K.N_X)
             A = np.eye(K.N_X) - g * J
@@ -130,7 +130,7 @@ def test_steady_start_stays_put_and_energy_balances(circ):
     x0 = x.copy()
     acc = circ.new_acc()
     T = circ.advance(x, w, u, circ.dt_default_s, 2000, acc)
-    assert np.max(np.abs(x[:4] - x0[:4])) < 1.0                      # Pa
+    assert np.max(np.abs(x[:4] - x0[:4])) < 1.0  # Pa
     tt = 2000 * circ.dt_default_s
     aux = circ.outputs(x0, w, u)
     assert T == pytest.approx(aux[K.AUX_TORQUE], rel=1e-9)
@@ -176,7 +176,7 @@ def test_pc_cuts_the_fc_off_the_actuator(circ):
     f1, f2 = np.empty(K.N_X), np.empty(K.N_X)
     K.rhs_only(shifted, p, tab, w, u, f1)
     other = shifted.copy()
-    other[K.X_XFC] = -c.fc_stroke_m          # FC to its other side, its output pressure elsewhere
+    other[K.X_XFC] = -c.fc_stroke_m  # FC to its other side, its output pressure elsewhere
     other[K.X_PM] = 0.0
     K.rhs_only(other, p, tab, w, u, f2)
     assert f2[K.X_PACT] == f1[K.X_PACT]
@@ -194,7 +194,7 @@ def test_restep_is_the_same_step_in_sub_steps(circ):
     where n_sub plain steps of h/n_sub from the same state end: with a tolerance of 1e-12 Pa every step of the load
     step transient is redone, so the states agree to the last bit with the sub-steps run without re-steps."""
     n_sub = round(circ.circuit.switch_substeps_1)
-    assert n_sub > 1           # the shipped set redoes steps (docs/theory/hydraulics.md)
+    assert n_sub > 1  # the shipped set redoes steps (docs/theory/hydraulics.md)
     w = 1500 * RPM_RAD_S
     x0, u = circ.initial_state(100e5, 100 * L_MIN_M3_S, w, load_mode="volume")
     u = u.copy()

@@ -8,8 +8,9 @@ from mobilecosim.hydraulics import solve_gen, solve_unrolled, topology
 
 def test_shipped_solve_module_is_the_generators_output():
     shipped = Path(solve_unrolled.__file__).read_text()
-    assert shipped == solve_gen.render_module(), \
+    assert shipped == solve_gen.render_module(), (
         "solve_unrolled.py is stale: run python -m mobilecosim.hydraulics.solve_gen --write"
+    )
 
 
 def test_generated_for_the_declared_pattern():

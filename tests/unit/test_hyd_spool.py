@@ -9,9 +9,21 @@ from mobilecosim.errors import ParameterError
 from mobilecosim.hydraulics.spool import N_SPOOL, SpoolParams, spool_block
 
 K_OR, DP_TR = 0.0337, 2e4
-BASE = dict(area_m2=2e-5, mass_kg=0.02, spring_N_m=2e4, damping_Ns_m=4.0, setting_Pa=2e6, centre_m=3e-4,
-            underlap_m=2e-5, width_PA_m=5e-4, width_AT_m=1e-3, stop_low_m=0.0, stop_high_m=1e-3,
-            stop_stiffness_N_m=1e6, stop_damping_Ns_m=200.0)
+BASE = dict(
+    area_m2=2e-5,
+    mass_kg=0.02,
+    spring_N_m=2e4,
+    damping_Ns_m=4.0,
+    setting_Pa=2e6,
+    centre_m=3e-4,
+    underlap_m=2e-5,
+    width_PA_m=5e-4,
+    width_AT_m=1e-3,
+    stop_low_m=0.0,
+    stop_high_m=1e-3,
+    stop_stiffness_N_m=1e6,
+    stop_damping_Ns_m=200.0,
+)
 
 
 @njit
@@ -40,11 +52,11 @@ def test_openings():
     s = SpoolParams.from_values(BASE).pack()
     u, xc = BASE["underlap_m"], BASE["centre_m"]
     r = _eval(s, xc, 0.0, 0.0, 0.0, 0.0, 1e7, 4e6, 0.0)
-    assert r[4] > 0 and r[7] > 0                       # both edges open by the underlap at the metering position
+    assert r[4] > 0 and r[7] > 0  # both edges open by the underlap at the metering position
     r = _eval(s, xc - 2 * u, 0.0, 0.0, 0.0, 0.0, 1e7, 4e6, 0.0)
-    assert r[4] == 0.0 and r[7] > 0                    # P->A closed below the metering position
+    assert r[4] == 0.0 and r[7] > 0  # P->A closed below the metering position
     r = _eval(s, xc + 2 * u, 0.0, 0.0, 0.0, 0.0, 1e7, 4e6, 0.0)
-    assert r[4] > 0 and r[7] == 0.0                    # A->T closed above it
+    assert r[4] > 0 and r[7] == 0.0  # A->T closed above it
 
 
 @pytest.mark.parametrize("x", [-2e-5, 1e-4, 2.9e-4, 3.1e-4, 6e-4, 1.02e-3])

@@ -14,8 +14,12 @@ from mobilecosim.studies.config import StudyConfig
 
 
 def _machine(overrides: dict) -> dict:
-    return {"name": "t", "engine": {"set": "yanmar_4tnv98", "datasheet": "yanmar_4tnv98"},
-            "pump": {"set": "casappa_lvp84", "overrides": overrides}, "circuit": "ls_default"}
+    return {
+        "name": "t",
+        "engine": {"set": "yanmar_4tnv98", "datasheet": "yanmar_4tnv98"},
+        "pump": {"set": "casappa_lvp84", "overrides": overrides},
+        "circuit": "ls_default",
+    }
 
 
 def _error(overrides: dict) -> str:
@@ -71,11 +75,14 @@ def test_a_yaml_error_in_a_study_config_is_one_line(tmp_path):
     assert "\n" not in str(ei.value) and f"{f}:2:1 is not valid YAML" in str(ei.value), str(ei.value)
 
 
-@pytest.mark.parametrize("kw,message", [
-    ({"n_p_ls": 0}, "n_p_ls=0 is out of range: allowed [1, 200]"),
-    ({"steady": {"window_cycles": 0}}, "steady.window_cycles=0 engine cycles is out of range: allowed [1, 100]"),
-    ({"n_p_lss": 3}, "unknown key 'n_p_lss'; did you mean 'n_p_ls'?"),
-])
+@pytest.mark.parametrize(
+    "kw,message",
+    [
+        ({"n_p_ls": 0}, "n_p_ls=0 is out of range: allowed [1, 200]"),
+        ({"steady": {"window_cycles": 0}}, "steady.window_cycles=0 engine cycles is out of range: allowed [1, 100]"),
+        ({"n_p_lss": 3}, "unknown key 'n_p_lss'; did you mean 'n_p_ls'?"),
+    ],
+)
 def test_study_config_in_code_raises_one_line_input_error(kw, message):
     """Before: pydantic's raw ValidationError (four lines and a link)."""
     with pytest.raises(InputError) as ei:
@@ -91,18 +98,22 @@ def test_study_config_file_messages_are_unchanged():
 
 def test_a_missing_fmu_is_reported_before_the_scenario_is_built(tmp_path, monkeypatch):
     """The FMU path is checked from the YAML alone, before the model's modules and the machine are needed."""
+
     def boom(*a, **k):
         raise AssertionError("the scenario was built (model modules imported) before the file check")
 
     monkeypatch.setattr("mobilecosim.cosim.scenario.Scenario.from_yaml", boom)
     monkeypatch.setattr("mobilecosim.cli.cosim.load_system", boom)
     sc = tmp_path / "sc.yaml"
-    sc.write_text("name: s\nduration_s: 0.5\ntarget_speed_rpm: 1500\nexternal:\n  - fmu: gone.fmu\n"
-                  "    period_s: 0.01\n    outputs: {y: p_load_Pa}\n")
+    sc.write_text(
+        "name: s\nduration_s: 0.5\ntarget_speed_rpm: 1500\nexternal:\n  - fmu: gone.fmu\n"
+        "    period_s: 0.01\n    outputs: {y: p_load_Pa}\n"
+    )
     r = CliRunner().invoke(app, ["simulate", str(sc), "--out", str(tmp_path / "o")])
     assert r.exit_code == 2, r.output
-    assert r.output.strip() == (f"error: scenario {sc}: external[0].fmu=gone.fmu: FMU file "
-                                f"{tmp_path / 'gone.fmu'} does not exist"), r.output
+    assert r.output.strip() == (
+        f"error: scenario {sc}: external[0].fmu=gone.fmu: FMU file {tmp_path / 'gone.fmu'} does not exist"
+    ), r.output
     assert not (tmp_path / "o").exists()
 
 

@@ -37,7 +37,7 @@ def test_source_hash_changes_with_any_module(monkeypatch, tmp_path):
 
 
 # ---- which locator a function gets, in a clean process ------------------------------------------------------
-PROBE = r'''
+PROBE = r"""
 import json, os, sys
 from pathlib import Path
 
@@ -54,7 +54,8 @@ for f in sorted(pkg.rglob("*.py")):
         continue
     mod = importlib.import_module("mobilecosim." + ".".join(f.relative_to(pkg).with_suffix("").parts))
     for name, obj in vars(mod).items():
-        if isinstance(obj, Dispatcher) and obj.__module__ == mod.__name__ and obj._cache.__class__.__name__ != "NullCache":
+        cached = obj._cache.__class__.__name__ != "NullCache" if isinstance(obj, Dispatcher) else False
+        if cached and obj.__module__ == mod.__name__:
             paths[f"{mod.__name__}.{name}"] = obj._cache._cache_path
 out["kernel_cache_paths"] = paths
 out["env_after_kernels"] = os.environ.get("NUMBA_CACHE_DIR")
@@ -68,15 +69,15 @@ out["ext_cache_path"] = ext_numba_mod.twice._cache._cache_path
 from mobilecosim.engine.friction import chen_flynn_fmep
 out["kernel_value"] = chen_flynn_fmep(1e7, 10.0, 1e5, 5e-3, 400.0, 0.0)
 json.dump(out, open(sys.argv[1], "w"))
-'''
+"""
 
-EXT = '''from numba import njit
+EXT = """from numba import njit
 
 
 @njit(cache=True)
 def twice(x):
     return 2.0 * x
-'''
+"""
 
 
 def _probe(tmp_path, name, env_extra, drop=("NUMBA_CACHE_DIR",)):
@@ -88,8 +89,14 @@ def _probe(tmp_path, name, env_extra, drop=("NUMBA_CACHE_DIR",)):
     env["PYTHONPATH"] = os.pathsep.join([str(PKG.parent)] + [p for p in [os.environ.get("PYTHONPATH")] if p])
     env.update(env_extra)
     res = tmp_path / f"{name}.json"
-    r = subprocess.run([sys.executable, str(tmp_path / "probe.py"), str(res), str(ext)], env=env,
-                       capture_output=True, text=True, check=False, timeout=600)
+    r = subprocess.run(
+        [sys.executable, str(tmp_path / "probe.py"), str(res), str(ext)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     return json.loads(res.read_text())
 
@@ -102,7 +109,7 @@ def test_only_the_package_kernels_cache_in_the_package_folder_and_nothing_is_set
     d = Path(out["cache_dir"])
     assert d.parent == root
     paths = out["kernel_cache_paths"]
-    assert len(paths) > 40                         # the scan saw the package's cached kernels
+    assert len(paths) > 40  # the scan saw the package's cached kernels
     outside = {k: p for k, p in paths.items() if d not in Path(p).parents}
     assert not outside, outside
     # a package kernel compiled in that process was written there, and nothing into the package
@@ -114,7 +121,7 @@ def test_only_the_package_kernels_cache_in_the_package_folder_and_nothing_is_set
     assert Path(out["ext_cache_path"]) == tmp_path / "ext" / "__pycache__"
     assert any((tmp_path / "ext" / "__pycache__").glob("ext_numba_mod.twice-*.nbi"))
     assert not any(root.rglob("ext_numba_mod*"))
-    assert (d / jit.USED_STAMP).exists()           # the folder is marked as used (what pruning reads)
+    assert (d / jit.USED_STAMP).exists()  # the folder is marked as used (what pruning reads)
 
 
 def test_user_numba_cache_dir_wins(tmp_path):
@@ -123,7 +130,7 @@ def test_user_numba_cache_dir_wins(tmp_path):
     assert out["env_after_kernels"] == str(mine)
     paths = out["kernel_cache_paths"]
     assert paths and all(mine in Path(p).parents for p in paths.values())
-    assert Path(out["ext_cache_path"]).parent == mine    # numba's own rule for every function
+    assert Path(out["ext_cache_path"]).parent == mine  # numba's own rule for every function
     assert not (tmp_path / "root").exists()
 
 
@@ -155,12 +162,12 @@ def test_prune_removes_folders_unused_for_the_age_limit_never_the_current_one(mo
     now = time.time()
     old = now - (jit.CACHE_MAX_AGE_DAYS + 1.0) * DAY_S
     _folder(root, "old_stamp", old)
-    _folder(root, "old_no_stamp", old, stamp=False)             # a folder without a stamp: its own time
-    fresh_stamp = _folder(root, "used_yesterday", old)          # folder old, but a process used it yesterday
+    _folder(root, "old_no_stamp", old, stamp=False)  # a folder without a stamp: its own time
+    fresh_stamp = _folder(root, "used_yesterday", old)  # folder old, but a process used it yesterday
     os.utime(fresh_stamp / jit.USED_STAMP, (now - DAY_S, now - DAY_S))
     _folder(root, "recent", now - DAY_S)
     current = jit.cache_dir()
-    _folder(root, current.name, old)                            # this process's own folder, however old
+    _folder(root, current.name, old)  # this process's own folder, however old
     gone = jit.prune_cache()
     assert sorted(p.name for p in gone) == ["old_no_stamp", "old_stamp"]
     assert sorted(p.name for p in root.iterdir()) == sorted(["used_yesterday", "recent", current.name])

@@ -36,12 +36,12 @@ def test_every_numba_decorator_takes_fastmath_from_mobilecosim_jit():
             for kw in call.keywords:
                 if kw.arg == "fastmath" and not (isinstance(kw.value, ast.Name) and kw.value.id == "FASTMATH"):
                     offenders.append(f"{path.relative_to(SRC)}:{call.lineno}")
-                if kw.arg is None:   # **options could carry fastmath
+                if kw.arg is None:  # **options could carry fastmath
                     offenders.append(f"{path.relative_to(SRC)}:{call.lineno} (**kwargs)")
         # a module that passes FASTMATH must take it from mobilecosim.jit, not define its own
         if any(isinstance(n, ast.Name) and n.id == "FASTMATH" for n in ast.walk(tree)) and path.name != "jit.py":
             mod = importlib.import_module("mobilecosim." + ".".join(path.relative_to(SRC).with_suffix("").parts))
             if getattr(mod, "FASTMATH", jit.FASTMATH) is not jit.FASTMATH:
                 offenders.append(f"{path.relative_to(SRC)}: own FASTMATH")
-    assert n_calls > 20          # the scan did see the package's kernels
+    assert n_calls > 20  # the scan did see the package's kernels
     assert not offenders, offenders

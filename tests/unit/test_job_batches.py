@@ -18,6 +18,6 @@ def test_every_task_once_in_order():
 
 
 def test_small_studies_spread_over_the_workers():
-    assert len(job_batches(_tasks(10), 2)) == 10                       # one task per job
+    assert len(job_batches(_tasks(10), 2)) == 10  # one task per job
     assert len(job_batches(_tasks(357), 2)) >= JOBS_PER_WORKER_MIN * 2
     assert max(len(g) for g in job_batches(_tasks(3801), 2)) == TASKS_PER_JOB_MAX

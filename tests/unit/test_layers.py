@@ -54,18 +54,22 @@ def import_edges() -> list[tuple[str, str, int]]:
             elif isinstance(node, ast.ImportFrom):
                 if node.level:
                     base = mod.split(".") if is_pkg else mod.split(".")[:-1]
-                    base = base[:len(base) - node.level + 1]
+                    base = base[: len(base) - node.level + 1]
                     target = ".".join(base + ([node.module] if node.module else []))
                 else:
                     target = node.module or ""
                 if target.split(".")[0] != PKG:
                     continue
-                for a in node.names:   # `from mobilecosim.x import y`: y may be a module itself
+                for a in node.names:  # `from mobilecosim.x import y`: y may be a module itself
                     sub = f"{target}.{a.name}"
                     edges.append((mod, sub if sub in mods else target, node.lineno))
-            elif (isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in mods
-                  and node.value != PKG):   # a module named as a string (import_module); "mobilecosim" is the
-                edges.append((mod, node.value, node.lineno))    # distribution's name, not an import
+            elif (
+                isinstance(node, ast.Constant)
+                and isinstance(node.value, str)
+                and node.value in mods
+                and node.value != PKG
+            ):  # a module named as a string (import_module); "mobilecosim" is the
+                edges.append((mod, node.value, node.lineno))  # distribution's name, not an import
     return edges
 
 
@@ -86,11 +90,15 @@ def test_every_unit_has_a_layer():
 
 def test_no_import_from_a_layer_above():
     """(A unit missing from LAYERS fails test_every_unit_has_a_layer; its edges are not judged here.)"""
+
     def layer(module):
         return LAYER_OF.get(_unit(module))
 
-    up = [f"{a}:{line} imports {b} ({LAYERS[layer(a)][0]} -> {LAYERS[layer(b)][0]})"
-          for a, b, line in import_edges() if None not in (layer(a), layer(b)) and layer(b) > layer(a)]
+    up = [
+        f"{a}:{line} imports {b} ({LAYERS[layer(a)][0]} -> {LAYERS[layer(b)][0]})"
+        for a, b, line in import_edges()
+        if None not in (layer(a), layer(b)) and layer(b) > layer(a)
+    ]
     assert up == []
 
 
@@ -134,7 +142,7 @@ def test_the_checks_see_the_edges_they_forbid():
     """The graph reader finds imports inside functions, relative imports and module names given as strings, and
     the cycle finder finds a loop: the checks above could fail."""
     edges = {(a, b) for a, b, _line in import_edges()}
-    assert ("mobilecosim.cycles.study", "mobilecosim.plots.cycle") in edges          # inside a function
-    assert ("mobilecosim", "mobilecosim.studies.steady_map") in edges                # the facade's lazy table
-    assert ("mobilecosim.cosim.system", "mobilecosim.machine") in edges              # core above the machine
+    assert ("mobilecosim.cycles.study", "mobilecosim.plots.cycle") in edges  # inside a function
+    assert ("mobilecosim", "mobilecosim.studies.steady_map") in edges  # the facade's lazy table
+    assert ("mobilecosim.cosim.system", "mobilecosim.machine") in edges  # core above the machine
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]

@@ -39,7 +39,7 @@ def test_engine_cylinder_names_follow_the_c_constants(engines):
     for eng in engines:
         n = eng.n_cylinders
         names = eng.state_names
-        base = EK.vol_base(2 + n)          # per-cylinder bookkeeping starts after all volumes
+        base = EK.vol_base(2 + n)  # per-cylinder bookkeeping starts after all volumes
         last = n - 1
         assert names[base + last * EK.NC + EK.C_QB] == f"cyl{last}.q_burn_J_kg"
         assert names[base + last * EK.NC + EK.C_DUR] == f"cyl{last}.duration_rad"
@@ -81,6 +81,7 @@ def test_master_record_columns_and_ext_slots():
 
 def test_layout_names_refuses_a_gap_or_a_short_list():
     from mobilecosim.layouts import names_in_order
+
     assert names_in_order({1: "b", 0: "a"}, 2, "x") == ("a", "b")
     with pytest.raises(RuntimeError, match="x"):
         names_in_order({0: "a", 2: "c"}, 3, "x")

@@ -4,15 +4,19 @@ import json
 
 import pytest
 import yaml
+from cli_helpers import cli
 
 from mobilecosim.errors import MobilecosimError, ParameterError
 from mobilecosim.machine import DEFAULT_MACHINE, Machine, available_machines
 
-from cli_helpers import cli
-
-PAPER = {"kind": "machine", "name": "mine", "description": "test machine",
-         "engine": {"set": "yanmar_4tnv98", "datasheet": "yanmar_4tnv98"},
-         "pump": "casappa_lvp84", "circuit": "ls_default"}
+PAPER = {
+    "kind": "machine",
+    "name": "mine",
+    "description": "test machine",
+    "engine": {"set": "yanmar_4tnv98", "datasheet": "yanmar_4tnv98"},
+    "pump": "casappa_lvp84",
+    "circuit": "ls_default",
+}
 
 
 def test_shipped_machines_and_default():
@@ -27,7 +31,7 @@ def test_shipped_machines_and_default():
 
 def test_resolved_lists_every_parameter_and_rebuilds_the_same_machine():
     m = Machine.load("perkins_ad3152_ls45")
-    r = json.loads(json.dumps(m.resolved()))             # JSON-serialisable
+    r = json.loads(json.dumps(m.resolved()))  # JSON-serialisable
     assert set(r["components"]) == {"datasheet", "engine", "pump", "circuit", "fluid", "governor", "driveline"}
     e = r["components"]["pump"]["parameters"]["displacement_max_m3_rev"]
     assert e["value"] == 4.5e-5 and "RE 92711" in e["source"] and e["set"] == "a10vso45_class"
@@ -44,15 +48,26 @@ def test_hash_is_of_the_content_not_of_names_or_paths(tmp_path):
     f = tmp_path / "same.yaml"
     f.write_text(yaml.safe_dump({**PAPER, "name": "another_name", "description": "other words"}))
     assert Machine.load(f).content_hash() == Machine.load().content_hash()
-    changed = Machine.from_dict({**PAPER, "pump": {"set": "casappa_lvp84",
-                                                   "overrides": {"displacement_max_cm3_rev": 85}}})
+    changed = Machine.from_dict(
+        {**PAPER, "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3_rev": 85}}}
+    )
     assert changed.content_hash() != Machine.load().content_hash()
 
 
 def test_overrides_and_inline_sets_in_user_units(tmp_path):
-    m = Machine.from_dict({**PAPER, "pump": {"set": "casappa_lvp84", "overrides": {
-        "displacement_max_cm3_rev": 63, "swash_damping_Nms_rad": {"value": 6.0, "source": "my bench test"}}},
-        "circuit": {"set": "ls_default", "overrides": {"margin_setting_bar": 20, "pc_setting_bar": 250}}})
+    m = Machine.from_dict(
+        {
+            **PAPER,
+            "pump": {
+                "set": "casappa_lvp84",
+                "overrides": {
+                    "displacement_max_cm3_rev": 63,
+                    "swash_damping_Nms_rad": {"value": 6.0, "source": "my bench test"},
+                },
+            },
+            "circuit": {"set": "ls_default", "overrides": {"margin_setting_bar": 20, "pc_setting_bar": 250}},
+        }
+    )
     pu, c = m.params("pump"), m.params("circuit")
     assert pu.displacement_max_m3_rev == pytest.approx(63e-6) and pu.sources["swash_damping_Nms_rad"] == "my bench test"
     assert "override in machine file" in pu.sources["displacement_max_m3_rev"]
@@ -61,14 +76,30 @@ def test_overrides_and_inline_sets_in_user_units(tmp_path):
     assert m.resolved()["components"]["circuit"]["parameters"]["dp_laminar_Pa"]["set"] == "ls_default"
 
 
-@pytest.mark.parametrize("component, key, value, message", [
-    ("pump", "displacement_max_cm3_rev", 2000,
-     "pump.displacement_max_cm3_rev=2000 cm3/rev is out of range: allowed (1, 1000) cm3/rev"),
-    ("circuit", "pc_setting_bar", 600, "circuit.pc_setting_bar=600 bar is out of range: allowed (20, 500) bar"),
-    ("fluid", "temperature_degC", 200, "fluid.temperature_degC=200 degC is out of range: allowed (-23.15, 146.85) degC"),
-    ("pump", "displacement_max_m3_rev", 2e-3,
-     "pump.displacement_max_m3_rev=0.002 m^3/rev is out of range: allowed (1e-06, 0.001) m^3/rev"),
-])
+@pytest.mark.parametrize(
+    "component, key, value, message",
+    [
+        (
+            "pump",
+            "displacement_max_cm3_rev",
+            2000,
+            "pump.displacement_max_cm3_rev=2000 cm3/rev is out of range: allowed (1, 1000) cm3/rev",
+        ),
+        ("circuit", "pc_setting_bar", 600, "circuit.pc_setting_bar=600 bar is out of range: allowed (20, 500) bar"),
+        (
+            "fluid",
+            "temperature_degC",
+            200,
+            "fluid.temperature_degC=200 degC is out of range: allowed (-23.15, 146.85) degC",
+        ),
+        (
+            "pump",
+            "displacement_max_m3_rev",
+            2e-3,
+            "pump.displacement_max_m3_rev=0.002 m^3/rev is out of range: allowed (1e-06, 0.001) m^3/rev",
+        ),
+    ],
+)
 def test_errors_name_the_key_value_and_range_in_the_users_unit(component, key, value, message):
     base = {"pump": "casappa_lvp84", "circuit": "ls_default", "fluid": "iso_vg46_50C"}[component]
     doc = {**PAPER, component: {"set": base, "overrides": {key: value}}}
@@ -77,14 +108,19 @@ def test_errors_name_the_key_value_and_range_in_the_users_unit(component, key, v
     assert message in str(ei.value) and "m.yaml" in str(ei.value)
 
 
-@pytest.mark.parametrize("doc, message", [
-    ({**PAPER, "pumps": "casappa_lvp84"}, "unknown key 'pumps'; did you mean 'pump'?"),
-    ({k: v for k, v in PAPER.items() if k != "circuit"}, "circuit: Field required"),
-    ({**PAPER, "pump": "no_such_pump"}, "no pump parameter set named 'no_such_pump'"),
-    ({**PAPER, "engine": {"set": "yanmar_4tnv98", "datasheet": "perkins_ad3152"}}, "disagree on n_cylinders_1"),
-    ({**PAPER, "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3": 84}}},
-     "unknown key 'pump.displacement_max_cm3'; did you mean 'displacement_max_m3_rev'?"),
-])
+@pytest.mark.parametrize(
+    "doc, message",
+    [
+        ({**PAPER, "pumps": "casappa_lvp84"}, "unknown key 'pumps'; did you mean 'pump'?"),
+        ({k: v for k, v in PAPER.items() if k != "circuit"}, "circuit: Field required"),
+        ({**PAPER, "pump": "no_such_pump"}, "no pump parameter set named 'no_such_pump'"),
+        ({**PAPER, "engine": {"set": "yanmar_4tnv98", "datasheet": "perkins_ad3152"}}, "disagree on n_cylinders_1"),
+        (
+            {**PAPER, "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3": 84}}},
+            "unknown key 'pump.displacement_max_cm3'; did you mean 'displacement_max_m3_rev'?",
+        ),
+    ],
+)
 def test_bad_machine_files_are_one_clear_error(doc, message):
     with pytest.raises(MobilecosimError) as ei:
         Machine.from_dict(doc)
@@ -92,7 +128,9 @@ def test_bad_machine_files_are_one_clear_error(doc, message):
 
 
 def test_unknown_machine_lists_the_shipped_ones():
-    with pytest.raises(ParameterError, match="shipped machines: .*paper_yanmar_casappa.*Did you mean 'paper_yanmar_casappa'"):
+    with pytest.raises(
+        ParameterError, match="shipped machines: .*paper_yanmar_casappa.*Did you mean 'paper_yanmar_casappa'"
+    ):
         Machine.load("paper_yanmar_casapa")
 
 
@@ -106,7 +144,9 @@ def test_engine_from_a_data_sheet_alone_must_be_calibrated_first():
 
 def test_machine_check_cli_reports_in_the_users_unit(tmp_path):
     f = tmp_path / "bad.yaml"
-    f.write_text(yaml.safe_dump({**PAPER, "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3_rev": 0.5}}}))
+    f.write_text(
+        yaml.safe_dump({**PAPER, "pump": {"set": "casappa_lvp84", "overrides": {"displacement_max_cm3_rev": 0.5}}})
+    )
     r = cli("machine", "check", str(f))
     assert r.returncode == 2
     assert "pump.displacement_max_cm3_rev=0.5 cm3/rev is out of range: allowed (1, 1000) cm3/rev" in r.stderr

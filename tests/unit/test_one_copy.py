@@ -21,20 +21,34 @@ from mobilecosim import units
 from mobilecosim.engine.kinematics import FOUR_PI
 
 SRC = Path(mobilecosim.__file__).resolve().parent
-HOMES = {SRC / "units.py", SRC / "engine" / "kinematics.py"}      # where the protected values are defined
-PROTECTED = {"BAR_PA": units.BAR_PA, "L_MIN_M3_S": units.L_MIN_M3_S, "RPM_RAD_S": units.RPM_RAD_S,
-             "1/RPM_RAD_S": 1.0 / units.RPM_RAD_S, "DEG_RAD": units.DEG_RAD, "1/DEG_RAD": 1.0 / units.DEG_RAD,
-             "FOUR_PI": FOUR_PI}
-_OPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
-        ast.Div: lambda a, b: a / b}
+HOMES = {SRC / "units.py", SRC / "engine" / "kinematics.py"}  # where the protected values are defined
+PROTECTED = {
+    "BAR_PA": units.BAR_PA,
+    "L_MIN_M3_S": units.L_MIN_M3_S,
+    "RPM_RAD_S": units.RPM_RAD_S,
+    "1/RPM_RAD_S": 1.0 / units.RPM_RAD_S,
+    "DEG_RAD": units.DEG_RAD,
+    "1/DEG_RAD": 1.0 / units.DEG_RAD,
+    "FOUR_PI": FOUR_PI,
+}
+_OPS = {
+    ast.Add: lambda a, b: a + b,
+    ast.Sub: lambda a, b: a - b,
+    ast.Mult: lambda a, b: a * b,
+    ast.Div: lambda a, b: a / b,
+}
 
 
 def _const_value(node):
     """Value of an expression made only of number literals, math.pi / np.pi and + - * /; None otherwise."""
     if isinstance(node, ast.Constant) and type(node.value) in (int, float):
         return float(node.value)
-    if isinstance(node, ast.Attribute) and node.attr == "pi" and isinstance(node.value, ast.Name) \
-            and node.value.id in ("math", "np", "numpy"):
+    if (
+        isinstance(node, ast.Attribute)
+        and node.attr == "pi"
+        and isinstance(node.value, ast.Name)
+        and node.value.id in ("math", "np", "numpy")
+    ):
         return math.pi
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         v = _const_value(node.operand)
@@ -75,8 +89,10 @@ def test_unit_constants_and_four_pi_are_defined_once():
 
 def test_the_guard_finds_a_redeclaration(tmp_path):
     f = tmp_path / "probe.py"
-    f.write_text("import math\nDEG = math.pi / 180.0\nPA_PER_BAR = 1.0e5\nLIMIT_PA = 1e5 * 2\n"
-                 "def f(w):\n    return w / (4.0 * math.pi) + 1e5 + w * math.pi / 30.0\n")
+    f.write_text(
+        "import math\nDEG = math.pi / 180.0\nPA_PER_BAR = 1.0e5\nLIMIT_PA = 1e5 * 2\n"
+        "def f(w):\n    return w / (4.0 * math.pi) + 1e5 + w * math.pi / 30.0\n"
+    )
     assert [h.rsplit(" = ", 1)[1] for h in redeclarations(f, tmp_path)] == ["DEG_RAD", "BAR_PA", "FOUR_PI"]
 
 
@@ -91,9 +107,9 @@ def test_shaft_update_as_python_gives_the_compiled_bits():
         a = shaft_speed_after(float(w), float(e), float(j))
         b = shaft_speed_after.py_func(float(w), float(e), float(j))
         assert a == b or (a != a and b != b)
-    assert shaft_speed_after(10.0, -1e6, 1.0) == 0.0          # more braking work than kinetic energy: stopped
+    assert shaft_speed_after(10.0, -1e6, 1.0) == 0.0  # more braking work than kinetic energy: stopped
     w1 = shaft_speed_after(100.0, 500.0, 0.5)
-    assert 0.5 * 0.5 * (w1 ** 2 - 100.0 ** 2) == pytest.approx(500.0, rel=1e-12)   # energy-consistent
+    assert 0.5 * 0.5 * (w1**2 - 100.0**2) == pytest.approx(500.0, rel=1e-12)  # energy-consistent
 
 
 def test_shipped_name_or_path(tmp_path, monkeypatch):
@@ -108,7 +124,7 @@ def test_shipped_name_or_path(tmp_path, monkeypatch):
     assert shipped_names(tmp_path / "none") == []
     assert resolve_name_or_path("alpha", shipped) == shipped / "alpha.yaml"
     assert resolve_name_or_path("gamma", shipped) is None
-    assert resolve_name_or_path("mine.yaml", shipped) == Path("mine.yaml")   # a file name, even if missing
+    assert resolve_name_or_path("mine.yaml", shipped) == Path("mine.yaml")  # a file name, even if missing
     assert is_file_name("shipped") and resolve_name_or_path("shipped", shipped) == Path("shipped")  # existing path
     assert did_you_mean("alpah", shipped_names(shipped)) == " Did you mean 'alpha'?"
     assert did_you_mean("zzz", shipped_names(shipped)) == ""
@@ -124,7 +140,7 @@ def test_atomic_output_leaves_the_target_on_error(tmp_path):
             tmp.write_text("half")
             raise RuntimeError("writer failed")
     assert target.read_text() == "old"
-    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]        # no temporary file left
+    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]  # no temporary file left
     with atomic_output(target, suffix=".txt") as tmp:
         assert tmp.parent == tmp_path and tmp.name.endswith(".txt")
         tmp.write_text("new")

@@ -19,9 +19,12 @@ def _write(tmp_path, body: str):
 
 
 def test_valid_file_loads_with_sources(tmp_path):
-    f = _write(tmp_path, "kind: demo\nname: x\nparameters:\n"
-                         "  bore_m: {value: 0.098, source: paper Table 1}\n"
-                         "  cylinders_1: {value: 4, source: paper Table 1}\n")
+    f = _write(
+        tmp_path,
+        "kind: demo\nname: x\nparameters:\n"
+        "  bore_m: {value: 0.098, source: paper Table 1}\n"
+        "  cylinders_1: {value: 4, source: paper Table 1}\n",
+    )
     s = Demo.from_yaml(f)
     assert s.bore_m == 0.098 and s.cylinders_1 == 4
     assert s.sources["bore_m"] == "paper Table 1"
@@ -33,7 +36,9 @@ def test_valid_file_loads_with_sources(tmp_path):
 
 
 def test_out_of_range_names_key_value_and_range(tmp_path):
-    f = _write(tmp_path, "kind: demo\nparameters:\n  bore_m: {value: -1, source: s}\n  cylinders_1: {value: 4, source: s}\n")
+    f = _write(
+        tmp_path, "kind: demo\nparameters:\n  bore_m: {value: -1, source: s}\n  cylinders_1: {value: 4, source: s}\n"
+    )
     with pytest.raises(ParameterError) as ei:
         Demo.from_yaml(f)
     msg = str(ei.value)
@@ -41,7 +46,9 @@ def test_out_of_range_names_key_value_and_range(tmp_path):
 
 
 def test_unknown_key_suggests_closest(tmp_path):
-    f = _write(tmp_path, "kind: demo\nparameters:\n  bore_mm: {value: 1, source: s}\n  cylinders_1: {value: 4, source: s}\n")
+    f = _write(
+        tmp_path, "kind: demo\nparameters:\n  bore_mm: {value: 1, source: s}\n  cylinders_1: {value: 4, source: s}\n"
+    )
     with pytest.raises(ParameterError, match="did you mean 'bore_m'"):
         Demo.from_yaml(f)
 

@@ -12,8 +12,8 @@ from mobilecosim.plots.cosim import cycle_mean
 from mobilecosim.plots.engine_map import run_time_density
 from mobilecosim.plots.study import draw_served_map, extend_into
 
-H = 2e-3                    # tick [s]
-N_RPM = 2000.0              # one engine cycle = 60 ms = 30 ticks
+H = 2e-3  # tick [s]
+N_RPM = 2000.0  # one engine cycle = 60 ms = 30 ticks
 
 
 def _run(t_end=1.0, mean=120.0, ripple=400.0):
@@ -21,18 +21,19 @@ def _run(t_end=1.0, mean=120.0, ripple=400.0):
     theta = t * N_RPM * np.pi / 30.0
     # a 4-cylinder firing ripple: two pulses per revolution, four per engine cycle
     torque = mean + ripple * np.sin(2.0 * theta + 0.3)
-    return xr.Dataset({"speed_rpm": ("time_s", np.full(t.size, N_RPM)), "engine_torque_Nm": ("time_s", torque)},
-                      coords={"time_s": t})
+    return xr.Dataset(
+        {"speed_rpm": ("time_s", np.full(t.size, N_RPM)), "engine_torque_Nm": ("time_s", torque)}, coords={"time_s": t}
+    )
 
 
 def test_cycle_mean_starts_after_the_first_engine_cycle_and_removes_the_firing_ripple():
     ds = _run()
     m = cycle_mean(ds, "engine_torque_Nm")
-    n_cycle = int(round(FOUR_PI / (N_RPM * np.pi / 30.0) / H))    # 30 ticks
-    assert np.isnan(m[: n_cycle - 1]).all()          # before one full cycle: no mean drawn (was the raw pulse)
-    assert np.isfinite(m[n_cycle - 1:]).all()
+    n_cycle = int(round(FOUR_PI / (N_RPM * np.pi / 30.0) / H))  # 30 ticks
+    assert np.isnan(m[: n_cycle - 1]).all()  # before one full cycle: no mean drawn (was the raw pulse)
+    assert np.isfinite(m[n_cycle - 1 :]).all()
     # over a whole cycle the sampled sinusoid sums to zero (4 periods in 30 equal samples): the mean is exact
-    np.testing.assert_allclose(m[n_cycle - 1:], 120.0, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m[n_cycle - 1 :], 120.0, rtol=0, atol=1e-9)
 
 
 def test_run_time_density_counts_every_tick_after_the_first_cycle_once():
@@ -40,9 +41,9 @@ def test_run_time_density_counts_every_tick_after_the_first_cycle_once():
     d = run_time_density(ds, np.arange(1975.0, 2100.0, 50.0), np.arange(-5.0, 300.0, 10.0))
     n_ticks = ds.time_s.size
     assert d["time_counted_s"] == pytest.approx((n_ticks - 29) * H, rel=1e-12)
-    assert d["seconds"].sum() == pytest.approx(d["time_counted_s"], rel=1e-12)     # nothing outside the cells
+    assert d["seconds"].sum() == pytest.approx(d["time_counted_s"], rel=1e-12)  # nothing outside the cells
     i, j = np.unravel_index(np.argmax(d["seconds"]), d["seconds"].shape)
-    assert d["seconds"][i, j] == pytest.approx(d["time_counted_s"])              # all at (2000 r/min, 120 N m)
+    assert d["seconds"][i, j] == pytest.approx(d["time_counted_s"])  # all at (2000 r/min, 120 N m)
     assert d["speed_edges"][i] < N_RPM < d["speed_edges"][i + 1]
     assert d["torque_edges"][j] < 120.0 < d["torque_edges"][j + 1]
 
@@ -51,7 +52,7 @@ def _grid():
     Q = np.linspace(15.0, 180.0, 12)
     P = np.linspace(5.0, 250.0, 15)
     PP, QQ = np.meshgrid(P, Q, indexing="ij")
-    infeas = PP * QQ > 18000.0                        # high power not served
+    infeas = PP * QQ > 18000.0  # high power not served
     z = np.where(infeas, np.nan, 300.0 + 2e4 / (PP * QQ / 600.0 + 1.0))
     return Q, P, z, infeas
 
@@ -95,14 +96,16 @@ def test_pump_map_levels_resolve_the_peak():
     z = m[1.0]["eta_g"] / eg_max
     lv = eta_levels(float(z.max()))
     bands = np.unique(np.digitize(z, lv))
-    assert bands.size >= 12          # the 0.1-step levels of before gave the full-stroke map 4 bands
+    assert bands.size >= 12  # the 0.1-step levels of before gave the full-stroke map 4 bands
     top = [v for v in lv if v >= 0.97]
     assert np.all(np.diff(top) <= 0.005 + 1e-12) and len(top) >= 6
 
 
 def test_title_names_the_machine_or_its_sets_and_the_run():
-    assert source_line({"machine": "excavator_20t", "engine_set": "x"}, "scenario a") == \
-        "machine 'excavator_20t'\nscenario a"
+    assert (
+        source_line({"machine": "excavator_20t", "engine_set": "x"}, "scenario a")
+        == "machine 'excavator_20t'\nscenario a"
+    )
     s = source_line({"engine_set": "yanmar_4tnv98", "pump_set": "casappa_lvp84"})
     assert s == "sets: engine yanmar_4tnv98, pump casappa_lvp84"
 
@@ -121,9 +124,11 @@ def test_tradeoff_labels_runs_on_the_same_point_once(tmp_path, monkeypatch):
 
     monkeypatch.setattr(P.plt.Axes, "annotate", spy)
     row = {"completed": True, "pareto": True, "cycle_time_s": 16.6, "fuel_g_per_cycle": 33.4}
-    rows = [{**row, "strategy": "constant:speed_rpm=2200"}, {**row, "strategy": "auto_idle:delay_s=4"},
-            {**row, "strategy": "eco:speed_rpm=1800", "cycle_time_s": 17.8, "fuel_g_per_cycle": 30.7,
-             "pareto": False}]
+    rows = [
+        {**row, "strategy": "constant:speed_rpm=2200"},
+        {**row, "strategy": "auto_idle:delay_s=4"},
+        {**row, "strategy": "eco:speed_rpm=1800", "cycle_time_s": 17.8, "fuel_g_per_cycle": 30.7, "pareto": False},
+    ]
     P.tradeoff_figure({"table": rows, "machine": "m", "cycle": "c", "anti_stall": "off"}, tmp_path / "t.png")
     assert len(texts) == 2
     assert any(" = " in t and "constant" in t and "auto_idle" in t for t in texts)

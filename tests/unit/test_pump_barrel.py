@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 
 from mobilecosim.errors import InputError
-from mobilecosim.hydraulics.barrel import (barrel_torque, fit_from_piston_model, fit_pact_surface, pack_table,
-                                           pact_eval, piston_model_pact, _geo_fluid)
+from mobilecosim.hydraulics.barrel import (
+    _geo_fluid,
+    barrel_torque,
+    fit_pact_surface,
+    pack_table,
+    pact_eval,
+    piston_model_pact,
+)
 from mobilecosim.hydraulics.params import FluidParams, PumpParams
 from mobilecosim.params.schema import load_set
 
@@ -22,13 +28,18 @@ def test_pressure_moment_matches_closed_form_for_instant_ports(sets):
     # With (almost) instant pressure switching at the indexed kidney edges, the mean moment is
     # N A_p R p / (2 pi cos^2 a) * integral_{-d}^{pi-d} cos(phi) dphi = N A_p R p 2 sin(d) / (2 pi cos^2 a).
     pump, fluid = sets
-    pump = pump.replace(valve_plate_dead_angle_rad=1e-3, relief_groove_area_m2=pump.port_area_m2,
-                        piston_mass_kg=2e-3, bias_spring_torque_Nm=0.0, bias_spring_rate_Nm_rad=0.0)
+    pump = pump.replace(
+        valve_plate_dead_angle_rad=1e-3,
+        relief_groove_area_m2=pump.port_area_m2,
+        piston_mass_kg=2e-3,
+        bias_spring_torque_Nm=0.0,
+        bias_spring_rate_Nm_rad=0.0,
+    )
     geo, fl = _geo_fluid(pump, fluid, 1e4, 0.7)
     a = pump.alpha_max_rad
     p_D = 2e7
     _, T_p, _, _ = barrel_torque(p_D, 0.0, a, 100.0, geo, fl)
-    A_p = math.pi * pump.piston_diameter_m ** 2 / 4
+    A_p = math.pi * pump.piston_diameter_m**2 / 4
     d = pump.valve_plate_index_rad
     closed = pump.pistons_1 * A_p * pump.pitch_radius_m * p_D * 2 * math.sin(d) / (2 * math.pi * math.cos(a) ** 2)
     assert T_p == pytest.approx(closed, rel=0.03)
@@ -36,7 +47,7 @@ def test_pressure_moment_matches_closed_form_for_instant_ports(sets):
 
 def test_piston_model_geometry_gives_the_displacement(sets):
     pump, _ = sets
-    A_p = math.pi * pump.piston_diameter_m ** 2 / 4
+    A_p = math.pi * pump.piston_diameter_m**2 / 4
     V = pump.pistons_1 * A_p * 2 * pump.pitch_radius_m * math.tan(pump.alpha_max_rad)
     assert V == pytest.approx(pump.displacement_max_m3_rev, rel=2e-3)
 

@@ -7,8 +7,16 @@ import pytest
 
 from mobilecosim.errors import InputError
 from mobilecosim.hydraulics.params import FluidParams, PumpParams
-from mobilecosim.hydraulics.pump import (L_D, efficiencies, efficiency_maps, fit_loss_model, pack_loss, pump_flow,
-                                         pump_torque, read_iso4409_csv, synthetic_iso4409, ISO_COLUMNS)
+from mobilecosim.hydraulics.pump import (
+    ISO_COLUMNS,
+    efficiency_maps,
+    fit_loss_model,
+    pack_loss,
+    pump_flow,
+    pump_torque,
+    read_iso4409_csv,
+    synthetic_iso4409,
+)
 from mobilecosim.params.schema import load_set
 from mobilecosim.units import RPM_RAD_S
 
@@ -26,7 +34,7 @@ def lp(sets):
 def test_theoretical_flow_is_eq1(lp, sets):
     pump, _ = sets
     w = 2200 * RPM_RAD_S
-    q, _, _, q_th = pump_flow(lp, 1.0, 0.0, w)      # no pressure: no leakage
+    q, _, _, q_th = pump_flow(lp, 1.0, 0.0, w)  # no pressure: no leakage
     assert q_th == pytest.approx(pump.displacement_max_m3_rev * 2200 / 60, rel=1e-12)
     assert q == pytest.approx(q_th, rel=1e-12)
 
@@ -48,8 +56,12 @@ def test_torque_is_theoretical_plus_loss_terms(lp, sets):
     for x, p, n in ((1.0, 2e7, 2000), (0.4, 5e6, 1200), (0.0, 2e6, 2000)):
         w = n * RPM_RAD_S
         T, T_th = pump_torque(lp, x, p, w)
-        T_loss = (pump.torque_viscous_Cv_1 * mu * D * w + pump.torque_coulomb_Cf_1 * D * p
-                  + pump.torque_hydrodynamic_Ch_1 * fluid.density_kg_m3 * D ** (5 / 3) * w ** 2 + pump.torque_constant_Nm)
+        T_loss = (
+            pump.torque_viscous_Cv_1 * mu * D * w
+            + pump.torque_coulomb_Cf_1 * D * p
+            + pump.torque_hydrodynamic_Ch_1 * fluid.density_kg_m3 * D ** (5 / 3) * w**2
+            + pump.torque_constant_Nm
+        )
         assert T_th == pytest.approx(x * D * p, rel=1e-12, abs=1e-12)
         assert T == pytest.approx(x * D * p + T_loss, rel=1e-12)
 
@@ -78,8 +90,14 @@ def _write_csv(path, d, n=None):
 
 def test_iso4409_fit_recovers_known_coefficients(tmp_path, sets):
     pump, fluid = sets
-    truth = pump.replace(leak_laminar_Cs_1=3e-9, torque_viscous_Cv_1=7e4, torque_coulomb_Cf_1=0.02,
-                         torque_constant_Nm=3.0, torque_hydrodynamic_Ch_1=8.0, compress_Vr_1=0.8)
+    truth = pump.replace(
+        leak_laminar_Cs_1=3e-9,
+        torque_viscous_Cv_1=7e4,
+        torque_coulomb_Cf_1=0.02,
+        torque_constant_Nm=3.0,
+        torque_hydrodynamic_Ch_1=8.0,
+        compress_Vr_1=0.8,
+    )
     d = synthetic_iso4409(pack_loss(truth, fluid), [30, 100, 200, 280], [900, 1500, 2200], [0.3, 0.7, 1.0])
     f = tmp_path / "iso.csv"
     _write_csv(f, d)
@@ -98,16 +116,19 @@ def test_iso4409_fit_with_noise_reports_residuals(tmp_path, sets):
     f = tmp_path / "iso.csv"
     _write_csv(f, d)
     fit = fit_loss_model(read_iso4409_csv(f), pump, fluid)
-    assert 0.3 < fit.torque_rms_residual_Nm < 0.6          # the residual shows the 0.5 N m noise
+    assert 0.3 < fit.torque_rms_residual_Nm < 0.6  # the residual shows the 0.5 N m noise
     assert fit.Cf == pytest.approx(pump.torque_coulomb_Cf_1, rel=0.1)
 
 
-@pytest.mark.parametrize("body, match", [
-    ("p_bar,speed_rpm,displacement_frac,flow_l_min\n100,1500,1,120\n", "missing column"),
-    ("p_bar,speed_rpm,displacement_frac,flow_l_min,torque_Nm\n100,1500,abc,120,130\n", "displacement_frac='abc'"),
-    ("p_bar,speed_rpm,displacement_frac,flow_l_min,torque_Nm\n-100,1500,1,120,130\n", "p_bar='-100'"),
-    ("", "no data rows"),
-])
+@pytest.mark.parametrize(
+    "body, match",
+    [
+        ("p_bar,speed_rpm,displacement_frac,flow_l_min\n100,1500,1,120\n", "missing column"),
+        ("p_bar,speed_rpm,displacement_frac,flow_l_min,torque_Nm\n100,1500,abc,120,130\n", "displacement_frac='abc'"),
+        ("p_bar,speed_rpm,displacement_frac,flow_l_min,torque_Nm\n-100,1500,1,120,130\n", "p_bar='-100'"),
+        ("", "no data rows"),
+    ],
+)
 def test_malformed_iso4409_csv_named(tmp_path, body, match):
     f = tmp_path / "bad.csv"
     f.write_text(body)

@@ -8,8 +8,18 @@ import pytest
 import mobilecosim as mc
 from mobilecosim.errors import InputError
 from mobilecosim.hydraulics.pump import LOSS_TERMS
-from mobilecosim.studies.sensitivity import (DERIVED, Case, RangesFile, SplitReference, apply_case, load_ranges,
-                                             loss_powers, resolve_params, split_share, with_split)
+from mobilecosim.studies.sensitivity import (
+    DERIVED,
+    Case,
+    RangesFile,
+    SplitReference,
+    apply_case,
+    load_ranges,
+    loss_powers,
+    resolve_params,
+    split_share,
+    with_split,
+)
 
 
 @pytest.fixture(scope="module")
@@ -20,13 +30,22 @@ def machine():
 def test_shipped_ranges_cover_the_uncertain_assumptions_with_sources(machine):
     rf = load_ranges()
     keys = {(r.component, r.key) for r in rf.parameters.values()}
-    for need in [("engine", "cf_b_1"), ("engine", "cf_c_Pa_s_m"), ("engine", "cf_d_Pa_s2_m2"),
-                 ("engine", "woschni_scale_1"), ("engine", "swirl_ratio_1"), ("engine", "watson_duration_scale_1"),
-                 ("engine", "watson_duration_phi_exp_1"), ("engine", "watson_duration_speed_exp_1"),
-                 ("engine", "injection_delay_ms"), ("engine", "smoke_loss_scale_1"), ("engine", "T_ambient_degC"),
-                 ("study", "margin_bar"),
-                 ("pump", "loss_speed_neutral_share_1"),
-                 *[("pump", key) for key, _kind, _dep in LOSS_TERMS.values()]]:
+    for need in [
+        ("engine", "cf_b_1"),
+        ("engine", "cf_c_Pa_s_m"),
+        ("engine", "cf_d_Pa_s2_m2"),
+        ("engine", "woschni_scale_1"),
+        ("engine", "swirl_ratio_1"),
+        ("engine", "watson_duration_scale_1"),
+        ("engine", "watson_duration_phi_exp_1"),
+        ("engine", "watson_duration_speed_exp_1"),
+        ("engine", "injection_delay_ms"),
+        ("engine", "smoke_loss_scale_1"),
+        ("engine", "T_ambient_degC"),
+        ("study", "margin_bar"),
+        ("pump", "loss_speed_neutral_share_1"),
+        *[("pump", key) for key, _kind, _dep in LOSS_TERMS.values()],
+    ]:
         assert need in keys, need
     for name, r in rf.parameters.items():
         assert len(r.source) > 20, name
@@ -35,8 +54,8 @@ def test_shipped_ranges_cover_the_uncertain_assumptions_with_sources(machine):
     params = resolve_params(rf, machine, mc.StudyConfig())
     assert all(p.low <= p.nominal <= p.high and p.low < p.high for p in params)
     by = {p.name: p for p in params}
-    assert by["ambient_temperature"].to_si(25.0) == pytest.approx(298.15)       # degC -> K
-    assert by["ls_margin"].nominal == 15.0                                     # the machine's FC setting
+    assert by["ambient_temperature"].to_si(25.0) == pytest.approx(298.15)  # degC -> K
+    assert by["ls_margin"].nominal == 15.0  # the machine's FC setting
 
 
 def test_cli_default_ranges_is_the_shipped_default_file():
@@ -68,8 +87,10 @@ def test_split_holds_the_total_loss_power_and_sets_the_share(machine):
             assert getattr(p2, key) == pytest.approx(k * getattr(pump, key), rel=1e-12, abs=0.0), key
     # the dead-volume part of the compressibility term alone counts (the swept-oil compression is geometry)
     full = ref.model_copy(update={"displacement_frac": 1.0})
-    assert loss_powers(pump, fluid, full)["compressibility"] < loss_powers(
-        pump.replace(compress_Vr_1=2 * pump.compress_Vr_1), fluid, full)["compressibility"] / 1.9
+    assert (
+        loss_powers(pump, fluid, full)["compressibility"]
+        < loss_powers(pump.replace(compress_Vr_1=2 * pump.compress_Vr_1), fluid, full)["compressibility"] / 1.9
+    )
     with pytest.raises(InputError, match="loss_speed_neutral_share_1=1"):
         with_split(pump, fluid, ref, 1.0)
 
@@ -88,13 +109,18 @@ def test_a_value_outside_its_range_or_an_unknown_key_is_one_clear_error(machine)
 
 def test_ranges_file_errors_name_the_key(tmp_path):
     p = tmp_path / "r.yaml"
-    p.write_text("kind: sensitivity\nname: x\nsplit_reference: {p_delivery_bar: 150, speed_rpm: 1700, "
-                 "displacement_frac: 0.5, source: somewhere}\nparameters:\n  a: {label: A, component: pump, "
-                 "key: torque_viscous_Cv_1, low: 2.0, high: 1.0, recalibrate: false, source: assumed range}\n")
+    p.write_text(
+        "kind: sensitivity\nname: x\nsplit_reference: {p_delivery_bar: 150, speed_rpm: 1700, "
+        "displacement_frac: 0.5, source: somewhere}\nparameters:\n  a: {label: A, component: pump, "
+        "key: torque_viscous_Cv_1, low: 2.0, high: 1.0, recalibrate: false, source: assumed range}\n"
+    )
     with pytest.raises(InputError, match="range reversed"):
         load_ranges(p)
-    p.write_text(p.read_text().replace("low: 2.0, high: 1.0, ", "factor: [0.5, 2], ").replace(
-        "recalibrate: false", "recalibrate: true"))
+    p.write_text(
+        p.read_text()
+        .replace("low: 2.0, high: 1.0, ", "factor: [0.5, 2], ")
+        .replace("recalibrate: false", "recalibrate: true")
+    )
     with pytest.raises(InputError, match="recalibrate applies to engine parameters only"):
         load_ranges(p)
 
@@ -110,12 +136,17 @@ def test_a_case_changes_only_what_it_names(machine):
     rf = load_ranges()
     cfg = mc.StudyConfig()
     params = resolve_params(rf, machine, cfg)
-    m2, cfg2, info = apply_case(machine, cfg, params, {"pump_viscous": 1.2e5, "ls_margin": 20.0,
-                                                       "ambient_temperature": 40.0}, rf.split_reference)
+    m2, cfg2, info = apply_case(
+        machine,
+        cfg,
+        params,
+        {"pump_viscous": 1.2e5, "ls_margin": 20.0, "ambient_temperature": 40.0},
+        rf.split_reference,
+    )
     assert m2.params("pump").torque_viscous_Cv_1 == 1.2e5 and cfg2.margin_bar == 20.0 and cfg.margin_bar is None
     e1, e2 = machine.params("engine").model_dump(), m2.params("engine").model_dump()
     assert e2.pop("T_ambient_K") == pytest.approx(313.15) and e1.pop("T_ambient_K") == pytest.approx(298.15)
-    assert e1 == e2 and not info          # an operating condition: the calibrated engine is kept
+    assert e1 == e2 and not info  # an operating condition: the calibrated engine is kept
     assert m2.params("circuit") == machine.params("circuit")
     assert set(DERIVED) == {"pump", "engine"} and math.isfinite(m2.params("pump").torque_coulomb_Cf_1)
     with pytest.raises(InputError, match="parameter 'nope' unknown"):

@@ -5,8 +5,17 @@ import pytest
 
 from mobilecosim.errors import InputError
 from mobilecosim.studies.config import StudyConfig
-from mobilecosim.studies.steady_map import (STATUS_INFEASIBLE_FLOW, STATUS_OK, all_tasks, assemble, headline,
-                                            load_partials, refine_minimum, save_partial, task_key)
+from mobilecosim.studies.steady_map import (
+    STATUS_INFEASIBLE_FLOW,
+    STATUS_OK,
+    all_tasks,
+    assemble,
+    headline,
+    load_partials,
+    refine_minimum,
+    save_partial,
+    task_key,
+)
 
 
 def test_refine_minimum_exact_for_parabola():
@@ -19,8 +28,8 @@ def test_refine_minimum_exact_for_parabola():
 
 def test_refine_minimum_at_feasible_edge_and_all_infeasible():
     n = np.arange(1200.0, 2201.0, 50.0)
-    f = 1.0 + 1e-3 * (n - 1000.0)       # rising: minimum at the lowest speed
-    f[:3] = np.nan                      # the lowest three are infeasible
+    f = 1.0 + 1e-3 * (n - 1000.0)  # rising: minimum at the lowest speed
+    f[:3] = np.nan  # the lowest three are infeasible
     assert refine_minimum(n, f) == (1350.0, pytest.approx(1.35))
     assert np.isnan(refine_minimum(n, np.full(n.size, np.nan))[0])
 
@@ -41,16 +50,16 @@ def _fake_results(cfg):
 def test_assemble_maps_and_improvements():
     cfg = StudyConfig(n_p_ls=4, n_flow=3, p_ls_min_bar=50, p_ls_max_bar=200, flow_min_l_min=60, flow_max_l_min=180)
     ds = assemble(cfg, _fake_results(cfg), method="fake")
-    i, j = 1, 0                                     # p_ls = 100 bar, Q = 60 l/min -> n_opt = 1400
+    i, j = 1, 0  # p_ls = 100 bar, Q = 60 l/min -> n_opt = 1400
     assert ds.optimal_speed_rpm.values[i, j] == pytest.approx(1400.0, abs=1e-6)
     f_opt = 0.5 + 0.001 * 100 * 60
-    f2000 = f_opt * (1 + 1e-7 * 600 ** 2)
+    f2000 = f_opt * (1 + 1e-7 * 600**2)
     assert ds.improvement_vs_2000_pct.values[i, j] == pytest.approx((f2000 - f_opt) / f2000 * 100, rel=1e-9)
     # Q = 180 l/min needs >= 1800 r/min: the 1500 baseline cannot serve it, the 2000 one can
     assert np.isnan(ds.improvement_vs_1500_pct.values[0, 2]) and ds.baseline_1500_feasible.values[0, 2] == 0
     assert np.isfinite(ds.improvement_vs_2000_pct.values[0, 2])
     h = headline(ds, cfg)
-    assert h["share_not_served_by_1500_pct"] == pytest.approx(100 * 4 / 12)   # the 4 points at 180 l/min
+    assert h["share_not_served_by_1500_pct"] == pytest.approx(100 * 4 / 12)  # the 4 points at 180 l/min
     assert h["share_not_served_by_2000_pct"] == 0.0
     sfc = ds.system_sfc_g_kWh.values[i, j]
     assert sfc == pytest.approx(f_opt * 3600 / (100e5 * 60e-3 / 60 / 1e3), rel=1e-9)

@@ -10,18 +10,24 @@ import yaml
 from typer.testing import CliRunner
 
 from mobilecosim.cli import app
-from mobilecosim.errors import InputError
 from mobilecosim.cosim.system import CoupledSystem
+from mobilecosim.errors import InputError
 from mobilecosim.machine import Machine
-from mobilecosim.studies.config import (PAPER_SPEED_RANGE_RPM, StudyConfig, default_speed_range_rpm,
-                                        is_paper_machine)
+from mobilecosim.studies.config import PAPER_SPEED_RANGE_RPM, StudyConfig, default_speed_range_rpm, is_paper_machine
 from mobilecosim.studies.report import PAPER_HEADLINE, write_report
 from mobilecosim.studies.steady_map import assemble, headline
 from mobilecosim.studies.tasks import RESULT_FIELDS, STATUS_FAILED, STATUS_OK, all_tasks
 
-TINY = dict(n_p_ls=2, n_flow=2, p_ls_min_bar=50.0, p_ls_max_bar=100.0, flow_min_l_min=30.0, flow_max_l_min=60.0,
-            speed_step_rpm=500.0)
-FAIL_SPEED = 1500.0      # the fake evaluator's tasks at this speed fail (it is a baseline speed too)
+TINY = dict(
+    n_p_ls=2,
+    n_flow=2,
+    p_ls_min_bar=50.0,
+    p_ls_max_bar=100.0,
+    flow_min_l_min=30.0,
+    flow_max_l_min=60.0,
+    speed_step_rpm=500.0,
+)
+FAIL_SPEED = 1500.0  # the fake evaluator's tasks at this speed fail (it is a baseline speed too)
 
 
 def _ok(speed):
@@ -59,14 +65,31 @@ def test_failed_tasks_are_counted_named_and_exit_1(tmp_path, fake_evaluator, all
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump(TINY))
     out = tmp_path / "o"
-    r = CliRunner().invoke(app, ["study", "steady-map", "--fast", "--config", str(cfg), "--out", str(out), "--json",
-                                 *(["--allow-failed"] if allow else [])])
+    r = CliRunner().invoke(
+        app,
+        [
+            "study",
+            "steady-map",
+            "--fast",
+            "--config",
+            str(cfg),
+            "--out",
+            str(out),
+            "--json",
+            *(["--allow-failed"] if allow else []),
+        ],
+    )
     assert r.exit_code == (0 if allow else 1), r.output
     summ = json.loads(r.stdout)
     failed = summ["failed_tasks"]
     # every task at 1500 r/min failed: the four grid points and the Fig. 15 point (50 bar, 90 l/min)
     assert sorted((f["p_ls_bar"], f["flow_l_min"], f["speed_rpm"]) for f in failed) == [
-        (50.0, 30.0, 1500.0), (50.0, 60.0, 1500.0), (50.0, 90.0, 1500.0), (100.0, 30.0, 1500.0), (100.0, 60.0, 1500.0)]
+        (50.0, 30.0, 1500.0),
+        (50.0, 60.0, 1500.0),
+        (50.0, 90.0, 1500.0),
+        (100.0, 30.0, 1500.0),
+        (100.0, 60.0, 1500.0),
+    ]
     assert summ["timing"]["tasks_failed"] == len(failed) == 5
     assert all(f["reason"] == "over-speed: t=0.0000 s: (fake)" for f in failed)
     assert "study incomplete: 5 of" in r.stderr and "1500 r/min: over-speed" in r.stderr
@@ -84,8 +107,9 @@ def test_a_study_without_failures_exits_0_and_names_none(tmp_path, monkeypatch):
     monkeypatch.setattr("mobilecosim.studies.evaluators.make_evaluator", lambda *a, **k: Ok())
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump(TINY))
-    r = CliRunner().invoke(app, ["study", "steady-map", "--fast", "--config", str(cfg), "--out", str(tmp_path / "o"),
-                                 "--json"])
+    r = CliRunner().invoke(
+        app, ["study", "steady-map", "--fast", "--config", str(cfg), "--out", str(tmp_path / "o"), "--json"]
+    )
     assert r.exit_code == 0, r.output
     assert json.loads(r.stdout)["failed_tasks"] == [] and "tasks failed" not in (tmp_path / "o/report.md").read_text()
 
@@ -104,8 +128,10 @@ def test_the_default_speed_sweep_is_the_machines():
     with pytest.raises(InputError, match="speed_min_rpm=2100 r/min is beyond the machine's default speed_max_rpm"):
         StudyConfig(**TINY, speed_min_rpm=2100.0).for_machine(perkins)
     # the paper's machine keeps the paper's sweep, and so the study key of its shipped runs
-    assert StudyConfig(**TINY).for_machine(paper).model_dump() == StudyConfig(
-        **TINY, speed_min_rpm=1200.0, speed_max_rpm=2200.0).model_dump()
+    assert (
+        StudyConfig(**TINY).for_machine(paper).model_dump()
+        == StudyConfig(**TINY, speed_min_rpm=1200.0, speed_max_rpm=2200.0).model_dump()
+    )
 
 
 def test_the_pump_narrows_the_default_sweep():
@@ -116,7 +142,7 @@ def test_the_pump_narrows_the_default_sweep():
 def test_the_paper_machine_is_recognised_by_its_engine_and_pump():
     paper = Machine.load()
     assert is_paper_machine(paper)
-    assert is_paper_machine(paper.with_params("circuit", margin_setting_Pa=20e5))     # a study margin
+    assert is_paper_machine(paper.with_params("circuit", margin_setting_Pa=20e5))  # a study margin
     assert not is_paper_machine(paper.with_params("pump", displacement_max_m3_rev=63e-6))
     assert not is_paper_machine(Machine.load("perkins_ad3152_ls45"))
 

@@ -28,7 +28,7 @@ def test_threshold_is_target_minus_margin(circuit):
     p = circuit.kernel_args()[0]
     cp = circuit.circuit
     g, r = cp.underspeed_gain_1, cp.underspeed_rate_1_s
-    long_dt = 10.0 / r                      # long enough for the rate limit to reach the target cut
+    long_dt = 10.0 / r  # long enough for the rate limit to reach the target cut
     thr = 1500.0 - cp.underspeed_margin_rpm
     want = g * (thr - 1350.0) / thr
     got = K.underspeed_update(0.0, 1350.0 * RPM_RAD_S, p, True, long_dt, 1500.0 * RPM_RAD_S)
@@ -71,7 +71,7 @@ def test_sensed_speed_is_a_first_order_filter(circuit):
         circuit.advance(x, w1, u, dt, n_sub, acc)
     want = w1 + (w0 - w1) * math.exp(-n * dt * n_sub / cp.underspeed_filter_s)
     assert acc[K.ACC_US_OMEGA_F] == pytest.approx(want, rel=1e-12)
-    assert acc[K.ACC_US_CUT] > 0.0         # both speeds are below 1500 - 100 r/min
+    assert acc[K.ACC_US_CUT] > 0.0  # both speeds are below 1500 - 100 r/min
 
 
 def test_off_function_leaves_the_sensing_alone(circuit):
@@ -87,7 +87,7 @@ def test_off_function_leaves_the_sensing_alone(circuit):
         circuit.advance(x, w, u, 2.5e-4, 8, acc)
     assert acc[K.ACC_US_CUT] > 0.0 and acc[K.ACC_US_OMEGA_F] == w
     u[K.U_UNDERSPEED_ON] = 0.0
-    for _ in range(200):                  # 0.4 s: the rate limit releases any cut up to 2 in that time
+    for _ in range(200):  # 0.4 s: the rate limit releases any cut up to 2 in that time
         circuit.advance(x, w, u, 2.5e-4, 8, acc)
     assert acc[K.ACC_US_CUT] == 0.0 and acc[K.ACC_US_OMEGA_F] == 0.0
 

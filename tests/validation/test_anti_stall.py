@@ -17,8 +17,8 @@ from mobilecosim.hydraulics.pump import efficiencies, pump_torque
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
 SPEED_RPM = 1500.0
-T_SET_NM = 200.0            # limiter setting: about 60 % of the full-stroke torque at 250 bar
-DEMAND_L_MIN = 150.0        # more than the pump gives at 1500 r/min: the pump runs on its (limit) stop
+T_SET_NM = 200.0  # limiter setting: about 60 % of the full-stroke torque at 250 bar
+DEMAND_L_MIN = 150.0  # more than the pump gives at 1500 r/min: the pump runs on its (limit) stop
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +63,7 @@ def test_limiter_holds_the_torque_setting(circuit, p_ls_bar):
     assert T_loss[0] - T_loss[1] == pytest.approx(t_shaft - t_th, rel=1e-12)
     # the shaft torque then sits above the setting by losses + deviation only: a few per cent here
     assert 0.0 < t_shaft - T_SET_NM <= (T_loss[0] - T_loss[1]) + dev * (1.0 + 1e-6)
-    assert x[K.X_ALPHA] < 0.95 * circuit.pump.alpha_max_rad      # the limit really acts (off: full stroke)
+    assert x[K.X_ALPHA] < 0.95 * circuit.pump.alpha_max_rad  # the limit really acts (off: full stroke)
 
 
 def test_limiter_hyperbolic_characteristic(circuit):
@@ -108,7 +108,7 @@ def test_underspeed_update_closed_form(circuit):
     assert K.underspeed_update(0.0, n * RPM_RAD_S, p, True, dt_long) == pytest.approx(target, rel=1e-12)
     dt = 1e-3
     assert K.underspeed_update(0.0, n * RPM_RAD_S, p, True, dt) == pytest.approx(r * dt, rel=1e-12)
-    assert K.underspeed_update(0.0, 0.3 * thr * RPM_RAD_S, p, True, 10.0) == cmax        # saturates
+    assert K.underspeed_update(0.0, 0.3 * thr * RPM_RAD_S, p, True, 10.0) == cmax  # saturates
     assert K.underspeed_update(0.0, thr * RPM_RAD_S, p, True, 1.0) == 0.0
     assert K.underspeed_update(0.0, 1.2 * thr * RPM_RAD_S, p, True, 1.0) == 0.0
     assert K.underspeed_update(0.3, 1.2 * thr * RPM_RAD_S, p, True, dt) == pytest.approx(0.3 - r * dt, rel=1e-12)
@@ -133,17 +133,17 @@ def test_underspeed_cut_reduces_displacement_below_threshold(circuit):
     cp = circuit.circuit
     n = 0.95 * cp.underspeed_threshold_rpm
     c_star = cp.underspeed_gain_1 * 0.05
-    x, a, acc = _saturated_run(circuit, n, True)         # 0.2 s: the rate limit reaches c* in c*/rate = 0.05 s
+    x, a, acc = _saturated_run(circuit, n, True)  # 0.2 s: the rate limit reaches c* in c*/rate = 0.05 s
     assert acc[K.ACC_US_CUT] == pytest.approx(c_star, rel=1e-12)
     x_off, a_off, _ = _saturated_run(circuit, n, False)
-    assert a_off[K.AUX_XD] > 1.0                          # off: full stroke (pressed into the stop)
+    assert a_off[K.AUX_XD] > 1.0  # off: full stroke (pressed into the stop)
     # on: the stop is at x = 1 - c*; the swash presses into it by about as much as into the full-stroke stop
     assert a[K.AUX_XD] == pytest.approx(1.0 - c_star, abs=2.0 * (a_off[K.AUX_XD] - 1.0))
     above = 1.05 * cp.underspeed_threshold_rpm
     x1, _, acc1 = _saturated_run(circuit, above, True)
     x2, _, acc2 = _saturated_run(circuit, above, False)
     # the accumulators alike but the last, the function's sensed speed (issue 19: kept while it is on)
-    assert np.array_equal(x1, x2) and np.array_equal(acc1[:K.ACC_US_OMEGA_F], acc2[:K.ACC_US_OMEGA_F])
+    assert np.array_equal(x1, x2) and np.array_equal(acc1[: K.ACC_US_OMEGA_F], acc2[: K.ACC_US_OMEGA_F])
     assert acc1[K.ACC_US_CUT] == 0.0 and K.ACC_US_OMEGA_F == K.N_ACC - 1
 
 
@@ -167,8 +167,11 @@ def step_runs():
 
     system = CoupledSystem.default()
     base = Scenario.from_yaml(Path(__file__).parents[2] / "scenarios" / "anti_stall_step.yaml").model_dump()
-    runs = {"underspeed": base, "off": {**base, "underspeed_cut_on_1": 0},
-            "limiter": {**base, "underspeed_cut_on_1": 0, "pump_torque_limit_Nm": 200.0}}
+    runs = {
+        "underspeed": base,
+        "off": {**base, "underspeed_cut_on_1": 0},
+        "limiter": {**base, "underspeed_cut_on_1": 0, "pump_torque_limit_Nm": 200.0},
+    }
     return system, {k: system.simulate(Scenario.from_dict(v)) for k, v in runs.items()}
 
 
@@ -196,7 +199,7 @@ def test_anti_stall_prevents_the_stall(step_runs, which):
     assert a["energy_balance_error_pct"] / 100.0 * a["energy_fuel_J"] <= resid_hyd_J * (1 + 1e-6) + 1e-6
     if which == "underspeed":
         assert float(d.hyd_acc_underspeed_cut_1.max()) > 0.0
-        assert n_min < system.circuit.circuit.underspeed_threshold_rpm      # it acted below the threshold
+        assert n_min < system.circuit.circuit.underspeed_threshold_rpm  # it acted below the threshold
     else:
         assert float(d.pump_torque_Nm.values[-100:].mean()) < 200.0 * 1.05  # setting + losses
         assert n_min > 1000.0

@@ -12,16 +12,16 @@ from mobilecosim.cycles.strategies import DEFAULT_STRATEGIES
 # hydraulic link's residual (trapezoidal sums against the oil's elastic energy, second order in the step, bounded by
 # 1e-4 of the hydraulic work: test_cosim_system.HYD_LINK_REL; measured 4.9e-6 and, ECO, 6.2e-5 on dig_dump); the
 # account swaps the circuit's load work for the valve block's sections, which sum to it but for round-off.
-VALVE_BLOCK_LINK_TOL_PCT = 1e-9   # a sum of the same per-tick products in another order (round-off only)
-HYD_LINK_REL = 1e-4               # the hydraulic link's bound (above)
-ROUND_OFF_REL = 1e-11             # sums over at most 1e4 ticks: n eps = 1.1e-12 (engine link measured 1.4e-14)
+VALVE_BLOCK_LINK_TOL_PCT = 1e-9  # a sum of the same per-tick products in another order (round-off only)
+HYD_LINK_REL = 1e-4  # the hydraulic link's bound (above)
+ROUND_OFF_REL = 1e-11  # sums over at most 1e4 ticks: n eps = 1.1e-12 (engine link measured 1.4e-14)
 
 
 def _closes_to_the_hydraulic_residual(a: dict) -> None:
     """The account of a cycle run closes to its hydraulic link's residual (see above); ``a``: CycleRun.account."""
     fuel = a["fuel"]
     split = sum(v for k, v in a.items() if k.startswith(("load_", "compensator_")))
-    w_hyd = split + a["margin_loss"] + a["pilot"] + a["oil_storage"]     # the hydraulic work to its link residual
+    w_hyd = split + a["margin_loss"] + a["pilot"] + a["oil_storage"]  # the hydraulic work to its link residual
     assert a["engine_link_error_pct"] / 100.0 < ROUND_OFF_REL, a
     assert a["hydraulic_link_error_pct"] / 100.0 < HYD_LINK_REL, a
     resid_hyd_J = a["hydraulic_link_error_pct"] / 100.0 * w_hyd
@@ -54,14 +54,14 @@ def test_flow_limited_segment_lasts_longer_by_the_delivered_flow_ratio(system):
 def test_auto_idle_saves_fuel_and_costs_time_that_grows_with_its_return_time(system):
     """Dig, 8 s idle, dig: auto-idle (4 s delay, 1000 r/min) burns less than the dial speed held, and the second
     dig lasts longer, by less than the return time it is set to, more with a slower return."""
-    slow = checks.auto_idle_check(system, return_rpm_s=500.0)     # 2.4 s back from idle
-    fast = checks.auto_idle_check(system, return_rpm_s=2000.0)    # 0.6 s
+    slow = checks.auto_idle_check(system, return_rpm_s=500.0)  # 2.4 s back from idle
+    fast = checks.auto_idle_check(system, return_rpm_s=2000.0)  # 0.6 s
     for r in (slow, fast):
         assert r["idle_exits"] == 1
         assert r["fuel_saving_pct"] > 0.0
         assert 0.0 < r["time_lost_per_exit_s"] < r["return_time_set_s"]
     assert slow["time_lost_per_exit_s"] > fast["time_lost_per_exit_s"]
-    assert slow["fuel_saving_pct"] > fast["fuel_saving_pct"]      # longer at low speed
+    assert slow["fuel_saving_pct"] > fast["fuel_saving_pct"]  # longer at low speed
 
 
 def test_energy_account_closes_on_dig_dump_for_every_shipped_strategy(system):
@@ -75,7 +75,7 @@ def test_energy_account_closes_on_dig_dump_for_every_shipped_strategy(system):
         assert all(a[k] >= 0.0 for k in a if k.startswith("compensator_")), (spec, a)
         # the volume strokes were delivered (volume-given segments wait for them)
         assert s["volume_missed_l"] == 0.0
-        assert s["volume_delivered_by_actuator_l"]["arm"] >= 8.25    # at least the dig stroke
+        assert s["volume_delivered_by_actuator_l"]["arm"] >= 8.25  # at least the dig stroke
 
 
 def test_anti_stall_through_a_cycle_run(system):

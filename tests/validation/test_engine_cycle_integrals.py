@@ -31,8 +31,18 @@ def _one_cycle(eng, speed, fuel_mg, ca_step_deg, trace=False):
     acc = np.zeros(K.N_ACC)
     n = int(round(720.0 / ca_step_deg))
     tr = np.zeros((n if trace else 0, K.N_TR))
-    K._advance(st, p, tab, omega, fuel_mg * 1e-6, math.radians(r.soi_deg_btdc), 4 * math.pi / omega,
-               math.radians(ca_step_deg), acc, tr)
+    K._advance(
+        st,
+        p,
+        tab,
+        omega,
+        fuel_mg * 1e-6,
+        math.radians(r.soi_deg_btdc),
+        4 * math.pi / omega,
+        math.radians(ca_step_deg),
+        acc,
+        tr,
+    )
     return r.state, st, acc, tr
 
 
@@ -50,7 +60,7 @@ def test_energy_and_mass_of_a_cycle_close_at_round_off(speed, load):
     eng = Engine.from_set()
     st0, st1, acc, _ = _one_cycle(eng, speed, load * eng.full_load_fuel_mg(speed), 1.0)
     (e0, m0), (e1, m1) = _stored(eng, st0), _stored(eng, st1)
-    rhs = (acc[K.A_FUEL_ENERGY] - acc[K.A_IND_WORK] - acc[K.A_WALL_HEAT] - acc[K.A_MAN_HEAT] - acc[K.A_EXH_ENTH])
+    rhs = acc[K.A_FUEL_ENERGY] - acc[K.A_IND_WORK] - acc[K.A_WALL_HEAT] - acc[K.A_MAN_HEAT] - acc[K.A_EXH_ENTH]
     scale = max(acc[K.A_FUEL_ENERGY], abs(acc[K.A_WALL_HEAT]), abs(acc[K.A_IND_WORK]))
     assert abs((e1 - e0) - rhs) < ROUNDOFF_TOL * scale
     m_rhs = acc[K.A_AIR_IN] + acc[K.A_FUEL_BURNED] - acc[K.A_EXH_OUT]
@@ -70,14 +80,14 @@ def test_energy_and_mass_of_a_cycle_close_at_round_off(speed, load):
 def test_indicated_and_pumping_work_against_the_pv_trace(speed, load, ca_step):
     eng = Engine.from_set()
     _, _, acc, tr = _one_cycle(eng, speed, load * eng.full_load_fuel_mg(speed), ca_step, trace=True)
-    p0 = tr[:, K.TR_P0]                       # pressure at the start of each step (node value)
-    p1 = np.roll(p0, -1)                      # ... at its end (start of the next step; periodic cycle)
+    p0 = tr[:, K.TR_P0]  # pressure at the start of each step (node value)
+    p1 = np.roll(p0, -1)  # ... at its end (start of the next step; periodic cycle)
     v1 = tr[:, K.TR_V]
     v0 = np.roll(v1, 1)
     dw = 0.5 * (p0 + p1) * (v1 - v0)
     n_cyl = eng.n_cylinders
     assert n_cyl * dw.sum() == pytest.approx(acc[K.A_IND_WORK], rel=QUAD_TOL[ca_step])
-    start = np.degrees(tr[:, K.TR_ANGLE]) - ca_step          # step-start angle of cylinder 0
+    start = np.degrees(tr[:, K.TR_ANGLE]) - ca_step  # step-start angle of cylinder 0
     gx = (start % 720.0 >= 180.0 - 1e-6) & (start % 720.0 < 540.0 - 1e-6)
     w_gx = n_cyl * dw[gx].sum()
     # the pumping loop is small (a few % of the work): compare on the scale of the indicated work

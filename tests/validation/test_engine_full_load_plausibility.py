@@ -14,7 +14,7 @@ LAMBDA_RANGE = (1.3, 1.6)
 VOL_EFF_RANGE = (0.85, 0.92)
 INDICATED_EFF_RANGE = (0.42, 0.47)
 EXHAUST_T_RATED_RANGE_K = (750.0, 900.0)
-FMEP_RATED_RANGE_BAR = (1.5, 2.0)          # typical Diesel FMEP at rated speed 1.5-2 bar (assumed)
+FMEP_RATED_RANGE_BAR = (1.5, 2.0)  # typical Diesel FMEP at rated speed 1.5-2 bar (assumed)
 MIN_BSFC_RANGE_G_KWH = (215.0, 235.0)
 MIN_BSFC_SPEED_RANGE_RPM = (1400.0, 1800.0)
 

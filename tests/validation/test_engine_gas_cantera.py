@@ -2,10 +2,9 @@
 (``nasa_gas.yaml``, fits of the NASA Glenn data 200-6000 K; our coefficients are the GRI-Mech 3.0 ones). Acceptance:
 cp and sensible enthalpy within 0.5 % over 300-3000 K, for air, half-stoichiometric and stoichiometric products."""
 
+import cantera as ct  # noqa: E402  (a test dependency: pyproject [test]; never skipped)
 import numpy as np
 import pytest
-
-import cantera as ct  # noqa: E402  (a test dependency: pyproject [test]; never skipped)
 
 from mobilecosim.engine import gas  # noqa: E402
 
@@ -48,13 +47,13 @@ def test_temperature_inversion_round_trip():
 
 def test_complete_oxidation_conserves_mass_and_elements():
     nu = gas.fuel_product_vector(HC)
-    assert nu.sum() == pytest.approx(1.0, abs=1e-12)      # burned fuel mass joins the gas
+    assert nu.sum() == pytest.approx(1.0, abs=1e-12)  # burned fuel mass joins the gas
     M = gas.MOLAR_MASS_KG_KMOL
-    mol = nu / M                                           # kmol per kg fuel
+    mol = nu / M  # kmol per kg fuel
     c_atoms = mol[3]
     h_atoms = 2 * mol[4]
     o_atoms = 2 * mol[1] + 2 * mol[3] + mol[4]
     assert h_atoms / c_atoms == pytest.approx(HC)
-    assert o_atoms == pytest.approx(0.0, abs=1e-12)        # oxygen only moves between O2, CO2 and H2O
+    assert o_atoms == pytest.approx(0.0, abs=1e-12)  # oxygen only moves between O2, CO2 and H2O
     # stoichiometric AFR of CH1.8 in dry air (Heywood 1988 table 3-1 lists 14.5 for typical Diesel fuel)
     assert gas.stoichiometric_afr(HC) == pytest.approx(14.5, abs=0.1)

@@ -5,10 +5,9 @@ data in Cantera), and the compression work must equal the internal-energy change
 
 import math
 
+import cantera as ct  # noqa: E402  (a test dependency: pyproject [test]; never skipped)
 import numpy as np
 import pytest
-
-import cantera as ct  # noqa: E402  (a test dependency: pyproject [test]; never skipped)
 
 from mobilecosim.engine import Engine, gas  # noqa: E402
 from mobilecosim.engine import kernel as K  # noqa: E402
@@ -37,7 +36,7 @@ def test_adiabatic_compression_is_isentropic():
     tr = np.zeros((800, K.N_TR))
     K._advance(st, p_arr, tables, omega, 0.0, math.radians(13.0), angle / omega, math.radians(1.0), acc, tr)
     m1 = st[b + K.V_M]
-    assert m1 == m0                                   # valves closed: no mass crosses
+    assert m1 == m0  # valves closed: no mass crosses
     V1 = cylinder_volume(0.0, *geo)
     T1 = st[b + K.V_T]
     p1 = m1 * R * T1 / V1

@@ -20,8 +20,8 @@ from mobilecosim.engine import kernel as K
 STEPS_DEG = (2.0, 1.0, 0.5, 0.25)
 REF_STEP_DEG = 1.0 / 64.0
 ORDER_RANGE = (1.75, 2.6)
-SOI_DYNAMIC_DEG = 8.0            # a multiple of every step from the cycle start at 0 deg
-EPS_AFTER_NODE_RAD = 1e-9        # the fuel enters just after the node, so the SOI event is unambiguous
+SOI_DYNAMIC_DEG = 8.0  # a multiple of every step from the cycle start at 0 deg
+EPS_AFTER_NODE_RAD = 1e-9  # the fuel enters just after the node, so the SOI event is unambiguous
 
 
 @pytest.mark.parametrize("speed", [1200.0, 2200.0])
@@ -33,7 +33,7 @@ def test_observed_order_is_two(speed):
     fuel_kg = eng.full_load_fuel_mg(speed) * 1e-6
     soi = math.radians(SOI_DYNAMIC_DEG) - EPS_AFTER_NODE_RAD + omega * eng.params.injection_delay_ms * 1e-3
     st0 = eng.run_point(speed, fuel_kg * 1e6, math.degrees(soi)).state
-    assert st0[K.S_THETA] == pytest.approx(0.0, abs=1e-9)        # whole cycles from firing TDC of cylinder 0
+    assert st0[K.S_THETA] == pytest.approx(0.0, abs=1e-9)  # whole cycles from firing TDC of cylinder 0
 
     def cycle(step_deg):
         st = st0.copy()
@@ -45,8 +45,11 @@ def test_observed_order_is_two(speed):
     errors = []
     for h in STEPS_DEG:
         st, acc = cycle(h)
-        state = max(abs(st[K.vol_base(v) + j] / st_r[K.vol_base(v) + j] - 1.0)
-                    for v in range(2 + eng.n_cylinders) for j in (K.V_M, K.V_E))
+        state = max(
+            abs(st[K.vol_base(v) + j] / st_r[K.vol_base(v) + j] - 1.0)
+            for v in range(2 + eng.n_cylinders)
+            for j in (K.V_M, K.V_E)
+        )
         errors.append([state] + [abs(acc[i] / acc_r[i] - 1.0) for i in (K.A_IND_WORK, K.A_WALL_HEAT, K.A_AIR_IN)])
     errors = np.array(errors)
     for j, name in enumerate(("state (m, E of every volume)", "indicated work", "wall heat", "air mass")):

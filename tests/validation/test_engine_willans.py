@@ -20,11 +20,11 @@ from scipy.optimize import brentq
 from mobilecosim.engine import Engine
 
 SPEEDS_RPM = (1200.0, 1700.0, 2200.0)
-WILLANS_FRACTIONS = np.round(np.arange(0.25, 0.751, 0.05), 3)   # of full-load fuel: the straight part of the line
-LINEARITY_TOL = 0.02          # max deviation from the straight line, share of the full-load fuel rate
+WILLANS_FRACTIONS = np.round(np.arange(0.25, 0.751, 0.05), 3)  # of full-load fuel: the straight part of the line
+LINEARITY_TOL = 0.02  # max deviation from the straight line, share of the full-load fuel rate
 CORRELATION_BAND = 0.30
-ETA_GROSS_TYPICAL = 0.45      # gross indicated efficiency at no load: middle of the typical 0.42-0.47 band
-                              # (correlations.md), used to turn the motored friction into fuel
+ETA_GROSS_TYPICAL = 0.45  # gross indicated efficiency at no load: middle of the typical 0.42-0.47 band
+# (correlations.md), used to turn the motored friction into fuel
 
 
 def millington_hartles_kPa(q, speed_rpm):
@@ -61,7 +61,7 @@ def test_fuel_rate_is_linear_in_brake_power(sweeps):
         fit = np.polyfit(power, fuel, 1)
         dev = np.abs(fuel - np.polyval(fit, power)).max()
         assert dev < LINEARITY_TOL * _fuel_rate_kg_h(eng, fl, n), n
-        assert fit[1] > 0.0                                   # fuel at zero brake power: friction and pumping
+        assert fit[1] > 0.0  # fuel at zero brake power: friction and pumping
 
 
 def test_willans_friction_rises_with_speed_like_millington_hartles(sweeps):
@@ -71,11 +71,11 @@ def test_willans_friction_rises_with_speed_like_millington_hartles(sweeps):
     for n, (_, pts) in data.items():
         bmep = np.array([p.torque_Nm * 4.0 * math.pi / vd for p in pts])
         fuel = np.array([p.fuel_mg_per_cycle for p in pts])
-        fmep_w.append(-np.polyval(np.polyfit(fuel, bmep, 1), 0.0) / 1e3)     # kPa at zero fuel
+        fmep_w.append(-np.polyval(np.polyfit(fuel, bmep, 1), 0.0) / 1e3)  # kPa at zero fuel
     fmep_w = np.array(fmep_w)
     assert np.all(np.diff(fmep_w) > 0.0)
     n = np.array(SPEEDS_RPM)
-    slope_model = np.polyfit(n / 1000.0, fmep_w, 1)[0]                       # kPa per 1000 r/min
+    slope_model = np.polyfit(n / 1000.0, fmep_w, 1)[0]  # kPa per 1000 r/min
     mh = np.array([millington_hartles_kPa(eng.params, x) for x in n])
     slope_mh = np.polyfit(n / 1000.0, mh, 1)[0]
     assert slope_model == pytest.approx(slope_mh, rel=CORRELATION_BAND)

@@ -13,15 +13,15 @@ from mobilecosim.hydraulics import kernel as K
 from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.hydraulics.steptest import step_scenario
 
-T_S = 0.1        # transient: the step test's +80 bar load step applied at t = 0, inputs constant after
-RESUM_REL = 1e-12   # the same sums in another order (module docstring)
+T_S = 0.1  # transient: the step test's +80 bar load step applied at t = 0, inputs constant after
+RESUM_REL = 1e-12  # the same sums in another order (module docstring)
 
 
 @pytest.fixture(scope="module")
 def record():
     c = Circuit.from_sets()
     sc = step_scenario(c, t_end_s=0.06)
-    u = sc.u_rows[1]                                    # back pressure +80 bar from the start
+    u = sc.u_rows[1]  # back pressure +80 bar from the start
     dt = c.dt_default_s
     n = int(round(T_S / dt))
     t, X, A, acc = c.run_schedule(sc.x0, sc.omega_rad_s, u[None, :], np.array([n]), dt, 1)
@@ -31,9 +31,9 @@ def record():
 def test_accumulated_energies_are_the_integrals_of_the_record(record):
     c, w, dt, X, A, acc = record
     p_in = c.pump.p_inlet_Pa
-    assert np.ptp(X[:, K.X_PL]) > 50e5 and np.ptp(X[:, K.X_PD]) > 50e5      # a transient, not a resting state
+    assert np.ptp(X[:, K.X_PL]) > 50e5 and np.ptp(X[:, K.X_PD]) > 50e5  # a transient, not a resting state
 
-    def trap(y):                                        # run_schedule at stride 1: one call (one trapezoid) a step
+    def trap(y):  # run_schedule at stride 1: one call (one trapezoid) a step
         return dt * float(np.sum(0.5 * (y[1:] + y[:-1])))
 
     pd, pl = X[:, K.X_PD], X[:, K.X_PL]

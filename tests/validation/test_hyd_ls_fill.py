@@ -13,12 +13,12 @@ from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.hydraulics.steptest import Scenario, run_fixed, run_reference
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
-SPEED_RPM = 1200.0           # the anti-stall load step of cycles.checks.load_step_cycle
+SPEED_RPM = 1200.0  # the anti-stall load step of cycles.checks.load_step_cycle
 P_LOAD_BAR = 250.0
 FLOW_L_MIN = 30.0
-LARGE_STEP_S = 5.0e-4        # the step of the real-time factor 1000 (test_hyd_steptest)
-T_END_S = 0.01               # p_LS reaches the load pressure in about 6 ms (reference)
-STEP_TEST_BAR = 1.0          # the step test's accuracy bound (issue 3)
+LARGE_STEP_S = 5.0e-4  # the step of the real-time factor 1000 (test_hyd_steptest)
+T_END_S = 0.01  # p_LS reaches the load pressure in about 6 ms (reference)
+STEP_TEST_BAR = 1.0  # the step test's accuracy bound (issue 3)
 
 
 def _fill(dt_s):
@@ -47,7 +47,7 @@ def _crossing_s(t, p, level):
 def test_ls_line_fills_from_tank_at_the_large_step(fill):
     t, X, Xr = fill
     p, pr = X[:, K.X_PLS] / BAR_PA, Xr[:, K.X_PLS] / BAR_PA
-    assert pr[0] < 1.0 and pr[-1] > P_LOAD_BAR - STEP_TEST_BAR     # the reference really fills from tank
+    assert pr[0] < 1.0 and pr[-1] > P_LOAD_BAR - STEP_TEST_BAR  # the reference really fills from tank
     # at the end the LS line holds the load pressure as the reference does (the step test's 1 bar)
     assert abs(p[-1] - pr[-1]) < STEP_TEST_BAR
     # half the load pressure is passed within one step of the reference (a fixed step resolves a time to a step)

@@ -51,14 +51,14 @@ def test_observed_order_of_accuracy(circ, smooth_reference, method):
     r = observed_order(circ, method, reference=smooth_reference)
     assert abs(r["observed_order"] - r["classical_order"]) < 0.15, r
     e = r["max_pressure_error_bar"]
-    assert all(a > b for a, b in zip(e, e[1:])), r          # monotone in the step over the fitted range
+    assert all(a > b for a, b in zip(e, e[1:])), r  # monotone in the step over the fitted range
     # the smallest error is far above the reference's own (about 3e-9 bar: rtol 1e-11 of 150 bar + 1e-4 Pa)
     assert e[-1] > 1e-7, r
 
 
 def test_smooth_scenario_has_a_transient(smooth_reference):
     _, t, Xr, _ = smooth_reference
-    assert np.ptp(Xr[:, K.X_PD]) > 1e5                       # the delivery pressure moves by more than 1 bar
+    assert np.ptp(Xr[:, K.X_PD]) > 1e5  # the delivery pressure moves by more than 1 bar
 
 
 def test_paper_explicit_euler_80ns_matches_reference_short(circ):

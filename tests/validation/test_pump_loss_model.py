@@ -13,7 +13,6 @@ Figures are copied here with their sources, so the test needs nothing outside th
 
 import math
 
-import numpy as np
 import pytest
 from scipy.integrate import quad
 
@@ -53,15 +52,22 @@ def model_flow_torque(pu, fl, x, p_D, omega):
     mu, rho = fl.density_kg_m3 * fl.kinematic_viscosity_m2_s, fl.density_kg_m3
     dp = p_D - pu.p_inlet_Pa
     I, _ = quad(lambda p: 1.0 / mixture_modulus(p, fl), pu.p_inlet_Pa, p_D, epsabs=0.0, epsrel=1e-12, limit=200)
-    strain = 1.0 - math.exp(-I)              # = dp / K_secant
+    strain = 1.0 - math.exp(-I)  # = dp / K_secant
     Q = x * D * omega - pu.leak_laminar_Cs_1 * D * dp / mu - omega * D * (pu.compress_Vr_1 + (1 + x) / 2) * strain
-    T = (x * D * dp + pu.torque_viscous_Cv_1 * mu * D * omega + pu.torque_coulomb_Cf_1 * D * abs(dp)
-         + pu.torque_hydrodynamic_Ch_1 * rho * D ** (5 / 3) * omega ** 2 + pu.torque_constant_Nm)
+    T = (
+        x * D * dp
+        + pu.torque_viscous_Cv_1 * mu * D * omega
+        + pu.torque_coulomb_Cf_1 * D * abs(dp)
+        + pu.torque_hydrodynamic_Ch_1 * rho * D ** (5 / 3) * omega**2
+        + pu.torque_constant_Nm
+    )
     return Q, T
 
 
-@pytest.mark.parametrize("p_ls, q, n", [(5.0, 15.0, 1200.0), (50.0, 90.0, 1500.0), (120.0, 60.0, 1700.0),
-                                        (250.0, 120.0, 2200.0), (200.0, 180.0, 2200.0)])
+@pytest.mark.parametrize(
+    "p_ls, q, n",
+    [(5.0, 15.0, 1200.0), (50.0, 90.0, 1500.0), (120.0, 60.0, 1700.0), (250.0, 120.0, 2200.0), (200.0, 180.0, 2200.0)],
+)
 def test_circuit_steady_points_follow_the_loss_model(circ, p_ls, q, n):
     pt = circ.steady_state(p_ls, q, n)
     w = n * RPM_RAD_S

@@ -9,12 +9,12 @@ from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.units import BAR_PA
 
 # paper_targets.yaml (Casoli et al., Energy Procedia 2014)
-MARGIN_BAR = 15                        # system.margin_pressure_bar: paper section 3
-STUDY_P_LS_BAR = [5, 250]              # study.load_sensing_pressure_bar: paper sections 3-4
-STUDY_FLOW_L_MIN = [15, 180]           # study.pump_outlet_flow_l_min
-STUDY_SPEED_RPM = [1200, 2200]         # study.engine_target_speed_rpm
-EXAMPLE_POINT = {"flow_l_min": 90, "p_ls_bar": 50}   # study.example_point: paper Fig. 15
-RATED_POWER_KW = 46.3                  # engine.rated_power_kW: paper Table 1
+MARGIN_BAR = 15  # system.margin_pressure_bar: paper section 3
+STUDY_P_LS_BAR = [5, 250]  # study.load_sensing_pressure_bar: paper sections 3-4
+STUDY_FLOW_L_MIN = [15, 180]  # study.pump_outlet_flow_l_min
+STUDY_SPEED_RPM = [1200, 2200]  # study.engine_target_speed_rpm
+EXAMPLE_POINT = {"flow_l_min": 90, "p_ls_bar": 50}  # study.example_point: paper Fig. 15
+RATED_POWER_KW = 46.3  # engine.rated_power_kW: paper Table 1
 
 
 def test_study_corner_flows_reachable():

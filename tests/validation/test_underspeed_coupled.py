@@ -4,6 +4,7 @@ target (a strategy below the old absolute 1100 r/min is not cut at steady runnin
 below a 1500 r/min target is), the cut is recorded in the cycle traces and summary, and every run reports its peak
 delivery pressure and the time above the pressure compensator's setting."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -17,9 +18,7 @@ from mobilecosim.cycles.cycle import Cycle
 from mobilecosim.errors import InputError
 from mobilecosim.studies.summary import run_summary
 
-import math
-
-ENGINE_CYCLE_S = 0.12      # one four-stroke cycle at 1000 r/min: the window of the firing ripple at the step's speed
+ENGINE_CYCLE_S = 0.12  # one four-stroke cycle at 1000 r/min: the window of the firing ripple at the step's speed
 # the filtered ripple is not a pure sine at the firing frequency (its harmonics are attenuated more, the fundamental
 # of a peaky ripple may exceed half its peak-to-peak): 10 % over the sine's figure
 RIPPLE_SHAPE_ALLOWANCE = 1.1
@@ -58,7 +57,7 @@ def test_cut_settles_after_the_load_step(step_on, system):
     a = 1.0 / math.sqrt(1.0 + (2.0 * math.pi * f * cp.underspeed_filter_s) ** 2)
     n_thr = float(d.target_speed_rpm.values[-1]) - cp.underspeed_margin_rpm
     bound = RIPPLE_SHAPE_ALLOWANCE * cp.underspeed_gain_1 * a * dn_pp / n_thr
-    assert c.max() > 0.2                      # it acts
+    assert c.max() > 0.2  # it acts
     assert swing <= bound, (swing, bound)
     assert max(means) - min(means) < 5.0, (min(means), max(means))
     assert max(cut_means) - min(cut_means) < 0.01, (min(cut_means), max(cut_means))
@@ -78,8 +77,13 @@ def test_a_low_target_is_not_cut_at_steady_running(system):
     """A target of 1050 r/min, below the old absolute 1100 r/min threshold, at 80 l/min and 50 bar (about 90 % of
     full stroke): the function on leaves the run as it is off (threshold 950 r/min), no cut; with the absolute
     threshold the cut was permanent and limited the displacement."""
-    sc = {"name": "low_target", "duration_s": 1.0, "target_speed_rpm": 1050, "flow_demand_l_min": 80,
-          "load_pressure_bar": 50}
+    sc = {
+        "name": "low_target",
+        "duration_s": 1.0,
+        "target_speed_rpm": 1050,
+        "flow_demand_l_min": 80,
+        "load_pressure_bar": 50,
+    }
     on = system.simulate(Scenario.from_dict({**sc, "underspeed_cut_on_1": 1}))
     off = system.simulate(Scenario.from_dict({**sc, "underspeed_cut_on_1": 0}))
     assert float(on.hyd_acc_underspeed_cut_1.max()) == 0.0
@@ -90,19 +94,27 @@ def test_a_low_target_is_not_cut_at_steady_running(system):
 def _heavy_cycle() -> Cycle:
     """A light second, then 4 s asking 180 l/min at 230 bar (about 280 N m at full stroke, beyond the engine at
     1500 r/min), levers applied at once."""
-    return Cycle.from_dict({
-        "name": "heavy", "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
-        "actuators": {"a": {"max_flow_l_min": 200}},
-        "segments": [{"name": "light", "duration_s": 1.0, "actuators": {"a": {"flow_l_min": 30, "p_bar": 230}}},
-                     {"name": "heavy", "duration_s": 4.0, "actuators": {"a": {"flow_l_min": 180, "p_bar": 230}}}]},
-        origin="heavy")
+    return Cycle.from_dict(
+        {
+            "name": "heavy",
+            "operator": {"reaction_time_s": 0.0, "lever_ramp_1_s": 1000.0, "lever_release_1_s": 1000.0},
+            "actuators": {"a": {"max_flow_l_min": 200}},
+            "segments": [
+                {"name": "light", "duration_s": 1.0, "actuators": {"a": {"flow_l_min": 30, "p_bar": 230}}},
+                {"name": "heavy", "duration_s": 4.0, "actuators": {"a": {"flow_l_min": 180, "p_bar": 230}}},
+            ],
+        },
+        origin="heavy",
+    )
 
 
 @pytest.fixture(scope="module")
 def heavy_runs(system):
     cyc = _heavy_cycle()
-    return {k: run_cycle(cyc, "constant:1500", system=system, anti_stall=a)
-            for k, a in (("off", None), ("on", "underspeed=on"))}
+    return {
+        k: run_cycle(cyc, "constant:1500", system=system, anti_stall=a)
+        for k, a in (("off", None), ("on", "underspeed=on"))
+    }
 
 
 def test_cycle_run_acts_and_records_the_cut(heavy_runs):
@@ -117,7 +129,7 @@ def test_cycle_run_acts_and_records_the_cut(heavy_runs):
     assert on["underspeed_cut_max_1"] == float(tr.underspeed_cut_1.max()) > 0.0
     assert on["underspeed_cut_time_s"] > 1.0
     # the cut starts while the speed is above the old absolute threshold
-    t, n, c = tr.time_s.values, tr.speed_rpm.values, tr.underspeed_cut_1.values
+    n, c = tr.speed_rpm.values, tr.underspeed_cut_1.values
     first = int(np.argmax(c > 0.0))
     assert n[first] > 1100.0
     assert on["min_speed_rpm"] > 1100.0
@@ -129,18 +141,26 @@ def test_cycle_summary_reports_the_delivery_pressure(heavy_runs):
         p = tr.p_delivery_bar.values
         h = float(tr.time_s.values[1] - tr.time_s.values[0])
         assert s["p_delivery_peak_bar"] == float(p.max())
-        assert s["p_delivery_above_pc_time_s"] == pytest.approx(np.count_nonzero(p > s["pc_setting_bar"]) * h,
-                                                                rel=1e-12)
+        assert s["p_delivery_above_pc_time_s"] == pytest.approx(
+            np.count_nonzero(p > s["pc_setting_bar"]) * h, rel=1e-12
+        )
 
 
 def test_a_block_that_sets_the_target_must_pass_it_to_the_pump_control(system):
     """With the under-speed function on, an external block writing target_speed_rad_s alone would leave the
     threshold on the scenario's target profile: refused with one line naming the input to write."""
-    sc = Scenario.from_dict({"name": "ext_target", "duration_s": 0.1, "target_speed_rpm": 1500,
-                             "flow_demand_l_min": 30, "load_pressure_bar": 50, "underspeed_cut_on_1": 1})
+    sc = Scenario.from_dict(
+        {
+            "name": "ext_target",
+            "duration_s": 0.1,
+            "target_speed_rpm": 1500,
+            "flow_demand_l_min": 30,
+            "load_pressure_bar": 50,
+            "underspeed_cut_on_1": 1,
+        }
+    )
     blk = ConstantBlock({"target_speed_rad_s": 150.0}, period_s=system.h, name="speed")
     with pytest.raises(InputError, match="must write governor_target_rad_s too"):
         system.simulate(sc, external=[blk])
-    ok = ConstantBlock({"target_speed_rad_s": 150.0, "governor_target_rad_s": 150.0}, period_s=system.h,
-                       name="speed")
+    ok = ConstantBlock({"target_speed_rad_s": 150.0, "governor_target_rad_s": 150.0}, period_s=system.h, name="speed")
     assert system.simulate(sc, external=[ok]).attrs["completed"] == 1

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import typer
 
-
-app = typer.Typer(no_args_is_help=True, add_completion=False, rich_markup_mode=None,
-                  help="mobilecosim: Diesel engine + load-sensing pump co-simulation toolkit.")
+app = typer.Typer(
+    no_args_is_help=True,
+    add_completion=False,
+    rich_markup_mode=None,
+    help="mobilecosim: Diesel engine + load-sensing pump co-simulation toolkit.",
+)
 
 
 def _register() -> None:
@@ -19,7 +22,9 @@ def _register() -> None:
     from mobilecosim.cli import cosim as _cosim
 
     app.command("simulate")(_cosim.simulate_cmd)
-    app.add_typer(_cosim.gov_app, name="governor", help="Engine speed governor: Ziegler-Nichols tuning, load-step check.")
+    app.add_typer(
+        _cosim.gov_app, name="governor", help="Engine speed governor: Ziegler-Nichols tuning, load-step check."
+    )
     from mobilecosim.cli import study as _study
 
     app.add_typer(_study.study_app, name="study", help="Studies: the steady-state fuel map (optimal engine speed).")
@@ -32,7 +37,9 @@ def _register() -> None:
 
 
 @app.command("compile")
-def compile_cmd(machine: str = typer.Option(None, "--machine", help="machine name or file (default: the paper's)")) -> None:
+def compile_cmd(
+    machine: str = typer.Option(None, "--machine", help="machine name or file (default: the paper's)"),
+) -> None:
     """Compile every kernel ahead of the first command (numba's per-user cache; the README's set-up runs it)."""
     from mobilecosim.cli._common import cli_errors
     from mobilecosim.warmup import compile_all

@@ -113,8 +113,9 @@ def in_user_words(exc: MobilecosimError, fn: Callable, kwargs: dict[str, Any]) -
         given = kwargs.get(name)
         if isinstance(given, bool) or not isinstance(given, (int, float)):
             continue
-        if (exc.key == name or exc.key.startswith(name + "_")) and math.isclose(float(given), exc.value,
-                                                                                rel_tol=1e-12, abs_tol=0.0):
+        if (exc.key == name or exc.key.startswith(name + "_")) and math.isclose(
+            float(given), exc.value, rel_tol=1e-12, abs_tol=0.0
+        ):
             if best is None or len(name) > len(best[0]):
                 best = (name, flag)
     return exc.relabeled(best[1]) if best else exc
@@ -127,10 +128,11 @@ def list_in_user_words(exc: MobilecosimError, flag: str, text: str, values: list
     if not isinstance(exc, InputError) or exc.key is None or exc.value is None:
         return exc
     msg = str(exc)
-    if not msg.startswith(f"{exc.key}=") or not any(math.isclose(exc.value, float(v), rel_tol=1e-12, abs_tol=0.0)
-                                                     for v in values):
+    if not msg.startswith(f"{exc.key}=") or not any(
+        math.isclose(exc.value, float(v), rel_tol=1e-12, abs_tol=0.0) for v in values
+    ):
         return exc
-    return InputError(f"{flag}={text}: {msg[len(exc.key) + 1:]}", key=flag, value=exc.value)
+    return InputError(f"{flag}={text}: {msg[len(exc.key) + 1 :]}", key=flag, value=exc.value)
 
 
 def cli_errors(fn: Callable) -> Callable:

@@ -8,17 +8,27 @@ from pathlib import Path
 
 import typer
 
-from mobilecosim.cli._common import (EXIT_CHECK_FAILED, EXIT_PHYSICAL_EVENT, cli_errors, emit_json, load_system,
-                                     machine_option, output_path, print_table)
+from mobilecosim.cli._common import (
+    EXIT_CHECK_FAILED,
+    EXIT_PHYSICAL_EVENT,
+    cli_errors,
+    emit_json,
+    load_system,
+    machine_option,
+    output_path,
+    print_table,
+)
 
 gov_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 
-def simulate_cmd(scenario: Path = typer.Argument(..., help="scenario YAML (see docs/scenarios.md)"),
-                 out: Path = typer.Option(..., "--out", help="output folder (NetCDF, figures, summary)"),
-                 machine: str = machine_option(),
-                 as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
-                 csv: bool = typer.Option(False, "--csv", help="also write the time series as CSV")) -> None:
+def simulate_cmd(
+    scenario: Path = typer.Argument(..., help="scenario YAML (see docs/scenarios.md)"),
+    out: Path = typer.Option(..., "--out", help="output folder (NetCDF, figures, summary)"),
+    machine: str = machine_option(),
+    as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+    csv: bool = typer.Option(False, "--csv", help="also write the time series as CSV"),
+) -> None:
     """Run a coupled engine-pump scenario; writes run.nc, run.png, summary.json in OUT.
 
     Exit code 3 when the engine stalled or over-sped, or an FMU ended the run (fmi2Discard): the record up to the
@@ -60,23 +70,24 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     scenario_files_check(scenario)
     from mobilecosim.cosim.scenario import Scenario
 
-    sc = Scenario.from_yaml(scenario)      # a bad scenario is reported before the heavy imports
+    sc = Scenario.from_yaml(scenario)  # a bad scenario is reported before the heavy imports
     from rich.progress import Progress
 
-    from mobilecosim.textio import to_json_text
     from mobilecosim.cosim.recorder import write_csv, write_netcdf
     from mobilecosim.fileio import atomic_write_text
     from mobilecosim.plots.cosim import run_figure
     from mobilecosim.studies.summary import run_summary
+    from mobilecosim.textio import to_json_text
 
     system = load_system(machine)
     t0 = time.perf_counter()
     with Progress(transient=True, disable=as_json) as prog, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
         task = prog.add_task(f"simulating {sc.name}", total=sc.duration_s)
-        ds = system.simulate(sc, progress=lambda k, n: prog.update(task, completed=k * system.h),
-                             open_external=_open_fmus)
-    for w in caught:          # e.g. an FMU's communication step shorter than its own step: one line each
+        ds = system.simulate(
+            sc, progress=lambda k, n: prog.update(task, completed=k * system.h), open_external=_open_fmus
+        )
+    for w in caught:  # e.g. an FMU's communication step shorter than its own step: one line each
         typer.echo(f"warning: {w.message}", err=True)
     wall = time.perf_counter() - t0
     summ = run_summary(ds, wall)
@@ -102,9 +113,11 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
 
 @gov_app.command("tune")
 @cli_errors
-def governor_tune(out: Path = typer.Option(..., "--out", help="write the tuned governor set here (YAML)"),
-                  machine: str = machine_option(),
-                  as_json: bool = typer.Option(False, "--json")) -> None:
+def governor_tune(
+    out: Path = typer.Option(..., "--out", help="write the tuned governor set here (YAML)"),
+    machine: str = machine_option(),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
     """Ziegler-Nichols tuning on the coupled model of the machine; writes the gains with the parameter set."""
     from mobilecosim.studies.governor_tests import tune_governor, tuned_params, zn_speed_rpm
 
@@ -112,17 +125,22 @@ def governor_tune(out: Path = typer.Option(..., "--out", help="write the tuned g
     system = load_system(machine)
     tr = tune_governor(system)
     newp = tuned_params(system.governor.params, tr)
-    newp.to_yaml(path, description=f"PI speed governor of machine '{system.machine.name}', gains from "
-                                   f"`mobilecosim governor tune` (Ziegler-Nichols at {zn_speed_rpm(system):g} r/min)")
+    newp.to_yaml(
+        path,
+        description=f"PI speed governor of machine '{system.machine.name}', gains from "
+        f"`mobilecosim governor tune` (Ziegler-Nichols at {zn_speed_rpm(system):g} r/min)",
+    )
     res = {**tr.__dict__, "zn_speed_rpm": zn_speed_rpm(system), "written": str(path)}
     emit_json(res) if as_json else print_table([{"figure": k, "value": v} for k, v in res.items()], "governor tune")
 
 
 @gov_app.command("check")
 @cli_errors
-def governor_check(as_json: bool = typer.Option(False, "--json"),
-                   machine: str = machine_option(),
-                   plot: Path = typer.Option(None, "--plot", help="folder for the step-response figure")) -> None:
+def governor_check(
+    as_json: bool = typer.Option(False, "--json"),
+    machine: str = machine_option(),
+    plot: Path = typer.Option(None, "--plot", help="folder for the step-response figure"),
+) -> None:
     """Load rejection 100 % -> 0 % and acceptance 0 % -> 100 % at the rated speed against the paper's specs."""
     from mobilecosim.plots.cosim import governor_figure
     from mobilecosim.studies.governor_tests import check_governor
@@ -136,6 +154,8 @@ def governor_check(as_json: bool = typer.Option(False, "--json"),
         emit_json(res)
     else:
         rows = [{"test": k, **{kk: v for kk, v in res[k].items() if kk != "kind"}} for k in ("rejection", "acceptance")]
-        print_table(rows, title="governor check (specs: overshoot <= 12 %, steady-state error < 6.8 %, recovery <= 6 s)")
+        print_table(
+            rows, title="governor check (specs: overshoot <= 12 %, steady-state error < 6.8 %, recovery <= 6 s)"
+        )
     if not res["pass"]:
         raise typer.Exit(EXIT_CHECK_FAILED)

@@ -17,9 +17,19 @@ app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
 
 _SET_HELP = "engine parameter set (shipped name or YAML path) instead of the machine's"
 # short column headers of the human-readable full-load table (the JSON keeps the full names)
-_SHORT = {"speed_rpm": "n r/min", "torque_Nm": "T N m", "power_kW": "P kW", "bsfc_g_kWh": "bsfc g/kWh",
-          "soi_deg_btdc": "SOI deg", "fuel_mg_per_cycle": "fuel mg", "imep_bar": "imep bar", "pmax_bar": "pmax bar",
-          "lambda": "lambda", "volumetric_efficiency": "vol.eff", "exhaust_temperature_K": "T_exh K"}
+_SHORT = {
+    "speed_rpm": "n r/min",
+    "torque_Nm": "T N m",
+    "power_kW": "P kW",
+    "bsfc_g_kWh": "bsfc g/kWh",
+    "soi_deg_btdc": "SOI deg",
+    "fuel_mg_per_cycle": "fuel mg",
+    "imep_bar": "imep bar",
+    "pmax_bar": "pmax bar",
+    "lambda": "lambda",
+    "volumetric_efficiency": "vol.eff",
+    "exhaust_temperature_K": "T_exh K",
+}
 
 
 def _short_rows(rows):
@@ -88,8 +98,9 @@ def point(
 def calibrate(
     out: Path = typer.Option(..., "--out", help="write the calibrated engine set here (YAML)"),
     machine: str = machine_option(),
-    param_set: Optional[str] = typer.Option(None, "--set", help="start from this engine set instead of the "
-                                                                "machine's (or the one built from its data sheet)"),
+    param_set: Optional[str] = typer.Option(
+        None, "--set", help="start from this engine set instead of the machine's (or the one built from its data sheet)"
+    ),
     table_step: float = typer.Option(100.0, "--table-step", help="speed step of the calibrated tables [r/min]"),
     name: Optional[str] = typer.Option(None, "--name", help="name of the written set (default: the engine's)"),
     json_out: bool = typer.Option(False, "--json", help="print the data-sheet check as JSON"),
@@ -185,10 +196,26 @@ def part_load(
     else:
         print_table([c.summary() for c in curves], title=f"BSFC vs load, engine set '{eng.params.name}'")
         for c in curves:
-            print_table([{k: r[k] for k in ("load", "torque_Nm", "bsfc_g_kWh", "lambda", "pmax_bar",
-                                           "burn_duration_deg", "combustion_efficiency", "indicated_efficiency",
-                                           "mechanical_efficiency")}
-                         for r in c.rows()], title=f"{c.speed_rpm:g} r/min")
+            print_table(
+                [
+                    {
+                        k: r[k]
+                        for k in (
+                            "load",
+                            "torque_Nm",
+                            "bsfc_g_kWh",
+                            "lambda",
+                            "pmax_bar",
+                            "burn_duration_deg",
+                            "combustion_efficiency",
+                            "indicated_efficiency",
+                            "mechanical_efficiency",
+                        )
+                    }
+                    for r in c.rows()
+                ],
+                title=f"{c.speed_rpm:g} r/min",
+            )
     if plot is not None:
         from mobilecosim.plots.engine import part_load_figure
 
@@ -203,12 +230,17 @@ def engine_map(
     machine: str = machine_option(),
     param_set: Optional[str] = typer.Option(None, "--set", help=_SET_HELP),
     study: Optional[Path] = typer.Option(None, "--study", help="steady_map.nc of a study: draw its optima"),
-    run: Optional[Path] = typer.Option(None, "--run", help="run.nc of `mobilecosim simulate`: draw the time spent "
-                                                           "at each point as a density"),
-    speed_step: float = typer.Option(100.0, "--speed-step", help="speed spacing of the map [r/min] (the fast "
-                                                                 "path's 100 r/min shares its cache)"),
-    fuel_steps: int = typer.Option(10, "--fuel-steps", help="fuel levels per speed, 1/N .. 1 of full-load fuel "
-                                                            "(the fast path's 10 shares its cache)"),
+    run: Optional[Path] = typer.Option(
+        None, "--run", help="run.nc of `mobilecosim simulate`: draw the time spent at each point as a density"
+    ),
+    speed_step: float = typer.Option(
+        100.0, "--speed-step", help="speed spacing of the map [r/min] (the fast path's 100 r/min shares its cache)"
+    ),
+    fuel_steps: int = typer.Option(
+        10,
+        "--fuel-steps",
+        help="fuel levels per speed, 1/N .. 1 of full-load fuel (the fast path's 10 shares its cache)",
+    ),
     json_out: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
 ) -> None:
     """Fuel map over speed x brake torque up to full load (BSFC, fuel rate, efficiencies, air/fuel ratio, peak
@@ -219,11 +251,21 @@ def engine_map(
     m, eng = _engine(machine, param_set)
     speeds, fractions = map_grid(eng, speed_step_rpm=speed_step, fuel_steps=fuel_steps)
     log = None if json_out else (lambda i, n: typer.echo(f"  speed {i}/{n}", err=True))
-    d = run_engine_map(eng, out_dir, speeds_rpm=speeds, fractions=fractions, study=study,
-                       run=run, progress=log, attrs=m.attrs() if param_set is None else None)
+    d = run_engine_map(
+        eng,
+        out_dir,
+        speeds_rpm=speeds,
+        fractions=fractions,
+        study=study,
+        run=run,
+        progress=log,
+        attrs=m.attrs() if param_set is None else None,
+    )
     if json_out:
         emit_json(d)
     else:
-        print_table([{"figure": k, "value": v} for k, v in d.items() if k != "variables"],
-                    title=f"engine map, machine '{m.name}', engine set '{eng.params.name}'")
+        print_table(
+            [{"figure": k, "value": v} for k, v in d.items() if k != "variables"],
+            title=f"engine map, machine '{m.name}', engine set '{eng.params.name}'",
+        )
         typer.echo("variables: " + ", ".join(d["variables"]))

@@ -36,7 +36,7 @@ GP_KP, GP_KI, GP_TT, GP_UMIN, GP_UMAX, GP_WIN = 0, 1, 2, 3, 4, 5
 GP_SIZE = 6
 # kernel state layout: integrator, ticks seen, write position, then a ring buffer of shaft angle at past ticks
 GS_I, GS_N, GS_POS, GS_WPREV, GS_BUF = 0, 1, 2, 3, 4
-GS_NBUF = 64            # ring length [ticks]: 128 ms at 2 ms, a 180 deg window down to 235 r/min
+GS_NBUF = 64  # ring length [ticks]: 128 ms at 2 ms, a 180 deg window down to 235 r/min
 GS_SIZE = GS_BUF + GS_NBUF
 
 
@@ -50,9 +50,12 @@ class GovernorParams(ParameterSet):
     rack_min_1: float = P(unit="1", doc="lower output bound (fraction of full-load fuel)", ge=0.0, le=1.0)
     rack_max_1: float = P(unit="1", doc="upper output bound (fraction of full-load fuel)", ge=0.0, le=1.0)
     ecu_period_s: float = P(unit="s", doc="controller sample period", gt=1e-5, le=0.1)
-    speed_window_deg: float = P(unit="deg CA", doc="angle over which the speed is measured (segment time); 0 = none",
-                                ge=0.0, le=720.0)
-    ultimate_gain_1_per_rad_s: float = P(unit="1/(rad/s)", doc="Ziegler-Nichols ultimate gain Ku found by test", ge=0.0, le=100.0)
+    speed_window_deg: float = P(
+        unit="deg CA", doc="angle over which the speed is measured (segment time); 0 = none", ge=0.0, le=720.0
+    )
+    ultimate_gain_1_per_rad_s: float = P(
+        unit="1/(rad/s)", doc="Ziegler-Nichols ultimate gain Ku found by test", ge=0.0, le=100.0
+    )
     ultimate_period_s: float = P(unit="s", doc="Ziegler-Nichols ultimate period Tu found by test", ge=0.0, le=100.0)
 
 
@@ -62,6 +65,7 @@ class Governor:
     def __init__(self, params: GovernorParams):
         if params.rack_min_1 >= params.rack_max_1:
             from mobilecosim.errors import ParameterError
+
             raise ParameterError(f"governor: rack_min_1={params.rack_min_1} must be < rack_max_1={params.rack_max_1}")
         self.params = params
 
@@ -89,7 +93,7 @@ class Governor:
         gs[GS_I] = rack_1
         if omega_rad_s is not None and dt_s is not None:
             # angles at the start of the last GS_NBUF ticks, the newest (index GS_NBUF-1) one tick ago
-            gs[GS_BUF:GS_BUF + GS_NBUF] = (np.arange(GS_NBUF) - GS_NBUF) * omega_rad_s * dt_s
+            gs[GS_BUF : GS_BUF + GS_NBUF] = (np.arange(GS_NBUF) - GS_NBUF) * omega_rad_s * dt_s
             gs[GS_N] = GS_NBUF
             gs[GS_POS] = 0
             gs[GS_WPREV] = omega_rad_s

@@ -30,8 +30,9 @@ class Oscillation:
     n_peaks: int
 
 
-def oscillation_growth(t: np.ndarray, y: np.ndarray, t_from: float = 0.0, t_to: float | None = None,
-                       f_max_hz: float | None = None) -> Oscillation:
+def oscillation_growth(
+    t: np.ndarray, y: np.ndarray, t_from: float = 0.0, t_to: float | None = None, f_max_hz: float | None = None
+) -> Oscillation:
     """Growth factor per period and period of the dominant oscillation of ``y`` in [t_from, t_to].
 
     ``f_max_hz``: only oscillations below this frequency are considered (e.g. below the firing frequency, whose
@@ -73,8 +74,9 @@ def oscillation_growth(t: np.ndarray, y: np.ndarray, t_from: float = 0.0, t_to: 
             try:
                 lo = [-np.inf, -np.inf, -np.inf, -np.inf, 0.0, -np.inf]
                 hi = [np.inf, np.inf, np.inf, np.inf, w_hi, np.inf]
-                popt, _ = curve_fit(model, tt, y, p0=[lin[1], lin[0], a0, s0, min(w0, 0.99 * w_hi), ph0],
-                                    bounds=(lo, hi), maxfev=4000)
+                popt, _ = curve_fit(
+                    model, tt, y, p0=[lin[1], lin[0], a0, s0, min(w0, 0.99 * w_hi), ph0], bounds=(lo, hi), maxfev=4000
+                )
             except (RuntimeError, ValueError):
                 continue
             r = float(np.sum((model(tt, *popt) - y) ** 2))
@@ -90,15 +92,21 @@ def oscillation_growth(t: np.ndarray, y: np.ndarray, t_from: float = 0.0, t_to: 
     return Oscillation(float(np.exp(s * period)), float(period), int(tt[-1] / period))
 
 
-K_START_1_PER_RAD_S = 0.05     # first gain of the search [1/(rad/s)] (rack per rad/s of speed error): the
-                               # production start of `governor tune`; the search doubles or halves from there
-REL_TOL = 0.01                 # the search stops when the bracket of Ku is narrower than this (relative)
+K_START_1_PER_RAD_S = 0.05  # first gain of the search [1/(rad/s)] (rack per rad/s of speed error): the
+# production start of `governor tune`; the search doubles or halves from there
+REL_TOL = 0.01  # the search stops when the bracket of Ku is narrower than this (relative)
 
 
-def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]],
-                       k_start: float = K_START_1_PER_RAD_S, *, t_from: float = 0.0, t_to: float | None = None,
-                       f_max_hz: float | None = None, rel_tol: float = REL_TOL,
-                       max_iter: int = 40) -> tuple[float, float]:
+def find_ultimate_gain(
+    response: Callable[[float], tuple[np.ndarray, np.ndarray]],
+    k_start: float = K_START_1_PER_RAD_S,
+    *,
+    t_from: float = 0.0,
+    t_to: float | None = None,
+    f_max_hz: float | None = None,
+    rel_tol: float = REL_TOL,
+    max_iter: int = 40,
+) -> tuple[float, float]:
     """Ultimate gain Ku and period Tu of a P-only loop.
 
     ``response(K)`` runs the loop with proportional gain K (a small disturbance excites it) and returns (t, y);
@@ -107,10 +115,11 @@ def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]
     response grows (or halved until it decays), then bisected (geometrically) to ``rel_tol``; ``max_iter`` bounds
     the doublings, so Ku may lie up to 2**max_iter away from the start.
     """
+
     def growth(k):
         try:
             t, y = response(k)
-        except SimulationError:       # the loop left its range: it grows
+        except SimulationError:  # the loop left its range: it grows
             return float("inf"), float("nan")
         osc = oscillation_growth(t, y, t_from=t_from, t_to=t_to, f_max_hz=f_max_hz)
         return osc.growth_per_period, osc.period_s
@@ -131,8 +140,9 @@ def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]
                 break
             k *= 2.0
     if lo is None or hi is None:
-        raise SimulationError(f"Ziegler-Nichols search found no ultimate gain from K={k_start:g} "
-                              f"(bracket lo={lo}, hi={hi})")
+        raise SimulationError(
+            f"Ziegler-Nichols search found no ultimate gain from K={k_start:g} (bracket lo={lo}, hi={hi})"
+        )
     while hi / lo > 1.0 + rel_tol:
         mid = np.sqrt(lo * hi)
         g, per = growth(mid)
@@ -153,15 +163,23 @@ def find_ultimate_gain(response: Callable[[float], tuple[np.ndarray, np.ndarray]
 class LoadStepMetrics:
     """Speed response to a load step (all relative to the target speed)."""
 
-    overshoot_pct: float          # (max speed after the step - target) / target * 100 (rejection) or dip (acceptance)
+    overshoot_pct: float  # (max speed after the step - target) / target * 100 (rejection) or dip (acceptance)
     steady_state_error_pct: float  # |final - target| / target * 100, final = mean over the last window
-    recovery_time_s: float        # from the step until the speed stays inside +-band of the final speed
+    recovery_time_s: float  # from the step until the speed stays inside +-band of the final speed
     final_speed_rpm: float
     extreme_speed_rpm: float
 
 
-def load_step_metrics(t: np.ndarray, speed_rpm: np.ndarray, t_step: float, target_rpm: float, *,
-                      rejection: bool = True, band_pct: float = 1.0, final_window_s: float = 1.0) -> LoadStepMetrics:
+def load_step_metrics(
+    t: np.ndarray,
+    speed_rpm: np.ndarray,
+    t_step: float,
+    target_rpm: float,
+    *,
+    rejection: bool = True,
+    band_pct: float = 1.0,
+    final_window_s: float = 1.0,
+) -> LoadStepMetrics:
     """Metrics of a load step at ``t_step``.
 
     Recovery time: the time after the step after which the speed stays within +-``band_pct`` % of the final speed

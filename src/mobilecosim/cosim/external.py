@@ -62,10 +62,26 @@ from mobilecosim.errors import InputError, SimulationError
 
 # SI unit of a signal or destination from the end of its name (the package's naming rule), in FMI 2.0 spelling;
 # longest suffixes first. Names that end otherwise (``steps``, ``status``) carry no unit that can be checked.
-SIGNAL_UNIT_SUFFIXES = (("_kg_per_cyl_cycle", "kg"), ("_rad_btdc", "rad"), ("_rad_s", "rad/s"), ("_m3_s", "m3/s"),
-                        ("_kg_s", "kg/s"), ("_m_s", "m/s"), ("_Nm", "N.m"), ("_Pa", "Pa"), ("_m2", "m2"),
-                        ("_m3", "m3"), ("_kg", "kg"), ("_rad", "rad"), ("_J", "J"), ("_W", "W"), ("_K", "K"),
-                        ("_s", "s"), ("_m", "m"), ("_1", "1"))
+SIGNAL_UNIT_SUFFIXES = (
+    ("_kg_per_cyl_cycle", "kg"),
+    ("_rad_btdc", "rad"),
+    ("_rad_s", "rad/s"),
+    ("_m3_s", "m3/s"),
+    ("_kg_s", "kg/s"),
+    ("_m_s", "m/s"),
+    ("_Nm", "N.m"),
+    ("_Pa", "Pa"),
+    ("_m2", "m2"),
+    ("_m3", "m3"),
+    ("_kg", "kg"),
+    ("_rad", "rad"),
+    ("_J", "J"),
+    ("_W", "W"),
+    ("_K", "K"),
+    ("_s", "s"),
+    ("_m", "m"),
+    ("_1", "1"),
+)
 
 
 def signal_unit(name: str) -> str | None:
@@ -130,9 +146,16 @@ class FunctionBlock(ExternalBlock):
                       period_s=0.02, inputs=("circuit.p_L_Pa",), outputs=("target_speed_rad_s",), name="strategy")
     """
 
-    def __init__(self, fn: Callable[[float, Mapping[str, float]], Mapping[str, float]], *, period_s: float,
-                 inputs: tuple[str, ...], outputs: tuple[str, ...], name: str = "function",
-                 start: Callable[[float, Mapping[str, float]], Mapping[str, float]] | None = None):
+    def __init__(
+        self,
+        fn: Callable[[float, Mapping[str, float]], Mapping[str, float]],
+        *,
+        period_s: float,
+        inputs: tuple[str, ...],
+        outputs: tuple[str, ...],
+        name: str = "function",
+        start: Callable[[float, Mapping[str, float]], Mapping[str, float]] | None = None,
+    ):
         self.fn, self._start = fn, start
         self.period_s, self.inputs, self.outputs, self.name = float(period_s), tuple(inputs), tuple(outputs), name
 
@@ -166,7 +189,7 @@ def sequence_form(block) -> Callable | None:
     owner_values = next((c for c in mro if "step_values" in c.__dict__), None)
     owner_step = next((c for c in mro if "step" in c.__dict__), None)
     if owner_values is None or (owner_step is not None and not issubclass(owner_values, owner_step)):
-        return None        # an instance attribute, or a step overridden below step_values: use step
+        return None  # an instance attribute, or a step overridden below step_values: use step
     return f
 
 
@@ -175,8 +198,10 @@ def period_ticks(block: ExternalBlock, h_s: float) -> int:
     p = float(getattr(block, "period_s", 0.0))
     n = p / h_s
     if not (math.isfinite(n) and n >= 1.0 - PERIOD_RTOL and abs(n - round(n)) <= PERIOD_RTOL * max(n, 1.0)):
-        raise InputError(f"external block '{block.name}': period_s={p:g} s must be a positive integer multiple of "
-                         f"the master's macro step h={h_s:g} s")
+        raise InputError(
+            f"external block '{block.name}': period_s={p:g} s must be a positive integer multiple of "
+            f"the master's macro step h={h_s:g} s"
+        )
     return int(round(n))
 
 
@@ -184,5 +209,6 @@ def check_names(block: ExternalBlock, kind: str, names, allowed) -> None:
     """InputError naming the block, the unknown name and the allowed ones."""
     for n in names:
         if n not in allowed:
-            raise InputError(f"external block '{block.name}': unknown {kind} '{n}'; allowed: "
-                             f"{', '.join(sorted(allowed))}")
+            raise InputError(
+                f"external block '{block.name}': unknown {kind} '{n}'; allowed: {', '.join(sorted(allowed))}"
+            )

@@ -31,18 +31,18 @@ from mobilecosim.control.governor import governor_step
 from mobilecosim.driveline.shaft import shaft_speed_after
 
 # profile destinations
-DEST_TARGET_SPEED = 0      # rad/s
-DEST_EXT_TORQUE = 1        # N m, load torque on the shaft (positive brakes the shaft)
-DEST_HYD_U0 = 2            # DEST_HYD_U0 + j -> hydraulic input u[j]
+DEST_TARGET_SPEED = 0  # rad/s
+DEST_EXT_TORQUE = 1  # N m, load torque on the shaft (positive brakes the shaft)
+DEST_HYD_U0 = 2  # DEST_HYD_U0 + j -> hydraulic input u[j]
 
 # external-block overrides (cosim/external.py): ext_v[i] replaces the native value of slot i where ext_on[i] != 0.
 # A Python-side block (an FMU, a speed strategy) writes them between chunks; the loop holds them (zero-order hold).
-EXT_TARGET_SPEED = 0       # rad/s, replaces the target-speed profile
-EXT_EXT_TORQUE = 1         # N m, replaces the external-torque profile
-EXT_RACK = 2               # 1, replaces the governor output (the governor keeps running, its output is unused)
-EXT_SOI = 3                # rad BTDC, replaces the engine's MBT start-of-injection table
-EXT_PUMP_TORQUE = 4        # N m, replaces the circuit's mean pump torque at the pump shaft (a whole-circuit block)
-EXT_HYD_U0 = 5             # EXT_HYD_U0 + j replaces hydraulic input u[j] (after the profiles)
+EXT_TARGET_SPEED = 0  # rad/s, replaces the target-speed profile
+EXT_EXT_TORQUE = 1  # N m, replaces the external-torque profile
+EXT_RACK = 2  # 1, replaces the governor output (the governor keeps running, its output is unused)
+EXT_SOI = 3  # rad BTDC, replaces the engine's MBT start-of-injection table
+EXT_PUMP_TORQUE = 4  # N m, replaces the circuit's mean pump torque at the pump shaft (a whole-circuit block)
+EXT_HYD_U0 = 5  # EXT_HYD_U0 + j replaces hydraulic input u[j] (after the profiles)
 
 # shaft parameter layout; SP_RATIO: pump drive ratio i = pump speed / engine speed (docs/theory/cosim.md,
 # "Pump drive ratio"): the circuit runs at i omega and its torque reaches the engine shaft as i T_pump
@@ -50,7 +50,7 @@ SP_J, SP_OMEGA_MIN, SP_OMEGA_MAX, SP_RATIO = 0, 1, 2, 3
 SP_SIZE = 4
 
 # master accumulators [J]
-MA_W_ENGINE, MA_W_PUMP, MA_W_EXT, MA_KE_RESID = 0, 1, 2, 3   # [J], [J], [J], MA_KE_RESID: momentum residual [N m s]
+MA_W_ENGINE, MA_W_PUMP, MA_W_EXT, MA_KE_RESID = 0, 1, 2, 3  # [J], [J], [J], MA_KE_RESID: momentum residual [N m s]
 MA_SIZE = 4
 
 # fixed record columns, then hydraulic state entries, then cumulative engine acc, then cumulative hydraulic acc
@@ -193,12 +193,42 @@ ticks_inline = njit(inline="always")(_ticks)
 
 
 @njit(cache=False)
-def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
-              hyd_fn, hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx,
-              flfuel_fn, soi_fn,
-              gov_state, gov_p, shaft_state, shaft_p,
-              prof_t, prof_v, prof_n, prof_dest,
-              t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on):
+def run_ticks(
+    eng_fn,
+    eng_state,
+    eng_p,
+    eng_tab,
+    eng_acc,
+    eng_status_idx,
+    hyd_fn,
+    hyd_x,
+    hyd_p,
+    hyd_tab,
+    hyd_u,
+    hyd_acc,
+    hyd_status_idx,
+    flfuel_fn,
+    soi_fn,
+    gov_state,
+    gov_p,
+    shaft_state,
+    shaft_p,
+    prof_t,
+    prof_v,
+    prof_n,
+    prof_dest,
+    t0,
+    k0,
+    n_ticks,
+    h,
+    n_sub,
+    dtheta_max,
+    hyd_rec_idx,
+    rec,
+    m_acc,
+    ext_v,
+    ext_on,
+):
     """Run ticks k0 .. k0+n_ticks-1 in place on all state arrays; fill ``rec`` rows 0..n_ticks-1.
 
     ``ext_v``/``ext_on`` (float64 / int64, EXT_HYD_U0 + hyd_u.size entries): held values of external blocks that
@@ -206,11 +236,17 @@ def run_ticks(eng_fn, eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
     test per tick more than without the mechanism.
     Returns (status, row) where row is the index of the failing row (or n_ticks when all ran).
     """
-    return ticks_inline(eng_fn, hyd_fn, flfuel_fn, soi_fn,
-                        (eng_state, eng_p, eng_tab, eng_acc, eng_status_idx),
-                        (hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx),
-                        (gov_state, gov_p, shaft_state, shaft_p), (prof_t, prof_v, prof_n, prof_dest),
-                        (t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on))
+    return ticks_inline(
+        eng_fn,
+        hyd_fn,
+        flfuel_fn,
+        soi_fn,
+        (eng_state, eng_p, eng_tab, eng_acc, eng_status_idx),
+        (hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx),
+        (gov_state, gov_p, shaft_state, shaft_p),
+        (prof_t, prof_v, prof_n, prof_dest),
+        (t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on),
+    )
 
 
 @njit(cache=True)

@@ -38,39 +38,39 @@ from mobilecosim.units import RPM_RAD_S
 class EngineBlock:
     """What the master needs of an engine model (all SI)."""
 
-    fn: Callable                  # engine_advance(state, p, tables, omega, fuel_kg, soi_rad, dt, dtheta_max, acc)
+    fn: Callable  # engine_advance(state, p, tables, omega, fuel_kg, soi_rad, dt, dtheta_max, acc)
     p: np.ndarray
     tables: np.ndarray
-    state: np.ndarray             # initial state (copied by the master)
-    acc_names: list[str]          # names (with units) of the accumulator entries
-    full_load_fuel_fn: Callable   # (tables, omega) -> kg per cylinder and cycle
-    soi_fn: Callable              # (tables, omega) -> SOI [rad BTDC]
+    state: np.ndarray  # initial state (copied by the master)
+    acc_names: list[str]  # names (with units) of the accumulator entries
+    full_load_fuel_fn: Callable  # (tables, omega) -> kg per cylinder and cycle
+    soi_fn: Callable  # (tables, omega) -> SOI [rad BTDC]
     status_index: int = -1
     ca_step_rad: float = np.deg2rad(1.0)
     name: str = "engine"
-    state_names: list[str] = field(default_factory=list)   # names of the state entries (engine.<name> signals)
+    state_names: list[str] = field(default_factory=list)  # names of the state entries (engine.<name> signals)
 
 
 @dataclass
 class CircuitBlock:
     """What the master needs of a hydraulic circuit model (all SI)."""
 
-    fn: Callable                  # circuit_advance(x, p, tables, omega, u, dt, n_steps, acc)
+    fn: Callable  # circuit_advance(x, p, tables, omega, u, dt, n_steps, acc)
     p: np.ndarray
     tables: np.ndarray
     state: np.ndarray
-    u: np.ndarray                 # default inputs
-    input_index: dict[str, int]   # input name -> index in u
+    u: np.ndarray  # default inputs
+    input_index: dict[str, int]  # input name -> index in u
     # recorded states: (raw column name in SI, state index, Dataset name, scale raw -> Dataset, Dataset unit)
     record: list[tuple[str, int, str, float, str]] = field(default_factory=list)
     acc_names: list[str] = field(default_factory=list)
     status_index: int = -1
-    n_sub: int = 20               # hydraulic steps per master tick (its own step is h / n_sub)
+    n_sub: int = 20  # hydraulic steps per master tick (its own step is h / n_sub)
     state_names: list[str] = field(default_factory=list)
     name: str = "hydraulics"
     # other names an external block may write an input under: alias -> (input name, factor to the input's unit)
     input_alias: dict[str, tuple[str, float]] = field(default_factory=dict)
-    native: bool = True           # False: a stand-in (null kernel) whose pump torque an external block provides
+    native: bool = True  # False: a stand-in (null kernel) whose pump torque an external block provides
 
 
 @dataclass
@@ -113,8 +113,13 @@ class PhysicalEvent:
 
     def to_dict(self) -> dict:
         """Plain dict (JSON, NetCDF attributes); ``limit_rpm`` and ``block`` only where they apply."""
-        d = {"kind": self.kind, "time_s": self.time_s, "speed_rpm": self.speed_rpm, "limit_rpm": self.limit_rpm,
-             "message": self.message}
+        d = {
+            "kind": self.kind,
+            "time_s": self.time_s,
+            "speed_rpm": self.speed_rpm,
+            "limit_rpm": self.limit_rpm,
+            "message": self.message,
+        }
         if d["limit_rpm"] is None:
             del d["limit_rpm"]
         if self.block:
@@ -123,14 +128,28 @@ class PhysicalEvent:
 
 
 # signals of the last tick (recorded row k-1), by name -> record column
-_LAST_TICK_SIGNALS = {"rack_1": K.RC_RACK, "fuel_kg_per_cyl_cycle": K.RC_FUEL_KG, "soi_rad_btdc": K.RC_SOI_RAD,
-                      "engine_torque_Nm": K.RC_T_ENG, "pump_torque_Nm": K.RC_T_PUMP}
+_LAST_TICK_SIGNALS = {
+    "rack_1": K.RC_RACK,
+    "fuel_kg_per_cyl_cycle": K.RC_FUEL_KG,
+    "soi_rad_btdc": K.RC_SOI_RAD,
+    "engine_torque_Nm": K.RC_T_ENG,
+    "pump_torque_Nm": K.RC_T_PUMP,
+}
 # output destinations of external blocks -> override slot (kernel.EXT_*, before the hydraulic inputs)
-FIXED_DESTINATIONS = {"target_speed_rad_s": K.EXT_TARGET_SPEED, "external_torque_Nm": K.EXT_EXT_TORQUE,
-                      "rack_1": K.EXT_RACK, "soi_rad_btdc": K.EXT_SOI, "pump_torque_Nm": K.EXT_PUMP_TORQUE}
+FIXED_DESTINATIONS = {
+    "target_speed_rad_s": K.EXT_TARGET_SPEED,
+    "external_torque_Nm": K.EXT_EXT_TORQUE,
+    "rack_1": K.EXT_RACK,
+    "soi_rad_btdc": K.EXT_SOI,
+    "pump_torque_Nm": K.EXT_PUMP_TORQUE,
+}
 # master accumulators -> Dataset attribute (kernel.MA_*)
-MASTER_ACC_ATTRS = {"shaft_work_engine_J": K.MA_W_ENGINE, "shaft_work_pump_J": K.MA_W_PUMP,
-                    "shaft_work_external_J": K.MA_W_EXT, "shaft_momentum_residual_N_m_s": K.MA_KE_RESID}
+MASTER_ACC_ATTRS = {
+    "shaft_work_engine_J": K.MA_W_ENGINE,
+    "shaft_work_pump_J": K.MA_W_PUMP,
+    "shaft_work_external_J": K.MA_W_EXT,
+    "shaft_momentum_residual_N_m_s": K.MA_KE_RESID,
+}
 
 
 class ExternalWiring:
@@ -140,9 +159,18 @@ class ExternalWiring:
     block's held outputs. Built by :meth:`Master.run` (which starts the blocks unless its caller has, with
     ``external_started``)."""
 
-    def __init__(self, master: "Master", blocks: Sequence[ExternalBlock], n_u: int, h_u_names: dict[str, int],
-                 h_alias: dict[str, tuple[str, float]], h_state_names: list[str], e_state_names: list[str],
-                 native_circuit: bool, h_acc_names: Sequence[str] = ()):
+    def __init__(
+        self,
+        master: "Master",
+        blocks: Sequence[ExternalBlock],
+        n_u: int,
+        h_u_names: dict[str, int],
+        h_alias: dict[str, tuple[str, float]],
+        h_state_names: list[str],
+        e_state_names: list[str],
+        native_circuit: bool,
+        h_acc_names: Sequence[str] = (),
+    ):
         self.blocks = list(blocks)
         self.h = master.h
         self.rack_lim = (master.gov_p[GP_UMIN], master.gov_p[GP_UMAX])
@@ -165,11 +193,21 @@ class ExternalWiring:
         owner: dict[int, str] = {}
         self.writes: list[list[tuple[str, int, float]]] = []
         held_names = [f"{b.name}.{o}" for b in self.blocks for o in b.outputs]
-        allowed_in = (["time_s", "speed_rad_s", "target_speed_rad_s", "external_torque_Nm", *_LAST_TICK_SIGNALS,
-                       *self.u_names, *self.u_alias, *self.h_state, *self.e_state, *self.h_acc,
-                       *held_names])
+        allowed_in = [
+            "time_s",
+            "speed_rad_s",
+            "target_speed_rad_s",
+            "external_torque_Nm",
+            *_LAST_TICK_SIGNALS,
+            *self.u_names,
+            *self.u_alias,
+            *self.h_state,
+            *self.e_state,
+            *self.h_acc,
+            *held_names,
+        ]
         self.rec_names: list[str] = []
-        self.rec_units: list[str] = []       # unit labels of the recorded values (a block's record_units, or "SI")
+        self.rec_units: list[str] = []  # unit labels of the recorded values (a block's record_units, or "SI")
         for b in self.blocks:
             check_names(b, "input signal", b.inputs, allowed_in)
             check_names(b, "output destination", b.outputs, dest)
@@ -177,11 +215,14 @@ class ExternalWiring:
             for o in b.outputs:
                 slot, factor = dest[o]
                 if slot in owner:
-                    raise InputError(f"external blocks '{owner[slot]}' and '{b.name}' both write '{o}' "
-                                     f"(the same destination)")
+                    raise InputError(
+                        f"external blocks '{owner[slot]}' and '{b.name}' both write '{o}' (the same destination)"
+                    )
                 if slot == K.EXT_PUMP_TORQUE and native_circuit:
-                    raise InputError(f"external block '{b.name}' writes pump_torque_Nm (a whole circuit): run it "
-                                     f"without the native circuit")
+                    raise InputError(
+                        f"external block '{b.name}' writes pump_torque_Nm (a whole circuit): run it "
+                        f"without the native circuit"
+                    )
                 owner[slot] = b.name
                 self.ext_on[slot] = 1
                 w.append((o, slot, factor))
@@ -190,7 +231,7 @@ class ExternalWiring:
             units = getattr(b, "record_units", None) or {}
             self.rec_units += [units.get(n, "SI") for n in (*b.outputs, *getattr(b, "record", ()))]
         self.held = {n: 0.0 for n in held_names}
-        self.rec_now = [0.0] * len(self.rec_names)      # every block's returned values as held now
+        self.rec_now = [0.0] * len(self.rec_names)  # every block's returned values as held now
         # the record of the held values: the row after each exchange_at and its tick (see held_record), in flat
         # arrays of C doubles / integers (per-exchange lists would be objects the cyclic garbage collector scans)
         self.row_ticks = array("q")
@@ -206,8 +247,9 @@ class ExternalWiring:
             self._returns.append(names)
             self._rec_col.append(c)
             # (index in names, slot, factor, clip to the rack limits, held-signal name)
-            self._held_writes.append([(j, slot, factor, slot == K.EXT_RACK, f"{b.name}.{o}")
-                                      for j, (o, slot, factor) in enumerate(w)])
+            self._held_writes.append(
+                [(j, slot, factor, slot == K.EXT_RACK, f"{b.name}.{o}") for j, (o, slot, factor) in enumerate(w)]
+            )
             c += len(names)
         self._readers: list[list[Callable[[int, float], float]]] | None = None
         # blocks with the sequence form of step (external.py): inputs and returns in the order of the names
@@ -225,8 +267,21 @@ class ExternalWiring:
             return ((k // self._one_period) + 1) * self._one_period
         return min(((k // p) + 1) * p for p in self.periods) if self.blocks else 1 << 62
 
-    def bind(self, t0_s: float, pt, pv, pn, pd, h_u: np.ndarray, h_x: np.ndarray, e_state: np.ndarray,
-             h_acc: np.ndarray, shaft: np.ndarray, rec: np.ndarray, start_last: dict[str, float]) -> None:
+    def bind(
+        self,
+        t0_s: float,
+        pt,
+        pv,
+        pn,
+        pd,
+        h_u: np.ndarray,
+        h_x: np.ndarray,
+        e_state: np.ndarray,
+        h_acc: np.ndarray,
+        shaft: np.ndarray,
+        rec: np.ndarray,
+        start_last: dict[str, float],
+    ) -> None:
         """Readers of the blocks' inputs for :meth:`exchange_at`, on the arrays the compiled loop updates in place
         (profiles, circuit inputs, states, accumulators, shaft, the raw record; ``start_last``: the last-tick
         signals at tick 0). Each reader gives the value of its signal at tick k, time t: the profile value as the
@@ -234,7 +289,7 @@ class ExternalWiring:
         reads, a pass-through, gets the value without its own output); reading only what the name needs (the blocks
         of a cycle run read 5 signals of the ~40 there are)."""
         on, ev = self.ext_on, self.ext_v
-        last_prof: dict[int, int] = {}            # destination -> the profile that writes it (the last one wins)
+        last_prof: dict[int, int] = {}  # destination -> the profile that writes it (the last one wins)
         for i in range(pn.size):
             last_prof[int(pd[i])] = i
 
@@ -255,6 +310,7 @@ class ExternalWiring:
 
             def missing(k, t):
                 raise KeyError(name)
+
             return missing
 
         def reader(name: str, own: frozenset):
@@ -288,12 +344,14 @@ class ExternalWiring:
                 return lambda k, t: float(shaft[0])
             if name == "time_s":
                 return lambda k, t: t
-            return element(np.zeros(0), 0, name)       # not a signal (check_names has refused it already)
+            return element(np.zeros(0), 0, name)  # not a signal (check_names has refused it already)
 
         self._t0 = float(t0_s)
         self._input_names = [tuple(b.inputs) for b in self.blocks]
-        self._readers = [[reader(n, frozenset(slot for _o, slot, _f in w)) for n in b.inputs]
-                         for b, w in zip(self.blocks, self.writes)]
+        self._readers = [
+            [reader(n, frozenset(slot for _o, slot, _f in w)) for n in b.inputs]
+            for b, w in zip(self.blocks, self.writes)
+        ]
 
     def start_values(self, i: int) -> dict[str, float]:
         """Block ``i``'s inputs at the run start (tick 0, through :meth:`bind`'s readers), for its ``start``; a
@@ -323,8 +381,10 @@ class ExternalWiring:
             if seq[i] is not None:
                 vals = list(map(float, seq[i](t, values)))
                 if len(vals) != len(names):
-                    raise SimulationError(f"t={t:.4f} s: external block '{b.name}' returned {len(vals)} values for "
-                                          f"{len(names)} names ({', '.join(names)})")
+                    raise SimulationError(
+                        f"t={t:.4f} s: external block '{b.name}' returned {len(vals)} values for "
+                        f"{len(names)} names ({', '.join(names)})"
+                    )
                 if not all(map(isfinite, vals)):
                     self._bad_output(b, names, dict(zip(names, vals)), t)
             else:
@@ -336,7 +396,7 @@ class ExternalWiring:
                 if len(vals) != len(names) or not all(map(isfinite, vals)):
                     self._bad_output(b, names, out, t)
             c = self._rec_col[i]
-            rec_now[c:c + len(vals)] = vals
+            rec_now[c : c + len(vals)] = vals
             for j, slot, factor, clip, key in self._held_writes[i]:
                 v = vals[j]
                 x = v * factor
@@ -354,8 +414,7 @@ class ExternalWiring:
                 raise SimulationError(f"t={t:.4f} s: external block '{b.name}' returned no value for '{name}'")
             v = float(out[name])
             if not math.isfinite(v):
-                raise SimulationError(f"t={t:.4f} s: external block '{b.name}' output '{name}' = {v!r} is not "
-                                      f"finite")
+                raise SimulationError(f"t={t:.4f} s: external block '{b.name}' output '{name}' = {v!r} is not finite")
 
     def held_record(self, n_ticks: int) -> np.ndarray:
         """The blocks' held values per tick for ticks 0..n_ticks-1 (rows x ``rec_names``): at each tick the row
@@ -401,11 +460,19 @@ class RunResult:
 
 
 class Master:
-    """Multi-rate fixed-step master. ``h`` is the macro (engine/ECU) step; the circuit takes ``n_sub`` steps per tick."""
+    """Multi-rate fixed-step master. ``h`` is the macro (engine/ECU) step; the circuit takes ``n_sub`` steps per
+    tick."""
 
-    def __init__(self, engine: EngineBlock, circuit: CircuitBlock | None, governor_p: np.ndarray,
-                 shaft_inertia_kg_m2: float, speed_limits_rpm: tuple[float, float], h_s: float = 2.0e-3,
-                 pump_drive_ratio: float = 1.0):
+    def __init__(
+        self,
+        engine: EngineBlock,
+        circuit: CircuitBlock | None,
+        governor_p: np.ndarray,
+        shaft_inertia_kg_m2: float,
+        speed_limits_rpm: tuple[float, float],
+        h_s: float = 2.0e-3,
+        pump_drive_ratio: float = 1.0,
+    ):
         if h_s <= 0:
             raise InputError(f"macro step h_s={h_s} must be > 0")
         self.engine = engine
@@ -416,14 +483,26 @@ class Master:
         self.shaft_p[K.SP_J] = shaft_inertia_kg_m2
         self.shaft_p[K.SP_OMEGA_MIN] = speed_limits_rpm[0] * RPM_RAD_S
         self.shaft_p[K.SP_OMEGA_MAX] = speed_limits_rpm[1] * RPM_RAD_S
-        self.shaft_p[K.SP_RATIO] = pump_drive_ratio    # pump speed / engine speed (circuit sees ratio * omega)
+        self.shaft_p[K.SP_RATIO] = pump_drive_ratio  # pump speed / engine speed (circuit sees ratio * omega)
 
-    def run(self, duration_s: float, omega0_rad_s: float, profiles: list[Profile], *, rack0: float,
-            chunk_ticks: int = 500, progress: Callable[[int, int], None] | None = None,
-            stop: Callable[[np.ndarray, dict], bool] | None = None, t0_s: float = 0.0,
-            state: dict | None = None, omega_history_rad_s: float | None = None,
-            as_dataset: bool = True, external: Sequence[ExternalBlock] = (),
-            external_started: bool = False, until: Callable[[], bool] | None = None) -> RunResult:
+    def run(
+        self,
+        duration_s: float,
+        omega0_rad_s: float,
+        profiles: list[Profile],
+        *,
+        rack0: float,
+        chunk_ticks: int = 500,
+        progress: Callable[[int, int], None] | None = None,
+        stop: Callable[[np.ndarray, dict], bool] | None = None,
+        t0_s: float = 0.0,
+        state: dict | None = None,
+        omega_history_rad_s: float | None = None,
+        as_dataset: bool = True,
+        external: Sequence[ExternalBlock] = (),
+        external_started: bool = False,
+        until: Callable[[], bool] | None = None,
+    ) -> RunResult:
         """Run ``duration_s`` of physical time from the given start; returns the recorded signals.
 
         ``stop(rec_so_far, columns)`` is called after each chunk with the raw record (rows = ticks) and the column
@@ -453,8 +532,16 @@ class Master:
         if cir is None:
             # profiles may still address hydraulic inputs: u must hold every entry they write
             n_u = max([int(d) - K.DEST_HYD_U0 + 1 for d in pd if d >= K.DEST_HYD_U0] + [1])
-            h_fn, h_x, h_p, h_tab, h_u, h_acc, h_stat, n_sub = (K.null_circuit, np.zeros(1), np.zeros(1),
-                                                                 np.zeros(1), np.zeros(n_u), np.zeros(1), -1, 1)
+            h_fn, h_x, h_p, h_tab, h_u, h_acc, h_stat, n_sub = (
+                K.null_circuit,
+                np.zeros(1),
+                np.zeros(1),
+                np.zeros(1),
+                np.zeros(n_u),
+                np.zeros(1),
+                -1,
+                1,
+            )
             rec_idx = np.zeros(0, dtype=np.int64)
             rec_sig: list[tuple[str, int, str, float, str]] = []
             h_names: list[str] = []
@@ -467,24 +554,41 @@ class Master:
             rec_sig = cir.record
             rec_idx = np.array([r[1] for r in rec_sig], dtype=np.int64)
             h_names = cir.acc_names
-        gov_s = np.array(st["governor"], dtype=float) if "governor" in st else Governor.initial_state(
-            rack0, omega0_rad_s if omega_history_rad_s is None else omega_history_rad_s, self.h)
+        gov_s = (
+            np.array(st["governor"], dtype=float)
+            if "governor" in st
+            else Governor.initial_state(
+                rack0, omega0_rad_s if omega_history_rad_s is None else omega_history_rad_s, self.h
+            )
+        )
         shaft = np.array(st.get("shaft", [omega0_rad_s]), dtype=float)
         m_acc = np.zeros(K.MA_SIZE)
         n_cols = K.RC_FIXED + rec_idx.size + e_acc.size + h_acc.size
         rec = np.empty((n_total, n_cols))
         columns = self.columns(rec_sig, eng.acc_names, h_names)
-        wiring = ExternalWiring(self, external, h_u.size, cir.input_index if cir else {},
-                                cir.input_alias if cir else {}, cir.state_names if cir else [],
-                                eng.state_names, cir is not None and cir.native,
-                                cir.acc_names if cir else ())
+        wiring = ExternalWiring(
+            self,
+            external,
+            h_u.size,
+            cir.input_index if cir else {},
+            cir.input_alias if cir else {},
+            cir.state_names if cir else [],
+            eng.state_names,
+            cir is not None and cir.native,
+            cir.acc_names if cir else (),
+        )
         n_ext = len(wiring.rec_names)
         for j, name in enumerate(wiring.rec_names):
             columns[name] = n_cols + j
         # the governor output at zero error (its integrator, clipped): the rack of the start
         rack_start = float(min(max(gov_s[GS_I], self.gov_p[GP_UMIN]), self.gov_p[GP_UMAX]))
-        start_last = {"rack_1": rack_start, "fuel_kg_per_cyl_cycle": 0.0, "soi_rad_btdc": 0.0,
-                      "engine_torque_Nm": 0.0, "pump_torque_Nm": 0.0}
+        start_last = {
+            "rack_1": rack_start,
+            "fuel_kg_per_cyl_cycle": 0.0,
+            "soi_rad_btdc": 0.0,
+            "engine_torque_Nm": 0.0,
+            "pump_torque_Nm": 0.0,
+        }
 
         wiring.bind(t0_s, pt, pv, pn, pd, h_u, h_x, e_state, h_acc, shaft, rec, start_last)
         if not external_started:
@@ -492,12 +596,12 @@ class Master:
                 b.start(t0_s, wiring.start_values(i))
         from mobilecosim.cosim import native
 
-        fixed = native.is_native(eng.fn, h_fn, eng.full_load_fuel_fn, eng.soi_fn)   # cached specialisation
+        fixed = native.is_native(eng.fn, h_fn, eng.full_load_fuel_fn, eng.soi_fn)  # cached specialisation
         k, status, row = 0, K.ST_OK, 0
         wall0 = time.perf_counter()
         ended = False
         stopped: BlockStopped | None = None
-        k_next = wiring.next_exchange(k - 1)      # the next exchange tick (k itself when k is one)
+        k_next = wiring.next_exchange(k - 1)  # the next exchange tick (k itself when k is one)
         while k < n_total and not ended:
             k_report = min(k + chunk_ticks, n_total)
             while k < k_report:
@@ -516,16 +620,74 @@ class Master:
                 n = min(k_report, k_next) - k
                 if fixed:
                     status, row = native.run_ticks_native(
-                        e_state, eng.p, eng.tables, e_acc, eng.status_index, h_x, h_p, h_tab, h_u, h_acc, h_stat,
-                        gov_s, self.gov_p, shaft, self.shaft_p, pt, pv, pn, pd, t0_s, k, n, self.h, n_sub,
-                        eng.ca_step_rad, rec_idx, rec[k:k + n], m_acc, wiring.ext_v, wiring.ext_on)
+                        e_state,
+                        eng.p,
+                        eng.tables,
+                        e_acc,
+                        eng.status_index,
+                        h_x,
+                        h_p,
+                        h_tab,
+                        h_u,
+                        h_acc,
+                        h_stat,
+                        gov_s,
+                        self.gov_p,
+                        shaft,
+                        self.shaft_p,
+                        pt,
+                        pv,
+                        pn,
+                        pd,
+                        t0_s,
+                        k,
+                        n,
+                        self.h,
+                        n_sub,
+                        eng.ca_step_rad,
+                        rec_idx,
+                        rec[k : k + n],
+                        m_acc,
+                        wiring.ext_v,
+                        wiring.ext_on,
+                    )
                 else:
-                    status, row = K.run_ticks(eng.fn, e_state, eng.p, eng.tables, e_acc, eng.status_index,
-                                              h_fn, h_x, h_p, h_tab, h_u, h_acc, h_stat,
-                                              eng.full_load_fuel_fn, eng.soi_fn, gov_s, self.gov_p, shaft,
-                                              self.shaft_p, pt, pv, pn, pd, t0_s, k, n, self.h, n_sub,
-                                              eng.ca_step_rad, rec_idx, rec[k:k + n], m_acc, wiring.ext_v,
-                                              wiring.ext_on)
+                    status, row = K.run_ticks(
+                        eng.fn,
+                        e_state,
+                        eng.p,
+                        eng.tables,
+                        e_acc,
+                        eng.status_index,
+                        h_fn,
+                        h_x,
+                        h_p,
+                        h_tab,
+                        h_u,
+                        h_acc,
+                        h_stat,
+                        eng.full_load_fuel_fn,
+                        eng.soi_fn,
+                        gov_s,
+                        self.gov_p,
+                        shaft,
+                        self.shaft_p,
+                        pt,
+                        pv,
+                        pn,
+                        pd,
+                        t0_s,
+                        k,
+                        n,
+                        self.h,
+                        n_sub,
+                        eng.ca_step_rad,
+                        rec_idx,
+                        rec[k : k + n],
+                        m_acc,
+                        wiring.ext_v,
+                        wiring.ext_on,
+                    )
                 if status != K.ST_OK:
                     k += row + 1
                     break
@@ -534,17 +696,23 @@ class Master:
                 break
             if progress is not None:
                 progress(k, n_total)
-            if stop is not None and stop(rec[:k] if not n_ext else np.hstack([rec[:k], wiring.held_record(k)]),
-                                         columns):
+            if stop is not None and stop(
+                rec[:k] if not n_ext else np.hstack([rec[:k], wiring.held_record(k)]), columns
+            ):
                 break
-        ext_rec = wiring.held_record(k)      # the held outputs per tick, from the rows logged at the exchanges
+        ext_rec = wiring.held_record(k)  # the held outputs per tick, from the rows logged at the exchanges
         wall = time.perf_counter() - wall0
         ds = None
         if as_dataset:
             # the held outputs go into the Dataset as it is built (an assignment per variable merged it each time)
-            held_vars = {name: ("time_s", ext_rec[:, j].copy(),
-                                {"units": wiring.rec_units[j], "long_name": "external block value held over the tick"})
-                         for j, name in enumerate(wiring.rec_names)}
+            held_vars = {
+                name: (
+                    "time_s",
+                    ext_rec[:, j].copy(),
+                    {"units": wiring.rec_units[j], "long_name": "external block value held over the tick"},
+                )
+                for j, name in enumerate(wiring.rec_names)
+            }
             ds = self._dataset(rec[:k], rec_sig, eng.acc_names, h_names, m_acc, held_vars)
             ds.attrs["wall_s"] = wall
             ds.attrs["realtime_ratio"] = wall / max(k * self.h, 1e-300)
@@ -559,22 +727,31 @@ class Master:
             event = self._shaft_event(t_fail, shaft[0], msg)
         elif stopped is not None:
             msg = str(stopped)
-            event = PhysicalEvent("external_stop", stopped.time_s, float(shaft[0] / RPM_RAD_S), None, msg,
-                                  stopped.block)
+            event = PhysicalEvent(
+                "external_stop", stopped.time_s, float(shaft[0] / RPM_RAD_S), None, msg, stopped.block
+            )
         if event is not None and ds is not None:
             ds.attrs.update({f"event_{k_}": v for k_, v in event.to_dict().items()})
         res = RunResult(ds, wall, status, msg, event)
         res.final_state = final  # type: ignore[attr-defined]
-        res._rec_parts = (rec[:k], ext_rec) if n_ext else (rec[:k],)    # res.rec joins them when asked
+        res._rec_parts = (rec[:k], ext_rec) if n_ext else (rec[:k],)  # res.rec joins them when asked
         res.columns, res.m_acc = columns, m_acc  # type: ignore[attr-defined]
         return res
 
     @staticmethod
     def columns(rec_sig, e_names, h_names) -> dict[str, int]:
         """Column index of every recorded signal (fixed columns, circuit states, engine acc, hydraulic acc)."""
-        cols = {"t": K.RC_T, "omega": K.RC_OMEGA, "omega_target": K.RC_OMEGA_TARGET, "rack": K.RC_RACK,
-                "fuel_kg": K.RC_FUEL_KG, "soi_rad": K.RC_SOI_RAD, "torque_engine": K.RC_T_ENG,
-                "torque_pump": K.RC_T_PUMP, "torque_ext": K.RC_T_EXT}
+        cols = {
+            "t": K.RC_T,
+            "omega": K.RC_OMEGA,
+            "omega_target": K.RC_OMEGA_TARGET,
+            "rack": K.RC_RACK,
+            "fuel_kg": K.RC_FUEL_KG,
+            "soi_rad": K.RC_SOI_RAD,
+            "torque_engine": K.RC_T_ENG,
+            "torque_pump": K.RC_T_PUMP,
+            "torque_ext": K.RC_T_EXT,
+        }
         c = K.RC_FIXED
         for name, *_ in rec_sig:
             cols[name] = c
@@ -596,16 +773,22 @@ class Master:
 
     def _failure_message(self, status, t, row, omega, h_x, rec_sig) -> str:
         if status == K.ST_SHAFT_RANGE:
-            return (f"t={t:.4f} s: component 'shaft', state 'speed' = {omega / RPM_RAD_S:.1f} r/min left its range "
-                    f"[{self.shaft_p[K.SP_OMEGA_MIN] / RPM_RAD_S:g}, {self.shaft_p[K.SP_OMEGA_MAX] / RPM_RAD_S:g}] r/min")
+            return (
+                f"t={t:.4f} s: component 'shaft', state 'speed' = {omega / RPM_RAD_S:.1f} r/min left its range "
+                f"[{self.shaft_p[K.SP_OMEGA_MIN] / RPM_RAD_S:g}, {self.shaft_p[K.SP_OMEGA_MAX] / RPM_RAD_S:g}] r/min"
+            )
         if status in (K.ST_ENGINE_NONFINITE, K.ST_ENGINE_STATUS):
-            return (f"t={t:.4f} s: component 'engine' failed (status {status}); torque={row[K.RC_T_ENG]!r} N m, "
-                    f"speed={row[K.RC_OMEGA] / RPM_RAD_S:.1f} r/min, fuel={row[K.RC_FUEL_KG] * 1e6:.2f} mg/cycle")
+            return (
+                f"t={t:.4f} s: component 'engine' failed (status {status}); torque={row[K.RC_T_ENG]!r} N m, "
+                f"speed={row[K.RC_OMEGA] / RPM_RAD_S:.1f} r/min, fuel={row[K.RC_FUEL_KG] * 1e6:.2f} mg/cycle"
+            )
         names = self.circuit.state_names if self.circuit is not None else []
         bad = [f"{names[i] if i < len(names) else i}={v!r}" for i, v in enumerate(h_x) if not np.isfinite(v)]
-        return (f"t={t:.4f} s: component 'hydraulics' failed (status {status}); "
-                f"non-finite states: {', '.join(bad) or 'none'}; states: "
-                + ", ".join(f"{names[i] if i < len(names) else i}={v:.6g}" for i, v in enumerate(h_x)))
+        return (
+            f"t={t:.4f} s: component 'hydraulics' failed (status {status}); "
+            f"non-finite states: {', '.join(bad) or 'none'}; states: "
+            + ", ".join(f"{names[i] if i < len(names) else i}={v:.6g}" for i, v in enumerate(h_x))
+        )
 
     def _dataset(self, rec: np.ndarray, rec_sig, e_names, h_names, m_acc, extra: dict | None = None) -> xr.Dataset:
         t = rec[:, K.RC_T]

@@ -20,20 +20,58 @@ from mobilecosim.hydraulics import kernel as HK
 
 
 @njit(cache=True)
-def run_ticks_native(eng_state, eng_p, eng_tab, eng_acc, eng_status_idx,
-                     hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx,
-                     gov_state, gov_p, shaft_state, shaft_p,
-                     prof_t, prof_v, prof_n, prof_dest,
-                     t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on):
+def run_ticks_native(
+    eng_state,
+    eng_p,
+    eng_tab,
+    eng_acc,
+    eng_status_idx,
+    hyd_x,
+    hyd_p,
+    hyd_tab,
+    hyd_u,
+    hyd_acc,
+    hyd_status_idx,
+    gov_state,
+    gov_p,
+    shaft_state,
+    shaft_p,
+    prof_t,
+    prof_v,
+    prof_n,
+    prof_dest,
+    t0,
+    k0,
+    n_ticks,
+    h,
+    n_sub,
+    dtheta_max,
+    hyd_rec_idx,
+    rec,
+    m_acc,
+    ext_v,
+    ext_on,
+):
     """:func:`mobilecosim.cosim.kernel.run_ticks` with ``eng_fn = engine_advance``, ``hyd_fn = circuit_advance``,
     ``flfuel_fn = full_load_fuel_kg`` and ``soi_fn = soi_rad`` (the other arguments and the result are the same)."""
-    return ticks_inline(EK.engine_advance, HK.circuit_advance, EK.full_load_fuel_kg, EK.soi_rad,
-                        (eng_state, eng_p, eng_tab, eng_acc, eng_status_idx),
-                        (hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx),
-                        (gov_state, gov_p, shaft_state, shaft_p), (prof_t, prof_v, prof_n, prof_dest),
-                        (t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on))
+    return ticks_inline(
+        EK.engine_advance,
+        HK.circuit_advance,
+        EK.full_load_fuel_kg,
+        EK.soi_rad,
+        (eng_state, eng_p, eng_tab, eng_acc, eng_status_idx),
+        (hyd_x, hyd_p, hyd_tab, hyd_u, hyd_acc, hyd_status_idx),
+        (gov_state, gov_p, shaft_state, shaft_p),
+        (prof_t, prof_v, prof_n, prof_dest),
+        (t0, k0, n_ticks, h, n_sub, dtheta_max, hyd_rec_idx, rec, m_acc, ext_v, ext_on),
+    )
+
 
 def is_native(eng_fn, hyd_fn, flfuel_fn, soi_fn) -> bool:
     """True when the blocks carry exactly the kernels ``run_ticks_native`` has built in."""
-    return (eng_fn is EK.engine_advance and hyd_fn is HK.circuit_advance and flfuel_fn is EK.full_load_fuel_kg
-            and soi_fn is EK.soi_rad)
+    return (
+        eng_fn is EK.engine_advance
+        and hyd_fn is HK.circuit_advance
+        and flfuel_fn is EK.full_load_fuel_kg
+        and soi_fn is EK.soi_rad
+    )

@@ -31,10 +31,15 @@ Profile = Union[float, list[tuple[float, float]]]
 # speeds: any engine the model accepts (engine.params: speed_min_rpm >= 300, speed_max_rpm <= 6000 r/min); the
 # machine's own range (engine, driveline) is checked by scenario_limits
 SPEED_RANGE_RPM = (300.0, 6000.0)
-PROFILE_RANGES = {"target_speed_rpm": SPEED_RANGE_RPM, "flow_demand_l_min": (0.0, 250.0),
-                  "valve_opening_1": (0.0, 1.0), "load_pressure_bar": (0.0, P_LS_MAX_BAR),
-                  "external_torque_Nm": (-500.0, 1000.0), "pump_torque_limit_Nm": (0.0, PUMP_TORQUE_LIMIT_MAX_NM),
-                  "underspeed_cut_on_1": (0.0, 1.0)}
+PROFILE_RANGES = {
+    "target_speed_rpm": SPEED_RANGE_RPM,
+    "flow_demand_l_min": (0.0, 250.0),
+    "valve_opening_1": (0.0, 1.0),
+    "load_pressure_bar": (0.0, P_LS_MAX_BAR),
+    "external_torque_Nm": (-500.0, 1000.0),
+    "pump_torque_limit_Nm": (0.0, PUMP_TORQUE_LIMIT_MAX_NM),
+    "underspeed_cut_on_1": (0.0, 1.0),
+}
 
 
 def _points(v) -> list[tuple[float, float]]:
@@ -50,8 +55,9 @@ def profile_range_error(name: str, v, lo: float, hi: float, why: str = "") -> st
     for t, val in pts:
         if not (lo <= val <= hi) or not np.isfinite(val):
             at = f" at t={t:g} s" if len(pts) > 1 or t != 0.0 else ""
-            return (f"{name}={val:g}{u}{at} is out of range: allowed {range_text(lo, hi, unit=unit)}"
-                    + (f" ({why})" if why else ""))
+            return f"{name}={val:g}{u}{at} is out of range: allowed {range_text(lo, hi, unit=unit)}" + (
+                f" ({why})" if why else ""
+            )
     return None
 
 
@@ -81,17 +87,19 @@ class ExternalFMU(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     fmu: str = Field(description="path of the .fmu file (relative paths: from the scenario file's folder)")
-    name: str | None = Field(default=None, pattern=r"^[A-Za-z_][A-Za-z0-9_]*$",
-                             description="block name (default: the FMU's model name)")
+    name: str | None = Field(
+        default=None, pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", description="block name (default: the FMU's model name)"
+    )
     period_s: float = Field(gt=0.0, le=10.0, description="communication step [s], a multiple of the macro step")
     inputs: dict[str, str] = Field(default_factory=dict, description="FMU input variable: master signal")
     outputs: dict[str, str] = Field(description="FMU output variable: master destination")
     start: dict[str, str] = Field(default_factory=dict, description="FMU variable: master signal at the start")
-    parameters: dict[str, Union[bool, int, float, str]] = Field(default_factory=dict,
-                                                                description="FMU variable: value")
+    parameters: dict[str, Union[bool, int, float, str]] = Field(default_factory=dict, description="FMU variable: value")
     record: list[str] = Field(default_factory=list, description="further FMU outputs to record")
-    allow_unit_mismatch: bool = Field(default=False, description="accept FMU variables whose declared unit is "
-                                      "not the unit of the signal they are wired to")
+    allow_unit_mismatch: bool = Field(
+        default=False,
+        description="accept FMU variables whose declared unit is not the unit of the signal they are wired to",
+    )
 
     @field_validator("fmu")
     @classmethod
@@ -109,20 +117,32 @@ class Scenario(BaseModel):
     name: str = "scenario"
     description: str = ""
     duration_s: float = Field(gt=0.0, le=3600.0, description="physical time to simulate [s]")
-    initial_speed_rpm: float | None = Field(default=None, ge=SPEED_RANGE_RPM[0], le=SPEED_RANGE_RPM[1],
-                                            description="initial shaft speed; default: target speed at t=0")
+    initial_speed_rpm: float | None = Field(
+        default=None,
+        ge=SPEED_RANGE_RPM[0],
+        le=SPEED_RANGE_RPM[1],
+        description="initial shaft speed; default: target speed at t=0",
+    )
     target_speed_rpm: Profile = Field(description="governor target speed [r/min]")
-    flow_demand_l_min: Profile | None = Field(default=None, description="valve opening expressed as the flow it passes at the nominal margin [l/min]")
-    valve_opening_1: Profile | None = Field(default=None, description="flow-control valve opening, fraction of full area")
+    flow_demand_l_min: Profile | None = Field(
+        default=None, description="valve opening expressed as the flow it passes at the nominal margin [l/min]"
+    )
+    valve_opening_1: Profile | None = Field(
+        default=None, description="flow-control valve opening, fraction of full area"
+    )
     load_pressure_bar: Profile = Field(default=0.0, description="load-sensing (load) pressure boundary [bar]")
     external_torque_Nm: Profile = Field(default=0.0, description="extra load torque on the shaft [N m]")
-    pump_torque_limit_Nm: Profile | None = Field(default=None, description="pump torque (power) limiter setting "
-                                                 "[N m], 0 = off (docs/theory/pump.md, anti-stall)")
-    underspeed_cut_on_1: Profile | None = Field(default=None, description="engine-speed-sensing under-speed "
-                                                "function: 1 = on, 0 = off (docs/theory/pump.md, anti-stall)")
+    pump_torque_limit_Nm: Profile | None = Field(
+        default=None, description="pump torque (power) limiter setting [N m], 0 = off (docs/theory/pump.md, anti-stall)"
+    )
+    underspeed_cut_on_1: Profile | None = Field(
+        default=None,
+        description="engine-speed-sensing under-speed function: 1 = on, 0 = off (docs/theory/pump.md, anti-stall)",
+    )
     pump: bool = Field(default=True, description="pump connected (false: engine on the shaft alone)")
-    external: list[ExternalFMU] = Field(default_factory=list,
-                                        description="FMUs driven by the master (governor, load, whole circuit)")
+    external: list[ExternalFMU] = Field(
+        default_factory=list, description="FMUs driven by the master (governor, load, whole circuit)"
+    )
     _origin: str = PrivateAttr(default="")
 
     @field_validator(*PROFILE_RANGES)
@@ -170,8 +190,12 @@ class Scenario(BaseModel):
         d = read_yaml(path, "scenario file")
         if isinstance(d, dict) and isinstance(d.get("external"), list):
             base = Path(path).resolve().parent
-            d["external"] = [{**e, "fmu": str(base / e["fmu"])} if isinstance(e, dict) and isinstance(e.get("fmu"), str)
-                             and not Path(e["fmu"]).is_absolute() else e for e in d["external"]]
+            d["external"] = [
+                {**e, "fmu": str(base / e["fmu"])}
+                if isinstance(e, dict) and isinstance(e.get("fmu"), str) and not Path(e["fmu"]).is_absolute()
+                else e
+                for e in d["external"]
+            ]
         return cls.from_dict(d, origin=str(path))
 
 
@@ -183,15 +207,20 @@ def scenario_limits(system) -> dict[str, tuple[float, float, str]]:
 
     lo, hi = system.engine.speed_range_rpm
     why = "the engine's speed range"
-    s_lo, s_hi = getattr(system, "speed_limits_rpm", (lo, hi))    # the driveline's stall / over-speed limits
+    s_lo, s_hi = getattr(system, "speed_limits_rpm", (lo, hi))  # the driveline's stall / over-speed limits
     if s_lo > lo or s_hi < hi:
         lo, hi = max(lo, s_lo), min(hi, s_hi)
         why = "the engine's speed range within the driveline's speed_min_rpm / speed_max_rpm"
     c = system.circuit
-    probe = L_MIN_M3_S   # the orifice flow is linear in the area: scale the area of a 1 l/min demand
+    probe = L_MIN_M3_S  # the orifice flow is linear in the area: scale the area of a 1 l/min demand
     q_max = c.circuit.valve_area_max_m2 / c.valve_area_for_flow(probe)
-    return {"target_speed_rpm": (lo, hi, why),
-            "initial_speed_rpm": (lo, hi, why),
-            "load_pressure_bar": (0.0, P_LS_MAX_BAR, "the circuit's accepted load pressure"),
-            "flow_demand_l_min": (0.0, float(np.floor(q_max * 10.0) / 10.0),
-                                  "the flow of the fully open valve at the nominal margin")}
+    return {
+        "target_speed_rpm": (lo, hi, why),
+        "initial_speed_rpm": (lo, hi, why),
+        "load_pressure_bar": (0.0, P_LS_MAX_BAR, "the circuit's accepted load pressure"),
+        "flow_demand_l_min": (
+            0.0,
+            float(np.floor(q_max * 10.0) / 10.0),
+            "the flow of the fully open valve at the nominal margin",
+        ),
+    }

@@ -31,40 +31,80 @@ from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.layouts import names_in_order
 from mobilecosim.units import BAR_PA, DEG_RAD, KW_W, L_MIN_M3_S, MG_KG, RPM_RAD_S
 
-VALVE_ALIAS_FLOW_M3_S = 1.0e-3   # any flow: the valve area for a flow demand at the nominal margin is linear in it
+VALVE_ALIAS_FLOW_M3_S = 1.0e-3  # any flow: the valve area for a flow demand at the nominal margin is linear in it
 
 # accumulator names keyed by the kernels' index constants (mobilecosim.layouts: a missing name fails at import);
 # the master sizes its accumulator arrays from these lists
-ENGINE_ACC_NAMES = list(names_in_order({
-    EK.A_FUEL_ENERGY: "fuel_energy_J", EK.A_IND_WORK: "indicated_work_J", EK.A_FRIC_WORK: "friction_work_J",
-    EK.A_WALL_HEAT: "wall_heat_J", EK.A_EXH_ENTH: "exhaust_enthalpy_J", EK.A_FUEL_BURNED: "fuel_burned_kg",
-    EK.A_AIR_IN: "air_in_kg", EK.A_EXH_OUT: "exhaust_out_kg", EK.A_TIME: "time_s", EK.A_TEM_DT: "T_em_dt_K_s",
-    EK.A_PMAX: "pmax_Pa", EK.A_STATUS: "status", EK.A_FUEL_INJ: "fuel_injected_kg", EK.A_NSTEPS: "inner_steps",
-    EK.A_BRAKE_WORK: "brake_work_J", EK.A_AIR_TRAPPED: "air_trapped_kg", EK.A_MAN_HEAT: "manifold_heat_J",
-    EK.A_PUMP_WORK: "pumping_work_J"}, EK.N_ACC, "the engine accumulators"))
-HYD_ACC_NAMES = list(names_in_order({
-    HK.ACC_W_SHAFT: "shaft_work_J", HK.ACC_W_HYD: "hydraulic_work_J", HK.ACC_W_LOAD: "load_work_J",
-    HK.ACC_W_VALVE: "valve_loss_J", HK.ACC_W_PUMP_LOSS: "pump_loss_J", HK.ACC_W_PILOT: "pilot_work_J",
-    HK.ACC_V_PUMP: "pump_volume_m3", HK.ACC_V_VALVE: "valve_volume_m3", HK.ACC_STEPS: "steps",
-    HK.ACC_STATUS: "status", HK.ACC_FAIL_STEP: "fail_step", HK.ACC_FAIL_INDEX: "fail_index",
-    HK.ACC_US_CUT: "underspeed_cut_1", HK.ACC_US_OMEGA_F: "underspeed_speed_sensed_rad_s"},
-    # the last two: held states of the under-speed function (kernel.ACC_US_CUT, ACC_US_OMEGA_F)
-    HK.N_ACC, "the circuit accumulators"))
+ENGINE_ACC_NAMES = list(
+    names_in_order(
+        {
+            EK.A_FUEL_ENERGY: "fuel_energy_J",
+            EK.A_IND_WORK: "indicated_work_J",
+            EK.A_FRIC_WORK: "friction_work_J",
+            EK.A_WALL_HEAT: "wall_heat_J",
+            EK.A_EXH_ENTH: "exhaust_enthalpy_J",
+            EK.A_FUEL_BURNED: "fuel_burned_kg",
+            EK.A_AIR_IN: "air_in_kg",
+            EK.A_EXH_OUT: "exhaust_out_kg",
+            EK.A_TIME: "time_s",
+            EK.A_TEM_DT: "T_em_dt_K_s",
+            EK.A_PMAX: "pmax_Pa",
+            EK.A_STATUS: "status",
+            EK.A_FUEL_INJ: "fuel_injected_kg",
+            EK.A_NSTEPS: "inner_steps",
+            EK.A_BRAKE_WORK: "brake_work_J",
+            EK.A_AIR_TRAPPED: "air_trapped_kg",
+            EK.A_MAN_HEAT: "manifold_heat_J",
+            EK.A_PUMP_WORK: "pumping_work_J",
+        },
+        EK.N_ACC,
+        "the engine accumulators",
+    )
+)
+HYD_ACC_NAMES = list(
+    names_in_order(
+        {
+            HK.ACC_W_SHAFT: "shaft_work_J",
+            HK.ACC_W_HYD: "hydraulic_work_J",
+            HK.ACC_W_LOAD: "load_work_J",
+            HK.ACC_W_VALVE: "valve_loss_J",
+            HK.ACC_W_PUMP_LOSS: "pump_loss_J",
+            HK.ACC_W_PILOT: "pilot_work_J",
+            HK.ACC_V_PUMP: "pump_volume_m3",
+            HK.ACC_V_VALVE: "valve_volume_m3",
+            HK.ACC_STEPS: "steps",
+            HK.ACC_STATUS: "status",
+            HK.ACC_FAIL_STEP: "fail_step",
+            HK.ACC_FAIL_INDEX: "fail_index",
+            HK.ACC_US_CUT: "underspeed_cut_1",
+            HK.ACC_US_OMEGA_F: "underspeed_speed_sensed_rad_s",
+        },
+        # the last two: held states of the under-speed function (kernel.ACC_US_CUT, ACC_US_OMEGA_F)
+        HK.N_ACC,
+        "the circuit accumulators",
+    )
+)
 # circuit inputs a profile or an external block can set, by name (SI); the anti-stall inputs: docs/theory/pump.md
-HYD_INPUTS = {"valve_area_m2": HK.U_VALVE_AREA, "p_load_Pa": HK.U_P_LOAD,
-              "pump_torque_limit_Nm": HK.U_TORQUE_LIMIT, "underspeed_cut_on_1": HK.U_UNDERSPEED_ON,
-              "governor_target_rad_s": HK.U_TARGET_SPEED}
+HYD_INPUTS = {
+    "valve_area_m2": HK.U_VALVE_AREA,
+    "p_load_Pa": HK.U_P_LOAD,
+    "pump_torque_limit_Nm": HK.U_TORQUE_LIMIT,
+    "underspeed_cut_on_1": HK.U_UNDERSPEED_ON,
+    "governor_target_rad_s": HK.U_TARGET_SPEED,
+}
 # the governor's target speed reaches the pump control as the circuit input governor_target_rad_s (the under-speed
 # threshold is set from it): a scenario's target-speed profile drives both; an external block that sets the target
 # (target_speed_rad_s) writes that input too (cycles.strategies.StrategyBlock does)
 # scenario profile keys of the anti-stall inputs (same units as the inputs)
 ANTI_STALL_KEYS = ("pump_torque_limit_Nm", "underspeed_cut_on_1")
 # recorded circuit states: raw record column (SI), state index, Dataset variable, scale raw -> Dataset, unit
-HYD_RECORD = [("p_delivery_Pa", HK.X_PD, "p_delivery_bar", 1.0 / BAR_PA, "bar"),
-              ("p_load_Pa", HK.X_PL, "p_load_bar", 1.0 / BAR_PA, "bar"),
-              ("p_ls_line_Pa", HK.X_PLS, "p_ls_line_bar", 1.0 / BAR_PA, "bar"),
-              ("p_actuator_Pa", HK.X_PACT, "p_actuator_bar", 1.0 / BAR_PA, "bar"),
-              ("swash_angle_rad", HK.X_ALPHA, "swash_angle_rad", 1.0, "rad")]
+HYD_RECORD = [
+    ("p_delivery_Pa", HK.X_PD, "p_delivery_bar", 1.0 / BAR_PA, "bar"),
+    ("p_load_Pa", HK.X_PL, "p_load_bar", 1.0 / BAR_PA, "bar"),
+    ("p_ls_line_Pa", HK.X_PLS, "p_ls_line_bar", 1.0 / BAR_PA, "bar"),
+    ("p_actuator_Pa", HK.X_PACT, "p_actuator_bar", 1.0 / BAR_PA, "bar"),
+    ("swash_angle_rad", HK.X_ALPHA, "swash_angle_rad", 1.0, "rad"),
+]
 
 
 @dataclass
@@ -76,16 +116,15 @@ class ScenarioStart:
     x0: np.ndarray
     u0: np.ndarray
     rack0: float
-    omega0: float          # cycle-mean start speed
-    omega_start: float     # instantaneous start speed (phase-corrected)
-    pump: bool             # native circuit on the shaft
-    external_circuit: bool = False   # an external block gives the pump torque
+    omega0: float  # cycle-mean start speed
+    omega_start: float  # instantaneous start speed (phase-corrected)
+    pump: bool  # native circuit on the shaft
+    external_circuit: bool = False  # an external block gives the pump torque
 
 
 def _writes_load(block: ExternalBlock) -> bool:
     """A block that writes the load side (circuit inputs, external or pump torque): started before the engine."""
     return any(o not in ("rack_1", "target_speed_rad_s", "soi_rad_btdc") for o in block.outputs)
-
 
 
 class CoupledSystem:
@@ -95,9 +134,17 @@ class CoupledSystem:
     ca_step_deg: engine inner crank-angle step [deg CA].
     """
 
-    def __init__(self, engine: Engine, circuit: Circuit, governor: Governor, shaft: ShaftParams, *,
-                 h_s: float = DEFAULT_OUTER_STEP_S, hyd_dt_s: float | None = None,
-                 ca_step_deg: float = DEFAULT_CA_STEP_DEG):
+    def __init__(
+        self,
+        engine: Engine,
+        circuit: Circuit,
+        governor: Governor,
+        shaft: ShaftParams,
+        *,
+        h_s: float = DEFAULT_OUTER_STEP_S,
+        hyd_dt_s: float | None = None,
+        ca_step_deg: float = DEFAULT_CA_STEP_DEG,
+    ):
         self.engine, self.circuit, self.governor, self.shaft = engine, circuit, governor, shaft
         self.h = float(h_s)
         dt = circuit.dt_default_s if hyd_dt_s is None else float(hyd_dt_s)
@@ -138,15 +185,23 @@ class CoupledSystem:
         if m is None:
             from mobilecosim.machine import Machine
 
-            m = Machine.from_components(engine=self.engine, circuit=self.circuit, governor=self.governor,
-                                        shaft=self.shaft)
+            m = Machine.from_components(
+                engine=self.engine, circuit=self.circuit, governor=self.governor, shaft=self.shaft
+            )
             self._machine = m
         return m
 
     def with_governor(self, governor: Governor) -> "CoupledSystem":
         """The same system with another governor."""
-        out = CoupledSystem(self.engine, self.circuit, governor, self.shaft, h_s=self.h,
-                            hyd_dt_s=self.h / self.n_sub, ca_step_deg=self.ca_step_deg)
+        out = CoupledSystem(
+            self.engine,
+            self.circuit,
+            governor,
+            self.shaft,
+            h_s=self.h,
+            hyd_dt_s=self.h / self.n_sub,
+            ca_step_deg=self.ca_step_deg,
+        )
         m = getattr(self, "_machine", None)
         if m is not None:
             out._machine = m.with_set("governor", governor.params)
@@ -154,12 +209,20 @@ class CoupledSystem:
 
     def with_circuit(self, circuit: Circuit) -> "CoupledSystem":
         """The same system with another circuit (e.g. another margin setting)."""
-        out = CoupledSystem(self.engine, circuit, self.governor, self.shaft, h_s=self.h,
-                            hyd_dt_s=self.h / self.n_sub, ca_step_deg=self.ca_step_deg)
+        out = CoupledSystem(
+            self.engine,
+            circuit,
+            self.governor,
+            self.shaft,
+            h_s=self.h,
+            hyd_dt_s=self.h / self.n_sub,
+            ca_step_deg=self.ca_step_deg,
+        )
         m = getattr(self, "_machine", None)
         if m is not None:
-            out._machine = m.with_set("pump", circuit.pump).with_set("circuit", circuit.circuit).with_set(
-                "fluid", circuit.fluid)
+            out._machine = (
+                m.with_set("pump", circuit.pump).with_set("circuit", circuit.circuit).with_set("fluid", circuit.fluid)
+            )
         return out
 
     @property
@@ -172,28 +235,58 @@ class CoupledSystem:
 
     def set_names(self) -> dict:
         """Provenance of a result: the machine (name, hash, resolved content), the sets, software and steps."""
-        return {**self.machine.attrs(), "engine_set": self.engine.params.name, "pump_set": self.circuit.pump.name,
-                "circuit_set": self.circuit.circuit.name, "fluid_set": self.circuit.fluid.name,
-                "governor_set": self.governor.params.name, "driveline_set": self.shaft.name,
-                "software_version": __version__, "h_s": self.h, "hyd_dt_s": self.h / self.n_sub,
-                "hyd_method": self.circuit.method, "ca_step_deg": self.ca_step_deg}
+        return {
+            **self.machine.attrs(),
+            "engine_set": self.engine.params.name,
+            "pump_set": self.circuit.pump.name,
+            "circuit_set": self.circuit.circuit.name,
+            "fluid_set": self.circuit.fluid.name,
+            "governor_set": self.governor.params.name,
+            "driveline_set": self.shaft.name,
+            "software_version": __version__,
+            "h_s": self.h,
+            "hyd_dt_s": self.h / self.n_sub,
+            "hyd_method": self.circuit.method,
+            "ca_step_deg": self.ca_step_deg,
+        }
 
     # ---- blocks --------------------------------------------------------------------------------------------
     def _engine_block(self, state: np.ndarray) -> EngineBlock:
         p, tab = self.engine.kernel_args()
-        return EngineBlock(EK.engine_advance, p, tab, state, ENGINE_ACC_NAMES, EK.full_load_fuel_kg, EK.soi_rad,
-                           status_index=EK.A_STATUS, ca_step_rad=self.ca_step_deg * DEG_RAD,
-                           state_names=list(self.engine.state_names))
+        return EngineBlock(
+            EK.engine_advance,
+            p,
+            tab,
+            state,
+            ENGINE_ACC_NAMES,
+            EK.full_load_fuel_kg,
+            EK.soi_rad,
+            status_index=EK.A_STATUS,
+            ca_step_rad=self.ca_step_deg * DEG_RAD,
+            state_names=list(self.engine.state_names),
+        )
 
     def _circuit_block(self, x: np.ndarray, u: np.ndarray) -> CircuitBlock:
         p, tab = self.circuit.kernel_args()
         q_ref = VALVE_ALIAS_FLOW_M3_S
-        alias = {"flow_demand_m3_s": ("valve_area_m2", self.circuit.valve_area_for_flow(q_ref) / q_ref),
-                 "valve_opening_1": ("valve_area_m2", self.circuit.circuit.valve_area_max_m2)}
-        return CircuitBlock(HK.circuit_advance, p, tab, x, u,
-                            dict(HYD_INPUTS), record=HYD_RECORD,
-                            acc_names=HYD_ACC_NAMES, status_index=HK.ACC_STATUS, n_sub=self.n_sub,
-                            state_names=list(self.circuit.state_names), input_alias=alias)
+        alias = {
+            "flow_demand_m3_s": ("valve_area_m2", self.circuit.valve_area_for_flow(q_ref) / q_ref),
+            "valve_opening_1": ("valve_area_m2", self.circuit.circuit.valve_area_max_m2),
+        }
+        return CircuitBlock(
+            HK.circuit_advance,
+            p,
+            tab,
+            x,
+            u,
+            dict(HYD_INPUTS),
+            record=HYD_RECORD,
+            acc_names=HYD_ACC_NAMES,
+            status_index=HK.ACC_STATUS,
+            n_sub=self.n_sub,
+            state_names=list(self.circuit.state_names),
+            input_alias=alias,
+        )
 
     def master(self, e_state, x, u, pump: bool = True, external_circuit: bool = False) -> Master:
         """The master of this system from the given states; ``external_circuit``: the circuit is replaced by an
@@ -202,8 +295,15 @@ class CoupledSystem:
         if external_circuit:
             cir.fn, cir.record, cir.acc_names, cir.status_index, cir.n_sub = CK.null_circuit, [], [], -1, 1
             cir.state_names, cir.native = [], False
-        return Master(self._engine_block(e_state), cir, self.governor.kernel_args(), self.shaft.inertia_kg_m2,
-                      self.speed_limits_rpm, h_s=self.h, pump_drive_ratio=self.pump_drive_ratio)
+        return Master(
+            self._engine_block(e_state),
+            cir,
+            self.governor.kernel_args(),
+            self.shaft.inertia_kg_m2,
+            self.speed_limits_rpm,
+            h_s=self.h,
+            pump_drive_ratio=self.pump_drive_ratio,
+        )
 
     # ---- initial conditions ----------------------------------------------------------------------------------
     def engine_state_at(self, speed_rpm: float, torque_Nm: float, *, cycles: int | None = None):
@@ -226,9 +326,18 @@ class CoupledSystem:
                 break
         return r1.state, f1
 
-    def phase_corrected_speed(self, e0, x0, u0, omega_mean: float, rack0: float, profiles: list[Profile],
-                              pump: bool = True, held: dict[str, float] | None = None,
-                              external_circuit: bool = False) -> float:
+    def phase_corrected_speed(
+        self,
+        e0,
+        x0,
+        u0,
+        omega_mean: float,
+        rack0: float,
+        profiles: list[Profile],
+        pump: bool = True,
+        held: dict[str, float] | None = None,
+        external_circuit: bool = False,
+    ) -> float:
         """Initial instantaneous speed [rad/s] whose engine-cycle mean is ``omega_mean``.
 
         The engine state of a converged point starts at a fixed crank phase, where the instantaneous speed of
@@ -242,8 +351,15 @@ class CoupledSystem:
         m.gov_p = gp
         n = max(2, int(round(FOUR_PI / omega_mean / self.h)))
         ext = [ConstantBlock(held, period_s=self.h, name="start_values")] if held else []
-        res = m.run(n * self.h, omega_mean, profiles, rack0=rack0, omega_history_rad_s=omega_mean,
-                    external=ext, as_dataset=False).raise_on_event()
+        res = m.run(
+            n * self.h,
+            omega_mean,
+            profiles,
+            rack0=rack0,
+            omega_history_rad_s=omega_mean,
+            external=ext,
+            as_dataset=False,
+        ).raise_on_event()
         # the speed as the Dataset would give it (r/min) and back: the same bits as before, without building one
         # (a Dataset cost about as much as the cycle itself; a study calls this once per task)
         w = (res.rec[:, CK.RC_OMEGA] / RPM_RAD_S) * RPM_RAD_S
@@ -273,8 +389,13 @@ class CoupledSystem:
         q0 = float(vo[0, 1]) if sc.valve_opening_1 is None else None
         return prof, float(ts[0, 1]), float(pl[0, 1]), (q0 if q0 is not None else float(area[0]))
 
-    def simulate(self, sc: Scenario, progress=None, external: Sequence[ExternalBlock] = (),
-                 open_external: Callable[[Scenario], list[ExternalBlock]] | None = None) -> xr.Dataset:
+    def simulate(
+        self,
+        sc: Scenario,
+        progress=None,
+        external: Sequence[ExternalBlock] = (),
+        open_external: Callable[[Scenario], list[ExternalBlock]] | None = None,
+    ) -> xr.Dataset:
         """Run a scenario from a steady start at its initial conditions; returns named signals with units.
 
         The start: the circuit at its algebraic steady state for the initial valve and load, the engine at the
@@ -305,16 +426,26 @@ class CoupledSystem:
             return []
         if open_external is None:
             names = ", ".join(e.name or e.fmu for e in sc.external)
-            raise InputError(f"scenario '{sc.name}' declares FMUs (external: {names}) but no opener was given: pass "
-                             f"open_external=mobilecosim.fmi.importer.blocks_from_scenario (as `mobilecosim "
-                             f"simulate` does)")
+            raise InputError(
+                f"scenario '{sc.name}' declares FMUs (external: {names}) but no opener was given: pass "
+                f"open_external=mobilecosim.fmi.importer.blocks_from_scenario (as `mobilecosim "
+                f"simulate` does)"
+            )
         return open_external(sc)
 
     def _simulate(self, sc: Scenario, progress, blocks: list[ExternalBlock]) -> xr.Dataset:
         st = self.scenario_start(sc, blocks)
         m = self.master(st.e0, st.x0, st.u0, pump=st.pump, external_circuit=st.external_circuit)
-        res = m.run(sc.duration_s, st.omega_start, st.profiles, rack0=st.rack0, progress=progress,
-                    omega_history_rad_s=st.omega0, external=blocks, external_started=True)
+        res = m.run(
+            sc.duration_s,
+            st.omega_start,
+            st.profiles,
+            rack0=st.rack0,
+            progress=progress,
+            omega_history_rad_s=st.omega0,
+            external=blocks,
+            external_started=True,
+        )
         ds = self._derive(res.data)
         ds.attrs.update(self.set_names())
         ds.attrs["scenario"] = sc.model_dump_json()
@@ -322,20 +453,35 @@ class CoupledSystem:
         ds.attrs.update({k: v for k, v in self.delivery_pressure_figures(ds).items() if v is not None})
         if blocks:
             ds.attrs["external_blocks"] = ", ".join(f"{b.name} (every {b.period_s:g} s)" for b in blocks)
-        ds.attrs.update(self.energy_balance(ds, st.e0, res.final_state["engine"], st.x0, res.final_state["circuit"],
-                                            st.omega_start, res.final_state["shaft"][0], pump=st.pump))
+        ds.attrs.update(
+            self.energy_balance(
+                ds,
+                st.e0,
+                res.final_state["engine"],
+                st.x0,
+                res.final_state["circuit"],
+                st.omega_start,
+                res.final_state["shaft"][0],
+                pump=st.pump,
+            )
+        )
         return ds
 
     def scenario_start(self, sc: Scenario, blocks: Sequence[ExternalBlock] = ()) -> "ScenarioStart":
         """The steady start of a scenario (see :meth:`simulate`); starts the external blocks."""
-        sc.check_limits(scenario_limits(self))   # in the scenario's keys and units, before any SI conversion
-        us_on = (sc.underspeed_cut_on_1 is not None and float(np.max(sc.profile("underspeed_cut_on_1")[:, 1])) > 0.5
-                 or any("underspeed_cut_on_1" in b.outputs for b in blocks))
+        sc.check_limits(scenario_limits(self))  # in the scenario's keys and units, before any SI conversion
+        us_on = (
+            sc.underspeed_cut_on_1 is not None
+            and float(np.max(sc.profile("underspeed_cut_on_1")[:, 1])) > 0.5
+            or any("underspeed_cut_on_1" in b.outputs for b in blocks)
+        )
         for b in blocks:
             if us_on and "target_speed_rad_s" in b.outputs and "governor_target_rad_s" not in b.outputs:
-                raise InputError(f"external block '{b.name}' sets target_speed_rad_s with the under-speed function on "
-                                 f"(underspeed_cut_on_1): its threshold follows the circuit input governor_target_rad_s,"
-                                 f" so the block must write governor_target_rad_s too")
+                raise InputError(
+                    f"external block '{b.name}' sets target_speed_rad_s with the under-speed function on "
+                    f"(underspeed_cut_on_1): its threshold follows the circuit input governor_target_rad_s,"
+                    f" so the block must write governor_target_rad_s too"
+                )
         prof, n0, pl0_bar, v0 = self._profiles(sc)
         n_init = sc.initial_speed_rpm or n0
         lo, hi = self.engine_speed_range_rpm
@@ -343,8 +489,10 @@ class CoupledSystem:
             raise InputError(f"initial speed {n_init:g} r/min outside the engine's range [{lo:g}, {hi:g}] r/min")
         for t, v in sc.profile("target_speed_rpm"):
             if not (lo <= v <= hi):
-                raise InputError(f"scenario {sc.name}: target_speed_rpm={v:g} r/min at t={t:g} s is outside the "
-                                 f"engine's range [{lo:g}, {hi:g}] r/min (machine '{self.machine.name}')")
+                raise InputError(
+                    f"scenario {sc.name}: target_speed_rpm={v:g} r/min at t={t:g} s is outside the "
+                    f"engine's range [{lo:g}, {hi:g}] r/min (machine '{self.machine.name}')"
+                )
         omega0 = n_init * RPM_RAD_S
         anti = {k: float(sc.profile(k)[0, 1]) for k in ANTI_STALL_KEYS if getattr(sc, k) is not None}
         anti["governor_target_rad_s"] = float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S
@@ -360,17 +508,25 @@ class CoupledSystem:
         if blocks:
             x0, u0, t_ext0, held = self._start_blocks(blocks, sc, x0, u0, omega0, t_ext0)
         # pump torque on the engine shaft (ratio * the torque at the pump shaft)
-        t_pump0 = ratio * (self.circuit.outputs(x0, ratio * omega0, u0)[HK.AUX_TORQUE] if pump
-                           else held.get("pump_torque_Nm", 0.0))
+        t_pump0 = ratio * (
+            self.circuit.outputs(x0, ratio * omega0, u0)[HK.AUX_TORQUE] if pump else held.get("pump_torque_Nm", 0.0)
+        )
         e0, fuel0 = self.engine_state_at(n_init, t_pump0 + t_ext0)
         rack0 = fuel0 / self.engine.full_load_fuel_mg(n_init)
         late = {k: v for k, v in held.items() if k not in ("rack_1", "target_speed_rad_s", "soi_rad_btdc")}
-        omega_start = self.phase_corrected_speed(e0, x0, u0, omega0, rack0, prof, pump=pump, held=late,
-                                                 external_circuit=sc.pump and not pump)
+        omega_start = self.phase_corrected_speed(
+            e0, x0, u0, omega0, rack0, prof, pump=pump, held=late, external_circuit=sc.pump and not pump
+        )
         if blocks:
-            sig = {"time_s": 0.0, "speed_rad_s": omega0, "rack_1": rack0,
-                   "fuel_kg_per_cyl_cycle": fuel0 * MG_KG, "engine_torque_Nm": t_pump0 + t_ext0,
-                   "pump_torque_Nm": t_pump0, **self._start_signals(sc, x0, u0, omega0, t_ext0)}
+            sig = {
+                "time_s": 0.0,
+                "speed_rad_s": omega0,
+                "rack_1": rack0,
+                "fuel_kg_per_cyl_cycle": fuel0 * MG_KG,
+                "engine_torque_Nm": t_pump0 + t_ext0,
+                "pump_torque_Nm": t_pump0,
+                **self._start_signals(sc, x0, u0, omega0, t_ext0),
+            }
             for b in blocks:
                 if not _writes_load(b):
                     b.start(0.0, {n: sig[n] for n in b.inputs if n in sig})
@@ -378,8 +534,11 @@ class CoupledSystem:
 
     def _start_signals(self, sc: Scenario, x0, u0, omega0: float, t_ext0: float) -> dict[str, float]:
         """Signals at the start that do not depend on the engine (for external blocks' ``start``)."""
-        sig = {"target_speed_rad_s": float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S,
-               "external_torque_Nm": t_ext0, **{n: float(u0[j]) for n, j in HYD_INPUTS.items()}}
+        sig = {
+            "target_speed_rad_s": float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S,
+            "external_torque_Nm": t_ext0,
+            **{n: float(u0[j]) for n, j in HYD_INPUTS.items()},
+        }
         sig.update({f"circuit.{n}": float(x0[i]) for i, n in enumerate(self.circuit.state_names)})
         for alias, (target, factor) in self._circuit_block(x0, u0).input_alias.items():
             sig[alias] = sig[target] / factor
@@ -413,20 +572,40 @@ class CoupledSystem:
             v = ds[name].values
             return np.diff(np.concatenate([[0.0], v])) / h
 
-        new = {"fuel_rate_g_s": ("time_s", rate("engine_acc_fuel_injected_kg") * 1e3,
-                                 {"units": "g/s", "long_name": "fuel mass flow injected"})}
+        new = {
+            "fuel_rate_g_s": (
+                "time_s",
+                rate("engine_acc_fuel_injected_kg") * 1e3,
+                {"units": "g/s", "long_name": "fuel mass flow injected"},
+            )
+        }
         if "hyd_acc_valve_volume_m3" in ds:
-            new["flow_l_min"] = ("time_s", rate("hyd_acc_valve_volume_m3") / L_MIN_M3_S,
-                                 {"units": "l/min", "long_name": "flow through the control valve to the load"})
-            new["pump_flow_l_min"] = ("time_s", rate("hyd_acc_pump_volume_m3") / L_MIN_M3_S,
-                                      {"units": "l/min", "long_name": "pump outlet flow"})
-            new["swash_fraction_1"] = ("time_s", ds.swash_angle_rad.values / self.circuit.pump.alpha_max_rad,
-                                       {"units": "1", "long_name": "swash angle / maximum"})
-            new["margin_bar"] = ("time_s", ds.p_delivery_bar.values - ds.p_load_bar.values,
-                                 {"units": "bar", "long_name": "delivery minus load pressure"})
-        new["shaft_power_kW"] = ("time_s", ds.pump_torque_Nm.values * ds.speed_rpm.values * RPM_RAD_S / KW_W,
-                                 {"units": "kW", "long_name": "pump shaft power"})
-        ds.update(new)      # in place, one merge (an assignment per variable merged the Dataset each time)
+            new["flow_l_min"] = (
+                "time_s",
+                rate("hyd_acc_valve_volume_m3") / L_MIN_M3_S,
+                {"units": "l/min", "long_name": "flow through the control valve to the load"},
+            )
+            new["pump_flow_l_min"] = (
+                "time_s",
+                rate("hyd_acc_pump_volume_m3") / L_MIN_M3_S,
+                {"units": "l/min", "long_name": "pump outlet flow"},
+            )
+            new["swash_fraction_1"] = (
+                "time_s",
+                ds.swash_angle_rad.values / self.circuit.pump.alpha_max_rad,
+                {"units": "1", "long_name": "swash angle / maximum"},
+            )
+            new["margin_bar"] = (
+                "time_s",
+                ds.p_delivery_bar.values - ds.p_load_bar.values,
+                {"units": "bar", "long_name": "delivery minus load pressure"},
+            )
+        new["shaft_power_kW"] = (
+            "time_s",
+            ds.pump_torque_Nm.values * ds.speed_rpm.values * RPM_RAD_S / KW_W,
+            {"units": "kW", "long_name": "pump shaft power"},
+        )
+        ds.update(new)  # in place, one merge (an assignment per variable merged the Dataset each time)
         return ds
 
     def delivery_pressure_figures(self, ds: xr.Dataset) -> dict:
@@ -437,9 +616,11 @@ class CoupledSystem:
         if "p_delivery_bar" not in ds or ds.sizes["time_s"] == 0:
             return {"p_delivery_peak_bar": None, "p_delivery_above_pc_time_s": None, "pc_setting_bar": pc_bar}
         p = ds["p_delivery_bar"].values
-        return {"p_delivery_peak_bar": float(np.max(p)),
-                "p_delivery_above_pc_time_s": float(np.count_nonzero(p > pc_bar) * self.h),
-                "pc_setting_bar": pc_bar}
+        return {
+            "p_delivery_peak_bar": float(np.max(p)),
+            "p_delivery_above_pc_time_s": float(np.count_nonzero(p > pc_bar) * self.h),
+            "pc_setting_bar": pc_bar,
+        }
 
     # ---- energy bookkeeping -------------------------------------------------------------------------------------
     def _engine_content_J(self, st: np.ndarray) -> float:
@@ -473,18 +654,26 @@ class CoupledSystem:
         w_brake = last["engine_acc_brake_work_J"]
         du_gas = self._engine_content_J(e1) - self._engine_content_J(e0)
         J = self.shaft.inertia_kg_m2
-        dke = 0.5 * J * (omega1 ** 2 - omega0 ** 2)
+        dke = 0.5 * J * (omega1**2 - omega0**2)
         w_shaft_eng = ds.attrs["shaft_work_engine_J"]
         w_shaft_pump = ds.attrs["shaft_work_pump_J"]
         w_ext = ds.attrs["shaft_work_external_J"]
-        out = {"energy_fuel_J": q_fuel, "energy_indicated_J": w_ind, "energy_friction_J": w_fric,
-               "energy_wall_heat_J": q_wall, "energy_exhaust_J": h_exh, "energy_manifold_heat_J": q_man,
-               "energy_gas_content_change_J": du_gas, "energy_brake_J": w_brake,
-               "energy_pump_shaft_J": w_shaft_pump, "energy_external_J": w_ext,
-               "energy_kinetic_change_J": dke}
+        out = {
+            "energy_fuel_J": q_fuel,
+            "energy_indicated_J": w_ind,
+            "energy_friction_J": w_fric,
+            "energy_wall_heat_J": q_wall,
+            "energy_exhaust_J": h_exh,
+            "energy_manifold_heat_J": q_man,
+            "energy_gas_content_change_J": du_gas,
+            "energy_brake_J": w_brake,
+            "energy_pump_shaft_J": w_shaft_pump,
+            "energy_external_J": w_ext,
+            "energy_kinetic_change_J": dke,
+        }
         sinks = q_wall + h_exh + q_man + du_gas + w_fric + w_ext + dke
         if not pump:
-            sinks += w_shaft_pump   # the shaft work taken by an external (whole-circuit) block, zero without one
+            sinks += w_shaft_pump  # the shaft work taken by an external (whole-circuit) block, zero without one
         if pump:
             w_load = last["hyd_acc_load_work_J"]
             w_valve = last["hyd_acc_valve_loss_J"]
@@ -493,14 +682,27 @@ class CoupledSystem:
             w_hyd = last["hyd_acc_hydraulic_work_J"]
             # energy stored by compressing the oil of the delivery volume, from its pressures at start and end
             de_oil = self._oil_energy_J(x1[HK.X_PD]) - self._oil_energy_J(x0[HK.X_PD])
-            out.update({"energy_load_J": w_load, "energy_valve_loss_J": w_valve, "energy_pilot_J": w_pilot,
-                        "energy_pump_loss_J": w_ploss, "energy_hydraulic_J": w_hyd,
-                        "energy_oil_storage_J": de_oil})
+            out.update(
+                {
+                    "energy_load_J": w_load,
+                    "energy_valve_loss_J": w_valve,
+                    "energy_pilot_J": w_pilot,
+                    "energy_pump_loss_J": w_ploss,
+                    "energy_hydraulic_J": w_hyd,
+                    "energy_oil_storage_J": de_oil,
+                }
+            )
             sinks += w_load + w_valve + w_pilot + w_ploss + de_oil
-            out["hydraulic_link_error_pct"] = 100.0 * abs(w_hyd - (w_load + w_valve + w_pilot + de_oil)) / max(abs(w_hyd), 1.0)
-            out["pump_shaft_link_error_pct"] = 100.0 * abs(w_shaft_pump - last["hyd_acc_shaft_work_J"]) / max(abs(w_shaft_pump), 1.0)
+            out["hydraulic_link_error_pct"] = (
+                100.0 * abs(w_hyd - (w_load + w_valve + w_pilot + de_oil)) / max(abs(w_hyd), 1.0)
+            )
+            out["pump_shaft_link_error_pct"] = (
+                100.0 * abs(w_shaft_pump - last["hyd_acc_shaft_work_J"]) / max(abs(w_shaft_pump), 1.0)
+            )
         # links
-        out["engine_link_error_pct"] = 100.0 * abs(q_fuel - (q_wall + h_exh + q_man + du_gas + w_ind)) / max(q_fuel, 1.0)
+        out["engine_link_error_pct"] = (
+            100.0 * abs(q_fuel - (q_wall + h_exh + q_man + du_gas + w_ind)) / max(q_fuel, 1.0)
+        )
         out["brake_link_error_pct"] = 100.0 * abs(w_brake - w_shaft_eng) / max(abs(w_brake), 1.0)
         out["shaft_link_error_pct"] = 100.0 * abs(w_brake - (w_shaft_pump + w_ext + dke)) / max(abs(w_brake), 1.0)
         out["energy_balance_error_pct"] = 100.0 * abs(q_fuel - sinks) / max(q_fuel, 1.0)

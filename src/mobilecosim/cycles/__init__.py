@@ -5,5 +5,14 @@ from mobilecosim.cycles.cycle import Cycle, available_cycles, load_cycle
 from mobilecosim.cycles.run import AntiStall, CycleRun, run_cycle
 from mobilecosim.cycles.strategies import Strategy, StrategyInputs, parse_strategy
 
-__all__ = ["Cycle", "available_cycles", "load_cycle", "AntiStall", "CycleRun", "run_cycle", "Strategy",
-           "StrategyInputs", "parse_strategy"]
+__all__ = [
+    "Cycle",
+    "available_cycles",
+    "load_cycle",
+    "AntiStall",
+    "CycleRun",
+    "run_cycle",
+    "Strategy",
+    "StrategyInputs",
+    "parse_strategy",
+]

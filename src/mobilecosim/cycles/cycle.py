@@ -39,8 +39,8 @@ from __future__ import annotations
 
 import csv
 import hashlib
-from bisect import bisect_right
 import json
+from bisect import bisect_right
 from pathlib import Path
 from typing import Union
 
@@ -54,8 +54,8 @@ from mobilecosim.resolve import is_file_name, resolve_name_or_path, shipped_name
 Profile = Union[float, list[tuple[float, float]]]
 
 SHIPPED_DIR = Path(__file__).resolve().parent / "shipped"
-ACTUATOR_FLOW_MAX_L_MIN = 250.0      # highest section flow a cycle file may name (the scenario files' flow range)
-PRESSURE_MAX_BAR = 350.0             # highest load pressure of any cycle file (the circuit's accepted range)
+ACTUATOR_FLOW_MAX_L_MIN = 250.0  # highest section flow a cycle file may name (the scenario files' flow range)
+PRESSURE_MAX_BAR = 350.0  # highest load pressure of any cycle file (the circuit's accepted range)
 # times closer than this are the same instant (profile ends against the segment's duration) [s]
 TIME_TOL_S = 1e-9
 
@@ -161,8 +161,13 @@ class Motion(BaseModel):
     flow_l_min: Profile | None = Field(default=None, description="demanded section flow [l/min]")
     lever_1: Profile | None = Field(default=None, description="lever command, fraction of full travel")
     p_bar: Profile = Field(description="load pressure of the actuator [bar]")
-    volume_l: float | None = Field(default=None, gt=0.0, le=1000.0, json_schema_extra={"unit": "l"},
-                                   description="volume to deliver (a cylinder stroke) [l]; ends the segment")
+    volume_l: float | None = Field(
+        default=None,
+        gt=0.0,
+        le=1000.0,
+        json_schema_extra={"unit": "l"},
+        description="volume to deliver (a cylinder stroke) [l]; ends the segment",
+    )
 
     @field_validator("flow_l_min")
     @classmethod
@@ -187,8 +192,9 @@ class Motion(BaseModel):
 
     def last_time_s(self) -> float:
         """Time of the last profile point [s from the segment start]."""
-        return max((_points(v)[-1][0] for v in (self.flow_l_min, self.lever_1, self.p_bar) if v is not None),
-                   default=0.0)
+        return max(
+            (_points(v)[-1][0] for v in (self.flow_l_min, self.lever_1, self.p_bar) if v is not None), default=0.0
+        )
 
 
 class Segment(BaseModel):
@@ -199,8 +205,9 @@ class Segment(BaseModel):
     duration_s: float | None = Field(default=None, gt=0.0, le=3600.0, description="time-given segment [s]")
     start_s: float | None = Field(default=None, ge=0.0, description="start on the nominal clock [s]")
     idle: bool = Field(default=False, description="no demand (levers in neutral) for duration_s")
-    table: str | None = Field(default=None, description="CSV file of the time profiles (t_s, <act>_flow_l_min, "
-                                                        "<act>_p_bar)")
+    table: str | None = Field(
+        default=None, description="CSV file of the time profiles (t_s, <act>_flow_l_min, <act>_p_bar)"
+    )
     actuators: dict[str, Motion] = Field(default_factory=dict)
 
     @model_validator(mode="after")
@@ -214,18 +221,18 @@ class Segment(BaseModel):
         elif not self.actuators:
             raise ValueError("no actuators (write idle: true for a pause)")
         if vols and self.duration_s is not None:
-            raise ValueError(f"give either duration_s or volumes ({', '.join(vols)}), "
-                             "not both")
+            raise ValueError(f"give either duration_s or volumes ({', '.join(vols)}), not both")
         if not vols and self.duration_s is None:
             raise ValueError("give duration_s or a volume_l for at least one actuator")
         if vols and self.start_s is not None:
-            raise ValueError("start_s is for time-given segments (a volume-given "
-                             "segment's duration is a result)")
+            raise ValueError("start_s is for time-given segments (a volume-given segment's duration is a result)")
         if self.duration_s is not None:
             for a, m in self.actuators.items():
                 if m.last_time_s() > self.duration_s + TIME_TOL_S:
-                    raise ValueError(f"actuator '{a}': profile point at "
-                                     f"t={m.last_time_s():g} s beyond the segment's duration_s={self.duration_s:g} s")
+                    raise ValueError(
+                        f"actuator '{a}': profile point at "
+                        f"t={m.last_time_s():g} s beyond the segment's duration_s={self.duration_s:g} s"
+                    )
         return self
 
     @property
@@ -237,12 +244,15 @@ class OperatorSpec(BaseModel):
     """The virtual operator: reaction time between segments, lever ramp rate, sampling period."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-    reaction_time_s: float = Field(default=0.3, ge=0.0, le=5.0,
-                                   description="levers in neutral between the end of a segment and the next [s]")
-    lever_ramp_1_s: float = Field(default=4.0, gt=0.0, le=1000.0,
-                                  description="lever travel per second when a lever is applied [1/s]")
-    lever_release_1_s: float = Field(default=4.0, gt=0.0, le=1000.0,
-                                     description="lever travel per second when a lever is released [1/s]")
+    reaction_time_s: float = Field(
+        default=0.3, ge=0.0, le=5.0, description="levers in neutral between the end of a segment and the next [s]"
+    )
+    lever_ramp_1_s: float = Field(
+        default=4.0, gt=0.0, le=1000.0, description="lever travel per second when a lever is applied [1/s]"
+    )
+    lever_release_1_s: float = Field(
+        default=4.0, gt=0.0, le=1000.0, description="lever travel per second when a lever is released [1/s]"
+    )
     period_s: float = Field(default=0.01, gt=0.0, le=0.1, description="operator sampling period [s]")
 
 
@@ -262,25 +272,32 @@ class Cycle(BaseModel):
 
     @model_validator(mode="after")
     def _consistent(self):
-        prev_end: float | None = 0.0   # nominal end of the previous segment, None after a volume-given one
+        prev_end: float | None = 0.0  # nominal end of the previous segment, None after a volume-given one
         for seg in self.segments:
             for a, m in seg.actuators.items():
                 if a not in self.actuators:
-                    raise ValueError(f"segment '{seg.name}': unknown actuator '{a}'; declared: "
-                                     f"{', '.join(self.actuators)}")
+                    raise ValueError(
+                        f"segment '{seg.name}': unknown actuator '{a}'; declared: {', '.join(self.actuators)}"
+                    )
                 if m.flow_l_min is not None:
                     q_max = self.actuators[a].max_flow_l_min
                     for t, q in _points(m.flow_l_min):
                         if q > q_max:
-                            raise ValueError(f"segment '{seg.name}', actuator '{a}': flow_l_min={q:g} l/min at "
-                                             f"t={t:g} s above the section's max_flow_l_min={q_max:g} l/min")
+                            raise ValueError(
+                                f"segment '{seg.name}', actuator '{a}': flow_l_min={q:g} l/min at "
+                                f"t={t:g} s above the section's max_flow_l_min={q_max:g} l/min"
+                            )
             if seg.start_s is not None:
                 if prev_end is None:
-                    raise ValueError(f"segment '{seg.name}': start_s after a volume-given segment (whose end is a "
-                                     f"result) cannot be placed on the clock")
+                    raise ValueError(
+                        f"segment '{seg.name}': start_s after a volume-given segment (whose end is a "
+                        f"result) cannot be placed on the clock"
+                    )
                 if seg.start_s < prev_end - TIME_TOL_S:
-                    raise ValueError(f"segment '{seg.name}': start_s={seg.start_s:g} s overlaps the previous "
-                                     f"segment, which ends at {prev_end:g} s")
+                    raise ValueError(
+                        f"segment '{seg.name}': start_s={seg.start_s:g} s overlaps the previous "
+                        f"segment, which ends at {prev_end:g} s"
+                    )
             if seg.volume_given:
                 prev_end = None
             elif prev_end is not None:
@@ -307,8 +324,7 @@ class Cycle(BaseModel):
         clock = 0.0
         for seg in self.segments:
             if seg.start_s is not None and seg.start_s > clock + TIME_TOL_S:
-                one.append((Segment(name=f"{seg.name}_gap", idle=True, duration_s=seg.start_s - clock),
-                            seg.start_s))
+                one.append((Segment(name=f"{seg.name}_gap", idle=True, duration_s=seg.start_s - clock), seg.start_s))
             if seg.volume_given:
                 clock = float("nan")
             else:
@@ -344,26 +360,35 @@ class Cycle(BaseModel):
             for a, m in seg.actuators.items():
                 for t, p in _points(m.p_bar):
                     if p + margin > p_cut:
-                        raise InputError(f"cycle {self.origin}: segment '{seg.name}', actuator '{a}': p_bar={p:g} bar"
-                                         f"{f' at t={t:g} s' if len(_points(m.p_bar)) > 1 else ''} above the "
-                                         f"relief: load pressure + LS margin {margin:g} bar must stay <= the pressure "
-                                         f"compensator {p_cut:g} bar of machine '{system.machine.name}' (allowed "
-                                         f"<= {p_cut - margin:g} bar)")
+                        raise InputError(
+                            f"cycle {self.origin}: segment '{seg.name}', actuator '{a}': p_bar={p:g} bar"
+                            f"{f' at t={t:g} s' if len(_points(m.p_bar)) > 1 else ''} above the "
+                            f"relief: load pressure + LS margin {margin:g} bar must stay <= the pressure "
+                            f"compensator {p_cut:g} bar of machine '{system.machine.name}' (allowed "
+                            f"<= {p_cut - margin:g} bar)"
+                        )
         q_valve = scenario_limits(system)["flow_demand_l_min"][1]
         for seg in self.segments:
             total, t_at = self.simultaneous_flow_l_min(seg)
             if total > q_valve:
-                raise InputError(f"cycle {self.origin}: segment '{seg.name}': the section flows that run at the "
-                                 f"same time add up to {total:g} l/min at t={t_at:g} s, above the {q_valve:g} l/min "
-                                 f"the fully open valve of machine '{system.machine.name}' passes at the LS margin")
+                raise InputError(
+                    f"cycle {self.origin}: segment '{seg.name}': the section flows that run at the "
+                    f"same time add up to {total:g} l/min at t={t_at:g} s, above the {q_valve:g} l/min "
+                    f"the fully open valve of machine '{system.machine.name}' passes at the LS margin"
+                )
 
     def simultaneous_flow_l_min(self, seg: Segment) -> tuple[float, float]:
         """Highest sum of the demanded section flows of ``seg`` over its time [l/min] and when it occurs [s from the
         segment start]. The profiles are piecewise linear in time, so their sum is too and its maximum lies at one
         of their points (a constant is a point at 0). A volume-given actuator is counted until its profile ends,
         although it stops when its volume is delivered: the check errs on the safe side."""
-        motions = [(self.actuators[a].max_flow_l_min if m.lever_1 is not None else 1.0,
-                    m.lever_1 if m.lever_1 is not None else m.flow_l_min) for a, m in seg.actuators.items()]
+        motions = [
+            (
+                self.actuators[a].max_flow_l_min if m.lever_1 is not None else 1.0,
+                m.lever_1 if m.lever_1 is not None else m.flow_l_min,
+            )
+            for a, m in seg.actuators.items()
+        ]
         times = sorted({t for _f, v in motions for t, _ in _points(v)} | {0.0})
         best, t_best = 0.0, 0.0
         for t in times:
@@ -418,16 +443,20 @@ def _expand_table(seg, base_dir, origin: str):
         with open(path, newline="") as fh:
             rows = list(csv.DictReader(fh))
     except OSError as exc:
-        raise InputError(f"cycle {origin}: segment '{seg.get('name', '?')}': table {path} cannot be read "
-                         f"({exc.strerror})") from None
+        raise InputError(
+            f"cycle {origin}: segment '{seg.get('name', '?')}': table {path} cannot be read ({exc.strerror})"
+        ) from None
     if not rows or "t_s" not in rows[0]:
-        raise InputError(f"cycle {origin}: segment '{seg.get('name', '?')}': table {path} needs a header with t_s "
-                         f"and <actuator>_flow_l_min, <actuator>_p_bar columns")
+        raise InputError(
+            f"cycle {origin}: segment '{seg.get('name', '?')}': table {path} needs a header with t_s "
+            f"and <actuator>_flow_l_min, <actuator>_p_bar columns"
+        )
     try:
         cols = {k: [float(r[k]) for r in rows] for k in rows[0]}
     except (TypeError, ValueError):
-        raise InputError(f"cycle {origin}: segment '{seg.get('name', '?')}': table {path} has a non-numeric "
-                         f"value") from None
+        raise InputError(
+            f"cycle {origin}: segment '{seg.get('name', '?')}': table {path} has a non-numeric value"
+        ) from None
     t = cols.pop("t_s")
     acts: dict[str, dict] = {}
     for k, v in cols.items():
@@ -436,8 +465,10 @@ def _expand_table(seg, base_dir, origin: str):
                 acts.setdefault(k[: -len(suffix)], {})[key] = [[a, b] for a, b in zip(t, v)]
                 break
         else:
-            raise InputError(f"cycle {origin}: segment '{seg.get('name', '?')}': table column '{k}' is not t_s, "
-                             f"<actuator>_flow_l_min, <actuator>_lever_1 or <actuator>_p_bar")
+            raise InputError(
+                f"cycle {origin}: segment '{seg.get('name', '?')}': table column '{k}' is not t_s, "
+                f"<actuator>_flow_l_min, <actuator>_lever_1 or <actuator>_p_bar"
+            )
     out = {k: v for k, v in seg.items() if k != "table"}
     out["actuators"] = {**acts, **(seg.get("actuators") or {})}
     out.setdefault("duration_s", t[-1] - t[0] if t else None)
@@ -459,7 +490,7 @@ def load_cycle(name_or_path: str | Path | Cycle) -> Cycle:
         raise InputError(f"cycle '{s}' is neither a file nor a shipped cycle; shipped: {', '.join(available_cycles())}")
     cyc = Cycle.from_yaml(p)
     if not is_file_name(s):
-        cyc._origin = s            # a shipped cycle is named by its name
+        cyc._origin = s  # a shipped cycle is named by its name
     return cyc
 
 
@@ -468,9 +499,16 @@ def cycle_listing() -> list[dict]:
     out = []
     for n in available_cycles():
         c = load_cycle(n)
-        out.append({"name": n, "description": c.description, "segments": len(c.flat_segments()),
-                    "repetitions": c.repetitions, "idle_time_nominal_s": c.idle_time_nominal_s(),
-                    "sources": list(c.sources)})
+        out.append(
+            {
+                "name": n,
+                "description": c.description,
+                "segments": len(c.flat_segments()),
+                "repetitions": c.repetitions,
+                "idle_time_nominal_s": c.idle_time_nominal_s(),
+                "sources": list(c.sources),
+            }
+        )
     return out
 
 

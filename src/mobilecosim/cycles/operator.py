@@ -47,10 +47,10 @@ class SegmentRecord:
 
     index: int
     name: str
-    kind: str                      # 'volume', 'time' or 'idle'
+    kind: str  # 'volume', 'time' or 'idle'
     t_start_s: float
-    t_end_s: float = math.nan      # the exchange at which it ended
-    t_end_interp_s: float = math.nan   # volume-given: when the last volume was reached (interpolated in the period)
+    t_end_s: float = math.nan  # the exchange at which it ended
+    t_end_interp_s: float = math.nan  # volume-given: when the last volume was reached (interpolated in the period)
     delivered_m3: dict[str, float] = field(default_factory=dict)
     commanded_m3: dict[str, float] = field(default_factory=dict)
     target_m3: dict[str, float] = field(default_factory=dict)
@@ -67,10 +67,16 @@ class SegmentRecord:
         return {a: max(self.commanded_m3.get(a, 0.0) - v, 0.0) for a, v in self.delivered_m3.items()}
 
     def to_dict(self) -> dict:
-        return {"index": self.index, "name": self.name, "kind": self.kind, "t_start_s": self.t_start_s,
-                "t_end_s": self.t_end_s, "duration_s": self.duration_s,
-                "delivered_l": {a: v * 1e3 for a, v in self.delivered_m3.items()},
-                "missed_l": {a: v * 1e3 for a, v in self.missed_m3().items()}}
+        return {
+            "index": self.index,
+            "name": self.name,
+            "kind": self.kind,
+            "t_start_s": self.t_start_s,
+            "t_end_s": self.t_end_s,
+            "duration_s": self.duration_s,
+            "delivered_l": {a: v * 1e3 for a, v in self.delivered_m3.items()},
+            "missed_l": {a: v * 1e3 for a, v in self.missed_m3().items()},
+        }
 
 
 class _Motion:
@@ -134,7 +140,7 @@ class Operator(ExternalBlock):
         flat = cycle.flat_plan()
         self.segments: list[Segment] = [seg for seg, _u in flat]
         n_one = len(flat) // cycle.repetitions
-        self._rep_first = [i % n_one == 0 for i in range(len(flat))]   # first segment of a repetition
+        self._rep_first = [i % n_one == 0 for i in range(len(flat))]  # first segment of a repetition
         self.ramp = cycle.operator.lever_ramp_1_s
         self.release = cycle.operator.lever_release_1_s
         self.reaction = cycle.operator.reaction_time_s
@@ -145,28 +151,29 @@ class Operator(ExternalBlock):
         self.release_step = {a: self.release * q_full[a] * L_MIN_M3_S * self.period_s for a in self.acts}
         self._ramp = [self.ramp_step[a] for a in self.acts]
         self._rel_step = [self.release_step[a] for a in self.acts]
-        self._rel_rate = [self.release_step[a] / self.period_s for a in self.acts]   # [m^3/s per s]
-        plans: dict[int, _Plan] = {}     # the repetitions share their segments' plans
-        self._plans = [plans.setdefault(id(seg), _Plan(cycle, seg, self.acts, self._tol_s, until))
-                       for seg, until in flat]
+        self._rel_rate = [self.release_step[a] / self.period_s for a in self.acts]  # [m^3/s per s]
+        plans: dict[int, _Plan] = {}  # the repetitions share their segments' plans
+        self._plans = [
+            plans.setdefault(id(seg), _Plan(cycle, seg, self.acts, self._tol_s, until)) for seg, until in flat
+        ]
         self.reset()
 
     def reset(self) -> None:
         """Back to the start of the cycle (no segment run yet)."""
         n = len(self.acts)
         self.i_seg = 0
-        self.phase = "seg"           # 'seg' or 'react' (levers in neutral before segment i_seg) or 'done'
+        self.phase = "seg"  # 'seg' or 'react' (levers in neutral before segment i_seg) or 'done'
         self.t_seg0 = 0.0
         self.t_react_end = 0.0
-        self.t_rep0 = 0.0            # when the running repetition's first segment opened
+        self.t_rep0 = 0.0  # when the running repetition's first segment opened
         self.t_move_end = -math.inf  # when the last segment with moving levers ended
-        self._cmd = [0.0] * n        # commanded (ramped) section flow [m^3/s]
-        self._p = [0.0] * n          # section load pressure [Pa]
-        self._q_del = [0.0] * n      # delivered section flow over the last interval [m^3/s]
-        self._done = [False] * n     # volume delivered or lever back in neutral (this segment)
+        self._cmd = [0.0] * n  # commanded (ramped) section flow [m^3/s]
+        self._p = [0.0] * n  # section load pressure [Pa]
+        self._q_del = [0.0] * n  # delivered section flow over the last interval [m^3/s]
+        self._done = [False] * n  # volume delivered or lever back in neutral (this segment)
         self._releasing = [False] * n
         self._n_done = 0
-        self._deliv = [0.0] * n      # delivered / commanded volume of the open segment [m^3] (its record's)
+        self._deliv = [0.0] * n  # delivered / commanded volume of the open segment [m^3] (its record's)
         self._comm = [0.0] * n
         self.v_prev = 0.0
         self._records: list[SegmentRecord] = []
@@ -284,9 +291,9 @@ class Operator(ExternalBlock):
                     done[i] = True
                     self._n_done += 1
                     frac = (target - before) / dva if dva > 0.0 else 1.0
-                    self._open_rec.t_end_interp_s = self.t_last + frac * dt   # the last one reached sets the end
+                    self._open_rec.t_end_interp_s = self.t_last + frac * dt  # the last one reached sets the end
                 elif self._releasing[i] and c <= 0.0:
-                    done[i] = True                                           # lever back in neutral
+                    done[i] = True  # lever back in neutral
                     self._n_done += 1
                     self._open_rec.t_end_interp_s = t
 
@@ -345,7 +352,7 @@ class Operator(ExternalBlock):
         cmd, p = self._cmd, self._p
         p_load = 0.0
         first = True
-        for c, pa in zip(cmd, p):        # max over the moving sections (the first of equal values, as max())
+        for c, pa in zip(cmd, p):  # max over the moving sections (the first of equal values, as max())
             if c > 0.0 and (first or pa > p_load):
                 p_load, first = pa, False
         return [sum(cmd), p_load, float(self.i_seg), *cmd, *p]
@@ -360,11 +367,10 @@ class Operator(ExternalBlock):
         self.t_seg0 = t_s
         self.t_rep0 = t_s
         self._records[-1].t_start_s = t_s
-        return self._outputs()   # levers in neutral at the start (they ramp from zero)
+        return self._outputs()  # levers in neutral at the start (they ramp from zero)
 
     def step(self, t_s, values):
-        return dict(zip(self._out_keys, self.step_values(
-            t_s, (t_s, values.get("circuit_acc.valve_volume_m3", 0.0)))))
+        return dict(zip(self._out_keys, self.step_values(t_s, (t_s, values.get("circuit_acc.valve_volume_m3", 0.0)))))
 
     def step_values(self, t_s, values):
         """:meth:`step` on sequences (the master's fast form, :mod:`mobilecosim.cosim.external`): ``values`` in the

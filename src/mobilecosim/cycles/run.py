@@ -27,8 +27,8 @@ from mobilecosim.errors import InputError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-MARGIN_SHORT_BAR = 2.0          # time with the LS margin short by more than 2 bar
-TIME_CAP_FACTOR = 6.0           # a run stops at this multiple of the cycle's nominal time (a cycle that cannot end)
+MARGIN_SHORT_BAR = 2.0  # time with the LS margin short by more than 2 bar
+TIME_CAP_FACTOR = 6.0  # a run stops at this multiple of the cycle's nominal time (a cycle that cannot end)
 TIME_CAP_MIN_S = 30.0
 J_PER_KWH = 3.6e6
 
@@ -58,8 +58,9 @@ class AntiStall(BaseModel):
             for tok in spec.split(","):
                 k, eq, v = tok.partition("=")
                 if not eq:
-                    raise InputError(f"anti-stall '{spec}': write KEY=VALUE,... (torque_limit_Nm, power_limit_kW, "
-                                     f"underspeed=on|off)")
+                    raise InputError(
+                        f"anti-stall '{spec}': write KEY=VALUE,... (torque_limit_Nm, power_limit_kW, underspeed=on|off)"
+                    )
                 v = v.strip()
                 try:
                     d[k.strip()] = float(v)
@@ -104,14 +105,25 @@ def nominal_time_s(cyc: Cycle) -> float:
         if seg.duration_s is not None:
             t += seg.duration_s
         else:
-            t += max(m.volume_l * 1e-3 / max(cyc.flow_m3_s(a, m, 0.0), 1e-9)
-                     for a, m in seg.actuators.items() if m.volume_l is not None)
+            t += max(
+                m.volume_l * 1e-3 / max(cyc.flow_m3_s(a, m, 0.0), 1e-9)
+                for a, m in seg.actuators.items()
+                if m.volume_l is not None
+            )
         t += cyc.operator.reaction_time_s
     return t
 
 
-def run_cycle(cycle, strategy="constant:2200", machine=None, *, system=None, anti_stall=None,
-              time_cap_s: float | None = None, label: str | None = None) -> CycleRun:
+def run_cycle(
+    cycle,
+    strategy="constant:2200",
+    machine=None,
+    *,
+    system=None,
+    anti_stall=None,
+    time_cap_s: float | None = None,
+    label: str | None = None,
+) -> CycleRun:
     """Run ``strategy`` (``NAME[:PARAMS]``, a :class:`Strategy` or a callable ``fn(StrategyInputs) -> rad/s``) on
     ``cycle`` (a shipped name, a YAML file or a :class:`Cycle`) on ``machine`` (name, file or Machine; default the
     paper's) or on a given coupled ``system``; ``anti_stall``: :class:`AntiStall` switches (or their text).
@@ -132,28 +144,55 @@ def run_cycle(cycle, strategy="constant:2200", machine=None, *, system=None, ant
     asl = AntiStall.parse(anti_stall)
     inputs = circuit_input_names(system)
     op = Operator(cyc)
-    sb = StrategyBlock(strat, circuit_inputs=inputs,
-                       torque_limit_Nm=asl.torque_limit_Nm if asl else None,
-                       power_limit_W=asl.power_limit_kW * KW_W if asl and asl.power_limit_kW else None,
-                       underspeed=asl.underspeed if asl else (False if UNDERSPEED_INPUT in inputs else None))
+    sb = StrategyBlock(
+        strat,
+        circuit_inputs=inputs,
+        torque_limit_Nm=asl.torque_limit_Nm if asl else None,
+        power_limit_W=asl.power_limit_kW * KW_W if asl and asl.power_limit_kW else None,
+        underspeed=asl.underspeed if asl else (False if UNDERSPEED_INPUT in inputs else None),
+    )
     if asl is not None and sb.not_applied:
-        raise InputError(f"anti-stall {asl.label()}: machine '{system.machine.name}' has no "
-                         + " and no ".join(sb.not_applied))
+        raise InputError(
+            f"anti-stall {asl.label()}: machine '{system.machine.name}' has no " + " and no ".join(sb.not_applied)
+        )
     strat.reset()
     rated = system.rated_speed_rpm * RPM_RAD_S
     n0 = strat.start_speed_rad_s(StrategyInputs(0.0, 0.0, rated, 0.0)) / RPM_RAD_S
     cap = time_cap_s or max(TIME_CAP_FACTOR * nominal_time_s(cyc), TIME_CAP_MIN_S)
-    sc = Scenario.from_dict({"name": f"cycle {cyc.name}", "duration_s": min(cap, 3600.0),
-                             "target_speed_rpm": float(n0), "flow_demand_l_min": 0.0, "load_pressure_bar": 0.0},
-                            origin=f"cycle {cyc.origin}")
+    sc = Scenario.from_dict(
+        {
+            "name": f"cycle {cyc.name}",
+            "duration_s": min(cap, 3600.0),
+            "target_speed_rpm": float(n0),
+            "flow_demand_l_min": 0.0,
+            "load_pressure_bar": 0.0,
+        },
+        origin=f"cycle {cyc.origin}",
+    )
     blocks = [op, sb]
     st = system.scenario_start(sc, blocks)
     mst = system.master(st.e0, st.x0, st.u0, pump=st.pump)
-    res = mst.run(sc.duration_s, st.omega_start, st.profiles, rack0=st.rack0, omega_history_rad_s=st.omega0,
-                  external=blocks, external_started=True, until=lambda: op.done)
+    res = mst.run(
+        sc.duration_s,
+        st.omega_start,
+        st.profiles,
+        rack0=st.rack0,
+        omega_history_rad_s=st.omega0,
+        external=blocks,
+        external_started=True,
+        until=lambda: op.done,
+    )
     ds = system._derive(res.data)
-    bal = system.energy_balance(ds, st.e0, res.final_state["engine"], st.x0, res.final_state["circuit"],
-                                st.omega_start, res.final_state["shaft"][0], pump=st.pump)
+    bal = system.energy_balance(
+        ds,
+        st.e0,
+        res.final_state["engine"],
+        st.x0,
+        res.final_state["circuit"],
+        st.omega_start,
+        res.final_state["shaft"][0],
+        pump=st.pump,
+    )
     sections = section_account(ds, op.acts)
     summary, account = _summary(system, cyc, strat, asl, sb, op, ds, bal, sections, res, label)
     traces = _traces(ds, op.acts, summary)
@@ -174,15 +213,21 @@ def section_account(ds: xr.Dataset, acts: list[str]) -> dict:
     for i, a in enumerate(acts):
         p_i = ds[f"ext_operator_p_{a}_Pa"].values
         dvi = share[i] * dv
-        out[a] = {"volume_m3": float(dvi.sum()), "load_work_J": float(np.sum(p_i * dvi)),
-                  "compensator_loss_J": float(np.sum((p_l - p_i) * dvi))}
+        out[a] = {
+            "volume_m3": float(dvi.sum()),
+            "load_work_J": float(np.sum(p_i * dvi)),
+            "compensator_loss_J": float(np.sum((p_l - p_i) * dvi)),
+        }
     w_load = float(ds["hyd_acc_load_work_J"].values[-1]) if v.size else 0.0
     split = sum(s["load_work_J"] + s["compensator_loss_J"] for s in out.values())
     h = float(ds.attrs["h_s"])
     short = np.maximum(dsum * h - dv, 0.0)
-    return {"sections": out, "load_work_circuit_J": w_load,
-            "valve_block_link_error_pct": 100.0 * abs(split - w_load) / max(abs(w_load), 1.0),
-            "shortfall_m3": float(short[dsum > 0.0].sum())}
+    return {
+        "sections": out,
+        "load_work_circuit_J": w_load,
+        "valve_block_link_error_pct": 100.0 * abs(split - w_load) / max(abs(w_load), 1.0),
+        "shortfall_m3": float(short[dsum > 0.0].sum()),
+    }
 
 
 def _summary(system, cyc, strat: Strategy, asl, sb, op: Operator, ds, bal, sec, res, label):
@@ -210,49 +255,77 @@ def _summary(system, cyc, strat: Strategy, asl, sb, op: Operator, ds, bal, sec, 
     cut = ds["hyd_acc_underspeed_cut_1"].values if "hyd_acc_underspeed_cut_1" in ds else np.zeros(n_ticks)
     acc = account_from(bal, sec)
     summary = {
-        "strategy": label or strat.spec, "cycle": cyc.name, "machine": system.machine.name,
+        "strategy": label or strat.spec,
+        "cycle": cyc.name,
+        "machine": system.machine.name,
         "anti_stall": asl.label() if asl else "off",
-        "completed": finished and ev is None, "event": ev.to_dict() if ev is not None else None,
-        "fuel_g_per_cycle": fuel_g / reps, "cycle_time_s": cycle_time,
-        "fuel_g_per_h": fuel_g / t_end * 3600.0, "cycles_per_h": 3600.0 / cycle_time,
-        "fuel_g_total": fuel_g, "run_time_s": t_end, "repetitions": reps,
-        "volume_delivered_l": sum(delivered.values()), "volume_missed_l": sum(missed.values()),
-        "volume_delivered_by_actuator_l": delivered, "volume_missed_by_actuator_l": missed,
+        "completed": finished and ev is None,
+        "event": ev.to_dict() if ev is not None else None,
+        "fuel_g_per_cycle": fuel_g / reps,
+        "cycle_time_s": cycle_time,
+        "fuel_g_per_h": fuel_g / t_end * 3600.0,
+        "cycles_per_h": 3600.0 / cycle_time,
+        "fuel_g_total": fuel_g,
+        "run_time_s": t_end,
+        "repetitions": reps,
+        "volume_delivered_l": sum(delivered.values()),
+        "volume_missed_l": sum(missed.values()),
+        "volume_delivered_by_actuator_l": delivered,
+        "volume_missed_by_actuator_l": missed,
         "fuel_g_per_l_delivered": fuel_g / sum(delivered.values()) if sum(delivered.values()) > 0 else None,
         "flow_shortfall_l": sec["shortfall_m3"] * 1e3,
         "load_work_kJ": w_load_sections / 1e3,
         "fuel_g_per_kWh_load": fuel_g / (w_load_sections / J_PER_KWH) if w_load_sections > 0 else None,
-        "min_speed_rpm": float(speed.min()), "max_droop_rpm": float(np.max(target - speed)),
+        "min_speed_rpm": float(speed.min()),
+        "max_droop_rpm": float(np.max(target - speed)),
         "stall_events": int(ev is not None and ev.kind == "stall"),
         "margin_short_time_s": float(short.sum() * h),
         "energy_balance_error_pct": float(bal["energy_balance_error_pct"]),
         "valve_block_link_error_pct": sec["valve_block_link_error_pct"],
         "idle_time_s": float(sum(r.duration_s for r in op.records if r.kind == "idle")),
         "p_delivery_peak_bar": pfig["p_delivery_peak_bar"],
-        "p_delivery_above_pc_time_s": pfig["p_delivery_above_pc_time_s"], "pc_setting_bar": pfig["pc_setting_bar"],
+        "p_delivery_above_pc_time_s": pfig["p_delivery_above_pc_time_s"],
+        "pc_setting_bar": pfig["pc_setting_bar"],
         "underspeed_cut_max_1": float(cut.max()) if cut.size else 0.0,
         "underspeed_cut_time_s": float(np.count_nonzero(cut > 0.0) * h),
-        "limits_applied": sb.applied, "wall_s": float(ds.attrs.get("wall_s", math.nan)),
+        "limits_applied": sb.applied,
+        "wall_s": float(ds.attrs.get("wall_s", math.nan)),
     }
     return summary, acc
 
 
 # the account's terms in the order of the chain from fuel to load work (label, key)
-ACCOUNT_TERMS = (("wall heat", "wall_heat"), ("exhaust", "exhaust"), ("manifold heat", "manifold_heat"),
-                 ("gas content change", "gas_content_change"), ("friction", "friction"),
-                 ("shaft kinetic change", "kinetic_change"), ("pump losses", "pump_loss"),
-                 ("pilot flow", "pilot"), ("oil storage change", "oil_storage"), ("margin loss", "margin_loss"))
+ACCOUNT_TERMS = (
+    ("wall heat", "wall_heat"),
+    ("exhaust", "exhaust"),
+    ("manifold heat", "manifold_heat"),
+    ("gas content change", "gas_content_change"),
+    ("friction", "friction"),
+    ("shaft kinetic change", "kinetic_change"),
+    ("pump losses", "pump_loss"),
+    ("pilot flow", "pilot"),
+    ("oil storage change", "oil_storage"),
+    ("margin loss", "margin_loss"),
+)
 
 
 def account_from(bal: dict, sec: dict) -> dict:
     """The energy account [J] from fuel to load work: engine losses by kind, shaft, pump, oil, margin loss (the
     circuit's valve loss), compensator throttling and load work per section; ``closure_error_pct`` is the
     coupled system's energy balance (fuel minus every sink, in percent of the fuel energy)."""
-    acc = {"fuel": bal["energy_fuel_J"], "wall_heat": bal["energy_wall_heat_J"], "exhaust": bal["energy_exhaust_J"],
-           "manifold_heat": bal["energy_manifold_heat_J"], "gas_content_change": bal["energy_gas_content_change_J"],
-           "friction": bal["energy_friction_J"], "kinetic_change": bal["energy_kinetic_change_J"],
-           "pump_loss": bal["energy_pump_loss_J"], "pilot": bal["energy_pilot_J"],
-           "oil_storage": bal["energy_oil_storage_J"], "margin_loss": bal["energy_valve_loss_J"]}
+    acc = {
+        "fuel": bal["energy_fuel_J"],
+        "wall_heat": bal["energy_wall_heat_J"],
+        "exhaust": bal["energy_exhaust_J"],
+        "manifold_heat": bal["energy_manifold_heat_J"],
+        "gas_content_change": bal["energy_gas_content_change_J"],
+        "friction": bal["energy_friction_J"],
+        "kinetic_change": bal["energy_kinetic_change_J"],
+        "pump_loss": bal["energy_pump_loss_J"],
+        "pilot": bal["energy_pilot_J"],
+        "oil_storage": bal["energy_oil_storage_J"],
+        "margin_loss": bal["energy_valve_loss_J"],
+    }
     for a, s in sec["sections"].items():
         acc[f"compensator_{a}"] = s["compensator_loss_J"]
         acc[f"load_{a}"] = s["load_work_J"]
@@ -266,9 +339,22 @@ def account_from(bal: dict, sec: dict) -> dict:
     return acc
 
 
-TRACE_VARS = ("speed_rpm", "target_speed_rpm", "fuel_mg_per_cycle", "p_delivery_bar", "p_load_bar", "margin_bar", "flow_l_min",
-              "pump_flow_l_min", "fuel_rate_g_s", "pump_torque_Nm", "engine_torque_Nm", "rack_1",
-              "swash_fraction_1", "shaft_power_kW")
+TRACE_VARS = (
+    "speed_rpm",
+    "target_speed_rpm",
+    "fuel_mg_per_cycle",
+    "p_delivery_bar",
+    "p_load_bar",
+    "margin_bar",
+    "flow_l_min",
+    "pump_flow_l_min",
+    "fuel_rate_g_s",
+    "pump_torque_Nm",
+    "engine_torque_Nm",
+    "rack_1",
+    "swash_fraction_1",
+    "shaft_power_kW",
+)
 
 
 def _traces(ds: xr.Dataset, acts: list[str], summary: dict) -> xr.Dataset:
@@ -277,13 +363,21 @@ def _traces(ds: xr.Dataset, acts: list[str], summary: dict) -> xr.Dataset:
     # time: about a tenth of a 20 s cycle run's wall time)
     data = {v: ds[v].variable.copy() for v in TRACE_VARS if v in ds}
     if "hyd_acc_underspeed_cut_1" in ds:
-        data["underspeed_cut_1"] = ("time_s", ds["hyd_acc_underspeed_cut_1"].values.copy(),
-                                    {"units": "1", "long_name": "under-speed displacement cut (fraction of full "
-                                                                "displacement; 0 = none)"})
-    data["demand_flow_l_min"] = ("time_s", ds["ext_operator_flow_demand_m3_s"].values / L_MIN_M3_S,
-                                 {"units": "l/min", "long_name": "operator's demanded flow (sum of the sections)"})
-    data["segment_1"] = ("time_s", ds["ext_operator_segment_1"].values,
-                         {"units": "1", "long_name": "index of the running segment"})
+        data["underspeed_cut_1"] = (
+            "time_s",
+            ds["hyd_acc_underspeed_cut_1"].values.copy(),
+            {"units": "1", "long_name": "under-speed displacement cut (fraction of full displacement; 0 = none)"},
+        )
+    data["demand_flow_l_min"] = (
+        "time_s",
+        ds["ext_operator_flow_demand_m3_s"].values / L_MIN_M3_S,
+        {"units": "l/min", "long_name": "operator's demanded flow (sum of the sections)"},
+    )
+    data["segment_1"] = (
+        "time_s",
+        ds["ext_operator_segment_1"].values,
+        {"units": "1", "long_name": "index of the running segment"},
+    )
     dq = ds["ext_operator_flow_demand_m3_s"].values
     q = ds["flow_l_min"].values
     for a in acts:
@@ -291,8 +385,11 @@ def _traces(ds: xr.Dataset, acts: list[str], summary: dict) -> xr.Dataset:
         data[f"demand_{a}_l_min"] = ("time_s", d / L_MIN_M3_S, {"units": "l/min", "long_name": f"{a}: demanded"})
         share = np.divide(d, dq, out=np.zeros_like(d), where=dq > 0.0)
         data[f"flow_{a}_l_min"] = ("time_s", share * q, {"units": "l/min", "long_name": f"{a}: delivered (shared)"})
-        data[f"p_{a}_bar"] = ("time_s", ds[f"ext_operator_p_{a}_Pa"].values / BAR_PA,
-                              {"units": "bar", "long_name": f"{a}: load pressure"})
+        data[f"p_{a}_bar"] = (
+            "time_s",
+            ds[f"ext_operator_p_{a}_Pa"].values / BAR_PA,
+            {"units": "bar", "long_name": f"{a}: load pressure"},
+        )
     out = xr.Dataset(data, coords={"time_s": ds["time_s"].variable.copy()})
     out.attrs = {k: v for k, v in ds.attrs.items() if isinstance(v, (str, int, float))}
     out.attrs["strategy"] = summary["strategy"]

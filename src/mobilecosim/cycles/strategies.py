@@ -30,10 +30,10 @@ from mobilecosim.cosim.external import ExternalBlock
 from mobilecosim.errors import InputError
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-ECU_PERIOD_S = 0.01          # ECU-like rate, 10-20 ms
-TORQUE_LIMIT_INPUT = "pump_torque_limit_Nm"      # the pump control's limiter (<= 0: off)
-UNDERSPEED_INPUT = "underspeed_cut_on_1"        # the engine-speed-sensing displacement cut (1 on / 0 off)
-TARGET_INPUT = "governor_target_rad_s"          # the governor's target as the pump control sees it (the cut's threshold)
+ECU_PERIOD_S = 0.01  # ECU-like rate, 10-20 ms
+TORQUE_LIMIT_INPUT = "pump_torque_limit_Nm"  # the pump control's limiter (<= 0: off)
+UNDERSPEED_INPUT = "underspeed_cut_on_1"  # the engine-speed-sensing displacement cut (1 on / 0 off)
+TARGET_INPUT = "governor_target_rad_s"  # the governor's target as the pump control sees it (the cut's threshold)
 
 
 @dataclass(frozen=True)
@@ -70,8 +70,11 @@ class Strategy:
         self.speed_lo_rad_s, self.speed_hi_rad_s = lo * RPM_RAD_S, hi * RPM_RAD_S
         for k, v in self.params.items():
             if k.endswith("_rpm") and not (lo <= v <= hi):
-                raise InputError(f"strategy {self.spec}: {k}={v:g} r/min outside the engine's speed range "
-                                 f"[{lo:g}, {hi:g}] r/min", key=k, value=v)
+                raise InputError(
+                    f"strategy {self.spec}: {k}={v:g} r/min outside the engine's speed range [{lo:g}, {hi:g}] r/min",
+                    key=k,
+                    value=v,
+                )
 
     def reset(self) -> None:
         """Called at the start of each run."""
@@ -108,8 +111,11 @@ class Eco(Strategy):
 
     def __init__(self, speed_rpm: float = 1800.0, power_limit_kW: float = 30.0):
         if power_limit_kW <= 0:
-            raise InputError(f"strategy eco: power_limit_kW={power_limit_kW:g} kW must be > 0",
-                             key="power_limit_kW", value=power_limit_kW)
+            raise InputError(
+                f"strategy eco: power_limit_kW={power_limit_kW:g} kW must be > 0",
+                key="power_limit_kW",
+                value=power_limit_kW,
+            )
         super().__init__(speed_rpm=float(speed_rpm), power_limit_kW=float(power_limit_kW))
         self.pump_power_limit_W = self.params["power_limit_kW"] * KW_W
 
@@ -142,15 +148,26 @@ class AutoIdle(_RateLimited):
     Hitachi ZX70 about 4 s; 3-10 s timers, 1000-1200 r/min idle, recovery 1-2 s)."""
 
     name = "auto_idle"
-    NO_DEMAND_M3_S = 1e-7     # below this demanded flow [m^3/s] the levers are in neutral (0.006 l/min)
+    NO_DEMAND_M3_S = 1e-7  # below this demanded flow [m^3/s] the levers are in neutral (0.006 l/min)
 
-    def __init__(self, speed_rpm: float = 2200.0, idle_rpm: float = 1000.0, delay_s: float = 4.0,
-                 return_rpm_s: float = 1000.0, drop_rpm_s: float = 1000.0):
+    def __init__(
+        self,
+        speed_rpm: float = 2200.0,
+        idle_rpm: float = 1000.0,
+        delay_s: float = 4.0,
+        return_rpm_s: float = 1000.0,
+        drop_rpm_s: float = 1000.0,
+    ):
         for k, v in (("delay_s", delay_s), ("return_rpm_s", return_rpm_s), ("drop_rpm_s", drop_rpm_s)):
             if v <= 0:
                 raise InputError(f"strategy auto_idle: {k}={v:g} must be > 0", key=k, value=v)
-        super().__init__(speed_rpm=float(speed_rpm), idle_rpm=float(idle_rpm), delay_s=float(delay_s),
-                         return_rpm_s=float(return_rpm_s), drop_rpm_s=float(drop_rpm_s))
+        super().__init__(
+            speed_rpm=float(speed_rpm),
+            idle_rpm=float(idle_rpm),
+            delay_s=float(delay_s),
+            return_rpm_s=float(return_rpm_s),
+            drop_rpm_s=float(drop_rpm_s),
+        )
 
     def reset(self):
         super().reset()
@@ -172,13 +189,27 @@ class FeedForward(_RateLimited):
 
     name = "feed_forward"
 
-    def __init__(self, min_rpm: float = 1200.0, max_rpm: float = 2200.0, flow_reserve_pct: float = 10.0,
-                 up_rpm_s: float = 3000.0, down_rpm_s: float = 500.0):
+    def __init__(
+        self,
+        min_rpm: float = 1200.0,
+        max_rpm: float = 2200.0,
+        flow_reserve_pct: float = 10.0,
+        up_rpm_s: float = 3000.0,
+        down_rpm_s: float = 500.0,
+    ):
         if not (0.0 <= flow_reserve_pct <= 100.0):
-            raise InputError(f"strategy feed_forward: flow_reserve_pct={flow_reserve_pct:g} % outside [0, 100] %",
-                             key="flow_reserve_pct", value=flow_reserve_pct)
-        super().__init__(min_rpm=float(min_rpm), max_rpm=float(max_rpm), flow_reserve_pct=float(flow_reserve_pct),
-                         up_rpm_s=float(up_rpm_s), down_rpm_s=float(down_rpm_s))
+            raise InputError(
+                f"strategy feed_forward: flow_reserve_pct={flow_reserve_pct:g} % outside [0, 100] %",
+                key="flow_reserve_pct",
+                value=flow_reserve_pct,
+            )
+        super().__init__(
+            min_rpm=float(min_rpm),
+            max_rpm=float(max_rpm),
+            flow_reserve_pct=float(flow_reserve_pct),
+            up_rpm_s=float(up_rpm_s),
+            down_rpm_s=float(down_rpm_s),
+        )
 
     def prepare(self, system):
         super().prepare(system)
@@ -200,13 +231,27 @@ class MapBased(_RateLimited):
 
     name = "map_based"
 
-    def __init__(self, torque_reserve_pct: float = 20.0, min_rpm: float = 1200.0, max_rpm: float = 2200.0,
-                 up_rpm_s: float = 2000.0, down_rpm_s: float = 500.0):
+    def __init__(
+        self,
+        torque_reserve_pct: float = 20.0,
+        min_rpm: float = 1200.0,
+        max_rpm: float = 2200.0,
+        up_rpm_s: float = 2000.0,
+        down_rpm_s: float = 500.0,
+    ):
         if not (0.0 <= torque_reserve_pct < 100.0):
-            raise InputError(f"strategy map_based: torque_reserve_pct={torque_reserve_pct:g} % outside [0, 100) %",
-                             key="torque_reserve_pct", value=torque_reserve_pct)
-        super().__init__(torque_reserve_pct=float(torque_reserve_pct), min_rpm=float(min_rpm),
-                         max_rpm=float(max_rpm), up_rpm_s=float(up_rpm_s), down_rpm_s=float(down_rpm_s))
+            raise InputError(
+                f"strategy map_based: torque_reserve_pct={torque_reserve_pct:g} % outside [0, 100) %",
+                key="torque_reserve_pct",
+                value=torque_reserve_pct,
+            )
+        super().__init__(
+            torque_reserve_pct=float(torque_reserve_pct),
+            min_rpm=float(min_rpm),
+            max_rpm=float(max_rpm),
+            up_rpm_s=float(up_rpm_s),
+            down_rpm_s=float(down_rpm_s),
+        )
 
     def prepare(self, system):
         super().prepare(system)
@@ -214,8 +259,10 @@ class MapBased(_RateLimited):
         p = self.params
         keep = (t["speeds_rpm"] >= p["min_rpm"] - 1e-9) & (t["speeds_rpm"] <= p["max_rpm"] + 1e-9)
         if not keep.any():
-            raise InputError(f"strategy {self.spec}: no speed of the fuel table "
-                             f"({t['speeds_rpm'].min():g}-{t['speeds_rpm'].max():g} r/min) in [min_rpm, max_rpm]")
+            raise InputError(
+                f"strategy {self.spec}: no speed of the fuel table "
+                f"({t['speeds_rpm'].min():g}-{t['speeds_rpm'].max():g} r/min) in [min_rpm, max_rpm]"
+            )
         self._n = t["speeds_rpm"][keep]
         self._p = t["p_ls_bar"]
         self._q = t["flow_l_min"]
@@ -234,8 +281,12 @@ class MapBased(_RateLimited):
         j1 = j + 1 if q_l_min > self._q[j] else j
         a = (p_bar - self._p[i]) / (self._p[i + 1] - self._p[i])
         b = (q_l_min - self._q[j]) / (self._q[j + 1] - self._q[j])
-        f = ((1 - a) * (1 - b) * self._fuel[i, j] + a * (1 - b) * self._fuel[i1, j]
-             + (1 - a) * b * self._fuel[i, j1] + a * b * self._fuel[i1, j1])
+        f = (
+            (1 - a) * (1 - b) * self._fuel[i, j]
+            + a * (1 - b) * self._fuel[i1, j]
+            + (1 - a) * b * self._fuel[i, j1]
+            + a * b * self._fuel[i1, j1]
+        )
         if not np.isfinite(f).any():
             return float(self._n[-1])
         return float(self._n[int(np.nanargmin(f))])
@@ -249,8 +300,13 @@ class MapBased(_RateLimited):
 class CallableStrategy(Strategy):
     """Any Python callable ``fn(StrategyInputs) -> target speed [rad/s]`` as a strategy."""
 
-    def __init__(self, fn: Callable[[StrategyInputs], float], name: str | None = None,
-                 period_s: float = ECU_PERIOD_S, pump_power_limit_W: float | None = None):
+    def __init__(
+        self,
+        fn: Callable[[StrategyInputs], float],
+        name: str | None = None,
+        period_s: float = ECU_PERIOD_S,
+        pump_power_limit_W: float | None = None,
+    ):
         super().__init__()
         self.fn = fn
         self.name = name or getattr(fn, "__name__", "callable")
@@ -297,8 +353,10 @@ def short_label(spec: str) -> str:
 
 def strategy_listing() -> list[dict]:
     """Shipped strategies with their parameters and defaults (for ``--list``)."""
-    return [{"name": n, "parameters": _params_of(c), "description": " ".join((c.__doc__ or "").split())}
-            for n, c in SHIPPED.items()]
+    return [
+        {"name": n, "parameters": _params_of(c), "description": " ".join((c.__doc__ or "").split())}
+        for n, c in SHIPPED.items()
+    ]
 
 
 def _split_spec(spec: str) -> tuple[str, list[tuple[str | None, list[str]]]]:
@@ -331,8 +389,9 @@ def _number(spec: str, key: str, text: str) -> float:
 def _build(spec: str, name: str, values: dict[str, float]) -> Strategy:
     cls = SHIPPED.get(name)
     if cls is None:
-        raise InputError(f"strategy '{name}' unknown; shipped: {', '.join(SHIPPED)} (a Python callable works "
-                         f"through the API)")
+        raise InputError(
+            f"strategy '{name}' unknown; shipped: {', '.join(SHIPPED)} (a Python callable works through the API)"
+        )
     allowed = _params_of(cls)
     for k in values:
         if k not in allowed:
@@ -351,7 +410,7 @@ def parse_strategy(spec) -> Strategy:
         raise InputError(f"strategy {spec!r}: expected NAME[:PARAMS], a Strategy or a callable")
     name, items = _split_spec(spec)
     if name not in SHIPPED:
-        return _build(spec, name, {})     # the one-line error naming the shipped strategies
+        return _build(spec, name, {})  # the one-line error naming the shipped strategies
     first = next(iter(_params_of(SHIPPED[name])), None)
     values: dict[str, float] = {}
     for k, vs in items:
@@ -372,8 +431,9 @@ def parse_sweep(spec: str) -> tuple[str, list[Strategy]]:
     name, items = _split_spec(spec)
     multi = [(k, vs) for k, vs in items if len(vs) > 1]
     if len(multi) != 1 or multi[0][0] is None:
-        raise InputError(f"sweep '{spec}': name exactly one parameter with several values, e.g. "
-                         f"auto_idle:delay_s=2,4,8")
+        raise InputError(
+            f"sweep '{spec}': name exactly one parameter with several values, e.g. auto_idle:delay_s=2,4,8"
+        )
     key, values = multi[0]
     fixed = {k: _number(spec, k, vs[0]) for k, vs in items if len(vs) == 1 and k is not None}
     return key, [_build(spec, name, {**fixed, key: _number(spec, key, v)}) for v in values]
@@ -387,8 +447,15 @@ class StrategyBlock(ExternalBlock):
 
     name = "strategy"
 
-    def __init__(self, strategy: Strategy, *, circuit_inputs, torque_limit_Nm: float | None = None,
-                 power_limit_W: float | None = None, underspeed: bool | None = None):
+    def __init__(
+        self,
+        strategy: Strategy,
+        *,
+        circuit_inputs,
+        torque_limit_Nm: float | None = None,
+        power_limit_W: float | None = None,
+        underspeed: bool | None = None,
+    ):
         self.strategy = strategy
         self.period_s = strategy.period_s
         self.inputs = ("time_s", "speed_rad_s", "flow_demand_m3_s", "circuit.p_LS_Pa")
@@ -410,9 +477,11 @@ class StrategyBlock(ExternalBlock):
         self._write_limit = TORQUE_LIMIT_INPUT in self.outputs
         self._write_underspeed = UNDERSPEED_INPUT in self.outputs
         self._underspeed_1 = 1.0 if underspeed else 0.0
-        self.applied = {"pump_power_limit_W": self.power_W if self.has_limit else [],
-                        "pump_torque_limit_Nm": self.torque_Nm if self.has_limit else None,
-                        "underspeed_cut": underspeed if self.has_underspeed else None}
+        self.applied = {
+            "pump_power_limit_W": self.power_W if self.has_limit else [],
+            "pump_torque_limit_Nm": self.torque_Nm if self.has_limit else None,
+            "underspeed_cut": underspeed if self.has_underspeed else None,
+        }
         self.not_applied = []
         if (self.power_W or self.torque_Nm is not None) and not self.has_limit:
             self.not_applied.append(f"pump torque/power limit (the circuit has no input {TORQUE_LIMIT_INPUT})")
@@ -420,8 +489,12 @@ class StrategyBlock(ExternalBlock):
             self.not_applied.append(f"under-speed cut (the circuit has no input {UNDERSPEED_INPUT})")
 
     def _inputs(self, t, v) -> StrategyInputs:
-        return StrategyInputs(float(t), float(v.get("flow_demand_m3_s", 0.0)), float(v["speed_rad_s"]),
-                              float(v.get("circuit.p_LS_Pa", 0.0)))
+        return StrategyInputs(
+            float(t),
+            float(v.get("flow_demand_m3_s", 0.0)),
+            float(v["speed_rad_s"]),
+            float(v.get("circuit.p_LS_Pa", 0.0)),
+        )
 
     def _torque_limit(self, omega: float) -> float:
         """The pump torque limit [N m] at shaft speed ``omega`` [rad/s]: the lowest of the power limits over speed and
@@ -465,14 +538,16 @@ class StrategyBlock(ExternalBlock):
     def _target(self, inp: StrategyInputs, t_s: float) -> float:
         target = self.strategy(inp)
         if not math.isfinite(target) or target <= 0:
-            raise InputError(f"strategy {self.strategy.spec}: target speed {target!r} rad/s at t={t_s:.3f} s is not "
-                             f"a positive number")
+            raise InputError(
+                f"strategy {self.strategy.spec}: target speed {target!r} rad/s at t={t_s:.3f} s is not "
+                f"a positive number"
+            )
         return target
 
 
 # ---- the fast-path fuel table of map_based ------------------------------------------------------------------
 TABLE_P_LS_BAR = (0.0, 20.0, 40.0, 70.0, 100.0, 130.0, 160.0, 190.0, 220.0, 250.0, 265.0)
-TABLE_FLOW_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)   # of the highest speed's full flow
+TABLE_FLOW_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)  # of the highest speed's full flow
 TABLE_SPEED_STEP_RPM = 100.0
 _TABLES: dict[str, dict] = {}
 
@@ -481,6 +556,8 @@ def fuel_table(system, *, use_cache: bool = True) -> dict:
     """Fuel rate [g/s] and pump torque [N m] over (p_LS, Q, speed) from the steady study's fast path (engine map
     + algebraic circuit) on ``system``'s machine, and the full-load torque per speed; NaN where the flow or the
     power is infeasible. Computed once per machine (in memory and in the engine-map cache folder)."""
+    import hashlib
+
     from mobilecosim.fileio import atomic_write_text
     from mobilecosim.provenance import model_code_hash
     from mobilecosim.studies.config import StudyConfig
@@ -488,10 +565,16 @@ def fuel_table(system, *, use_cache: bool = True) -> dict:
     from mobilecosim.studies.evaluators import FastEvaluator
     from mobilecosim.studies.tasks import STATUS_OK
 
-    import hashlib
-
-    key_src = json.dumps({"machine": system.machine.content_hash(), "p": TABLE_P_LS_BAR, "q": TABLE_FLOW_FRACTIONS,
-                          "step": TABLE_SPEED_STEP_RPM, "code": model_code_hash(), "ca": system.ca_step_deg})
+    key_src = json.dumps(
+        {
+            "machine": system.machine.content_hash(),
+            "p": TABLE_P_LS_BAR,
+            "q": TABLE_FLOW_FRACTIONS,
+            "step": TABLE_SPEED_STEP_RPM,
+            "code": model_code_hash(),
+            "ca": system.ca_step_deg,
+        }
+    )
     key = hashlib.sha256(key_src.encode()).hexdigest()[:16]
     if key in _TABLES:
         return _TABLES[key]
@@ -507,10 +590,9 @@ def fuel_table(system, *, use_cache: bool = True) -> dict:
     lo, hi = system.engine.speed_range_rpm
     ds = system.machine.datasheet
     n_hi = min(hi, float(ds.rated_speed_rpm)) if ds is not None else hi
-    speeds = np.arange(math.ceil(lo / TABLE_SPEED_STEP_RPM) * TABLE_SPEED_STEP_RPM, n_hi + 1e-9,
-                       TABLE_SPEED_STEP_RPM)
+    speeds = np.arange(math.ceil(lo / TABLE_SPEED_STEP_RPM) * TABLE_SPEED_STEP_RPM, n_hi + 1e-9, TABLE_SPEED_STEP_RPM)
     fe = FastEvaluator(StudyConfig(margin_bar=None), system)
-    q_top = system.circuit.max_flow_l_min(system.pump_drive_ratio * float(speeds[-1]), 100.0)   # pump speed
+    q_top = system.circuit.max_flow_l_min(system.pump_drive_ratio * float(speeds[-1]), 100.0)  # pump speed
     P, Q = np.array(TABLE_P_LS_BAR), np.array(TABLE_FLOW_FRACTIONS) * q_top
     fuel = np.full((P.size, Q.size, speeds.size), np.nan)
     torque = np.full_like(fuel, np.nan)
@@ -521,10 +603,23 @@ def fuel_table(system, *, use_cache: bool = True) -> dict:
                 if r["status"] == STATUS_OK:
                     fuel[i, j, k], torque[i, j, k] = r["fuel_rate_g_s"], r["pump_torque_Nm"]
     full = np.array([fe.map.full_load_torque(float(n)) for n in speeds])
-    t = {"p_ls_bar": P, "flow_l_min": Q, "speeds_rpm": speeds, "fuel_rate_g_s": fuel, "pump_torque_Nm": torque,
-         "full_load_Nm": full}
+    t = {
+        "p_ls_bar": P,
+        "flow_l_min": Q,
+        "speeds_rpm": speeds,
+        "fuel_rate_g_s": fuel,
+        "pump_torque_Nm": torque,
+        "full_load_Nm": full,
+    }
     if use_cache:
-        atomic_write_text(path, json.dumps({k: np.where(np.isfinite(v), v, None).tolist() if v.dtype.kind == "f"
-                                            else v.tolist() for k, v in t.items()}))
+        atomic_write_text(
+            path,
+            json.dumps(
+                {
+                    k: np.where(np.isfinite(v), v, None).tolist() if v.dtype.kind == "f" else v.tolist()
+                    for k, v in t.items()
+                }
+            ),
+        )
     _TABLES[key] = t
     return t

@@ -36,16 +36,33 @@ SUMMARY = "summary.json"
 FIGURES = ("traces.png", "tradeoff.png", "energy_account.png")
 REFERENCE_STRATEGY = "constant:speed_rpm=2200"
 
-TABLE_FIELDS = (("fuel_g_per_cycle", "g"), ("cycle_time_s", "s"), ("fuel_g_per_h", "g/h"), ("cycles_per_h", "1/h"),
-                ("fuel_vs_reference_pct", "%"), ("cycle_time_vs_reference_pct", "%"),
-                ("fuel_g_per_h_vs_reference_pct", "%"), ("volume_delivered_l", "l"), ("volume_missed_l", "l"),
-                ("fuel_g_per_l_delivered", "g/l"),
-                ("flow_shortfall_l", "l"), ("fuel_g_per_kWh_load", "g/kWh"), ("min_speed_rpm", "r/min"),
-                ("max_droop_rpm", "r/min"), ("stall_events", "1"), ("margin_short_time_s", "s"),
-                ("p_delivery_peak_bar", "bar"), ("p_delivery_above_pc_time_s", "s"), ("underspeed_cut_max_1", "1"),
-                ("underspeed_cut_time_s", "s"),
-                ("energy_balance_error_pct", "%"), ("account_closure_error_pct", "%"), ("pareto", "1"),
-                ("completed", "1"), ("wall_s", "s"))
+TABLE_FIELDS = (
+    ("fuel_g_per_cycle", "g"),
+    ("cycle_time_s", "s"),
+    ("fuel_g_per_h", "g/h"),
+    ("cycles_per_h", "1/h"),
+    ("fuel_vs_reference_pct", "%"),
+    ("cycle_time_vs_reference_pct", "%"),
+    ("fuel_g_per_h_vs_reference_pct", "%"),
+    ("volume_delivered_l", "l"),
+    ("volume_missed_l", "l"),
+    ("fuel_g_per_l_delivered", "g/l"),
+    ("flow_shortfall_l", "l"),
+    ("fuel_g_per_kWh_load", "g/kWh"),
+    ("min_speed_rpm", "r/min"),
+    ("max_droop_rpm", "r/min"),
+    ("stall_events", "1"),
+    ("margin_short_time_s", "s"),
+    ("p_delivery_peak_bar", "bar"),
+    ("p_delivery_above_pc_time_s", "s"),
+    ("underspeed_cut_max_1", "1"),
+    ("underspeed_cut_time_s", "s"),
+    ("energy_balance_error_pct", "%"),
+    ("account_closure_error_pct", "%"),
+    ("pareto", "1"),
+    ("completed", "1"),
+    ("wall_s", "s"),
+)
 
 _SYSTEMS: dict[str, object] = {}
 
@@ -102,10 +119,20 @@ def _strategies(strategies, sweep) -> tuple[list[Strategy], str | None]:
     return strats, None
 
 
-def run_cycle_study(cycle, strategies: Sequence = (), out_dir=None, *, machine=None, sweep: str | None = None,
-                    anti_stall=None, workers: int | None = None, scheduler: str | None = None,
-                    in_process: bool = False, figures: bool = True,
-                    progress: Callable[[int, int], None] | None = None) -> tuple[xr.Dataset, dict]:
+def run_cycle_study(
+    cycle,
+    strategies: Sequence = (),
+    out_dir=None,
+    *,
+    machine=None,
+    sweep: str | None = None,
+    anti_stall=None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    in_process: bool = False,
+    figures: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[xr.Dataset, dict]:
     """Every strategy on ``cycle`` (a name, file or Cycle) on ``machine``; ``strategies``: ``NAME[:PARAMS]``
     texts, Strategy objects or callables (default: the shipped five); ``sweep``: one strategy parameter over
     values (``auto_idle:delay_s=2,4,8``; ``strategies`` are then added to the sweep's runs); ``anti_stall``:
@@ -128,10 +155,12 @@ def run_cycle_study(cycle, strategies: Sequence = (), out_dir=None, *, machine=N
     # check the cycle against the machine before any worker starts (one clear line)
     system = _system_for(m_json)
     cyc.check_machine(system)
-    for s in strats:     # each strategy's parameters against the machine, here rather than on a worker
+    for s in strats:  # each strategy's parameters against the machine, here rather than on a worker
         copy.deepcopy(s).prepare(system)
-    jobs = [(f"cycle-{cyc.content_hash()}-{i}", (m_json, c_text, s, a_json, f"{cyc.origin} | {lab}"))
-            for i, (s, lab) in enumerate(zip(strats, labels))]
+    jobs = [
+        (f"cycle-{cyc.content_hash()}-{i}", (m_json, c_text, s, a_json, f"{cyc.origin} | {lab}"))
+        for i, (s, lab) in enumerate(zip(strats, labels))
+    ]
     results: dict[str, dict] = {}
 
     def on_result(r):
@@ -148,8 +177,11 @@ def run_cycle_study(cycle, strategies: Sequence = (), out_dir=None, *, machine=N
         run_on_cluster(cycle_task, jobs, on_result, workers=workers, scheduler=scheduler)
     runs = [results[lab] for lab in labels]
     ds, summary = assemble(cyc, m, runs, labels, sweep_key=sweep_key, anti_stall=asl)
-    summary["timing"] = {"wall_s": time.perf_counter() - t0, "runs": len(runs),
-                         "workers": 0 if in_process else worker_count(workers)}
+    summary["timing"] = {
+        "wall_s": time.perf_counter() - t0,
+        "runs": len(runs),
+        "workers": 0 if in_process else worker_count(workers),
+    }
     if out_dir is not None:
         write_outputs(Path(out_dir), ds, runs, summary, figures=figures)
     return ds, summary
@@ -188,16 +220,33 @@ def assemble(cyc, machine, runs: list[dict], labels: list[str], *, sweep_key=Non
         arr = np.array([np.nan if v is None else float(v) for v in vals])
         ds[k] = ("run", arr, {"units": u})
     acc_keys = account_terms(runs)
-    ds["energy_J"] = (("run", "term"), np.array([[float(r["account"].get(k, 0.0)) for k in acc_keys] for r in runs]),
-                      {"units": "J", "long_name": "energy account from fuel to load work"})
+    ds["energy_J"] = (
+        ("run", "term"),
+        np.array([[float(r["account"].get(k, 0.0)) for k in acc_keys] for r in runs]),
+        {"units": "J", "long_name": "energy account from fuel to load work"},
+    )
     ds = ds.assign_coords(term=("term", np.array(acc_keys, dtype=object)))
-    ds.attrs.update({"cycle": cyc.name, "cycle_content": cycle_json(cyc), "machine": machine.name,
-                     "machine_hash": machine.content_hash(), "reference_strategy": ref["strategy"],
-                     "anti_stall": anti_stall.label() if anti_stall else "off",
-                     "cycle_sources": " | ".join(cyc.sources)})
-    summary = {"cycle": cyc.name, "machine": machine.name, "reference_strategy": ref["strategy"],
-               "anti_stall": anti_stall.label() if anti_stall else "off", "sweep": sweep_key,
-               "table": rows, "runs": sums, "segments": {s["strategy"]: r["segments"] for s, r in zip(sums, runs)}}
+    ds.attrs.update(
+        {
+            "cycle": cyc.name,
+            "cycle_content": cycle_json(cyc),
+            "machine": machine.name,
+            "machine_hash": machine.content_hash(),
+            "reference_strategy": ref["strategy"],
+            "anti_stall": anti_stall.label() if anti_stall else "off",
+            "cycle_sources": " | ".join(cyc.sources),
+        }
+    )
+    summary = {
+        "cycle": cyc.name,
+        "machine": machine.name,
+        "reference_strategy": ref["strategy"],
+        "anti_stall": anti_stall.label() if anti_stall else "off",
+        "sweep": sweep_key,
+        "table": rows,
+        "runs": sums,
+        "segments": {s["strategy"]: r["segments"] for s, r in zip(sums, runs)},
+    }
     return ds, summary
 
 
@@ -222,8 +271,8 @@ def _param_of(spec: str, key: str) -> float | None:
 
 def write_outputs(out_dir: Path, ds: xr.Dataset, runs: list[dict], summary: dict, *, figures: bool = True) -> None:
     """Stage every output in a temporary folder beside ``out_dir``, then move them in (see the module doc)."""
-    from mobilecosim.textio import to_json_text
     from mobilecosim.cycles.report import write_report
+    from mobilecosim.textio import to_json_text
 
     out_dir.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(dir=out_dir, prefix=".cycle_study."))
@@ -242,18 +291,22 @@ def write_outputs(out_dir: Path, ds: xr.Dataset, runs: list[dict], summary: dict
 
             traces_figure(runs, stage / FIGURES[0], summary, label=short_label)
             tradeoff_figure(summary, stage / FIGURES[1], label=short_label)
-            energy_figure(ds, stage / FIGURES[2], summary, chain_terms=[k for _l, k in ACCOUNT_TERMS],
-                          label=short_label)
+            energy_figure(
+                ds, stage / FIGURES[2], summary, chain_terms=[k for _l, k in ACCOUNT_TERMS], label=short_label
+            )
             names += list(FIGURES)
-        summary["outputs"] = {"netcdf": str(out_dir / NETCDF), "report": str(out_dir / REPORT),
-                              "figures": [str(out_dir / f) for f in FIGURES] if figures else []}
+        summary["outputs"] = {
+            "netcdf": str(out_dir / NETCDF),
+            "report": str(out_dir / REPORT),
+            "figures": [str(out_dir / f) for f in FIGURES] if figures else [],
+        }
         write_report(stage / REPORT, ds, summary)
         (stage / SUMMARY).write_text(to_json_text({k: v for k, v in summary.items() if k != "segments"}))
         names += [REPORT, SUMMARY]
         for n in names:
             os.replace(stage / n, out_dir / n)
         if not figures:
-            for f in FIGURES:   # figures of an earlier run would not belong to these results
+            for f in FIGURES:  # figures of an earlier run would not belong to these results
                 (out_dir / f).unlink(missing_ok=True)
     finally:
         shutil.rmtree(stage, ignore_errors=True)

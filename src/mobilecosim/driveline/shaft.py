@@ -42,9 +42,14 @@ class ShaftParams(ParameterSet):
     pump_inertia_kg_m2: float = P(unit="kg m^2", doc="pump barrel, pistons, shaft", ge=0.0, le=5.0)
     speed_min_rpm: float = P(unit="r/min", doc="below this the run stops (stall)", ge=0.0, le=2000.0)
     speed_max_rpm: float = P(unit="r/min", doc="above this the run stops (overspeed)", gt=1000.0, le=6000.0)
-    pump_drive_ratio_1: float = P(unit="1", doc="pump drive ratio i = pump speed / engine speed (gearbox or belt; "
-                                  "1: pump on the crankshaft); the pump's torque acts on the engine as i T_pump",
-                                  gt=0.2, le=5.0, default=1.0)
+    pump_drive_ratio_1: float = P(
+        unit="1",
+        doc="pump drive ratio i = pump speed / engine speed (gearbox or belt; "
+        "1: pump on the crankshaft); the pump's torque acts on the engine as i T_pump",
+        gt=0.2,
+        le=5.0,
+        default=1.0,
+    )
 
     @property
     def inertia_kg_m2(self) -> float:

@@ -12,5 +12,14 @@ from mobilecosim.engine.datasheet import DataSheet, FullLoadCurve, load_datashee
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, DEFAULT_OUTER_STEP_S, DEFAULT_SET, Engine, PointResult
 from mobilecosim.engine.params import EngineParams
 
-__all__ = ["Engine", "PointResult", "EngineParams", "DataSheet", "FullLoadCurve", "load_datasheet", "DEFAULT_SET",
-           "DEFAULT_CA_STEP_DEG", "DEFAULT_OUTER_STEP_S"]
+__all__ = [
+    "Engine",
+    "PointResult",
+    "EngineParams",
+    "DataSheet",
+    "FullLoadCurve",
+    "load_datasheet",
+    "DEFAULT_SET",
+    "DEFAULT_CA_STEP_DEG",
+    "DEFAULT_OUTER_STEP_S",
+]

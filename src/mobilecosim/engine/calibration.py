@@ -34,16 +34,16 @@ from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.fileio import atomic_write_text
 from mobilecosim.units import BAR_PA
 
-SOI_SEARCH_DEG = (-5.0, 30.0)        # first bracket of the MBT search [deg BTDC] (then the set's SOI range)
-SOI_EDGE_DEG = 0.5                   # an optimum this close to a bracket end is "at the end" [deg]
-MBT_MAX_RESTARTS = 8                 # brackets tried by one MBT search (failed probes, extensions)
-DURATION_MAX_HALVINGS = 8            # halvings of the duration bracket after a failed end probe
-SOI_XTOL_DEG = 0.01                  # MBT location tolerance [deg]
-CAL_CONV_REL_TOL = 1.0e-7            # cyclic convergence during calibration (MBT needs a smooth torque(SOI))
-TORQUE_RTOL = 2.0e-4                 # fuel search: relative torque tolerance
-DURATION_BRACKET_DEG = (60.0, 240.0) # bracket of the Watson-duration search [deg CA]
-DURATION_XTOL_DEG = 0.01             # Watson-duration tolerance [deg CA]
-FUEL_SECANT_ITERATIONS = 12          # fuel search: secant steps before giving up
+SOI_SEARCH_DEG = (-5.0, 30.0)  # first bracket of the MBT search [deg BTDC] (then the set's SOI range)
+SOI_EDGE_DEG = 0.5  # an optimum this close to a bracket end is "at the end" [deg]
+MBT_MAX_RESTARTS = 8  # brackets tried by one MBT search (failed probes, extensions)
+DURATION_MAX_HALVINGS = 8  # halvings of the duration bracket after a failed end probe
+SOI_XTOL_DEG = 0.01  # MBT location tolerance [deg]
+CAL_CONV_REL_TOL = 1.0e-7  # cyclic convergence during calibration (MBT needs a smooth torque(SOI))
+TORQUE_RTOL = 2.0e-4  # fuel search: relative torque tolerance
+DURATION_BRACKET_DEG = (60.0, 240.0)  # bracket of the Watson-duration search [deg CA]
+DURATION_XTOL_DEG = 0.01  # Watson-duration tolerance [deg CA]
+FUEL_SECANT_ITERATIONS = 12  # fuel search: secant steps before giving up
 
 
 @dataclass
@@ -74,18 +74,25 @@ class RatedTargets:
 
 def rated_targets(ds: DataSheet) -> RatedTargets:
     """Rated speed, data-sheet fuel per cylinder and cycle, rated torque and injection timing."""
-    return RatedTargets(float(ds.rated_speed_rpm), ds.rated_fuel_mg_per_cycle(), ds.rated_torque_Nm,
-                        float(ds.soi_rated_deg_btdc))
+    return RatedTargets(
+        float(ds.rated_speed_rpm), ds.rated_fuel_mg_per_cycle(), ds.rated_torque_Nm, float(ds.soi_rated_deg_btdc)
+    )
 
 
 class MbtOutOfRange(SimulationError):
     """The MBT timing at a point lies beyond the engine set's allowed SOI range (``side``: 'late' or 'early')."""
 
-    def __init__(self, message: str, *, speed_rpm: float, fuel_mg: float, side: str, limit_deg: float,
-                 torque_Nm: float):
+    def __init__(
+        self, message: str, *, speed_rpm: float, fuel_mg: float, side: str, limit_deg: float, torque_Nm: float
+    ):
         super().__init__(message)
-        self.speed_rpm, self.fuel_mg, self.side, self.limit_deg, self.torque_Nm = (speed_rpm, fuel_mg, side,
-                                                                                  limit_deg, torque_Nm)
+        self.speed_rpm, self.fuel_mg, self.side, self.limit_deg, self.torque_Nm = (
+            speed_rpm,
+            fuel_mg,
+            side,
+            limit_deg,
+            torque_Nm,
+        )
 
 
 class _ProbeFailed(Exception):
@@ -100,8 +107,14 @@ def _bounded_max(neg_torque, lo: float, hi: float) -> tuple[float, float]:
     return float(res.x), float(res.fun)
 
 
-def mbt(engine: Engine, speed_rpm: float, fuel_mg: float, state=None,
-        ca_step_deg: float = DEFAULT_CA_STEP_DEG, rel_tol: float = CAL_CONV_REL_TOL) -> tuple[float, float, np.ndarray]:
+def mbt(
+    engine: Engine,
+    speed_rpm: float,
+    fuel_mg: float,
+    state=None,
+    ca_step_deg: float = DEFAULT_CA_STEP_DEG,
+    rel_tol: float = CAL_CONV_REL_TOL,
+) -> tuple[float, float, np.ndarray]:
     """MBT timing: SOI [deg BTDC] maximising brake torque at fixed speed and fuel; returns (soi, torque, state).
 
     The search runs over SOI_SEARCH_DEG first (where MBT of every shipped engine lies); when the optimum sits at
@@ -115,8 +128,8 @@ def mbt(engine: Engine, speed_rpm: float, fuel_mg: float, state=None,
     def neg_torque(soi):
         try:
             r = engine.run_point(speed_rpm, fuel_mg, float(soi), ca_step_deg, state=box["state"], rel_tol=rel_tol)
-        except (SimulationError, InputError) as exc:   # the cycle's status (run_point: incomplete combustion at
-            raise _ProbeFailed(float(soi), str(exc)) from None   # EVO, fuel beyond stoichiometric) or no cycle
+        except (SimulationError, InputError) as exc:  # the cycle's status (run_point: incomplete combustion at
+            raise _ProbeFailed(float(soi), str(exc)) from None  # EVO, fuel beyond stoichiometric) or no cycle
         box["state"] = r.state
         return -r.torque_Nm
 
@@ -135,34 +148,46 @@ def mbt(engine: Engine, speed_rpm: float, fuel_mg: float, state=None,
                 hi = smax = f.soi - SOI_EDGE_DEG
             failed = f.reason
             if hi - lo < 2.0 * SOI_EDGE_DEG:
-                raise SimulationError(f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg: no SOI gives a "
-                                      f"converged cycle ({f.reason})") from None
+                raise SimulationError(
+                    f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg: no SOI gives a "
+                    f"converged cycle ({f.reason})"
+                ) from None
             soi = None
             continue
-        if soi - lo < SOI_EDGE_DEG and lo > smin:          # optimum at the late end: extend to the allowed range
+        if soi - lo < SOI_EDGE_DEG and lo > smin:  # optimum at the late end: extend to the allowed range
             lo, hi = smin, min(lo + 2.0 * SOI_EDGE_DEG, hi)
-        elif hi - soi < SOI_EDGE_DEG and hi < smax:        # ... at the early end
+        elif hi - soi < SOI_EDGE_DEG and hi < smax:  # ... at the early end
             lo, hi = max(hi - 2.0 * SOI_EDGE_DEG, lo), smax
         else:
             break
         soi = None
     if soi is None:
-        raise SimulationError(f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg did not settle in "
-                              f"{MBT_MAX_RESTARTS} brackets")
+        raise SimulationError(
+            f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg did not settle in {MBT_MAX_RESTARTS} brackets"
+        )
     if soi - smin < SOI_EDGE_DEG or smax - soi < SOI_EDGE_DEG:
         side, limit = ("late", smin) if soi - smin < SOI_EDGE_DEG else ("early", smax)
-        if limit not in engine.soi_range_deg_btdc:       # the edge of a failed probe, not of the allowed range
-            raise SimulationError(f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg: the optimum lies "
-                                  f"beyond {limit:.2f} deg BTDC, where the cycle fails ({failed})")
-        raise MbtOutOfRange(f"MBT search at {speed_rpm:g} r/min hit the engine set's SOI limit {limit:g} deg BTDC "
-                            f"({'soi_min_deg_btdc' if side == 'late' else 'soi_max_deg_btdc'}): MBT lies "
-                            f"{'later' if side == 'late' else 'earlier'}", speed_rpm=speed_rpm, fuel_mg=fuel_mg,
-                            side=side, limit_deg=limit, torque_Nm=-neg)
+        if limit not in engine.soi_range_deg_btdc:  # the edge of a failed probe, not of the allowed range
+            raise SimulationError(
+                f"MBT search at {speed_rpm:g} r/min, fuel {fuel_mg:.3f} mg: the optimum lies "
+                f"beyond {limit:.2f} deg BTDC, where the cycle fails ({failed})"
+            )
+        raise MbtOutOfRange(
+            f"MBT search at {speed_rpm:g} r/min hit the engine set's SOI limit {limit:g} deg BTDC "
+            f"({'soi_min_deg_btdc' if side == 'late' else 'soi_max_deg_btdc'}): MBT lies "
+            f"{'later' if side == 'late' else 'earlier'}",
+            speed_rpm=speed_rpm,
+            fuel_mg=fuel_mg,
+            side=side,
+            limit_deg=limit,
+            torque_Nm=-neg,
+        )
     return soi, -neg, box["state"]
 
 
-def fuel_for_torque(engine: Engine, speed_rpm: float, torque_Nm: float, fuel_guess_mg: float, state=None,
-                    log=None) -> tuple[float, float, float, np.ndarray]:
+def fuel_for_torque(
+    engine: Engine, speed_rpm: float, torque_Nm: float, fuel_guess_mg: float, state=None, log=None
+) -> tuple[float, float, float, np.ndarray]:
     """Fuel [mg] for which the MBT brake torque equals ``torque_Nm``; returns (fuel, soi, torque, state)."""
     f0 = fuel_guess_mg
     soi0, t0, state = mbt(engine, speed_rpm, f0, state)
@@ -179,8 +204,9 @@ def fuel_for_torque(engine: Engine, speed_rpm: float, torque_Nm: float, fuel_gue
     raise SimulationError(f"calibration: no fuel found for {torque_Nm:g} N m at {speed_rpm:g} r/min")
 
 
-def tune_burn_duration(engine: Engine, rated: RatedTargets, log, state=None, ds: DataSheet | None = None
-                       ) -> tuple[float, np.ndarray]:
+def tune_burn_duration(
+    engine: Engine, rated: RatedTargets, log, state=None, ds: DataSheet | None = None
+) -> tuple[float, np.ndarray]:
     """Step 1a: the Watson duration [deg CA] that puts MBT at the data-sheet timing at the rated point.
     Returns (duration, warm state).
 
@@ -203,13 +229,17 @@ def tune_burn_duration(engine: Engine, rated: RatedTargets, log, state=None, ds:
             log(f"  Watson duration {dur:7.3f} deg -> MBT {soi:6.3f} deg BTDC, torque {tq:8.3f} N m")
         except MbtOutOfRange as exc:
             soi = exc.limit_deg
-            log(f"  Watson duration {dur:7.3f} deg -> MBT {'earlier' if exc.side == 'early' else 'later'} than "
-                f"the SOI limit {soi:g} deg BTDC")
+            log(
+                f"  Watson duration {dur:7.3f} deg -> MBT {'earlier' if exc.side == 'early' else 'later'} than "
+                f"the SOI limit {soi:g} deg BTDC"
+            )
         memo[dur] = soi - rated.soi_deg_btdc
         return memo[dur]
 
-    log(f"step 1: Watson duration for MBT = {rated.soi_deg_btdc:g} deg BTDC at {rated.speed_rpm:g} r/min, "
-        f"fuel {rated.fuel_mg:.4f} mg")
+    log(
+        f"step 1: Watson duration for MBT = {rated.soi_deg_btdc:g} deg BTDC at {rated.speed_rpm:g} r/min, "
+        f"fuel {rated.fuel_mg:.4f} mg"
+    )
     a, b = DURATION_BRACKET_DEG
     for end in ("lower", "upper"):
         for _ in range(DURATION_MAX_HALVINGS):
@@ -217,22 +247,26 @@ def tune_burn_duration(engine: Engine, rated: RatedTargets, log, state=None, ds:
             try:
                 mbt_error(x)
                 break
-            except SimulationError as exc:      # this end gives no MBT at all: move it half-way inwards
+            except SimulationError as exc:  # this end gives no MBT at all: move it half-way inwards
                 log(f"  Watson duration {x:7.3f} deg: {exc}")
                 if end == "lower":
                     a = 0.5 * (a + b)
                 else:
                     b = 0.5 * (a + b)
         else:
-            raise SimulationError(f"calibration: the MBT search fails at every probed Watson duration near the "
-                                  f"{end} end of {DURATION_BRACKET_DEG} deg CA at {rated.speed_rpm:g} r/min")
+            raise SimulationError(
+                f"calibration: the MBT search fails at every probed Watson duration near the "
+                f"{end} end of {DURATION_BRACKET_DEG} deg CA at {rated.speed_rpm:g} r/min"
+            )
     fa, fb = mbt_error(a), mbt_error(b)
     if fa * fb > 0:
-        what = (f"data sheet '{ds.name}': " if ds is not None else "calibration: ")
-        raise InputError(f"{what}soi_rated_deg_btdc = {rated.soi_deg_btdc:g} deg BTDC cannot be the MBT timing at "
-                         f"rated_speed_rpm = {rated.speed_rpm:g} with the rated fuel (BMEP {_bmep_bar(engine, rated.torque_Nm):.1f} "
-                         f"bar): Watson durations {a:g}-{b:g} deg CA give MBT {fa + rated.soi_deg_btdc:.1f} to "
-                         f"{fb + rated.soi_deg_btdc:.1f} deg BTDC") from None
+        what = f"data sheet '{ds.name}': " if ds is not None else "calibration: "
+        raise InputError(
+            f"{what}soi_rated_deg_btdc = {rated.soi_deg_btdc:g} deg BTDC cannot be the MBT timing at "
+            f"rated_speed_rpm = {rated.speed_rpm:g} with the rated fuel (BMEP {_bmep_bar(engine, rated.torque_Nm):.1f} "
+            f"bar): Watson durations {a:g}-{b:g} deg CA give MBT {fa + rated.soi_deg_btdc:.1f} to "
+            f"{fb + rated.soi_deg_btdc:.1f} deg BTDC"
+        ) from None
     dur = brentq(mbt_error, a, b, xtol=DURATION_XTOL_DEG)
     return float(dur), cache["state"]
 
@@ -246,17 +280,22 @@ def set_friction_offset(engine: Engine, rated: RatedTargets, log, state=None) ->
     """Step 1b: the Chen-Flynn constant A [Pa] that makes the torque at the rated point the rated torque."""
     r = engine.run_point(rated.speed_rpm, rated.fuel_mg, rated.soi_deg_btdc, state=state, rel_tol=CAL_CONV_REL_TOL)
     cf_a = engine.params.cf_a_Pa + (r.torque_Nm - rated.torque_Nm) * FOUR_PI / engine.displacement_m3
-    log(f"  torque {r.torque_Nm:.3f} N m vs rated {rated.torque_Nm:.3f}: Chen-Flynn A "
-        f"{engine.params.cf_a_Pa:.0f} -> {cf_a:.0f} Pa")
+    log(
+        f"  torque {r.torque_Nm:.3f} N m vs rated {rated.torque_Nm:.3f}: Chen-Flynn A "
+        f"{engine.params.cf_a_Pa:.0f} -> {cf_a:.0f} Pa"
+    )
     if cf_a < 0:
-        raise SimulationError(f"calibration: the model gives {r.torque_Nm:.1f} N m at the rated point, less than "
-                              f"the rated {rated.torque_Nm:.1f} N m even without constant friction (Chen-Flynn A "
-                              f"would be {cf_a:.0f} Pa < 0); check the data sheet's power and BSFC")
+        raise SimulationError(
+            f"calibration: the model gives {r.torque_Nm:.1f} N m at the rated point, less than "
+            f"the rated {rated.torque_Nm:.1f} N m even without constant friction (Chen-Flynn A "
+            f"would be {cf_a:.0f} Pa < 0); check the data sheet's power and BSFC"
+        )
     return float(cf_a)
 
 
-def full_load_tables(engine: Engine, ds: DataSheet, speeds: list[float], rated: RatedTargets, log,
-                     state=None) -> dict[float, tuple[float, float, float, float]]:
+def full_load_tables(
+    engine: Engine, ds: DataSheet, speeds: list[float], rated: RatedTargets, log, state=None
+) -> dict[float, tuple[float, float, float, float]]:
     """Step 2: per table speed (fuel mg, MBT SOI deg, torque N m, target N m) on the data sheet's full-load curve,
     sweeping down from the rated speed and then up, each speed warm-started from its neighbour."""
     curve = ds.full_load_curve()
@@ -272,7 +311,7 @@ def full_load_tables(engine: Engine, ds: DataSheet, speeds: list[float], rated: 
         tgt = float(curve.torque_Nm(n))
         try:
             f, soi, tq, st = fuel_for_torque(engine, n, tgt, guess, st, log)
-        except (SimulationError, InputError) as exc:    # InputError: the fuel it needs is beyond stoichiometric
+        except (SimulationError, InputError) as exc:  # InputError: the fuel it needs is beyond stoichiometric
             raise InputError(_unmet_point_message(engine, ds, n, tgt, exc)) from None
         out[n] = (f, soi, tq, tgt)
         if n == below[0]:
@@ -291,32 +330,50 @@ def _torque_origin(ds: DataSheet, speed_rpm: float) -> str:
     for pn, pt in ds.full_load_points_rpm_Nm:
         if abs(n - pn) <= 1e-6:
             return f"full_load_points_rpm_Nm entry [{pn:g}, {pt:g}]"
-    where = ("full_load_speed_min_rpm" if abs(n - ds.full_load_speed_min_rpm) <= 1e-6 else
-             "full_load_speed_max_rpm" if abs(n - ds.full_load_speed_max_rpm) <= 1e-6 else "")
-    return (f"the full-load curve{' at ' + where if where else ''} through max_torque_Nm = {ds.max_torque_Nm:g} "
-            f"at {ds.max_torque_speed_rpm:g} r/min")
+    where = (
+        "full_load_speed_min_rpm"
+        if abs(n - ds.full_load_speed_min_rpm) <= 1e-6
+        else "full_load_speed_max_rpm"
+        if abs(n - ds.full_load_speed_max_rpm) <= 1e-6
+        else ""
+    )
+    return (
+        f"the full-load curve{' at ' + where if where else ''} through max_torque_Nm = {ds.max_torque_Nm:g} "
+        f"at {ds.max_torque_speed_rpm:g} r/min"
+    )
 
 
-def _unmet_point_message(engine: Engine, ds: DataSheet, speed_rpm: float, torque_Nm: float,
-                         exc: Exception) -> str:
+def _unmet_point_message(engine: Engine, ds: DataSheet, speed_rpm: float, torque_Nm: float, exc: Exception) -> str:
     """One line: the data-sheet point the model cannot meet, in the sheet's keys, its BMEP and a way out."""
-    head = (f"data sheet '{ds.name}': {torque_Nm:.1f} N m at {speed_rpm:g} r/min ({_torque_origin(ds, speed_rpm)}; "
-            f"BMEP {_bmep_bar(engine, torque_Nm):.1f} bar) cannot be met")
+    head = (
+        f"data sheet '{ds.name}': {torque_Nm:.1f} N m at {speed_rpm:g} r/min ({_torque_origin(ds, speed_rpm)}; "
+        f"BMEP {_bmep_bar(engine, torque_Nm):.1f} bar) cannot be met"
+    )
     if isinstance(exc, MbtOutOfRange) and exc.side == "late":
-        return (f"{head}: its MBT timing lies after the engine set's latest injection soi_min_deg_btdc = "
-                f"{exc.limit_deg:g} deg BTDC (the model's MBT retards as the speed falls from the rated timing "
-                f"soi_rated_deg_btdc = {ds.soi_rated_deg_btdc:g} at {ds.rated_speed_rpm:g} r/min, docs/theory/"
-                f"engine.md 'MBT timing at low speed'); raise full_load_speed_min_rpm, or allow later injection "
-                f"(engine override soi_min_deg_btdc)")
+        return (
+            f"{head}: its MBT timing lies after the engine set's latest injection soi_min_deg_btdc = "
+            f"{exc.limit_deg:g} deg BTDC (the model's MBT retards as the speed falls from the rated timing "
+            f"soi_rated_deg_btdc = {ds.soi_rated_deg_btdc:g} at {ds.rated_speed_rpm:g} r/min, docs/theory/"
+            f"engine.md 'MBT timing at low speed'); raise full_load_speed_min_rpm, or allow later injection "
+            f"(engine override soi_min_deg_btdc)"
+        )
     if isinstance(exc, MbtOutOfRange):
-        return (f"{head}: its MBT timing lies before the engine set's earliest injection soi_max_deg_btdc = "
-                f"{exc.limit_deg:g} deg BTDC; check soi_rated_deg_btdc = {ds.soi_rated_deg_btdc:g} and the "
-                f"speed range (full_load_speed_max_rpm = {ds.full_load_speed_max_rpm:g})")
+        return (
+            f"{head}: its MBT timing lies before the engine set's earliest injection soi_max_deg_btdc = "
+            f"{exc.limit_deg:g} deg BTDC; check soi_rated_deg_btdc = {ds.soi_rated_deg_btdc:g} and the "
+            f"speed range (full_load_speed_max_rpm = {ds.full_load_speed_max_rpm:g})"
+        )
     return f"{head}: {exc}"
 
 
-def calibrate(engine: Engine, datasheet: DataSheet, *, table_step_rpm: float = DEFAULT_TABLE_STEP_RPM,
-              duration_scale: float = 1.0, log=print) -> tuple[Engine, CalibrationResult]:
+def calibrate(
+    engine: Engine,
+    datasheet: DataSheet,
+    *,
+    table_step_rpm: float = DEFAULT_TABLE_STEP_RPM,
+    duration_scale: float = 1.0,
+    log=print,
+) -> tuple[Engine, CalibrationResult]:
     """Run the calibration against ``datasheet``; returns the calibrated engine and the values (nothing written).
 
     ``table_step_rpm``: speed step of the tables over the data sheet's full-load range (data points are always
@@ -326,30 +383,45 @@ def calibrate(engine: Engine, datasheet: DataSheet, *, table_step_rpm: float = D
     sensitivity study's case of an uncertain reference duration)."""
     log = log or (lambda *_: None)
     ds = datasheet
-    if int(engine.params.n_cylinders_1) != int(ds.n_cylinders_1) or \
-            abs(engine.params.bore_m - ds.bore_mm * 1e-3) > 1e-9 or abs(engine.params.stroke_m - ds.stroke_mm * 1e-3) > 1e-9:
-        raise InputError(f"engine set '{engine.params.name}' ({engine.params.n_cylinders_1} cyl., bore "
-                         f"{engine.params.bore_m * 1e3:g} mm, stroke {engine.params.stroke_m * 1e3:g} mm) does not "
-                         f"match data sheet '{ds.name}' ({ds.n_cylinders_1} cyl., {ds.bore_mm:g} x {ds.stroke_mm:g} mm)")
+    if (
+        int(engine.params.n_cylinders_1) != int(ds.n_cylinders_1)
+        or abs(engine.params.bore_m - ds.bore_mm * 1e-3) > 1e-9
+        or abs(engine.params.stroke_m - ds.stroke_mm * 1e-3) > 1e-9
+    ):
+        raise InputError(
+            f"engine set '{engine.params.name}' ({engine.params.n_cylinders_1} cyl., bore "
+            f"{engine.params.bore_m * 1e3:g} mm, stroke {engine.params.stroke_m * 1e3:g} mm) does not "
+            f"match data sheet '{ds.name}' ({ds.n_cylinders_1} cyl., {ds.bore_mm:g} x {ds.stroke_mm:g} mm)"
+        )
     rated = rated_targets(ds)
     speeds = ds.table_speeds_rpm(table_step_rpm)
     lo, hi = engine.speed_range_rpm
     if speeds[0] < lo or speeds[-1] > hi:
-        raise InputError(f"data sheet '{ds.name}' full-load range {speeds[0]:g}-{speeds[-1]:g} r/min is outside the "
-                         f"engine set's speed range [{lo:g}, {hi:g}] r/min")
+        raise InputError(
+            f"data sheet '{ds.name}' full-load range {speeds[0]:g}-{speeds[-1]:g} r/min is outside the "
+            f"engine set's speed range [{lo:g}, {hi:g}] r/min"
+        )
     base = engine.params
     if not (0.0 < duration_scale < 10.0):
         raise InputError(f"duration_scale={duration_scale:g} is out of range: allowed (0, 10)")
     dur, st = tune_burn_duration(engine, rated, log, ds=ds)
     if duration_scale != 1.0:
-        dur, st = dur * duration_scale, None     # the MBT search's warm state belongs to the tuned duration
+        dur, st = dur * duration_scale, None  # the MBT search's warm state belongs to the tuned duration
     e1 = Engine(base.replace(watson_duration_deg=dur))
     cf_a = set_friction_offset(e1, rated, log, state=st)
     e2 = Engine(base.replace(watson_duration_deg=dur, cf_a_Pa=cf_a))
     rows = full_load_tables(e2, ds, speeds, rated, log, state=st)
-    res = CalibrationResult(dur, cf_a, list(speeds), [rows[n][0] for n in speeds], [rows[n][1] for n in speeds],
-                            [rows[n][3] for n in speeds], [rows[n][2] for n in speeds], datasheet=ds.name,
-                            curve_source=ds.full_load_curve().describe())
+    res = CalibrationResult(
+        dur,
+        cf_a,
+        list(speeds),
+        [rows[n][0] for n in speeds],
+        [rows[n][1] for n in speeds],
+        [rows[n][3] for n in speeds],
+        [rows[n][2] for n in speeds],
+        datasheet=ds.name,
+        curve_source=ds.full_load_curve().describe(),
+    )
     final = Engine(_apply(base, res, source="calibration (in memory)"))
     return final, res
 
@@ -369,18 +441,25 @@ def _apply(base, res: CalibrationResult, source: str):
 def calibrated_params(base, res: CalibrationResult, *, name: str | None = None, origin: str = "<calibration>"):
     """The calibrated set (values + sources naming the procedure, the date and the data sheet)."""
     day = _dt.date.today().isoformat()
-    src = (f"calibrated by `mobilecosim engine calibrate` on {day} against data sheet '{res.datasheet}' "
-           f"(paper sec. 2.1.1 procedure, see engine.calibration)")
+    src = (
+        f"calibrated by `mobilecosim engine calibrate` on {day} against data sheet '{res.datasheet}' "
+        f"(paper sec. 2.1.1 procedure, see engine.calibration)"
+    )
     new = _apply(base, res, source=src)
     srcs = new.sources
     srcs["table_speed_rpm"] = f"data sheet '{res.datasheet}' full-load range and data points"
     srcs["target_torque_Nm"] = res.curve_source
-    srcs["full_load_fuel_mg_per_cycle"] = (src + ": fuel for which the model gives target_torque_Nm at MBT; at the "
-                                           "rated speed = data-sheet BSFC x rated power")
-    srcs["mbt_soi_deg_btdc"] = (src + ": minimum advance for maximum torque (MBT); the data-sheet timing at the "
-                                "rated speed by the Watson tuning")
-    return type(new).from_values(new.model_dump(), sources=srcs, name=name or new.name, origin=origin,
-                                 description=base._description)
+    srcs["full_load_fuel_mg_per_cycle"] = (
+        src + ": fuel for which the model gives target_torque_Nm at MBT; at the "
+        "rated speed = data-sheet BSFC x rated power"
+    )
+    srcs["mbt_soi_deg_btdc"] = (
+        src + ": minimum advance for maximum torque (MBT); the data-sheet timing at the "
+        "rated speed by the Watson tuning"
+    )
+    return type(new).from_values(
+        new.model_dump(), sources=srcs, name=name or new.name, origin=origin, description=base._description
+    )
 
 
 def write_calibrated_set(base, res: CalibrationResult, path: str | Path, *, name: str | None = None) -> None:
@@ -394,22 +473,30 @@ def datasheet_check(engine: Engine, ds: DataSheet, full_load=None) -> dict:
     speeds = sorted(set(float(n) for n in engine.params.table_speed_rpm))
     pts = full_load if full_load is not None else engine.full_load(speeds)
     by_n = {float(p.speed_rpm): p for p in pts}
-    rated = by_n.get(float(ds.rated_speed_rpm)) or engine.run_point(ds.rated_speed_rpm,
-                                                                    engine.full_load_fuel_mg(ds.rated_speed_rpm))
+    rated = by_n.get(float(ds.rated_speed_rpm)) or engine.run_point(
+        ds.rated_speed_rpm, engine.full_load_fuel_mg(ds.rated_speed_rpm)
+    )
     i = int(np.argmax([p.torque_Nm for p in pts]))
 
     def pct(model, data):
         return 100.0 * (model - data) / data
 
-    out = {"datasheet": ds.name, "engine_set": engine.params.name,
-           "rated_power_kW": rated.power_kW, "rated_power_data_kW": ds.rated_power_kW,
-           "rated_power_dev_pct": pct(rated.power_kW, ds.rated_power_kW),
-           "max_torque_Nm": pts[i].torque_Nm, "max_torque_data_Nm": ds.max_torque_Nm,
-           "max_torque_dev_pct": pct(pts[i].torque_Nm, ds.max_torque_Nm),
-           "max_torque_speed_rpm": pts[i].speed_rpm, "max_torque_speed_data_rpm": ds.max_torque_speed_rpm,
-           "max_torque_speed_dev_rpm": pts[i].speed_rpm - ds.max_torque_speed_rpm,
-           "bsfc_rated_g_kWh": rated.bsfc_g_kWh, "bsfc_rated_data_g_kWh": ds.bsfc_rated_g_kWh,
-           "bsfc_rated_dev_pct": pct(rated.bsfc_g_kWh, ds.bsfc_rated_g_kWh)}
+    out = {
+        "datasheet": ds.name,
+        "engine_set": engine.params.name,
+        "rated_power_kW": rated.power_kW,
+        "rated_power_data_kW": ds.rated_power_kW,
+        "rated_power_dev_pct": pct(rated.power_kW, ds.rated_power_kW),
+        "max_torque_Nm": pts[i].torque_Nm,
+        "max_torque_data_Nm": ds.max_torque_Nm,
+        "max_torque_dev_pct": pct(pts[i].torque_Nm, ds.max_torque_Nm),
+        "max_torque_speed_rpm": pts[i].speed_rpm,
+        "max_torque_speed_data_rpm": ds.max_torque_speed_rpm,
+        "max_torque_speed_dev_rpm": pts[i].speed_rpm - ds.max_torque_speed_rpm,
+        "bsfc_rated_g_kWh": rated.bsfc_g_kWh,
+        "bsfc_rated_data_g_kWh": ds.bsfc_rated_g_kWh,
+        "bsfc_rated_dev_pct": pct(rated.bsfc_g_kWh, ds.bsfc_rated_g_kWh),
+    }
     rows = []
     for n, t in ds.full_load_curve().points:
         r = by_n.get(float(n)) or engine.run_point(n, engine.full_load_fuel_mg(n))
@@ -418,6 +505,7 @@ def datasheet_check(engine: Engine, ds: DataSheet, full_load=None) -> dict:
     out["bsfc_points"] = []
     for n, b in ds.bsfc_points_rpm_g_kWh:
         r = by_n.get(float(n)) or engine.run_point(n, engine.full_load_fuel_mg(n))
-        out["bsfc_points"].append({"speed_rpm": n, "bsfc_data_g_kWh": b, "bsfc_g_kWh": r.bsfc_g_kWh,
-                                   "dev_pct": pct(r.bsfc_g_kWh, b)})
+        out["bsfc_points"].append(
+            {"speed_rpm": n, "bsfc_data_g_kWh": b, "bsfc_g_kWh": r.bsfc_g_kWh, "dev_pct": pct(r.bsfc_g_kWh, b)}
+        )
     return out

@@ -38,16 +38,16 @@ from numba import njit
 import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 from mobilecosim.units import BAR_PA
 
-R_MOLAR_J_MOL_K = 8.3143            # gas constant as written in the correlation [J/(mol K)] (Heywood eq. 10.37)
-HH_SP_CONST = 0.36                  # Hardenberg-Hase: constant term [deg CA]
-HH_SP_COEF = 0.22                   # Hardenberg-Hase: mean-piston-speed coefficient [deg CA s/m]
-HH_EA_NUM_J_MOL = 618840.0          # Hardenberg-Hase: E_A = 618840/(CN+25) [J/mol]
-HH_CN_OFFSET = 25.0                 # Hardenberg-Hase: cetane-number offset [-]
-HH_T_REF_K = 17190.0                # Hardenberg-Hase: 1/17190 term [K]
-HH_P_NUM_BAR = 21.2                 # Hardenberg-Hase: pressure numerator [bar]
-HH_P_OFFSET_BAR = 12.4              # Hardenberg-Hase: pressure offset [bar]
-HH_P_EXP = 0.63                     # Hardenberg-Hase: pressure exponent [-]
-HH_P_MIN_MARGIN_BAR = 1.0           # keep p - 12.4 bar >= this margin (correlation undefined below 12.4 bar); ours
+R_MOLAR_J_MOL_K = 8.3143  # gas constant as written in the correlation [J/(mol K)] (Heywood eq. 10.37)
+HH_SP_CONST = 0.36  # Hardenberg-Hase: constant term [deg CA]
+HH_SP_COEF = 0.22  # Hardenberg-Hase: mean-piston-speed coefficient [deg CA s/m]
+HH_EA_NUM_J_MOL = 618840.0  # Hardenberg-Hase: E_A = 618840/(CN+25) [J/mol]
+HH_CN_OFFSET = 25.0  # Hardenberg-Hase: cetane-number offset [-]
+HH_T_REF_K = 17190.0  # Hardenberg-Hase: 1/17190 term [K]
+HH_P_NUM_BAR = 21.2  # Hardenberg-Hase: pressure numerator [bar]
+HH_P_OFFSET_BAR = 12.4  # Hardenberg-Hase: pressure offset [bar]
+HH_P_EXP = 0.63  # Hardenberg-Hase: pressure exponent [-]
+HH_P_MIN_MARGIN_BAR = 1.0  # keep p - 12.4 bar >= this margin (correlation undefined below 12.4 bar); ours
 # Blair (1996) CI eta_lambda = c0 + c1 lambda + c2 lambda^2 + c3 lambda^3 (the cubic through his stated values)
 BLAIR_CI_C0 = -4.18
 BLAIR_CI_C1 = 8.87
@@ -70,14 +70,14 @@ def ignition_delay_deg(p_Pa, T_K, mean_piston_speed_m_s, cetane_number):
 @njit(cache=True, error_model="numpy")
 def watson_constants(tau_id_ms, phi, speed_rpm, a, b, c, k1c, k1e, k3c, k3e, k4c, k4e):
     """Watson shape constants (beta, K1, K3, K4) from the delay [ms], equivalence ratio [-] and speed [r/min]."""
-    beta = 1.0 - a * phi ** b / tau_id_ms ** c
+    beta = 1.0 - a * phi**b / tau_id_ms**c
     if beta < 0.0:
         beta = 0.0
     elif beta > 1.0:
         beta = 1.0
     k1 = 2.0 + k1c * (tau_id_ms * speed_rpm) ** k1e
-    k3 = k3c / phi ** k3e
-    k4 = k4c * k3 ** k4e
+    k3 = k3c / phi**k3e
+    k4 = k4c * k3**k4e
     return beta, k1, k3, k4
 
 

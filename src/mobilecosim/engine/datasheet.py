@@ -31,11 +31,11 @@ from pydantic import field_validator, model_validator
 from mobilecosim.params.schema import P, ParameterSet, load_set
 from mobilecosim.units import KW_W, MG_KG, RPM_RAD_S
 
-FOUR_STROKE_REVS_PER_CYCLE = 2.0    # one working cycle per two crank revolutions
-DISPLACEMENT_REL_TOL = 0.015        # stated displacement vs bore, stroke and cylinders (rounding of the sheet)
-POINT_SPEED_TOL_RPM = 1e-6          # two data points closer than this in speed are the same point
-MAX_TORQUE_REL_TOL = 1e-3           # a further full-load point may exceed the stated maximum by rounding only
-DEFAULT_TABLE_STEP_RPM = 100.0      # speed step of the calibrated tables (the shipped sheets: 1000..2400 step 100)
+FOUR_STROKE_REVS_PER_CYCLE = 2.0  # one working cycle per two crank revolutions
+DISPLACEMENT_REL_TOL = 0.015  # stated displacement vs bore, stroke and cylinders (rounding of the sheet)
+POINT_SPEED_TOL_RPM = 1e-6  # two data points closer than this in speed are the same point
+MAX_TORQUE_REL_TOL = 1e-3  # a further full-load point may exceed the stated maximum by rounding only
+DEFAULT_TABLE_STEP_RPM = 100.0  # speed step of the calibrated tables (the shipped sheets: 1000..2400 step 100)
 
 
 class DataSheet(ParameterSet):
@@ -47,26 +47,31 @@ class DataSheet(ParameterSet):
     bore_mm: float = P(unit="mm", doc="cylinder bore", gt=30.0, le=300.0)
     stroke_mm: float = P(unit="mm", doc="piston stroke", gt=30.0, le=400.0)
     compression_ratio_1: float = P(unit="1", doc="geometric compression ratio", gt=8.0, le=25.0)
-    displacement_cm3: float | None = P(unit="cm^3", doc="stated total displacement (checked against bore, "
-                                                       "stroke, cylinders)", gt=0.0, default=None)
+    displacement_cm3: float | None = P(
+        unit="cm^3", doc="stated total displacement (checked against bore, stroke, cylinders)", gt=0.0, default=None
+    )
     rated_power_kW: float = P(unit="kW", doc="rated brake power", gt=0.0, le=2000.0)
     rated_speed_rpm: float = P(unit="r/min", doc="rated speed", ge=800.0, le=6000.0)
     max_torque_Nm: float = P(unit="N m", doc="maximum brake torque at full load", gt=0.0, le=10000.0)
     max_torque_speed_rpm: float = P(unit="r/min", doc="speed of the maximum torque", ge=400.0, le=6000.0)
-    bsfc_rated_g_kWh: float = P(unit="g/kWh", doc="brake specific fuel consumption at the rated point",
-                                ge=150.0, le=400.0)
-    soi_rated_deg_btdc: float = P(unit="deg CA", doc="injection timing at rated speed (the static pump timing; the "
-                                                     "engine's injection delay gives the dynamic start of injection)",
-                                  ge=-10.0, le=40.0)
-    full_load_speed_min_rpm: float = P(unit="r/min", doc="lowest speed of the full-load curve", ge=400.0,
-                                       le=6000.0)
-    full_load_speed_max_rpm: float = P(unit="r/min", doc="highest speed of the full-load curve", ge=800.0,
-                                       le=6500.0)
+    bsfc_rated_g_kWh: float = P(
+        unit="g/kWh", doc="brake specific fuel consumption at the rated point", ge=150.0, le=400.0
+    )
+    soi_rated_deg_btdc: float = P(
+        unit="deg CA",
+        doc="injection timing at rated speed (the static pump timing; the "
+        "engine's injection delay gives the dynamic start of injection)",
+        ge=-10.0,
+        le=40.0,
+    )
+    full_load_speed_min_rpm: float = P(unit="r/min", doc="lowest speed of the full-load curve", ge=400.0, le=6000.0)
+    full_load_speed_max_rpm: float = P(unit="r/min", doc="highest speed of the full-load curve", ge=800.0, le=6500.0)
     full_load_points_rpm_Nm: list[tuple[float, float]] = P(
-        unit="[r/min, N m]", doc="further full-load torque points [speed, torque] besides maximum and rated",
-        default=[])
+        unit="[r/min, N m]", doc="further full-load torque points [speed, torque] besides maximum and rated", default=[]
+    )
     bsfc_points_rpm_g_kWh: list[tuple[float, float]] = P(
-        unit="[r/min, g/kWh]", doc="full-load BSFC points [speed, BSFC] (compared with, not fitted)", default=[])
+        unit="[r/min, g/kWh]", doc="full-load BSFC points [speed, BSFC] (compared with, not fitted)", default=[]
+    )
 
     @field_validator("full_load_points_rpm_Nm", "bsfc_points_rpm_g_kWh")
     @classmethod
@@ -79,16 +84,21 @@ class DataSheet(ParameterSet):
     @model_validator(mode="after")
     def _consistent(self):
         if self.max_torque_speed_rpm >= self.rated_speed_rpm:
-            raise ValueError(f"'max_torque_speed_rpm' = {self.max_torque_speed_rpm:g} must be below "
-                             f"'rated_speed_rpm' = {self.rated_speed_rpm:g}")
+            raise ValueError(
+                f"'max_torque_speed_rpm' = {self.max_torque_speed_rpm:g} must be below "
+                f"'rated_speed_rpm' = {self.rated_speed_rpm:g}"
+            )
         t_r = self.rated_torque_Nm
         if t_r >= self.max_torque_Nm:
-            raise ValueError(f"rated torque {t_r:.4g} N m (rated_power_kW / rated speed) must be below "
-                             f"'max_torque_Nm' = {self.max_torque_Nm:g}")
+            raise ValueError(
+                f"rated torque {t_r:.4g} N m (rated_power_kW / rated speed) must be below "
+                f"'max_torque_Nm' = {self.max_torque_Nm:g}"
+            )
         lo, hi = self.full_load_speed_min_rpm, self.full_load_speed_max_rpm
         if not (lo <= self.max_torque_speed_rpm and self.rated_speed_rpm <= hi):
-            raise ValueError(f"full-load speed range [{lo:g}, {hi:g}] r/min must contain max_torque_speed_rpm "
-                             f"and rated_speed_rpm")
+            raise ValueError(
+                f"full-load speed range [{lo:g}, {hi:g}] r/min must contain max_torque_speed_rpm and rated_speed_rpm"
+            )
         for n, t in self.full_load_points_rpm_Nm:
             if not lo <= n <= hi:
                 raise ValueError(f"full-load point at {n:g} r/min outside the full-load speed range [{lo:g}, {hi:g}]")
@@ -100,9 +110,11 @@ class DataSheet(ParameterSet):
         if self.displacement_cm3 is not None:
             v = self.displacement_m3 / 1e-6
             if abs(v - self.displacement_cm3) > DISPLACEMENT_REL_TOL * v:
-                raise ValueError(f"'displacement_cm3' = {self.displacement_cm3:g} does not match bore, stroke and "
-                                 f"cylinders ({v:.0f} cm3)")
-        FullLoadCurve.from_datasheet(self)      # raises on contradicting points
+                raise ValueError(
+                    f"'displacement_cm3' = {self.displacement_cm3:g} does not match bore, stroke and "
+                    f"cylinders ({v:.0f} cm3)"
+                )
+        FullLoadCurve.from_datasheet(self)  # raises on contradicting points
         return self
 
     # ---- derived figures ----------------------------------------------------------------------------------
@@ -118,7 +130,7 @@ class DataSheet(ParameterSet):
 
     def rated_fuel_mg_per_cycle(self) -> float:
         """Fuel per cylinder and cycle at the rated point [mg], from the data-sheet BSFC and power."""
-        mdot_kg_s = self.bsfc_rated_g_kWh * self.rated_power_kW / 3.6e6      # g/kWh * kW -> kg/s
+        mdot_kg_s = self.bsfc_rated_g_kWh * self.rated_power_kW / 3.6e6  # g/kWh * kW -> kg/s
         cycles_per_s = self.rated_speed_rpm / 60.0 / FOUR_STROKE_REVS_PER_CYCLE
         return mdot_kg_s / (cycles_per_s * self.n_cylinders_1) / MG_KG
 
@@ -144,13 +156,15 @@ class DataSheet(ParameterSet):
 class FullLoadCurve:
     """Full-load brake torque vs speed through the data-sheet points (see the module docstring)."""
 
-    points: tuple[tuple[float, float], ...]     # (speed r/min, torque N m) data, ascending in speed
+    points: tuple[tuple[float, float], ...]  # (speed r/min, torque N m) data, ascending in speed
     max_torque_speed_rpm: float
 
     @classmethod
     def from_datasheet(cls, ds: DataSheet) -> "FullLoadCurve":
-        pts = [(float(ds.max_torque_speed_rpm), float(ds.max_torque_Nm)),
-               (float(ds.rated_speed_rpm), float(ds.rated_torque_Nm))]
+        pts = [
+            (float(ds.max_torque_speed_rpm), float(ds.max_torque_Nm)),
+            (float(ds.rated_speed_rpm), float(ds.rated_torque_Nm)),
+        ]
         pts += [(float(n), float(t)) for n, t in ds.full_load_points_rpm_Nm]
         pts.sort()
         merged: list[tuple[float, float]] = []
@@ -184,8 +198,11 @@ class FullLoadCurve:
             ys = np.array([p[1] for p in self.points])
             f = PchipInterpolator(xs, ys, extrapolate=False)
             d = f.derivative()
-            out = np.where(n < xs[0], ys[0] + d(xs[0]) * (n - xs[0]),
-                           np.where(n > xs[-1], ys[-1] + d(xs[-1]) * (n - xs[-1]), f(np.clip(n, xs[0], xs[-1]))))
+            out = np.where(
+                n < xs[0],
+                ys[0] + d(xs[0]) * (n - xs[0]),
+                np.where(n > xs[-1], ys[-1] + d(xs[-1]) * (n - xs[-1]), f(np.clip(n, xs[0], xs[-1]))),
+            )
         return float(out) if out.ndim == 0 else out
 
     def is_data(self, speed_rpm: float) -> bool:
@@ -195,8 +212,11 @@ class FullLoadCurve:
     def describe(self) -> str:
         """One line for the ``source`` of the tabulated curve: which values are data and which are assumed."""
         pts = ", ".join(f"{t:.4g} N m at {n:g} r/min" for n, t in self.points)
-        how = ("parabola with its vertex at the maximum torque through the rated point" if self.shape == "parabola"
-               else "shape-preserving PCHIP through the points, linear beyond them")
+        how = (
+            "parabola with its vertex at the maximum torque through the rated point"
+            if self.shape == "parabola"
+            else "shape-preserving PCHIP through the points, linear beyond them"
+        )
         return f"data sheet: {pts}; between and beyond them {how} (values at other speeds assumed)"
 
 
@@ -209,7 +229,7 @@ def load_datasheet(name_or_path) -> DataSheet:
 # Heywood 1988, Internal Combustion Engine Fundamentals, sec. 2.7: maximum BMEP of naturally aspirated four-stroke
 # Diesels 700-900 kPa, about 700 kPa at rated power; turbocharged four-stroke Diesels from 1000 kPa up.
 BMEP_TYPICAL_MAX_TORQUE_BAR = (7.0, 9.0)
-BMEP_NA_LIMIT_BAR = 10.0      # the lower end of Heywood's turbocharged range: no NA engine of the class reaches it
+BMEP_NA_LIMIT_BAR = 10.0  # the lower end of Heywood's turbocharged range: no NA engine of the class reaches it
 # Heywood 1988, sec. 2.2: mean piston speed at maximum rated speed 8-15 m/s
 MEAN_PISTON_SPEED_TYPICAL_M_S = (8.0, 15.0)
 # correlations.md (project reference): minimum BSFC of a NA DI Diesel 215-235 g/kWh; at rated speed about 5 % above
@@ -231,9 +251,11 @@ def plausibility(ds: DataSheet) -> tuple[list[str], list[str]]:
     sheet = f"data sheet '{ds.name}'"
     b_max = bmep_bar(ds, ds.max_torque_Nm)
     lo, hi = BMEP_TYPICAL_MAX_TORQUE_BAR
-    line = (f"{sheet}: max_torque_Nm = {ds.max_torque_Nm:g} from {ds.displacement_m3 * 1e3:.3g} l implies BMEP "
-            f"{b_max:.1f} bar; plausible for a naturally aspirated 4-stroke Diesel {lo:g}-{hi:g} bar (Heywood 1988, "
-            f"sec. 2.7)")
+    line = (
+        f"{sheet}: max_torque_Nm = {ds.max_torque_Nm:g} from {ds.displacement_m3 * 1e3:.3g} l implies BMEP "
+        f"{b_max:.1f} bar; plausible for a naturally aspirated 4-stroke Diesel {lo:g}-{hi:g} bar (Heywood 1988, "
+        f"sec. 2.7)"
+    )
     if b_max >= BMEP_NA_LIMIT_BAR:
         errors.append(line + f"; {BMEP_NA_LIMIT_BAR:g} bar and above are turbocharged values")
     elif not lo <= b_max <= hi:
@@ -241,33 +263,48 @@ def plausibility(ds: DataSheet) -> tuple[list[str], list[str]]:
     for n, t in ds.full_load_points_rpm_Nm:
         b = bmep_bar(ds, t)
         if b >= BMEP_NA_LIMIT_BAR:
-            errors.append(f"{sheet}: full_load_points_rpm_Nm entry [{n:g}, {t:g}] implies BMEP {b:.1f} bar; "
-                          f"plausible for a naturally aspirated 4-stroke Diesel {lo:g}-{hi:g} bar (Heywood 1988, "
-                          f"sec. 2.7)")
+            errors.append(
+                f"{sheet}: full_load_points_rpm_Nm entry [{n:g}, {t:g}] implies BMEP {b:.1f} bar; "
+                f"plausible for a naturally aspirated 4-stroke Diesel {lo:g}-{hi:g} bar (Heywood 1988, "
+                f"sec. 2.7)"
+            )
     curve = ds.full_load_curve()
     speeds = ds.table_speeds_rpm()
     torques = [float(curve.torque_Nm(n)) for n in speeds]
     i = int(np.argmin(torques))
     if torques[i] <= 0.0:
-        where = ("full_load_speed_min_rpm" if speeds[i] == ds.full_load_speed_min_rpm else
-                 "full_load_speed_max_rpm" if speeds[i] == ds.full_load_speed_max_rpm else "")
-        errors.append(f"{sheet}: the full-load curve through max_torque_Nm = {ds.max_torque_Nm:g} at "
-                      f"max_torque_speed_rpm = {ds.max_torque_speed_rpm:g} and the rated point "
-                      f"({ds.rated_torque_Nm:.4g} N m at {ds.rated_speed_rpm:g}) falls to {torques[i]:.0f} N m at "
-                      f"{speeds[i]:g} r/min{' (' + where + ')' if where else ''} ({curve.shape}); give more points "
-                      f"(full_load_points_rpm_Nm) or check max_torque_speed_rpm and the speed range")
+        where = (
+            "full_load_speed_min_rpm"
+            if speeds[i] == ds.full_load_speed_min_rpm
+            else "full_load_speed_max_rpm"
+            if speeds[i] == ds.full_load_speed_max_rpm
+            else ""
+        )
+        errors.append(
+            f"{sheet}: the full-load curve through max_torque_Nm = {ds.max_torque_Nm:g} at "
+            f"max_torque_speed_rpm = {ds.max_torque_speed_rpm:g} and the rated point "
+            f"({ds.rated_torque_Nm:.4g} N m at {ds.rated_speed_rpm:g}) falls to {torques[i]:.0f} N m at "
+            f"{speeds[i]:g} r/min{' (' + where + ')' if where else ''} ({curve.shape}); give more points "
+            f"(full_load_points_rpm_Nm) or check max_torque_speed_rpm and the speed range"
+        )
     b_r = bmep_bar(ds, ds.rated_torque_Nm)
     if b_r >= BMEP_NA_LIMIT_BAR:
-        errors.append(f"{sheet}: rated_power_kW = {ds.rated_power_kW:g} at rated_speed_rpm = {ds.rated_speed_rpm:g} "
-                      f"implies BMEP {b_r:.1f} bar at rated; plausible about 7 bar (Heywood 1988, sec. 2.7)")
+        errors.append(
+            f"{sheet}: rated_power_kW = {ds.rated_power_kW:g} at rated_speed_rpm = {ds.rated_speed_rpm:g} "
+            f"implies BMEP {b_r:.1f} bar at rated; plausible about 7 bar (Heywood 1988, sec. 2.7)"
+        )
     sp = 2.0 * ds.stroke_mm * 1e-3 * ds.rated_speed_rpm / 60.0
     lo, hi = MEAN_PISTON_SPEED_TYPICAL_M_S
     if not lo <= sp <= hi:
-        warns.append(f"{sheet}: rated_speed_rpm = {ds.rated_speed_rpm:g} with stroke_mm = {ds.stroke_mm:g} implies a "
-                     f"mean piston speed of {sp:.1f} m/s; typical at rated speed {lo:g}-{hi:g} m/s (Heywood 1988, "
-                     f"sec. 2.2)")
+        warns.append(
+            f"{sheet}: rated_speed_rpm = {ds.rated_speed_rpm:g} with stroke_mm = {ds.stroke_mm:g} implies a "
+            f"mean piston speed of {sp:.1f} m/s; typical at rated speed {lo:g}-{hi:g} m/s (Heywood 1988, "
+            f"sec. 2.2)"
+        )
     lo, hi = BSFC_RATED_TYPICAL_G_KWH
     if not lo <= ds.bsfc_rated_g_kWh <= hi:
-        warns.append(f"{sheet}: bsfc_rated_g_kWh = {ds.bsfc_rated_g_kWh:g} is outside {lo:g}-{hi:g} g/kWh (minimum "
-                     f"BSFC of a NA DI Diesel 215-235 g/kWh, correlations.md; 280 assumed as the upper end)")
+        warns.append(
+            f"{sheet}: bsfc_rated_g_kWh = {ds.bsfc_rated_g_kWh:g} is outside {lo:g}-{hi:g} g/kWh (minimum "
+            f"BSFC of a NA DI Diesel 215-235 g/kWh, correlations.md; 280 assumed as the upper end)"
+        )
     return errors, warns

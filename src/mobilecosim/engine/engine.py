@@ -23,27 +23,47 @@ from mobilecosim.params.schema import load_set
 from mobilecosim.units import BAR_PA, DEG_RAD, G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
 
 DEFAULT_SET = "yanmar_4tnv98"
-DEFAULT_CA_STEP_DEG = 1.0        # paper sec. 2.1: inner step of about 1 deg CA
-DEFAULT_OUTER_STEP_S = 2.0e-3    # paper sec. 3: engine solver step 2 ms
-MS_S = 1.0e-3                    # seconds per millisecond
-DEG_PER_S_PER_RPM = 6.0          # 1 r/min = 360 deg / 60 s
+DEFAULT_CA_STEP_DEG = 1.0  # paper sec. 2.1: inner step of about 1 deg CA
+DEFAULT_OUTER_STEP_S = 2.0e-3  # paper sec. 3: engine solver step 2 ms
+MS_S = 1.0e-3  # seconds per millisecond
+DEG_PER_S_PER_RPM = 6.0  # 1 r/min = 360 deg / 60 s
 
-CONV_REL_TOL = 1.0e-4            # cyclic convergence: relative cycle-to-cycle change of work and air mass
-MIN_CYCLES = 4                   # at least this many cycles before convergence is tested
-MAX_CYCLES = 80                  # a point that has not converged by then raises SimulationError
-WORK_SCALE_FUEL_SHARE = 0.1      # convergence scale of the indicated work: at least this share of the fuel energy
-WORK_SCALE_MIN_J = 1.0           # ... and at least 1 J (motored points have small net work)
+CONV_REL_TOL = 1.0e-4  # cyclic convergence: relative cycle-to-cycle change of work and air mass
+MIN_CYCLES = 4  # at least this many cycles before convergence is tested
+MAX_CYCLES = 80  # a point that has not converged by then raises SimulationError
+WORK_SCALE_FUEL_SHARE = 0.1  # convergence scale of the indicated work: at least this share of the fuel energy
+WORK_SCALE_MIN_J = 1.0  # ... and at least 1 J (motored points have small net work)
 
 # names of the per-cylinder bookkeeping entries of the state, keyed by the kernel's index constants (one source:
 # a new C_* entry without a name fails here at import)
-CYL_STATE_NAMES = names_in_order({
-    K.C_P_REF: "p_ref_Pa", K.C_T_REF: "T_ref_K", K.C_V_REF: "V_ref_m3", K.C_FUEL: "fuel_kg", K.C_AGE: "age_rad",
-    K.C_TAU: "tau_rad", K.C_BETA: "beta_1", K.C_K1: "K1_1", K.C_K3: "K3_1", K.C_K4: "K4_1", K.C_XB: "xb_1",
-    K.C_XNORM: "xnorm_1", K.C_COMB: "burning_1", K.C_PHASE: "phase_1", K.C_PMAX_CYC: "pmax_cycle_Pa",
-    K.C_PMAX_LAST: "pmax_last_Pa", K.C_DUR: "duration_rad", K.C_QB: "q_burn_J_kg"}, K.NC, "the engine cylinder state")
+CYL_STATE_NAMES = names_in_order(
+    {
+        K.C_P_REF: "p_ref_Pa",
+        K.C_T_REF: "T_ref_K",
+        K.C_V_REF: "V_ref_m3",
+        K.C_FUEL: "fuel_kg",
+        K.C_AGE: "age_rad",
+        K.C_TAU: "tau_rad",
+        K.C_BETA: "beta_1",
+        K.C_K1: "K1_1",
+        K.C_K3: "K3_1",
+        K.C_K4: "K4_1",
+        K.C_XB: "xb_1",
+        K.C_XNORM: "xnorm_1",
+        K.C_COMB: "burning_1",
+        K.C_PHASE: "phase_1",
+        K.C_PMAX_CYC: "pmax_cycle_Pa",
+        K.C_PMAX_LAST: "pmax_last_Pa",
+        K.C_DUR: "duration_rad",
+        K.C_QB: "q_burn_J_kg",
+    },
+    K.NC,
+    "the engine cylinder state",
+)
 # names of the volume entries (each volume: NV_VOL entries)
-VOL_STATE_NAMES = names_in_order({K.V_M: "m_kg", K.V_E: "E_J", K.V_F: "m_burned_kg", K.V_T: "T_K"}, K.NV_VOL,
-                                 "an engine volume state")
+VOL_STATE_NAMES = names_in_order(
+    {K.V_M: "m_kg", K.V_E: "E_J", K.V_F: "m_burned_kg", K.V_T: "T_K"}, K.NV_VOL, "an engine volume state"
+)
 
 
 @dataclass
@@ -82,17 +102,41 @@ class PointResult:
     state: np.ndarray = field(repr=False, default=None)
     trace: np.ndarray | None = field(default=None, repr=False)
 
-    _FULL_LOAD_KEYS = ("speed_rpm", "torque_Nm", "power_kW", "bsfc_g_kWh", "soi_deg_btdc", "fuel_mg_per_cycle",
-                       "imep_bar", "pmax_bar", "lambda", "volumetric_efficiency", "exhaust_temperature_K",
-                       "soi_dynamic_deg_btdc", "burn_duration_deg")
-    _BALANCE_KEYS = ("fuel_energy_J", "indicated_work_J", "brake_work_J", "friction_work_J", "wall_heat_J",
-                     "manifold_heat_J", "exhaust_enthalpy_net_J", "energy_balance_error", "mass_balance_error")
+    _FULL_LOAD_KEYS = (
+        "speed_rpm",
+        "torque_Nm",
+        "power_kW",
+        "bsfc_g_kWh",
+        "soi_deg_btdc",
+        "fuel_mg_per_cycle",
+        "imep_bar",
+        "pmax_bar",
+        "lambda",
+        "volumetric_efficiency",
+        "exhaust_temperature_K",
+        "soi_dynamic_deg_btdc",
+        "burn_duration_deg",
+    )
+    _BALANCE_KEYS = (
+        "fuel_energy_J",
+        "indicated_work_J",
+        "brake_work_J",
+        "friction_work_J",
+        "wall_heat_J",
+        "manifold_heat_J",
+        "exhaust_enthalpy_net_J",
+        "energy_balance_error",
+        "mass_balance_error",
+    )
 
     def to_dict(self, balance: bool = True) -> dict[str, Any]:
         """Plain dict of the reported fields (key ``lambda`` for the air excess ratio)."""
-        keys = self._FULL_LOAD_KEYS + (("fmep_bar", "pmep_bar", "indicated_efficiency", "combustion_efficiency",
-                                        "cycles", "ca_step_deg")
-                                       + self._BALANCE_KEYS if balance else ())
+        keys = self._FULL_LOAD_KEYS + (
+            ("fmep_bar", "pmep_bar", "indicated_efficiency", "combustion_efficiency", "cycles", "ca_step_deg")
+            + self._BALANCE_KEYS
+            if balance
+            else ()
+        )
         out = {}
         for k in keys:
             v = self.lambda_ if k == "lambda" else getattr(self, k)
@@ -125,7 +169,7 @@ class Engine:
     def displacement_m3(self) -> float:
         """Total swept volume [m^3]."""
         q = self.params
-        return 0.25 * math.pi * q.bore_m ** 2 * q.stroke_m * q.n_cylinders_1
+        return 0.25 * math.pi * q.bore_m**2 * q.stroke_m * q.n_cylinders_1
 
     @property
     def speed_range_rpm(self) -> tuple[float, float]:
@@ -184,7 +228,7 @@ class Engine:
         p[K.P_STROKE] = q.stroke_m
         p[K.P_CONROD] = q.conrod_m
         p[K.P_RC] = q.compression_ratio_1
-        p[K.P_VD_CYL] = 0.25 * math.pi * q.bore_m ** 2 * q.stroke_m
+        p[K.P_VD_CYL] = 0.25 * math.pi * q.bore_m**2 * q.stroke_m
         p[K.P_P_AMB] = q.p_ambient_Pa
         p[K.P_T_AMB] = q.T_ambient_K
         p[K.P_V_IM] = q.intake_manifold_volume_m3
@@ -242,13 +286,13 @@ class Engine:
         p[K.P_CFC] = q.cf_c_Pa_s_m
         p[K.P_CFD] = q.cf_d_Pa_s2_m2
         p[K.P_AFR_ST] = gas.stoichiometric_afr(q.fuel_hc_ratio_1)
-        p[K.P_TH:K.P_TH + gas.TH_SIZE] = gas.pack_thermo(q.fuel_hc_ratio_1)
+        p[K.P_TH : K.P_TH + gas.TH_SIZE] = gas.pack_thermo(q.fuel_hc_ratio_1)
         n = len(q.table_speed_rpm)
         tables = np.zeros(K.TB_DATA + 3 * n)
         tables[K.TB_N] = n
-        tables[K.TB_DATA:K.TB_DATA + n] = np.asarray(q.table_speed_rpm) * RPM_RAD_S
-        tables[K.TB_DATA + n:K.TB_DATA + 2 * n] = np.asarray(q.full_load_fuel_mg_per_cycle) * MG_KG
-        tables[K.TB_DATA + 2 * n:K.TB_DATA + 3 * n] = np.asarray(q.mbt_soi_deg_btdc) * DEG_RAD
+        tables[K.TB_DATA : K.TB_DATA + n] = np.asarray(q.table_speed_rpm) * RPM_RAD_S
+        tables[K.TB_DATA + n : K.TB_DATA + 2 * n] = np.asarray(q.full_load_fuel_mg_per_cycle) * MG_KG
+        tables[K.TB_DATA + 2 * n : K.TB_DATA + 3 * n] = np.asarray(q.mbt_soi_deg_btdc) * DEG_RAD
         return p, tables
 
     def kernel_args(self) -> tuple[np.ndarray, np.ndarray]:
@@ -291,8 +335,14 @@ class Engine:
             else:
                 V = cylinder_volume((st[K.S_THETA] - (v - 2) * FOUR_PI / n) % FOUR_PI, *geo)
             y = F / m if m > 0 else 0.0
-            out[name] = {"m_kg": m, "T_K": T, "p_Pa": m * gas.gas_constant(self._p, K.P_TH, y) * T / V,
-                         "V_m3": V, "y_burned": y, "mole_fractions": self.mole_fractions(y)}
+            out[name] = {
+                "m_kg": m,
+                "T_K": T,
+                "p_Pa": m * gas.gas_constant(self._p, K.P_TH, y) * T / V,
+                "V_m3": V,
+                "y_burned": y,
+                "mole_fractions": self.mole_fractions(y),
+            }
         return out
 
     def mole_fractions(self, y_burned: float) -> dict[str, float]:
@@ -305,8 +355,13 @@ class Engine:
         h, _ = gas.h_cp(self._p, K.P_TH, y, T)
         return h - gas.gas_constant(self._p, K.P_TH, y) * T
 
-    def initial_state(self, speed_rpm: float | None = None, fuel_mg_per_cycle: float = 0.0,
-                      soi_deg_btdc: float | None = None, cycles: int = 0) -> np.ndarray:
+    def initial_state(
+        self,
+        speed_rpm: float | None = None,
+        fuel_mg_per_cycle: float = 0.0,
+        soi_deg_btdc: float | None = None,
+        cycles: int = 0,
+    ) -> np.ndarray:
         """A new state array: manifolds at ambient, cylinders filled with ambient air (compressed polytropically
         when their valves are closed), crank angle 0. With ``cycles > 0`` the engine is then run that many cycles
         at ``speed_rpm`` [r/min] with ``fuel_mg_per_cycle`` [mg] (motored if 0) to start near a periodic state."""
@@ -329,7 +384,7 @@ class Engine:
             V = cylinder_volume(psi, *geo)
             closed = (psi - ivc) % FOUR_PI < (evo - ivc) % FOUR_PI
             ratio = v_ivc / V if closed else 1.0
-            pc, Tc = p_a * ratio ** npoly, T_a * ratio ** (npoly - 1.0)
+            pc, Tc = p_a * ratio**npoly, T_a * ratio ** (npoly - 1.0)
             m = pc * V / (R * Tc)
             b = K.vol_base(2 + k)
             st[b + K.V_M], st[b + K.V_E], st[b + K.V_F], st[b + K.V_T] = m, m * self._u_s(Tc), 0.0, Tc
@@ -337,7 +392,7 @@ class Engine:
             st[c + K.C_P_REF], st[c + K.C_T_REF], st[c + K.C_V_REF] = p_a, T_a, v_ivc
             st[c + K.C_XNORM] = 1.0
             st[c + K.C_DUR] = self._p[K.P_WDUR]
-            st[c + K.C_PMAX_LAST] = st[c + K.C_PMAX_CYC] = p_a * q.compression_ratio_1 ** npoly
+            st[c + K.C_PMAX_LAST] = st[c + K.C_PMAX_CYC] = p_a * q.compression_ratio_1**npoly
         if cycles > 0:
             if speed_rpm is None:
                 raise InputError("initial_state: speed_rpm is required when cycles > 0")
@@ -346,8 +401,17 @@ class Engine:
             omega = speed_rpm * RPM_RAD_S
             acc = np.zeros(K.N_ACC)
             for _ in range(int(cycles)):
-                K.engine_advance(st, self._p, self._tables, omega, fuel_mg_per_cycle * MG_KG, soi * DEG_RAD,
-                                 FOUR_PI / omega, DEFAULT_CA_STEP_DEG * DEG_RAD, acc)
+                K.engine_advance(
+                    st,
+                    self._p,
+                    self._tables,
+                    omega,
+                    fuel_mg_per_cycle * MG_KG,
+                    soi * DEG_RAD,
+                    FOUR_PI / omega,
+                    DEFAULT_CA_STEP_DEG * DEG_RAD,
+                    acc,
+                )
             self._check_status(acc, speed_rpm, fuel_mg_per_cycle, soi)
         return st
 
@@ -358,31 +422,50 @@ class Engine:
         fmax = self.stoichiometric_fuel_limit_mg()
         v = check_range("fuel_mg_per_cycle", fuel_mg, 0.0, None, unit="mg")
         if v > fmax:
-            raise InputError(f"fuel_mg_per_cycle={v:g} mg is richer than stoichiometric: at most {fmax:.4g} mg per "
-                             f"cylinder and cycle even with the cylinder swept full of ambient air "
-                             f"(AFR_st = {self.afr_stoich:.3g})", key="fuel_mg_per_cycle", value=v)
+            raise InputError(
+                f"fuel_mg_per_cycle={v:g} mg is richer than stoichiometric: at most {fmax:.4g} mg per "
+                f"cylinder and cycle even with the cylinder swept full of ambient air "
+                f"(AFR_st = {self.afr_stoich:.3g})",
+                key="fuel_mg_per_cycle",
+                value=v,
+            )
         if soi_deg is not None:
             slo, shi = self.soi_range_deg_btdc
             check_range("soi_deg_btdc", soi_deg, slo, shi, unit="deg BTDC")
         check_range("ca_step_deg", ca_step_deg, 0.05, 5.0, unit="deg CA")
 
-    def _check_status(self, acc, speed_rpm, fuel_mg, soi=float('nan')):
+    def _check_status(self, acc, speed_rpm, fuel_mg, soi=float("nan")):
         st = int(acc[K.A_STATUS])
         if st & K.STATUS_BAD_STATE:
-            raise SimulationError(f"engine kernel: unphysical state (temperature outside [{K.T_MIN_K:g}, "
-                                  f"{K.T_MAX_K:g}] K or non-positive mass) at speed {speed_rpm:g} r/min, "
-                                  f"fuel {fuel_mg:g} mg")
+            raise SimulationError(
+                f"engine kernel: unphysical state (temperature outside [{K.T_MIN_K:g}, "
+                f"{K.T_MAX_K:g}] K or non-positive mass) at speed {speed_rpm:g} r/min, "
+                f"fuel {fuel_mg:g} mg"
+            )
         if st & K.STATUS_INCOMPLETE:
-            raise InputError(f"less than {K.X_B_MIN_AT_EVO:.0%} of the fuel burned before exhaust valve opening at "
-                             f"{speed_rpm:g} r/min, fuel {fuel_mg:g} mg, SOI {soi:g} deg BTDC: the ignition delay at "
-                             f"this start of injection is too long (choose a SOI nearer TDC)")
+            raise InputError(
+                f"less than {K.X_B_MIN_AT_EVO:.0%} of the fuel burned before exhaust valve opening at "
+                f"{speed_rpm:g} r/min, fuel {fuel_mg:g} mg, SOI {soi:g} deg BTDC: the ignition delay at "
+                f"this start of injection is too long (choose a SOI nearer TDC)"
+            )
         if st & K.STATUS_FUEL_CLIPPED:
-            raise InputError(f"fuel_mg_per_cycle={fuel_mg:g} mg is richer than stoichiometric for the air trapped "
-                             f"at {speed_rpm:g} r/min")
+            raise InputError(
+                f"fuel_mg_per_cycle={fuel_mg:g} mg is richer than stoichiometric for the air trapped "
+                f"at {speed_rpm:g} r/min"
+            )
 
-    def run_point(self, speed_rpm: float, fuel_mg_per_cycle: float, soi_deg_btdc: float | None = None,
-                  ca_step_deg: float = DEFAULT_CA_STEP_DEG, *, state: np.ndarray | None = None,
-                  trace: bool = False, rel_tol: float = CONV_REL_TOL, max_cycles: int = MAX_CYCLES) -> PointResult:
+    def run_point(
+        self,
+        speed_rpm: float,
+        fuel_mg_per_cycle: float,
+        soi_deg_btdc: float | None = None,
+        ca_step_deg: float = DEFAULT_CA_STEP_DEG,
+        *,
+        state: np.ndarray | None = None,
+        trace: bool = False,
+        rel_tol: float = CONV_REL_TOL,
+        max_cycles: int = MAX_CYCLES,
+    ) -> PointResult:
         """Run one operating point at constant speed to cyclic convergence.
 
         speed_rpm [r/min], fuel_mg_per_cycle [mg per cylinder and cycle], soi_deg_btdc [deg CA before firing TDC;
@@ -412,15 +495,22 @@ class Engine:
             self._check_status(acc, speed_rpm, fuel_mg_per_cycle, soi)
             cur = np.array([acc[K.A_IND_WORK], acc[K.A_AIR_IN], acc[K.A_TEM_DT]])
             if prev is not None and cycles >= MIN_CYCLES:
-                scale = np.array([max(abs(cur[0]), acc[K.A_FUEL_ENERGY] * WORK_SCALE_FUEL_SHARE, WORK_SCALE_MIN_J),
-                                  abs(cur[1]), abs(cur[2])])
+                scale = np.array(
+                    [
+                        max(abs(cur[0]), acc[K.A_FUEL_ENERGY] * WORK_SCALE_FUEL_SHARE, WORK_SCALE_MIN_J),
+                        abs(cur[1]),
+                        abs(cur[2]),
+                    ]
+                )
                 if np.all(np.abs(cur - prev) <= rel_tol * scale):
                     converged = True
                     break
             prev = cur
         if not converged:
-            raise SimulationError(f"engine point {speed_rpm:g} r/min, {fuel_mg_per_cycle:g} mg, SOI {soi:g} deg: "
-                                  f"no cyclic convergence within {max_cycles} cycles (rel. tol {rel_tol:g})")
+            raise SimulationError(
+                f"engine point {speed_rpm:g} r/min, {fuel_mg_per_cycle:g} mg, SOI {soi:g} deg: "
+                f"no cyclic convergence within {max_cycles} cycles (rel. tol {rel_tol:g})"
+            )
         return self._result(acc, st, tr if trace else None, speed_rpm, fuel_mg_per_cycle, soi, ca_step_deg, cycles)
 
     def _result(self, acc, st, tr, speed_rpm, fuel_mg, soi, ca_step_deg, cycles) -> PointResult:
@@ -441,20 +531,38 @@ class Engine:
         m_in = air + acc[K.A_FUEL_BURNED]
         m_err = (m_in - acc[K.A_EXH_OUT]) / m_in if m_in > 0 else 0.0
         res = PointResult(
-            speed_rpm=float(speed_rpm), torque_Nm=torque, power_kW=power / KW_W, bsfc_g_kWh=bsfc,
-            soi_deg_btdc=float(soi), fuel_mg_per_cycle=float(fuel_mg), imep_bar=w_i / vd / BAR_PA,
-            pmax_bar=acc[K.A_PMAX] / BAR_PA, lambda_=lam, volumetric_efficiency=air / (self.ambient_density_kg_m3 * vd),
+            speed_rpm=float(speed_rpm),
+            torque_Nm=torque,
+            power_kW=power / KW_W,
+            bsfc_g_kWh=bsfc,
+            soi_deg_btdc=float(soi),
+            fuel_mg_per_cycle=float(fuel_mg),
+            imep_bar=w_i / vd / BAR_PA,
+            pmax_bar=acc[K.A_PMAX] / BAR_PA,
+            lambda_=lam,
+            volumetric_efficiency=air / (self.ambient_density_kg_m3 * vd),
             exhaust_temperature_K=acc[K.A_TEM_DT] / t_cycle,
             soi_dynamic_deg_btdc=self.dynamic_soi_deg_btdc(float(soi), float(speed_rpm)),
             burn_duration_deg=st[K.cyl_base(self.n_cylinders, 0) + K.C_DUR] / DEG_RAD if m_inj > 0 else 0.0,
-            fmep_bar=w_f / vd / BAR_PA, pmep_bar=-acc[K.A_PUMP_WORK] / vd / BAR_PA,
+            fmep_bar=w_f / vd / BAR_PA,
+            pmep_bar=-acc[K.A_PUMP_WORK] / vd / BAR_PA,
             indicated_efficiency=w_i / q_chem if q_chem > 0 else 0.0,
             combustion_efficiency=q_f / q_chem if q_chem > 0 else 1.0,
-            fuel_energy_J=q_f, indicated_work_J=w_i, brake_work_J=w_b, friction_work_J=w_f, wall_heat_J=q_w,
+            fuel_energy_J=q_f,
+            indicated_work_J=w_i,
+            brake_work_J=w_b,
+            friction_work_J=w_f,
+            wall_heat_J=q_w,
             manifold_heat_J=q_m,
-            exhaust_enthalpy_net_J=h_x, energy_balance_error=e_err, mass_balance_error=m_err, cycles=cycles,
-            ca_step_deg=float(ca_step_deg), state=st, trace=tr,
-            exhaust_mole_fractions=self.mole_fractions(st[K.vol_base(1) + K.V_F] / st[K.vol_base(1) + K.V_M]))
+            exhaust_enthalpy_net_J=h_x,
+            energy_balance_error=e_err,
+            mass_balance_error=m_err,
+            cycles=cycles,
+            ca_step_deg=float(ca_step_deg),
+            state=st,
+            trace=tr,
+            exhaust_mole_fractions=self.mole_fractions(st[K.vol_base(1) + K.V_F] / st[K.vol_base(1) + K.V_M]),
+        )
         for k, v in res.to_dict().items():
             if isinstance(v, float) and not math.isfinite(v):
                 raise SimulationError(f"engine point {speed_rpm:g} r/min: result '{k}' is not finite")

@@ -1,6 +1,6 @@
 """Chen-Flynn friction mean effective pressure (Chen & Flynn 1965).
 
-    FMEP = A + B p_max + C Sp + D Sp^2      (SI here: A [Pa], B [-], C [Pa s/m], D [Pa s^2/m^2])
+FMEP = A + B p_max + C Sp + D Sp^2      (SI here: A [Pa], B [-], C [Pa s/m], D [Pa s^2/m^2])
 """
 
 from numba import njit

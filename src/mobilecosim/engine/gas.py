@@ -28,8 +28,8 @@ from numba import njit
 from mobilecosim.jit import FASTMATH
 
 R_UNIVERSAL_J_KMOL_K = 8314.462618  # CODATA 2018 molar gas constant [J/(kmol K)]
-T_REF_K = 298.15                    # reference temperature of the sensible enthalpy and of LHV [K]
-T_MID_K = 1000.0                    # common mid temperature of the GRI-Mech 3.0 polynomials [K]
+T_REF_K = 298.15  # reference temperature of the sensible enthalpy and of LHV [K]
+T_MID_K = 1000.0  # common mid temperature of the GRI-Mech 3.0 polynomials [K]
 
 SPECIES = ("N2", "O2", "AR", "CO2", "H2O")
 # Molar masses [kg/kmol] as in GRI-Mech 3.0 / Cantera gri30.yaml. Note M_CO2 = M_C + M_O2 and
@@ -39,32 +39,36 @@ M_C_KG_KMOL = MOLAR_MASS_KG_KMOL[3] - MOLAR_MASS_KG_KMOL[1]
 M_H_KG_KMOL = 0.5 * (MOLAR_MASS_KG_KMOL[4] - 0.5 * MOLAR_MASS_KG_KMOL[1])
 
 # NASA-7 coefficients a1..a7, low range (T < 1000 K) and high range (T >= 1000 K), GRI-Mech 3.0 (gri30.yaml).
-_NASA7_LOW = np.array([
-    [3.298677, 1.4082404e-03, -3.963222e-06, 5.641515e-09, -2.444854e-12, -1020.8999, 3.950372],          # N2
-    [3.78245636, -2.99673416e-03, 9.84730201e-06, -9.68129509e-09, 3.24372837e-12, -1063.94356, 3.65767573],  # O2
-    [2.5, 0.0, 0.0, 0.0, 0.0, -745.375, 4.366],                                                             # AR
-    [2.35677352, 8.98459677e-03, -7.12356269e-06, 2.45919022e-09, -1.43699548e-13, -48371.9697, 9.90105222],  # CO2
-    [4.19864056, -2.0364341e-03, 6.52040211e-06, -5.48797062e-09, 1.77197817e-12, -30293.7267, -0.849032208],  # H2O
-])
-_NASA7_HIGH = np.array([
-    [2.92664, 1.4879768e-03, -5.68476e-07, 1.0097038e-10, -6.753351e-15, -922.7977, 5.980528],             # N2
-    [3.28253784, 1.48308754e-03, -7.57966669e-07, 2.09470555e-10, -2.16717794e-14, -1088.45772, 5.45323129],  # O2
-    [2.5, 0.0, 0.0, 0.0, 0.0, -745.375, 4.366],                                                             # AR
-    [3.85746029, 4.41437026e-03, -2.21481404e-06, 5.23490188e-10, -4.72084164e-14, -48759.166, 2.27163806],   # CO2
-    [3.03399249, 2.17691804e-03, -1.64072518e-07, -9.7041987e-11, 1.68200992e-14, -30004.2971, 4.9667701],   # H2O
-])
+_NASA7_LOW = np.array(
+    [
+        [3.298677, 1.4082404e-03, -3.963222e-06, 5.641515e-09, -2.444854e-12, -1020.8999, 3.950372],  # N2
+        [3.78245636, -2.99673416e-03, 9.84730201e-06, -9.68129509e-09, 3.24372837e-12, -1063.94356, 3.65767573],  # O2
+        [2.5, 0.0, 0.0, 0.0, 0.0, -745.375, 4.366],  # AR
+        [2.35677352, 8.98459677e-03, -7.12356269e-06, 2.45919022e-09, -1.43699548e-13, -48371.9697, 9.90105222],  # CO2
+        [4.19864056, -2.0364341e-03, 6.52040211e-06, -5.48797062e-09, 1.77197817e-12, -30293.7267, -0.849032208],  # H2O
+    ]
+)
+_NASA7_HIGH = np.array(
+    [
+        [2.92664, 1.4879768e-03, -5.68476e-07, 1.0097038e-10, -6.753351e-15, -922.7977, 5.980528],  # N2
+        [3.28253784, 1.48308754e-03, -7.57966669e-07, 2.09470555e-10, -2.16717794e-14, -1088.45772, 5.45323129],  # O2
+        [2.5, 0.0, 0.0, 0.0, 0.0, -745.375, 4.366],  # AR
+        [3.85746029, 4.41437026e-03, -2.21481404e-06, 5.23490188e-10, -4.72084164e-14, -48759.166, 2.27163806],  # CO2
+        [3.03399249, 2.17691804e-03, -1.64072518e-07, -9.7041987e-11, 1.68200992e-14, -30004.2971, 4.9667701],  # H2O
+    ]
+)
 
 # Dry air, mole fractions (standard composition of dry air, e.g. ISO 2533 / US Standard Atmosphere 1976,
 # CO2 updated to present-day 360-420 ppm; the remaining trace gases are lumped into N2).
 AIR_MOLE_FRACTIONS = np.array([0.78084, 0.20946, 0.00934, 0.00036, 0.0])
 
 # Layout of the packed thermo block (float64 array) used by the kernels.
-TH_AIR_LOW = 0      # 7 mass-based coefficients of air, low range (sensible: h(T_REF_K) = 0)
-TH_AIR_HIGH = 7     # 7 of air, high range
-TH_D_LOW = 14       # 7 of (nu - air), low range
-TH_D_HIGH = 21      # 7 of (nu - air), high range
-TH_R_AIR = 28       # gas constant of air [J/(kg K)]
-TH_D_R = 29         # gas constant of nu minus that of air [J/(kg K)]
+TH_AIR_LOW = 0  # 7 mass-based coefficients of air, low range (sensible: h(T_REF_K) = 0)
+TH_AIR_HIGH = 7  # 7 of air, high range
+TH_D_LOW = 14  # 7 of (nu - air), low range
+TH_D_HIGH = 21  # 7 of (nu - air), high range
+TH_R_AIR = 28  # gas constant of air [J/(kg K)]
+TH_D_R = 29  # gas constant of nu minus that of air [J/(kg K)]
 TH_SIZE = 30
 
 
@@ -121,10 +125,10 @@ def pack_thermo(hc_ratio: float) -> np.ndarray:
         high[5] -= shift
         comps.append((low, high, R))
     (al, ah, ra), (nl, nh, rn) = comps
-    out[TH_AIR_LOW:TH_AIR_LOW + 7] = al
-    out[TH_AIR_HIGH:TH_AIR_HIGH + 7] = ah
-    out[TH_D_LOW:TH_D_LOW + 7] = nl - al
-    out[TH_D_HIGH:TH_D_HIGH + 7] = nh - ah
+    out[TH_AIR_LOW : TH_AIR_LOW + 7] = al
+    out[TH_AIR_HIGH : TH_AIR_HIGH + 7] = ah
+    out[TH_D_LOW : TH_D_LOW + 7] = nl - al
+    out[TH_D_HIGH : TH_D_HIGH + 7] = nh - ah
     out[TH_R_AIR] = ra
     out[TH_D_R] = rn - ra
     return out
@@ -160,13 +164,42 @@ def h_cp(th, off, y, T):
     return h, cp
 
 
-NEWTON_DT_TOL_K = 1.0e-3   # stop when the Newton correction is below this; the error left is ~(cv'/2cv) dT^2 < 1e-9 K
+NEWTON_DT_TOL_K = 1.0e-3  # stop when the Newton correction is below this; the error left is ~(cv'/2cv) dT^2 < 1e-9 K
 NEWTON_MAX_IT = 50
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FASTMATH)
-def newton_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
-                    ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess):
+def newton_u_coeffs(
+    la0,
+    la1,
+    la2,
+    la3,
+    la4,
+    la5,
+    ld0,
+    ld1,
+    ld2,
+    ld3,
+    ld4,
+    ld5,
+    ha0,
+    ha1,
+    ha2,
+    ha3,
+    ha4,
+    ha5,
+    hd0,
+    hd1,
+    hd2,
+    hd3,
+    hd4,
+    hd5,
+    R_air,
+    dR,
+    y,
+    u,
+    T_guess,
+):
     """Newton core of :func:`temperature_from_u_coeffs`; returns (T, cv, 1/cv, R). One division per iteration: the
     reciprocal of cv serves both the correction and the caller (which caches 1/cv for the next start value)."""
     R = R_air + y * dR
@@ -202,13 +235,71 @@ def newton_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=FASTMATH)
-def temperature_from_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
-                              ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess):
+def temperature_from_u_coeffs(
+    la0,
+    la1,
+    la2,
+    la3,
+    la4,
+    la5,
+    ld0,
+    ld1,
+    ld2,
+    ld3,
+    ld4,
+    ld5,
+    ha0,
+    ha1,
+    ha2,
+    ha3,
+    ha4,
+    ha5,
+    hd0,
+    hd1,
+    hd2,
+    hd3,
+    hd4,
+    hd5,
+    R_air,
+    dR,
+    y,
+    u,
+    T_guess,
+):
     """Scalar-argument core of :func:`temperature_from_u` for the kernel's hot loop (no array argument, hence no
     reference counting). l*/h* = low/high range; *a* = air, *d* = (nu - air) coefficients 1..6 of the thermo block;
     R_air, dR [J/(kg K)]. Returns (T [K], cv [J/(kg K)], R [J/(kg K)])."""
-    T, cv, rcv, R = newton_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
-                                    ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5, R_air, dR, y, u, T_guess)
+    T, cv, rcv, R = newton_u_coeffs(
+        la0,
+        la1,
+        la2,
+        la3,
+        la4,
+        la5,
+        ld0,
+        ld1,
+        ld2,
+        ld3,
+        ld4,
+        ld5,
+        ha0,
+        ha1,
+        ha2,
+        ha3,
+        ha4,
+        ha5,
+        hd0,
+        hd1,
+        hd2,
+        hd3,
+        hd4,
+        hd5,
+        R_air,
+        dR,
+        y,
+        u,
+        T_guess,
+    )
     return T, cv, R
 
 
@@ -221,8 +312,34 @@ def temperature_from_u(th, off, y, u, T_guess):
     d = off + TH_D_LOW
     b = off + TH_AIR_HIGH
     e = off + TH_D_HIGH
-    return temperature_from_u_coeffs(th[a], th[a + 1], th[a + 2], th[a + 3], th[a + 4], th[a + 5],
-                                     th[d], th[d + 1], th[d + 2], th[d + 3], th[d + 4], th[d + 5],
-                                     th[b], th[b + 1], th[b + 2], th[b + 3], th[b + 4], th[b + 5],
-                                     th[e], th[e + 1], th[e + 2], th[e + 3], th[e + 4], th[e + 5],
-                                     th[off + TH_R_AIR], th[off + TH_D_R], y, u, T_guess)
+    return temperature_from_u_coeffs(
+        th[a],
+        th[a + 1],
+        th[a + 2],
+        th[a + 3],
+        th[a + 4],
+        th[a + 5],
+        th[d],
+        th[d + 1],
+        th[d + 2],
+        th[d + 3],
+        th[d + 4],
+        th[d + 5],
+        th[b],
+        th[b + 1],
+        th[b + 2],
+        th[b + 3],
+        th[b + 4],
+        th[b + 5],
+        th[e],
+        th[e + 1],
+        th[e + 2],
+        th[e + 3],
+        th[e + 4],
+        th[e + 5],
+        th[off + TH_R_AIR],
+        th[off + TH_D_R],
+        y,
+        u,
+        T_guess,
+    )

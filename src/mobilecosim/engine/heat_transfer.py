@@ -1,7 +1,7 @@
 """Woschni in-cylinder heat-transfer coefficient (Woschni 1967; Heywood 1988, eq. 12.19).
 
-    h [W/m^2K] = 3.26 B^-0.2 p^0.8 T^-0.55 w^0.8    (B in m, p in kPa, T in K, w in m/s)
-    w = C1 Sp + C2 (V_d T_r / (p_r V_r)) (p - p_mot),   p_mot = p_r (V_r / V)^n
+h [W/m^2K] = 3.26 B^-0.2 p^0.8 T^-0.55 w^0.8    (B in m, p in kPa, T in K, w in m/s)
+w = C1 Sp + C2 (V_d T_r / (p_r V_r)) (p - p_mot),   p_mot = p_r (V_r / V)^n
 """
 
 import math
@@ -11,18 +11,18 @@ from numba import njit
 import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 from mobilecosim.units import KPA_PA
 
-WOSCHNI_CONST = 3.26           # Woschni: leading constant (SI form with p in kPa) [-]
-WOSCHNI_B_EXP = -0.2           # Woschni: bore exponent
-WOSCHNI_P_EXP = 0.8            # Woschni: pressure exponent
-WOSCHNI_T_EXP = -0.55          # Woschni: temperature exponent
-WOSCHNI_W_EXP = 0.8            # Woschni: velocity exponent
-KPA_PER_PA = 1.0 / KPA_PA      # kPa per Pa (a product in the hot loop instead of a division)
+WOSCHNI_CONST = 3.26  # Woschni: leading constant (SI form with p in kPa) [-]
+WOSCHNI_B_EXP = -0.2  # Woschni: bore exponent
+WOSCHNI_P_EXP = 0.8  # Woschni: pressure exponent
+WOSCHNI_T_EXP = -0.55  # Woschni: temperature exponent
+WOSCHNI_W_EXP = 0.8  # Woschni: velocity exponent
+KPA_PER_PA = 1.0 / KPA_PA  # kPa per Pa (a product in the hot loop instead of a division)
 
 
 @njit(cache=True, error_model="numpy")
 def woschni_prefactor(bore_m):
     """Bore-dependent factor 3.26 B^-0.2 of the Woschni correlation (computed once per kernel call)."""
-    return WOSCHNI_CONST * bore_m ** WOSCHNI_B_EXP
+    return WOSCHNI_CONST * bore_m**WOSCHNI_B_EXP
 
 
 @njit(cache=True, inline="always", error_model="numpy")

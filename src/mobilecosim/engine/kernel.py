@@ -22,13 +22,16 @@ import math
 import numpy as np
 from numba import njit
 
-from mobilecosim.engine.combustion import (burn_duration, combustion_efficiency, ignition_delay_deg,
-                                           watson_constants, watson_fraction_raw)
+from mobilecosim.engine.combustion import (
+    burn_duration,
+    combustion_efficiency,
+    ignition_delay_deg,
+    watson_constants,
+    watson_fraction_raw,
+)
 from mobilecosim.engine.friction import chen_flynn_fmep
-from mobilecosim.engine.gas import (TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW, TH_D_R, TH_R_AIR, h_cp,
-                                    newton_u_coeffs)
-from mobilecosim.engine.heat_transfer import (motored_pressure, woschni_c2_factor, woschni_h_pre_pt,
-                                               woschni_prefactor)
+from mobilecosim.engine.gas import TH_AIR_HIGH, TH_AIR_LOW, TH_D_HIGH, TH_D_LOW, TH_D_R, TH_R_AIR, h_cp, newton_u_coeffs
+from mobilecosim.engine.heat_transfer import motored_pressure, woschni_c2_factor, woschni_h_pre_pt, woschni_prefactor
 from mobilecosim.engine.kinematics import FOUR_PI, cylinder_volume, cylinder_volume_sc
 from mobilecosim.engine.valves import orifice_mass_flow_rho, valve_effective_area, valve_lift
 from mobilecosim.jit import FASTMATH
@@ -40,18 +43,18 @@ from mobilecosim.jit import FASTMATH
 # SOI) run once per cycle and keep plain indices.
 _u = np.uint64
 
-GX_START_RAD = math.pi         # local angle of the BDC that starts the exhaust stroke [rad]
-GX_END_RAD = 3.0 * math.pi     # local angle of the BDC that ends the intake stroke [rad]
-OMEGA_MIN_RAD_S = 1.0          # below this the engine is not advanced (no cranking model) [rad/s]
-T_MIN_K = 150.0                # state validity window for the status check [K]
-T_MAX_K = 3500.0               # upper end of the GRI-Mech polynomial range used [K]
-DTHETA_CAP_RAD = math.radians(10.0)   # inner steps are never longer than 10 deg CA (keeps the angle wrapping
-                                      # of the hot loop valid; the physics needs about 1 deg anyway)
-EVENT_TOL_RAD = 1e-9           # events (IVC, EVO, SOI) this close to a step boundary belong to the step that starts there
-                               # (far above the round-off of the accumulated angle, ~1e-13 rad, far below a step)
-STEP_COUNT_RTOL = 1e-9         # omega*dt/dtheta_max within this of an integer is that integer (rounding noise)
-X_B_MIN_AT_EVO = 0.99          # burned fraction that must be reached at exhaust opening (else: status, rest dropped);
-                               # ours: the Watson tail beyond it (<1 % of the fuel) may finish during the exhaust stroke
+GX_START_RAD = math.pi  # local angle of the BDC that starts the exhaust stroke [rad]
+GX_END_RAD = 3.0 * math.pi  # local angle of the BDC that ends the intake stroke [rad]
+OMEGA_MIN_RAD_S = 1.0  # below this the engine is not advanced (no cranking model) [rad/s]
+T_MIN_K = 150.0  # state validity window for the status check [K]
+T_MAX_K = 3500.0  # upper end of the GRI-Mech polynomial range used [K]
+DTHETA_CAP_RAD = math.radians(10.0)  # inner steps are never longer than 10 deg CA (keeps the angle wrapping
+# of the hot loop valid; the physics needs about 1 deg anyway)
+EVENT_TOL_RAD = 1e-9  # events (IVC, EVO, SOI) this close to a step boundary belong to the step that starts there
+# (far above the round-off of the accumulated angle, ~1e-13 rad, far below a step)
+STEP_COUNT_RTOL = 1e-9  # omega*dt/dtheta_max within this of an integer is that integer (rounding noise)
+X_B_MIN_AT_EVO = 0.99  # burned fraction that must be reached at exhaust opening (else: status, rest dropped);
+# ours: the Watson tail beyond it (<1 % of the fuel) may finish during the exhaust stroke
 
 # ---- packed parameters p[...] ------------------------------------------------------------------------------
 P_NCYL = 0
@@ -71,11 +74,11 @@ P_D_IV = 13
 P_D_EV = 14
 P_L_IV = 15
 P_L_EV = 16
-P_IVO = 17          # local angle of intake opening [rad]
-P_IV_DUR = 18       # intake opening duration [rad]
-P_EVO = 19          # local angle of exhaust opening [rad]
+P_IVO = 17  # local angle of intake opening [rad]
+P_IV_DUR = 18  # intake opening duration [rad]
+P_EVO = 19  # local angle of exhaust opening [rad]
 P_EV_DUR = 20
-P_IVC = 21          # local angle of intake closing [rad]
+P_IVC = 21  # local angle of intake closing [rad]
 P_CD0 = 22
 P_CD25 = 23
 P_WC1_GX = 24
@@ -87,8 +90,8 @@ P_TW_HEAD = 29
 P_TW_PISTON = 30
 P_TW_LINER = 31
 P_LHV = 32
-P_YO2_AIR = 33      # O2 mass fraction of air [-]
-P_NU_O2 = 34        # O2 change per kg fuel burned [kg/kg] (negative)
+P_YO2_AIR = 33  # O2 mass fraction of air [-]
+P_NU_O2 = 34  # O2 change per kg fuel burned [kg/kg] (negative)
 P_CN = 35
 P_WA = 36
 P_WB = 37
@@ -100,91 +103,91 @@ P_K3C = 42
 P_K3E = 43
 P_K4C = 44
 P_K4E = 45
-P_WDUR = 46         # Watson duration [rad]
+P_WDUR = 46  # Watson duration [rad]
 P_CFA = 47
 P_CFB = 48
 P_CFC = 49
 P_CFD = 50
 P_AFR_ST = 51
-P_PISTON_AF = 52    # piston crown area factor (bowl) [-]
-P_UA_EM = 53        # exhaust manifold heat-loss conductance to ambient [W/K]
-P_INJ_DELAY = 54    # injection delay: dynamic start of injection = static (pump) timing - omega * delay [s]
-P_WDUR_PHI_EXP = 55 # Woschni-Anisits burn-duration exponent on the equivalence ratio [-]
-P_WDUR_SPD_EXP = 56 # Woschni-Anisits burn-duration exponent on the engine speed [-]
-P_WDUR_REF_OMEGA = 57   # reference speed of the burn duration [rad/s]
-P_SMOKE_LOSS = 58   # scale on Blair's CI combustion-efficiency loss 1 - eta_lambda(lambda) [-] (0: complete)
-P_TH = 59           # start of the thermo block (mobilecosim.engine.gas, TH_SIZE entries)
+P_PISTON_AF = 52  # piston crown area factor (bowl) [-]
+P_UA_EM = 53  # exhaust manifold heat-loss conductance to ambient [W/K]
+P_INJ_DELAY = 54  # injection delay: dynamic start of injection = static (pump) timing - omega * delay [s]
+P_WDUR_PHI_EXP = 55  # Woschni-Anisits burn-duration exponent on the equivalence ratio [-]
+P_WDUR_SPD_EXP = 56  # Woschni-Anisits burn-duration exponent on the engine speed [-]
+P_WDUR_REF_OMEGA = 57  # reference speed of the burn duration [rad/s]
+P_SMOKE_LOSS = 58  # scale on Blair's CI combustion-efficiency loss 1 - eta_lambda(lambda) [-] (0: complete)
+P_TH = 59  # start of the thermo block (mobilecosim.engine.gas, TH_SIZE entries)
 
 # ---- state layout ------------------------------------------------------------------------------------------
 S_THETA = 0
-S_VOL0 = 1          # volumes start here, NV_VOL entries each
+S_VOL0 = 1  # volumes start here, NV_VOL entries each
 V_M = 0
 V_E = 1
 V_F = 2
 V_T = 3
 NV_VOL = 4
 # per-cylinder bookkeeping, after all volumes, NC entries each
-C_P_REF = 0         # Woschni reference (IVC) pressure [Pa]
-C_T_REF = 1         # ... temperature [K]
-C_V_REF = 2         # ... volume [m^3]
-C_FUEL = 3          # fuel mass latched at SOI [kg]
-C_AGE = 4           # crank angle since SOI [rad]
-C_TAU = 5           # ignition delay [rad]
+C_P_REF = 0  # Woschni reference (IVC) pressure [Pa]
+C_T_REF = 1  # ... temperature [K]
+C_V_REF = 2  # ... volume [m^3]
+C_FUEL = 3  # fuel mass latched at SOI [kg]
+C_AGE = 4  # crank angle since SOI [rad]
+C_TAU = 5  # ignition delay [rad]
 C_BETA = 6
 C_K1 = 7
 C_K3 = 8
 C_K4 = 9
-C_XB = 10           # normalised burned fraction reached [-]
-C_XNORM = 11        # x_b(t'=1) used for normalisation [-]
-C_COMB = 12         # 1 while fuel is burning
-C_PHASE = 13        # 1 from SOI to EVO (Woschni combustion term active)
-C_PMAX_CYC = 14     # running maximum pressure of the current cycle [Pa]
-C_PMAX_LAST = 15    # maximum pressure of the last completed cycle [Pa]
-C_DUR = 16          # Watson combustion duration of the current cycle, latched at SOI [rad]
-C_QB = 17           # heat released per kg of fuel burned in the current cycle, latched at SOI [J/kg]
+C_XB = 10  # normalised burned fraction reached [-]
+C_XNORM = 11  # x_b(t'=1) used for normalisation [-]
+C_COMB = 12  # 1 while fuel is burning
+C_PHASE = 13  # 1 from SOI to EVO (Woschni combustion term active)
+C_PMAX_CYC = 14  # running maximum pressure of the current cycle [Pa]
+C_PMAX_LAST = 15  # maximum pressure of the last completed cycle [Pa]
+C_DUR = 16  # Watson combustion duration of the current cycle, latched at SOI [rad]
+C_QB = 17  # heat released per kg of fuel burned in the current cycle, latched at SOI [J/kg]
 NC = 18
 
 # ---- accumulators acc[...] (the caller zeroes them) --------------------------------------------------------
-A_FUEL_ENERGY = 0   # chemical energy released: eta_c LHV x fuel burned [J] (eta_c = 1 without a smoke-limit loss)
-A_IND_WORK = 1      # indicated work, all cylinders, net (p dV) [J]
-A_FRIC_WORK = 2     # friction work [J]
-A_WALL_HEAT = 3     # heat to the cylinder walls [J]
-A_EXH_ENTH = 4      # sensible enthalpy out through the exhaust minus in through the air filter (ref 298.15 K) [J]
-A_FUEL_BURNED = 5   # fuel mass burned [kg]
-A_AIR_IN = 6        # net mass in through the air filter [kg]
-A_EXH_OUT = 7       # net mass out through the exhaust restriction [kg]
-A_TIME = 8          # time advanced [s]
-A_TEM_DT = 9        # integral of the exhaust manifold temperature [K s]
-A_PMAX = 10         # maximum cylinder pressure seen [Pa]
-A_STATUS = 11       # bit field: 1 non-finite/unphysical state, 2 fuel clipped to stoichiometric, 4 combustion
-                    # not complete at exhaust valve opening
-A_FUEL_INJ = 12     # fuel mass latched at SOI (injected) [kg]
-A_NSTEPS = 13       # inner steps taken
-A_BRAKE_WORK = 14   # brake work [J]
+A_FUEL_ENERGY = 0  # chemical energy released: eta_c LHV x fuel burned [J] (eta_c = 1 without a smoke-limit loss)
+A_IND_WORK = 1  # indicated work, all cylinders, net (p dV) [J]
+A_FRIC_WORK = 2  # friction work [J]
+A_WALL_HEAT = 3  # heat to the cylinder walls [J]
+A_EXH_ENTH = 4  # sensible enthalpy out through the exhaust minus in through the air filter (ref 298.15 K) [J]
+A_FUEL_BURNED = 5  # fuel mass burned [kg]
+A_AIR_IN = 6  # net mass in through the air filter [kg]
+A_EXH_OUT = 7  # net mass out through the exhaust restriction [kg]
+A_TIME = 8  # time advanced [s]
+A_TEM_DT = 9  # integral of the exhaust manifold temperature [K s]
+A_PMAX = 10  # maximum cylinder pressure seen [Pa]
+A_STATUS = 11  # bit field: 1 non-finite/unphysical state, 2 fuel clipped to stoichiometric, 4 combustion
+# not complete at exhaust valve opening
+A_FUEL_INJ = 12  # fuel mass latched at SOI (injected) [kg]
+A_NSTEPS = 13  # inner steps taken
+A_BRAKE_WORK = 14  # brake work [J]
 A_AIR_TRAPPED = 15  # air-equivalent mass (unburned O2 / Y_O2,air) in cylinders at SOI [kg]
-A_MAN_HEAT = 16     # heat lost by the exhaust manifold to ambient [J]
-A_PUMP_WORK = 17    # p dV work of the gas-exchange strokes (local 180..540 deg, BDC-TDC-BDC), all cylinders [J]
-                    # (negative: pumping loss; part of A_IND_WORK, which is the net work over the whole cycle)
+A_MAN_HEAT = 16  # heat lost by the exhaust manifold to ambient [J]
+A_PUMP_WORK = 17  # p dV work of the gas-exchange strokes (local 180..540 deg, BDC-TDC-BDC), all cylinders [J]
+# (negative: pumping loss; part of A_IND_WORK, which is the net work over the whole cycle)
 N_ACC = 18
 
 STATUS_BAD_STATE = 1
 STATUS_FUEL_CLIPPED = 2
-STATUS_INCOMPLETE = 4   # less than X_B_MIN_AT_EVO of the fuel burned at exhaust valve opening; the rest is dropped
+STATUS_INCOMPLETE = 4  # less than X_B_MIN_AT_EVO of the fuel burned at exhaust valve opening; the rest is dropped
 
 # ---- optional per-inner-step trace columns (cylinder 0 and manifolds) -----------------------------------------
-TR_ANGLE = 0        # local angle of cylinder 0 at the step end [rad]
-TR_P = 1            # cylinder 0 pressure at step end (predictor/corrector mean state) [Pa]
-TR_V = 2            # cylinder 0 volume at step end [m^3]
-TR_T = 3            # cylinder 0 temperature [K]
-TR_HRR = 4          # cylinder 0 heat release in the step [J]
-TR_QW = 5           # cylinder 0 wall heat in the step [J]
-TR_MDOT_IV = 6      # intake valve mass flow into cylinder 0 [kg/s]
-TR_MDOT_EV = 7      # exhaust valve mass flow out of cylinder 0 [kg/s]
+TR_ANGLE = 0  # local angle of cylinder 0 at the step end [rad]
+TR_P = 1  # cylinder 0 pressure at step end (predictor/corrector mean state) [Pa]
+TR_V = 2  # cylinder 0 volume at step end [m^3]
+TR_T = 3  # cylinder 0 temperature [K]
+TR_HRR = 4  # cylinder 0 heat release in the step [J]
+TR_QW = 5  # cylinder 0 wall heat in the step [J]
+TR_MDOT_IV = 6  # intake valve mass flow into cylinder 0 [kg/s]
+TR_MDOT_EV = 7  # exhaust valve mass flow out of cylinder 0 [kg/s]
 TR_P_IM = 8
 TR_P_EM = 9
 TR_T_EM = 10
 TR_TORQUE_IND = 11  # instantaneous indicated torque, all cylinders [N m]
-TR_P0 = 12          # cylinder 0 pressure of the state at the step start (node value, not the Heun mean) [Pa]
+TR_P0 = 12  # cylinder 0 pressure of the state at the step start (node value, not the Heun mean) [Pa]
 N_TR = 13
 
 
@@ -322,17 +325,17 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     o += nv
     o_V1 = o
     o += nv
-    o_iV0 = o           # 1 / V at the step start and end (one division per cylinder and step instead of two)
+    o_iV0 = o  # 1 / V at the step start and end (one division per cylinder and step instead of two)
     o += nv
     o_iV1 = o
     o += nv
-    o_rho = o           # density of each volume at the current stage [kg/m^3]
+    o_rho = o  # density of each volume at the current stage [kg/m^3]
     o += nv
-    o_pmV = o           # per cylinder: volume at which the cached motored pressure was taken (0: none) [m^3]
+    o_pmV = o  # per cylinder: volume at which the cached motored pressure was taken (0: none) [m^3]
     o += ncyl
-    o_pm = o            # ... that motored pressure [Pa]
+    o_pm = o  # ... that motored pressure [Pa]
     o += ncyl
-    o_pmK = o           # ... and the factor C2 V_d T_r / (p_r V_r) of the Woschni combustion term
+    o_pmK = o  # ... and the factor C2 V_d T_r / (p_r V_r) of the Woschni combustion term
     o += ncyl
     o_q1 = o
     o += ncyl
@@ -350,11 +353,11 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     o += ncyl
     o_xb_new = o
     o += ncyl
-    o_sin = o           # sin and cos of each cylinder's local angle at the step start (advanced by rotation)
+    o_sin = o  # sin and cos of each cylinder's local angle at the step start (advanced by rotation)
     o += ncyl
     o_cos = o
     o += ncyl
-    o_lv = o            # per cylinder and valve (intake 0, exhaust 1): sin, cos of the lift phase, valid flag
+    o_lv = o  # per cylinder and valve (intake 0, exhaust 1): sin, cos of the lift phase, valid flag
     o += 6 * ncyl
     o_phase = o
     o += ncyl
@@ -385,12 +388,12 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         hv, cpv = h_cp(p, P_TH, yv, w[_u(o_T + v)])
         Rv = p[P_TH + TH_R_AIR] + yv * p[P_TH + TH_D_R]
         w[_u(o_Uc + v)] = hv - Rv * w[_u(o_T + v)]
-        w[_u(o_Cv + v)] = 1.0 / (cpv - Rv)      # cached 1/cv
+        w[_u(o_Cv + v)] = 1.0 / (cpv - Rv)  # cached 1/cv
     wpre = woschni_prefactor(p[P_BORE])
     th_off = P_TH
     dplam = p[P_DP_LAM]
     a_pist = 0.25 * math.pi * p[P_BORE] * p[P_BORE]
-    lin_per_V = 4.0 / p[P_BORE]        # liner area per cylinder volume (4 V / B) [1/m]
+    lin_per_V = 4.0 / p[P_BORE]  # liner area per cylinder volume (4 V / B) [1/m]
     ta = th_off + TH_AIR_LOW
     td = th_off + TH_D_LOW
     tb = th_off + TH_AIR_HIGH
@@ -414,7 +417,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         w[_u(o_iV0 + i)] = 1.0 / w[_u(o_V0 + i)]
         w[_u(o_iV1 + i)] = w[_u(o_iV0 + i)]
     sp = stroke * omega / math.pi
-    speed_rpm = omega * 30.0 / math.pi              # r/min (the Watson K1 correlation uses r/min)
+    speed_rpm = omega * 30.0 / math.pi  # r/min (the Watson K1 correlation uses r/min)
     # ambient gas (air, y = 0)
     o_amb = o
     o += 5
@@ -422,7 +425,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     w[_u(o_amb + 1)] = p[P_T_AMB]
     h_a, cp_a = h_cp(p, P_TH, 0.0, p[P_T_AMB])
     R_a = p[P_TH + TH_R_AIR]
-    w[_u(o_amb + 2)] = p[P_P_AMB] / (R_a * p[P_T_AMB])     # density
+    w[_u(o_amb + 2)] = p[P_P_AMB] / (R_a * p[P_T_AMB])  # density
     w[_u(o_amb + 3)] = cp_a / (cp_a - R_a)
     w[_u(o_amb + 4)] = h_a
     # friction from the peak pressure of the last completed cycles
@@ -436,12 +439,12 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
     # the input SOI is the static (pump port-closing) timing; fuel enters the cylinder an injection delay later
     soi_loc = _wrap(-(soi - omega * p[P_INJ_DELAY]))
     spacing = FOUR_PI / ncyl
-    tau_unit = 1000.0 / (6.0 * speed_rpm)          # ms per deg CA: 1 r/min = 6 deg/s, 1000 ms/s
+    tau_unit = 1000.0 / (6.0 * speed_rpm)  # ms per deg CA: 1 r/min = 6 deg/s, 1000 ms/s
     th_r = p[P_TH + TH_R_AIR]
     th_dr = p[P_TH + TH_D_R]
     cos_dth = math.cos(dth)
     sin_dth = math.sin(dth)
-    cos_iv = math.cos(math.pi * dth / p[P_IV_DUR])     # lift-phase rotation per step, intake and exhaust
+    cos_iv = math.cos(math.pi * dth / p[P_IV_DUR])  # lift-phase rotation per step, intake and exhaust
     sin_iv = math.sin(math.pi * dth / p[P_IV_DUR])
     cos_ev = math.cos(math.pi * dth / p[P_EV_DUR])
     sin_ev = math.sin(math.pi * dth / p[P_EV_DUR])
@@ -453,10 +456,12 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
         w[_u(o_cos + k)] = math.cos(psi)
         w[_u(o_V0 + 2 + k)] = cylinder_volume_sc(w[_u(o_sin + k)], w[_u(o_cos + k)], bore, stroke, rod, rc)
         w[_u(o_iV0 + 2 + k)] = 1.0 / w[_u(o_V0 + 2 + k)]
-        w[_u(o_ai0 + k)] = valve_effective_area(_lift(_wrap(psi - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]),
-                                            p[P_D_IV], p[P_CD0], p[P_CD25])
-        w[_u(o_ae0 + k)] = valve_effective_area(_lift(_wrap(psi - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]),
-                                            p[P_D_EV], p[P_CD0], p[P_CD25])
+        w[_u(o_ai0 + k)] = valve_effective_area(
+            _lift(_wrap(psi - p[P_IVO]), p[P_IV_DUR], p[P_L_IV]), p[P_D_IV], p[P_CD0], p[P_CD25]
+        )
+        w[_u(o_ae0 + k)] = valve_effective_area(
+            _lift(_wrap(psi - p[P_EVO]), p[P_EV_DUR], p[P_L_EV]), p[P_D_EV], p[P_CD0], p[P_CD25]
+        )
     for step in range(nstep):
         # ---- events at the step start and combustion increments over the step
         for k in range(ncyl):
@@ -472,7 +477,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 state[cb + C_P_REF] = pc * ratio ** p[P_NPOLY]
                 state[cb + C_T_REF] = w[o_T + c] * ratio ** (p[P_NPOLY] - 1.0)
                 state[cb + C_V_REF] = v_ivc
-                w[o_pmV + k] = 0.0     # the cached motored pressure belongs to the old reference
+                w[o_pmV + k] = 0.0  # the cached motored pressure belongs to the old reference
             # exhaust valve opening: close the cycle's bookkeeping
             d = _ahead(p[P_EVO], psi)
             if d < dth - EVENT_TOL_RAD:
@@ -502,8 +507,20 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_FUEL_CLIPPED)
                 if fk > 0.0:
                     phi = fk / burnable
-                    beta, k1, k3, k4 = watson_constants(tau_ms, phi, speed_rpm, p[P_WA], p[P_WB], p[P_WC],
-                                                        p[P_K1C], p[P_K1E], p[P_K3C], p[P_K3E], p[P_K4C], p[P_K4E])
+                    beta, k1, k3, k4 = watson_constants(
+                        tau_ms,
+                        phi,
+                        speed_rpm,
+                        p[P_WA],
+                        p[P_WB],
+                        p[P_WC],
+                        p[P_K1C],
+                        p[P_K1E],
+                        p[P_K3C],
+                        p[P_K3E],
+                        p[P_K4C],
+                        p[P_K4E],
+                    )
                     state[cb + C_FUEL] = fk
                     state[cb + C_AGE] = -d
                     state[cb + C_TAU] = tau_deg * math.pi / 180.0
@@ -513,8 +530,9 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     state[cb + C_K4] = k4
                     state[cb + C_XB] = 0.0
                     state[cb + C_XNORM] = watson_fraction_raw(1.0, beta, k1, p[P_K2], k3, k4)
-                    state[cb + C_DUR] = burn_duration(p[P_WDUR], phi, omega / p[P_WDUR_REF_OMEGA],
-                                                      p[P_WDUR_PHI_EXP], p[P_WDUR_SPD_EXP])
+                    state[cb + C_DUR] = burn_duration(
+                        p[P_WDUR], phi, omega / p[P_WDUR_REF_OMEGA], p[P_WDUR_PHI_EXP], p[P_WDUR_SPD_EXP]
+                    )
                     state[cb + C_QB] = p[P_LHV] * combustion_efficiency(phi, p[P_SMOKE_LOSS])
                     state[cb + C_COMB] = 1.0
                     state[cb + C_PHASE] = 1.0
@@ -525,8 +543,17 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             if state[_u(cb + C_COMB)] > 0.5:
                 age1 = state[_u(cb + C_AGE)] + dth
                 tp1 = (age1 - state[_u(cb + C_TAU)]) / state[_u(cb + C_DUR)]
-                xb1 = watson_fraction_raw(tp1, state[_u(cb + C_BETA)], state[_u(cb + C_K1)], p[P_K2],
-                                          state[_u(cb + C_K3)], state[_u(cb + C_K4)]) / state[_u(cb + C_XNORM)]
+                xb1 = (
+                    watson_fraction_raw(
+                        tp1,
+                        state[_u(cb + C_BETA)],
+                        state[_u(cb + C_K1)],
+                        p[P_K2],
+                        state[_u(cb + C_K3)],
+                        state[_u(cb + C_K4)],
+                    )
+                    / state[_u(cb + C_XNORM)]
+                )
                 if tp1 >= 1.0:
                     xb1 = 1.0
                 w[_u(o_dmb + k)] = state[_u(cb + C_FUEL)] * (xb1 - state[_u(cb + C_XB)])
@@ -557,7 +584,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     cr, sr = cos_ev, sin_ev
                 d1 = _wrap_near(psi1 - t_open)
                 lift = 0.0
-                if d1 > EVENT_TOL_RAD and d1 < dur - EVENT_TOL_RAD:   # a valve event on a step boundary: closed there
+                if d1 > EVENT_TOL_RAD and d1 < dur - EVENT_TOL_RAD:  # a valve event on a step boundary: closed there
                     if w[_u(lb + 2)] > 0.5:
                         sp0 = w[_u(lb)]
                         cp0 = w[_u(lb + 1)]
@@ -607,9 +634,37 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 Tg = w[_u(oT + v)] + (u - w[_u(oUc + v)]) * w[_u(oCv + v)]
                 if not (Tg > T_MIN_K and Tg < T_MAX_K):
                     Tg = w[_u(oT + v)]
-                Tv, cv, inv_cv, R = newton_u_coeffs(la0, la1, la2, la3, la4, la5, ld0, ld1, ld2, ld3, ld4, ld5,
-                                                    ha0, ha1, ha2, ha3, ha4, ha5, hd0, hd1, hd2, hd3, hd4, hd5,
-                                                    r_air, d_r, y, u, Tg)
+                Tv, cv, inv_cv, R = newton_u_coeffs(
+                    la0,
+                    la1,
+                    la2,
+                    la3,
+                    la4,
+                    la5,
+                    ld0,
+                    ld1,
+                    ld2,
+                    ld3,
+                    ld4,
+                    ld5,
+                    ha0,
+                    ha1,
+                    ha2,
+                    ha3,
+                    ha4,
+                    ha5,
+                    hd0,
+                    hd1,
+                    hd2,
+                    hd3,
+                    hd4,
+                    hd5,
+                    r_air,
+                    d_r,
+                    y,
+                    u,
+                    Tg,
+                )
                 if not (Tv > T_MIN_K and Tv < T_MAX_K):
                     acc[A_STATUS] = float(int(acc[A_STATUS]) | STATUS_BAD_STATE)
                     return 0.0
@@ -629,17 +684,40 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             g_amb = w[_u(oamb + 3)]
             h_amb = w[_u(oamb + 4)]
             # air filter: ambient -> intake manifold
-            md, hd, fd = _exchange_rho(p[P_A_AF], p_amb, rho_amb, g_amb, 0.0, h_amb,
-                                       w[_u(opres + 0)], w[_u(orho + 0)], w[_u(ogg + 0)], w[_u(oyy + 0)],
-                                       w[_u(ohh + 0)], dplam)
+            md, hd, fd = _exchange_rho(
+                p[P_A_AF],
+                p_amb,
+                rho_amb,
+                g_amb,
+                0.0,
+                h_amb,
+                w[_u(opres + 0)],
+                w[_u(orho + 0)],
+                w[_u(ogg + 0)],
+                w[_u(oyy + 0)],
+                w[_u(ohh + 0)],
+                dplam,
+            )
             w[_u(odm + 0)] += md
             w[_u(odE + 0)] += hd
             w[_u(odF + 0)] += fd
             w[_u(obnd + 0)] = md
             w[_u(obnd + 1)] = hd
             # exhaust restriction: exhaust manifold -> ambient
-            md, hd, fd = _exchange_rho(p[P_A_EX], w[_u(opres + 1)], w[_u(orho + 1)], w[_u(ogg + 1)],
-                                       w[_u(oyy + 1)], w[_u(ohh + 1)], p_amb, rho_amb, g_amb, 0.0, h_amb, dplam)
+            md, hd, fd = _exchange_rho(
+                p[P_A_EX],
+                w[_u(opres + 1)],
+                w[_u(orho + 1)],
+                w[_u(ogg + 1)],
+                w[_u(oyy + 1)],
+                w[_u(ohh + 1)],
+                p_amb,
+                rho_amb,
+                g_amb,
+                0.0,
+                h_amb,
+                dplam,
+            )
             w[_u(odm + 1)] -= md
             w[_u(odE + 1)] -= hd
             w[_u(odF + 1)] -= fd
@@ -651,9 +729,20 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
             for k in range(ncyl):
                 c = 2 + k
                 if w[_u(oaiv + k)] > 0.0:
-                    md, hd, fd = _exchange_rho(w[_u(oaiv + k)], w[_u(opres + 0)], w[_u(orho + 0)], w[_u(ogg + 0)],
-                                               w[_u(oyy + 0)], w[_u(ohh + 0)], w[_u(opres + c)], w[_u(orho + c)],
-                                               w[_u(ogg + c)], w[_u(oyy + c)], w[_u(ohh + c)], dplam)
+                    md, hd, fd = _exchange_rho(
+                        w[_u(oaiv + k)],
+                        w[_u(opres + 0)],
+                        w[_u(orho + 0)],
+                        w[_u(ogg + 0)],
+                        w[_u(oyy + 0)],
+                        w[_u(ohh + 0)],
+                        w[_u(opres + c)],
+                        w[_u(orho + c)],
+                        w[_u(ogg + c)],
+                        w[_u(oyy + c)],
+                        w[_u(ohh + c)],
+                        dplam,
+                    )
                     w[_u(odm + 0)] -= md
                     w[_u(odE + 0)] -= hd
                     w[_u(odF + 0)] -= fd
@@ -665,9 +754,20 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 elif k == 0:
                     w[_u(omdv + 0)] = 0.0
                 if w[_u(oaev + k)] > 0.0:
-                    md, hd, fd = _exchange_rho(w[_u(oaev + k)], w[_u(opres + c)], w[_u(orho + c)], w[_u(ogg + c)],
-                                               w[_u(oyy + c)], w[_u(ohh + c)], w[_u(opres + 1)], w[_u(orho + 1)],
-                                               w[_u(ogg + 1)], w[_u(oyy + 1)], w[_u(ohh + 1)], dplam)
+                    md, hd, fd = _exchange_rho(
+                        w[_u(oaev + k)],
+                        w[_u(opres + c)],
+                        w[_u(orho + c)],
+                        w[_u(ogg + c)],
+                        w[_u(oyy + c)],
+                        w[_u(ohh + c)],
+                        w[_u(opres + 1)],
+                        w[_u(orho + 1)],
+                        w[_u(ogg + 1)],
+                        w[_u(oyy + 1)],
+                        w[_u(ohh + 1)],
+                        dplam,
+                    )
                     w[_u(odm + c)] -= md
                     w[_u(odE + c)] -= hd
                     w[_u(odF + c)] -= fd
@@ -683,8 +783,7 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                 # would integrate the jump of C1 at valve opening/closing with the trapezoid rule, an O(h) error.
                 pc = w[_u(opres + c)]
                 wv = p[P_WC1_CP] * sp
-                if (w[_u(o_ai0 + k)] > 0.0 or w[_u(o_ae0 + k)] > 0.0 or w[_u(o_ai1 + k)] > 0.0
-                        or w[_u(o_ae1 + k)] > 0.0):
+                if w[_u(o_ai0 + k)] > 0.0 or w[_u(o_ae0 + k)] > 0.0 or w[_u(o_ai1 + k)] > 0.0 or w[_u(o_ae1 + k)] > 0.0:
                     wv = p[P_WC1_GX] * sp
                 elif w[_u(ophase + k)] > 0.5 and p[P_WC2] != 0.0:
                     # combustion term; the motored pressure at this volume and the term's factor are kept while
@@ -693,15 +792,19 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     if w[_u(o_pmV + k)] != Vc:
                         w[_u(o_pmV + k)] = Vc
                         w[_u(o_pm + k)] = motored_pressure(w[_u(opref + k)], w[_u(ovref + k)], Vc, p[P_NPOLY])
-                        w[_u(o_pmK + k)] = woschni_c2_factor(p[P_WC2], p[P_VD_CYL], w[_u(opref + k)],
-                                                             w[_u(otref + k)], w[_u(ovref + k)])
+                        w[_u(o_pmK + k)] = woschni_c2_factor(
+                            p[P_WC2], p[P_VD_CYL], w[_u(opref + k)], w[_u(otref + k)], w[_u(ovref + k)]
+                        )
                     wv += w[_u(o_pmK + k)] * (pc - w[_u(o_pm + k)])
                 # p / T = R rho
                 Tc = w[_u(oT + c)]
                 hc = p[P_WSCALE] * woschni_h_pre_pt(wpre, w[_u(oRR + c)] * w[_u(orho + c)], Tc, wv)
                 a_lin = w[_u(oV + c)] * lin_per_V
-                q = hc * (a_pist * (Tc - p[P_TW_HEAD]) + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
-                          + a_lin * (Tc - p[P_TW_LINER]))
+                q = hc * (
+                    a_pist * (Tc - p[P_TW_HEAD])
+                    + a_pist * p[P_PISTON_AF] * (Tc - p[P_TW_PISTON])
+                    + a_lin * (Tc - p[P_TW_LINER])
+                )
                 w[_u(oqw + k)] = q
                 w[_u(odE + c)] -= q
             if stage == 0:
@@ -714,8 +817,9 @@ def _advance(state, p, tables, omega, fuel, soi, dt, dth_max, acc, trace):
                     c = 2 + k
                     w[_u(o_mS + c)] += w[_u(o_dmb + k)]
                     w[_u(o_FS + c)] += w[_u(o_dmb + k)]
-                    w[_u(o_ES + c)] += (state[_u(cb0 + k * NC + C_QB)] * w[_u(o_dmb + k)]
-                                        - w[_u(o_p1 + c)] * (w[_u(o_V1 + c)] - w[_u(o_V0 + c)]))
+                    w[_u(o_ES + c)] += state[_u(cb0 + k * NC + C_QB)] * w[_u(o_dmb + k)] - w[_u(o_p1 + c)] * (
+                        w[_u(o_V1 + c)] - w[_u(o_V0 + c)]
+                    )
         hh = 0.5 * h
         for v in range(nv):
             w[_u(o_m + v)] += hh * (w[_u(o_dm1 + v)] + w[_u(o_dm2 + v)])
@@ -811,8 +915,18 @@ def engine_advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad
     (packed ``P_INJ_DELAY`` [s]). Inner steps of at most ``dtheta_max_rad`` [rad]. Returns the mean
     brake torque [N m] over the step; ``acc`` (length ``N_ACC``) accumulates energies, masses and a status field.
     """
-    return _advance(state, p, tables, omega_rad_s, fuel_kg_per_cyl_cycle, soi_rad_btdc, dt_s, dtheta_max_rad, acc,
-                    acc[:0].reshape((0, N_TR)))   # empty trace: a view, no allocation
+    return _advance(
+        state,
+        p,
+        tables,
+        omega_rad_s,
+        fuel_kg_per_cyl_cycle,
+        soi_rad_btdc,
+        dt_s,
+        dtheta_max_rad,
+        acc,
+        acc[:0].reshape((0, N_TR)),
+    )  # empty trace: a view, no allocation
 
 
 # ---- table helpers for the governor / master (callable from @njit code) --------------------------------------

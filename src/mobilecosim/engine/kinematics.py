@@ -10,7 +10,7 @@ from numba import njit
 
 import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 
-FOUR_PI = 4.0 * math.pi     # crank angle of one four-stroke cycle (720 deg CA) [rad]
+FOUR_PI = 4.0 * math.pi  # crank angle of one four-stroke cycle (720 deg CA) [rad]
 
 
 @njit(cache=True, error_model="numpy")

@@ -24,16 +24,23 @@ class EngineParams(ParameterSet):
     T_ambient_K: float = P(unit="K", doc="ambient temperature", ge=230.0, le=330.0)
     intake_manifold_volume_m3: float = P(unit="m^3", doc="intake manifold + air-filter box volume", gt=1e-5, le=0.05)
     exhaust_manifold_volume_m3: float = P(unit="m^3", doc="exhaust manifold + pipe volume", gt=1e-5, le=0.05)
-    air_filter_area_m2: float = P(unit="m^2", doc="effective flow area Cd*A of the air filter / intake restriction",
-                                  gt=1e-6, le=0.05)
-    exhaust_restriction_area_m2: float = P(unit="m^2", doc="effective flow area Cd*A of the exhaust system / muffler",
-                                           gt=1e-6, le=0.05)
-    flow_laminar_dp_Pa: float = P(unit="Pa", doc="pressure difference below which orifice flow is linear in dp",
-                                  gt=1.0, le=2.0e4)
+    air_filter_area_m2: float = P(
+        unit="m^2", doc="effective flow area Cd*A of the air filter / intake restriction", gt=1e-6, le=0.05
+    )
+    exhaust_restriction_area_m2: float = P(
+        unit="m^2", doc="effective flow area Cd*A of the exhaust system / muffler", gt=1e-6, le=0.05
+    )
+    flow_laminar_dp_Pa: float = P(
+        unit="Pa", doc="pressure difference below which orifice flow is linear in dp", gt=1.0, le=2.0e4
+    )
 
     # valves (angles in crank degrees)
-    intake_valve_diameter_m: float = P(unit="m", doc="intake valve reference (inner seat) diameter, all intake valves "
-                                                     "of a cylinder lumped", gt=0.005, le=0.15)
+    intake_valve_diameter_m: float = P(
+        unit="m",
+        doc="intake valve reference (inner seat) diameter, all intake valves of a cylinder lumped",
+        gt=0.005,
+        le=0.15,
+    )
     exhaust_valve_diameter_m: float = P(unit="m", doc="exhaust valve reference diameter, lumped", gt=0.005, le=0.15)
     intake_valve_max_lift_m: float = P(unit="m", doc="maximum intake valve lift", gt=1e-3, le=0.03)
     exhaust_valve_max_lift_m: float = P(unit="m", doc="maximum exhaust valve lift", gt=1e-3, le=0.03)
@@ -41,29 +48,44 @@ class EngineParams(ParameterSet):
     ivc_deg_abdc: float = P(unit="deg CA", doc="intake valve closing after BDC", ge=0.0, le=90.0)
     evo_deg_bbdc: float = P(unit="deg CA", doc="exhaust valve opening before BDC", ge=0.0, le=90.0)
     evc_deg_atdc: float = P(unit="deg CA", doc="exhaust valve closing after gas-exchange TDC", ge=-20.0, le=60.0)
-    valve_cd_low_lift_1: float = P(unit="1", doc="valve discharge coefficient at L/D -> 0 (curtain area)",
-                                   gt=0.2, le=1.0)
-    valve_cd_ld025_1: float = P(unit="1", doc="valve discharge coefficient at L/D = 0.25 (curtain area)",
-                                gt=0.2, le=1.0)
+    valve_cd_low_lift_1: float = P(
+        unit="1", doc="valve discharge coefficient at L/D -> 0 (curtain area)", gt=0.2, le=1.0
+    )
+    valve_cd_ld025_1: float = P(
+        unit="1", doc="valve discharge coefficient at L/D = 0.25 (curtain area)", gt=0.2, le=1.0
+    )
 
     # wall heat transfer
     woschni_c1_gas_exchange_1: float = P(unit="1", doc="Woschni C1 during gas exchange", gt=0.0, le=20.0)
-    woschni_c1_compression_1: float = P(unit="1", doc="Woschni C1 during compression, combustion, expansion",
-                                        gt=0.0, le=20.0)
+    woschni_c1_compression_1: float = P(
+        unit="1", doc="Woschni C1 during compression, combustion, expansion", gt=0.0, le=20.0
+    )
     woschni_c2_m_s_K: float = P(unit="m/(s K)", doc="Woschni C2 during combustion and expansion", ge=0.0, le=0.02)
-    woschni_swirl_coef_gas_exchange_1: float = P(unit="1", doc="Woschni swirl term during gas exchange: "
-                                                 "C1 = C1_gx + coef c_u/c_m", ge=0.0, le=2.0)
-    woschni_swirl_coef_closed_1: float = P(unit="1", doc="Woschni swirl term during compression, combustion, "
-                                           "expansion: C1 = C1_cp + coef c_u/c_m", ge=0.0, le=2.0)
-    swirl_ratio_1: float = P(unit="1", doc="swirl ratio R_s = paddle-wheel speed / engine speed (steady-flow rig); "
-                             "c_u/c_m = pi B R_s / (2 S)", ge=0.0, le=6.0)
+    woschni_swirl_coef_gas_exchange_1: float = P(
+        unit="1", doc="Woschni swirl term during gas exchange: C1 = C1_gx + coef c_u/c_m", ge=0.0, le=2.0
+    )
+    woschni_swirl_coef_closed_1: float = P(
+        unit="1",
+        doc="Woschni swirl term during compression, combustion, expansion: C1 = C1_cp + coef c_u/c_m",
+        ge=0.0,
+        le=2.0,
+    )
+    swirl_ratio_1: float = P(
+        unit="1",
+        doc="swirl ratio R_s = paddle-wheel speed / engine speed (steady-flow rig); c_u/c_m = pi B R_s / (2 S)",
+        ge=0.0,
+        le=6.0,
+    )
     woschni_scale_1: float = P(unit="1", doc="multiplier on the Woschni coefficient", ge=0.0, le=5.0)
-    motored_polytropic_exponent_1: float = P(unit="1", doc="polytropic exponent of the motored pressure in Woschni",
-                                             ge=1.2, le=1.4)
-    piston_area_factor_1: float = P(unit="1", doc="piston crown + bowl area / bore area (heat-transfer area)",
-                                    ge=1.0, le=3.0)
-    exhaust_manifold_ua_W_K: float = P(unit="W/K", doc="heat-loss conductance exhaust manifold gas -> ambient",
-                                       ge=0.0, le=500.0)
+    motored_polytropic_exponent_1: float = P(
+        unit="1", doc="polytropic exponent of the motored pressure in Woschni", ge=1.2, le=1.4
+    )
+    piston_area_factor_1: float = P(
+        unit="1", doc="piston crown + bowl area / bore area (heat-transfer area)", ge=1.0, le=3.0
+    )
+    exhaust_manifold_ua_W_K: float = P(
+        unit="W/K", doc="heat-loss conductance exhaust manifold gas -> ambient", ge=0.0, le=500.0
+    )
     T_wall_head_K: float = P(unit="K", doc="cylinder head wall temperature", ge=300.0, le=900.0)
     T_wall_piston_K: float = P(unit="K", doc="piston crown temperature", ge=300.0, le=900.0)
     T_wall_liner_K: float = P(unit="K", doc="liner wall temperature", ge=300.0, le=900.0)
@@ -82,19 +104,35 @@ class EngineParams(ParameterSet):
     watson_k3_exp_1: float = P(unit="1", doc="Watson K3: exponent", ge=0.0, le=2.0)
     watson_k4_coef_1: float = P(unit="1", doc="Watson K4 = coef K3^exp: coef", gt=0.05, le=5.0)
     watson_k4_exp_1: float = P(unit="1", doc="Watson K4: exponent", ge=0.0, le=2.0)
-    watson_duration_deg: float = P(unit="deg CA", doc="Watson combustion duration dtheta_comb at phi = 1 and the "
-                                   "reference speed (scaled as phi^a (n/n_ref)^b)", ge=20.0, le=300.0)
-    watson_duration_phi_exp_1: float = P(unit="1", doc="exponent a of the equivalence ratio in the combustion "
-                                         "duration (Woschni-Anisits)", ge=0.0, le=2.0)
-    watson_duration_speed_exp_1: float = P(unit="1", doc="exponent b of the speed ratio in the combustion duration "
-                                           "(Woschni-Anisits)", ge=0.0, le=2.0)
-    watson_duration_ref_speed_rpm: float = P(unit="r/min", doc="reference speed n_ref of the combustion duration",
-                                             ge=300.0, le=6000.0)
-    injection_delay_ms: float = P(unit="ms", doc="injection delay of the pump-line-nozzle system: the fuel enters "
-                                  "the cylinder this long after the static (pump) timing", ge=0.0, le=3.0)
-    smoke_loss_scale_1: float = P(unit="1", doc="scale s on Blair's CI combustion-efficiency loss near the smoke "
-                                  "limit: heat released = (1 - s (1 - eta_lambda)) LHV; 0 = complete combustion",
-                                  ge=0.0, le=1.0)
+    watson_duration_deg: float = P(
+        unit="deg CA",
+        doc="Watson combustion duration dtheta_comb at phi = 1 and the reference speed (scaled as phi^a (n/n_ref)^b)",
+        ge=20.0,
+        le=300.0,
+    )
+    watson_duration_phi_exp_1: float = P(
+        unit="1", doc="exponent a of the equivalence ratio in the combustion duration (Woschni-Anisits)", ge=0.0, le=2.0
+    )
+    watson_duration_speed_exp_1: float = P(
+        unit="1", doc="exponent b of the speed ratio in the combustion duration (Woschni-Anisits)", ge=0.0, le=2.0
+    )
+    watson_duration_ref_speed_rpm: float = P(
+        unit="r/min", doc="reference speed n_ref of the combustion duration", ge=300.0, le=6000.0
+    )
+    injection_delay_ms: float = P(
+        unit="ms",
+        doc="injection delay of the pump-line-nozzle system: the fuel enters "
+        "the cylinder this long after the static (pump) timing",
+        ge=0.0,
+        le=3.0,
+    )
+    smoke_loss_scale_1: float = P(
+        unit="1",
+        doc="scale s on Blair's CI combustion-efficiency loss near the smoke "
+        "limit: heat released = (1 - s (1 - eta_lambda)) LHV; 0 = complete combustion",
+        ge=0.0,
+        le=1.0,
+    )
 
     # friction (Chen-Flynn, SI)
     cf_a_Pa: float = P(unit="Pa", doc="Chen-Flynn constant term A", ge=0.0, le=5e5)
@@ -105,17 +143,20 @@ class EngineParams(ParameterSet):
     # operating limits (validated by callers)
     speed_min_rpm: float = P(unit="r/min", doc="lowest speed the model is validated for", ge=300.0, le=2000.0)
     speed_max_rpm: float = P(unit="r/min", doc="highest speed the model is validated for", ge=1500.0, le=6000.0)
-    soi_min_deg_btdc: float = P(unit="deg CA", doc="latest allowed start of injection (negative = after TDC)",
-                                ge=-30.0, le=0.0)
+    soi_min_deg_btdc: float = P(
+        unit="deg CA", doc="latest allowed start of injection (negative = after TDC)", ge=-30.0, le=0.0
+    )
     soi_max_deg_btdc: float = P(unit="deg CA", doc="earliest allowed start of injection", ge=5.0, le=60.0)
 
     # calibrated full-load tables (engineering units, unit in the key)
     table_speed_rpm: list[float] = P(unit="r/min", doc="speed nodes of the full-load and SOI tables (ascending)")
-    full_load_fuel_mg_per_cycle: list[float] = P(unit="mg/(cyl cycle)", doc="full-load injected fuel per cylinder "
-                                                                          "and cycle at the table speeds")
+    full_load_fuel_mg_per_cycle: list[float] = P(
+        unit="mg/(cyl cycle)", doc="full-load injected fuel per cylinder and cycle at the table speeds"
+    )
     mbt_soi_deg_btdc: list[float] = P(unit="deg CA", doc="MBT start of injection at the table speeds")
-    target_torque_Nm: list[float] = P(unit="N m", doc="full-load brake torque target at the table speeds "
-                                                      "(smooth curve through the data-sheet points)")
+    target_torque_Nm: list[float] = P(
+        unit="N m", doc="full-load brake torque target at the table speeds (smooth curve through the data-sheet points)"
+    )
 
     @field_validator("table_speed_rpm")
     @classmethod
@@ -146,8 +187,10 @@ class EngineParams(ParameterSet):
                 raise ValueError(f"'{key}' must have as many entries as 'table_speed_rpm' ({n})")
         for s in self.mbt_soi_deg_btdc:
             if not (self.soi_min_deg_btdc <= s <= self.soi_max_deg_btdc):
-                raise ValueError(f"'mbt_soi_deg_btdc' entry {s} outside [soi_min_deg_btdc, soi_max_deg_btdc] = "
-                                 f"[{self.soi_min_deg_btdc}, {self.soi_max_deg_btdc}]")
+                raise ValueError(
+                    f"'mbt_soi_deg_btdc' entry {s} outside [soi_min_deg_btdc, soi_max_deg_btdc] = "
+                    f"[{self.soi_min_deg_btdc}, {self.soi_max_deg_btdc}]"
+                )
         if self.speed_max_rpm <= self.speed_min_rpm:
             raise ValueError("'speed_max_rpm' must exceed 'speed_min_rpm'")
         a = 0.5 * self.stroke_m

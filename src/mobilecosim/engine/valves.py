@@ -15,7 +15,7 @@ from numba import njit
 
 import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
 
-PR_NEVER_CHOKED = 0.6   # pressure ratio above which no gas with gamma >= 1.1 is choked ((2/2.1)^11 = 0.585)
+PR_NEVER_CHOKED = 0.6  # pressure ratio above which no gas with gamma >= 1.1 is choked ((2/2.1)^11 = 0.585)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -60,7 +60,7 @@ def orifice_mass_flow_rho(cda_m2, p_up_Pa, rho_up_kg_m3, gamma_up, p_down_Pa, dp
             if ln_pr < g / (g - 1.0) * ln_c:
                 psi2 = g * math.exp((g + 1.0) / (g - 1.0) * ln_c)
             else:
-                psi2 = _psi2_ln(pr, ln_pr, g)     # the same log(pr), computed once
+                psi2 = _psi2_ln(pr, ln_pr, g)  # the same log(pr), computed once
     # Cd A p0 / sqrt(R T0) * Psi = Cd A sqrt(p0 rho0 Psi^2) with a single square root
     return cda_m2 * math.sqrt(p_up_Pa * rho_up_kg_m3 * psi2)
 

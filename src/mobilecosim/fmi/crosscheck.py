@@ -27,7 +27,7 @@ from mobilecosim.cosim import kernel as CK
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
-NS = 1_000_000_000   # libcosim time unit [ns per s]
+NS = 1_000_000_000  # libcosim time unit [ns per s]
 
 
 def export_set(system, folder) -> dict[str, Path]:
@@ -35,9 +35,11 @@ def export_set(system, folder) -> dict[str, Path]:
     from mobilecosim.errors import InputError
     from mobilecosim.fmi.export import export_fmu
 
-    if system.pump_drive_ratio != 1.0:   # the four FMUs share one shaft speed: no gear between engine and pump
-        raise InputError(f"driveline pump_drive_ratio_1 = {system.pump_drive_ratio:g}: the four-FMU cross-check "
-                         f"connects the pump to the engine shaft directly; it needs pump_drive_ratio_1 = 1")
+    if system.pump_drive_ratio != 1.0:  # the four FMUs share one shaft speed: no gear between engine and pump
+        raise InputError(
+            f"driveline pump_drive_ratio_1 = {system.pump_drive_ratio:g}: the four-FMU cross-check "
+            f"connects the pump to the engine shaft directly; it needs pump_drive_ratio_1 = 1"
+        )
     folder = Path(folder)
     return {k: export_fmu(k, folder / f"{k}.fmu", system=system) for k in ("engine", "circuit", "governor", "shaft")}
 
@@ -91,13 +93,21 @@ def libcosim_run(system, sc, fmus: dict[str, Path], *, record: bool = True, work
         valve_var, valve = "valve_opening_1", _profile_fn(sc, "valve_opening_1", 1.0)
     else:
         valve_var, valve = "flow_demand_m3_s", _profile_fn(sc, "flow_demand_l_min", L_MIN_M3_S)
-    init = {("engine", "start_omega_rad_s"): st.omega0, ("engine", "start_torque_Nm"): t_pump0 + t_ext(0.0),
-            ("governor", "start_rack_1"): st.rack0, ("governor", "start_omega_rad_s"): st.omega0,
-            ("governor", "omega_target_rad_s"): target(0.0), ("shaft", "start_omega_rad_s"): st.omega_start,
-            ("shaft", "external_torque_Nm"): t_ext(0.0), ("circuit", "omega_rad_s"): st.omega0,
-            ("circuit", valve_var): valve(0.0), ("circuit", "p_load_Pa"): p_load(0.0),
-            ("circuit", "start_omega_rad_s"): st.omega0,
-            ("engine", "omega_rad_s"): st.omega0, ("governor", "omega_rad_s"): st.omega0}
+    init = {
+        ("engine", "start_omega_rad_s"): st.omega0,
+        ("engine", "start_torque_Nm"): t_pump0 + t_ext(0.0),
+        ("governor", "start_rack_1"): st.rack0,
+        ("governor", "start_omega_rad_s"): st.omega0,
+        ("governor", "omega_target_rad_s"): target(0.0),
+        ("shaft", "start_omega_rad_s"): st.omega_start,
+        ("shaft", "external_torque_Nm"): t_ext(0.0),
+        ("circuit", "omega_rad_s"): st.omega0,
+        ("circuit", valve_var): valve(0.0),
+        ("circuit", "p_load_Pa"): p_load(0.0),
+        ("circuit", "start_omega_rad_s"): st.omega0,
+        ("engine", "omega_rad_s"): st.omega0,
+        ("governor", "omega_rad_s"): st.omega0,
+    }
     for (k, n), v in init.items():
         ex.real_initial_value(idx[k], vr[k][n], float(v))
     ex.boolean_initial_value(idx["circuit"], vr["circuit"]["valve_from_flow_demand"], sc.valve_opening_1 is None)
@@ -106,8 +116,12 @@ def libcosim_run(system, sc, fmus: dict[str, Path], *, record: bool = True, work
     ex.add_manipulator(man)
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
-    inputs = [("governor", "omega_target_rad_s", target), ("circuit", valve_var, valve),
-              ("circuit", "p_load_Pa", p_load), ("shaft", "external_torque_Nm", t_ext)]
+    inputs = [
+        ("governor", "omega_target_rad_s", target),
+        ("circuit", valve_var, valve),
+        ("circuit", "p_load_Pa", p_load),
+        ("shaft", "external_torque_Nm", t_ext),
+    ]
     held = {(k, n): fn(0.0) for k, n, fn in inputs}
 
     def apply_inputs(t):
@@ -118,10 +132,16 @@ def libcosim_run(system, sc, fmus: dict[str, Path], *, record: bool = True, work
                 man.slave_real_values(idx[k], [vr[k][n]], [v])
                 held[(k, n)] = v
 
-    watch = {"speed_rad_s": ("shaft", "omega_rad_s"), "engine_torque_Nm": ("engine", "brake_torque_Nm"),
-             "engine_work_J": ("engine", "brake_work_J"), "kinetic_energy_J": ("shaft", "kinetic_energy_J"),
-             "fuel_injected_kg": ("engine", "fuel_injected_kg"), "pump_torque_Nm": ("circuit", "pump_torque_Nm"),
-             "p_delivery_Pa": ("circuit", "p_delivery_Pa"), "rack_1": ("governor", "rack_1")}
+    watch = {
+        "speed_rad_s": ("shaft", "omega_rad_s"),
+        "engine_torque_Nm": ("engine", "brake_torque_Nm"),
+        "engine_work_J": ("engine", "brake_work_J"),
+        "kinetic_energy_J": ("shaft", "kinetic_energy_J"),
+        "fuel_injected_kg": ("engine", "fuel_injected_kg"),
+        "pump_torque_Nm": ("circuit", "pump_torque_Nm"),
+        "p_delivery_Pa": ("circuit", "p_delivery_Pa"),
+        "rack_1": ("governor", "rack_1"),
+    }
     rec = {k: np.empty(n_steps + 1) for k in watch}
 
     def read(i):
@@ -129,9 +149,19 @@ def libcosim_run(system, sc, fmus: dict[str, Path], *, record: bool = True, work
             rec[name][i] = obs.last_real_values(idx[k], [vr[k][n]])[0]
 
     # the step-wise loop (recording) and the segment loop (timing: no Python between breakpoints)
-    breaks = sorted({float(t) for f in ("target_speed_rpm", "load_pressure_bar", "external_torque_Nm",
-                                        "valve_opening_1" if sc.valve_opening_1 is not None else "flow_demand_l_min")
-                     for t in sc.profile(f)[:, 0] if 0.0 < t < sc.duration_s})
+    breaks = sorted(
+        {
+            float(t)
+            for f in (
+                "target_speed_rpm",
+                "load_pressure_bar",
+                "external_torque_Nm",
+                "valve_opening_1" if sc.valve_opening_1 is not None else "flow_demand_l_min",
+            )
+            for t in sc.profile(f)[:, 0]
+            if 0.0 < t < sc.duration_s
+        }
+    )
     if not record:
         # initialization (FMU instances, steady starts) happens at the first step: keep it out of the timing
         if not ex.step(1):
@@ -161,16 +191,23 @@ def libcosim_run(system, sc, fmus: dict[str, Path], *, record: bool = True, work
         rec = {k: np.array([v]) for k, v in read_last.items()}
     wall = time.perf_counter() - wall0
     # timed physical time: the whole run (record) or all but the untimed first step
-    return {"rec": rec, "wall_s": wall, "n_steps": n_steps, "h_s": h,
-            "timed_s": n_steps * h if record else (n_steps - 1) * h}
+    return {
+        "rec": rec,
+        "wall_s": wall,
+        "n_steps": n_steps,
+        "h_s": h,
+        "timed_s": n_steps * h if record else (n_steps - 1) * h,
+    }
 
 
 def native_figures(ds) -> dict:
     """Mean speed [r/min], fuel [g], mean pump torque [N m], mean delivery pressure [bar] of a native run."""
-    return {"mean_speed_rpm": float(ds.speed_rpm.mean()),
-            "fuel_g": float(ds.engine_acc_fuel_injected_kg.values[-1] * 1e3),
-            "mean_pump_torque_Nm": float(ds.pump_torque_Nm.mean()),
-            "mean_p_delivery_bar": float(ds.p_delivery_bar.mean())}
+    return {
+        "mean_speed_rpm": float(ds.speed_rpm.mean()),
+        "fuel_g": float(ds.engine_acc_fuel_injected_kg.values[-1] * 1e3),
+        "mean_pump_torque_Nm": float(ds.pump_torque_Nm.mean()),
+        "mean_p_delivery_bar": float(ds.p_delivery_bar.mean()),
+    }
 
 
 def coupling_power_error_pct(run: dict) -> float:
@@ -189,10 +226,12 @@ def libcosim_figures(run: dict) -> dict:
     """The same figures from :func:`libcosim_run` (records at t_0 .. t_n; means over the ticks 0..n-1 as the
     native record, torques over the step that ends at each record)."""
     r = run["rec"]
-    return {"mean_speed_rpm": float(np.mean(r["speed_rad_s"][:-1]) / RPM_RAD_S),
-            "fuel_g": float(r["fuel_injected_kg"][-1] * 1e3),
-            "mean_pump_torque_Nm": float(np.mean(r["pump_torque_Nm"][1:])),
-            "mean_p_delivery_bar": float(np.mean(r["p_delivery_Pa"][:-1]) / BAR_PA)}
+    return {
+        "mean_speed_rpm": float(np.mean(r["speed_rad_s"][:-1]) / RPM_RAD_S),
+        "fuel_g": float(r["fuel_injected_kg"][-1] * 1e3),
+        "mean_pump_torque_Nm": float(np.mean(r["pump_torque_Nm"][1:])),
+        "mean_p_delivery_bar": float(np.mean(r["p_delivery_Pa"][:-1]) / BAR_PA),
+    }
 
 
 def compare(reference: dict, other: dict) -> dict:
@@ -216,9 +255,12 @@ def fmpy_single(kind: str, fmu: Path, ds, system) -> dict:
     st = system.scenario_start(sc)
     if kind == "engine":
         names, cols = ["omega_rad_s", "rack_1"], [omega, ds.rack_1.values]
-        start = {"start_omega_rad_s": st.omega0, "start_torque_Nm":
-                 float(system.circuit.outputs(st.x0, st.omega0, st.u0)[HK.AUX_TORQUE]
-                       + ds.external_torque_Nm.values[0])}
+        start = {
+            "start_omega_rad_s": st.omega0,
+            "start_torque_Nm": float(
+                system.circuit.outputs(st.x0, st.omega0, st.u0)[HK.AUX_TORQUE] + ds.external_torque_Nm.values[0]
+            ),
+        }
         out, ref = "brake_torque_Nm", ds.engine_torque_Nm.values
     elif kind == "circuit":
         opening = _valve_area(system, sc, t) / system.circuit.circuit.valve_area_max_m2
@@ -239,14 +281,28 @@ def fmpy_single(kind: str, fmu: Path, ds, system) -> dict:
     if kind == "circuit":
         start.update({"omega_rad_s": st.omega0, "valve_opening_1": float(cols[1][0]), "p_load_Pa": float(cols[2][0])})
     wall0 = time.perf_counter()
-    res = simulate_fmu(str(fmu), start_time=0.0, stop_time=float(t[-1] + h), step_size=h, output_interval=h,
-                       input=sig, start_values=start, output=[out])
+    res = simulate_fmu(
+        str(fmu),
+        start_time=0.0,
+        stop_time=float(t[-1] + h),
+        step_size=h,
+        output_interval=h,
+        input=sig,
+        start_values=start,
+        output=[out],
+    )
     wall = time.perf_counter() - wall0
-    got = res[out][1:n + 1]  # output after the step that starts at t_k
+    got = res[out][1 : n + 1]  # output after the step that starts at t_k
     scale = max(float(np.max(np.abs(ref))), 1e-12)
-    return {"kind": kind, "output": out, "max_abs_diff": float(np.max(np.abs(got - ref))),
-            "max_diff_pct_of_range": 100.0 * float(np.max(np.abs(got - ref))) / scale,
-            "mean_native": float(np.mean(ref)), "mean_fmu": float(np.mean(got)), "wall_s": wall}
+    return {
+        "kind": kind,
+        "output": out,
+        "max_abs_diff": float(np.max(np.abs(got - ref))),
+        "max_diff_pct_of_range": 100.0 * float(np.max(np.abs(got - ref))) / scale,
+        "mean_native": float(np.mean(ref)),
+        "mean_fmu": float(np.mean(got)),
+        "wall_s": wall,
+    }
 
 
 def _profile_vec(sc, field, t):

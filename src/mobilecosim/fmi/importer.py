@@ -25,8 +25,8 @@ from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.units import BAR_PA, DEG_RAD
 
 _SETTABLE_AT_START = ("parameter", "input")
-_FMI2_DISCARD = 2          # fmi2Status
-_FMI2_TERMINATED = 3       # fmi2StatusKind fmi2Terminated
+_FMI2_DISCARD = 2  # fmi2Status
+_FMI2_TERMINATED = 3  # fmi2StatusKind fmi2Terminated
 # FMI 2.0 types a ``record`` entry may have (recorded as float: Boolean 0/1, Enumeration its integer value)
 _RECORDABLE = ("Real", "Integer", "Enumeration", "Boolean")
 
@@ -34,18 +34,29 @@ _RECORDABLE = ("Real", "Integer", "Enumeration", "Boolean")
 # declared unit string is read with when the FMU gives no <UnitDefinitions> entry for it
 _BASE_ORDER = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 _SYMBOLS: dict[str, tuple[tuple[int, ...], float]] = {
-    "1": ((0,) * 8, 1.0), "kg": ((1, 0, 0, 0, 0, 0, 0, 0), 1.0), "g": ((1, 0, 0, 0, 0, 0, 0, 0), 1e-3),
-    "m": ((0, 1, 0, 0, 0, 0, 0, 0), 1.0), "s": ((0, 0, 1, 0, 0, 0, 0, 0), 1.0), "A": ((0, 0, 0, 1, 0, 0, 0, 0), 1.0),
-    "K": ((0, 0, 0, 0, 1, 0, 0, 0), 1.0), "mol": ((0, 0, 0, 0, 0, 1, 0, 0), 1.0),
-    "cd": ((0, 0, 0, 0, 0, 0, 1, 0), 1.0), "rad": ((0, 0, 0, 0, 0, 0, 0, 1), 1.0),
-    "N": ((1, 1, -2, 0, 0, 0, 0, 0), 1.0), "Nm": ((1, 2, -2, 0, 0, 0, 0, 0), 1.0),
-    "Pa": ((1, -1, -2, 0, 0, 0, 0, 0), 1.0), "bar": ((1, -1, -2, 0, 0, 0, 0, 0), BAR_PA),
-    "J": ((1, 2, -2, 0, 0, 0, 0, 0), 1.0), "W": ((1, 2, -3, 0, 0, 0, 0, 0), 1.0),
-    "min": ((0, 0, 1, 0, 0, 0, 0, 0), 60.0), "h": ((0, 0, 1, 0, 0, 0, 0, 0), 3600.0),
-    "l": ((0, 3, 0, 0, 0, 0, 0, 0), 1e-3), "L": ((0, 3, 0, 0, 0, 0, 0, 0), 1e-3),
+    "1": ((0,) * 8, 1.0),
+    "kg": ((1, 0, 0, 0, 0, 0, 0, 0), 1.0),
+    "g": ((1, 0, 0, 0, 0, 0, 0, 0), 1e-3),
+    "m": ((0, 1, 0, 0, 0, 0, 0, 0), 1.0),
+    "s": ((0, 0, 1, 0, 0, 0, 0, 0), 1.0),
+    "A": ((0, 0, 0, 1, 0, 0, 0, 0), 1.0),
+    "K": ((0, 0, 0, 0, 1, 0, 0, 0), 1.0),
+    "mol": ((0, 0, 0, 0, 0, 1, 0, 0), 1.0),
+    "cd": ((0, 0, 0, 0, 0, 0, 1, 0), 1.0),
+    "rad": ((0, 0, 0, 0, 0, 0, 0, 1), 1.0),
+    "N": ((1, 1, -2, 0, 0, 0, 0, 0), 1.0),
+    "Nm": ((1, 2, -2, 0, 0, 0, 0, 0), 1.0),
+    "Pa": ((1, -1, -2, 0, 0, 0, 0, 0), 1.0),
+    "bar": ((1, -1, -2, 0, 0, 0, 0, 0), BAR_PA),
+    "J": ((1, 2, -2, 0, 0, 0, 0, 0), 1.0),
+    "W": ((1, 2, -3, 0, 0, 0, 0, 0), 1.0),
+    "min": ((0, 0, 1, 0, 0, 0, 0, 0), 60.0),
+    "h": ((0, 0, 1, 0, 0, 0, 0, 0), 3600.0),
+    "l": ((0, 3, 0, 0, 0, 0, 0, 0), 1e-3),
+    "L": ((0, 3, 0, 0, 0, 0, 0, 0), 1e-3),
     "deg": ((0, 0, 0, 0, 0, 0, 0, 1), DEG_RAD),
 }
-_FACTOR_RTOL = 1e-12      # factors equal but for the rounding of their decimal writing
+_FACTOR_RTOL = 1e-12  # factors equal but for the rounding of their decimal writing
 
 
 def _parse_unit(text: str) -> tuple[tuple[int, ...], float] | None:
@@ -75,7 +86,7 @@ def _parse_unit(text: str) -> tuple[tuple[int, ...], float] | None:
         e = int(m.group(2) or 1)
         base, f = _SYMBOLS[m.group(1)]
         exps = [a + e * b for a, b in zip(exps, base)]
-        factor *= f ** e
+        factor *= f**e
     return tuple(exps), factor
 
 
@@ -84,8 +95,7 @@ def _base_unit(md, unit: str) -> tuple[tuple[int, ...], float, float] | None:
     for u in getattr(md, "unitDefinitions", None) or ():
         if u.name == unit and u.baseUnit is not None:
             b = u.baseUnit
-            return (tuple(int(getattr(b, n) or 0) for n in _BASE_ORDER), float(b.factor or 1.0),
-                    float(b.offset or 0.0))
+            return (tuple(int(getattr(b, n) or 0) for n in _BASE_ORDER), float(b.factor or 1.0), float(b.offset or 0.0))
     parsed = _parse_unit(unit)
     return None if parsed is None else (parsed[0], parsed[1], 0.0)
 
@@ -95,8 +105,13 @@ def same_unit(md, declared: str, si: str) -> bool:
     if declared == si:
         return True
     a, b = _base_unit(md, declared), _parse_unit(si)
-    return (a is not None and b is not None and a[0] == b[0] and a[2] == 0.0
-            and abs(a[1] - b[1]) <= _FACTOR_RTOL * abs(b[1]))
+    return (
+        a is not None
+        and b is not None
+        and a[0] == b[0]
+        and a[2] == 0.0
+        and abs(a[1] - b[1]) <= _FACTOR_RTOL * abs(b[1])
+    )
 
 
 def declared_unit(v) -> str | None:
@@ -118,12 +133,21 @@ class FmuBlock(ExternalBlock):
     A communication step shorter than the FMU's DefaultExperiment stepSize gets a warning (:attr:`warnings`).
     """
 
-    def __init__(self, path: str | Path, *, period_s: float, outputs: Mapping[str, str],
-                 inputs: Mapping[str, str] | None = None, start: Mapping[str, str] | None = None,
-                 parameters: Mapping[str, object] | None = None, record=(), name: str | None = None,
-                 allow_unit_mismatch: bool = False):
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        period_s: float,
+        outputs: Mapping[str, str],
+        inputs: Mapping[str, str] | None = None,
+        start: Mapping[str, str] | None = None,
+        parameters: Mapping[str, object] | None = None,
+        record=(),
+        name: str | None = None,
+        allow_unit_mismatch: bool = False,
+    ):
         self.path = Path(path)
-        if not self.path.is_file():      # before importing FMPy (a second or more on a loaded machine)
+        if not self.path.is_file():  # before importing FMPy (a second or more on a loaded machine)
             raise InputError(f"FMU file {self.path} does not exist")
         from fmpy import read_model_description
 
@@ -132,8 +156,9 @@ class FmuBlock(ExternalBlock):
         except Exception as exc:  # noqa: BLE001 - FMPy raises many kinds for a bad file
             raise InputError(f"FMU {self.path}: cannot read its model description ({exc})") from None
         if md.fmiVersion != "2.0" or md.coSimulation is None:
-            raise InputError(f"FMU {self.path}: FMI {md.fmiVersion} without co-simulation; an FMI 2.0 "
-                             f"co-simulation FMU is needed")
+            raise InputError(
+                f"FMU {self.path}: FMI {md.fmiVersion} without co-simulation; an FMI 2.0 co-simulation FMU is needed"
+            )
         self.md = md
         self.vars = {v.name: v for v in md.modelVariables}
         self.name = name or re.sub(r"\W", "_", md.modelName)
@@ -153,10 +178,11 @@ class FmuBlock(ExternalBlock):
         self.inputs = tuple(dict.fromkeys([*self.fmu_in.values(), *self.fmu_start.values()]))
         self.outputs = tuple(self.fmu_out.values())
         self.record = tuple(record)
-        self.source = not self.fmu_in     # no inputs: its value at t_k is read before the step from t_k
+        self.source = not self.fmu_in  # no inputs: its value at t_k is read before the step from t_k
         # unit labels of the recorded values: the declared unit, else (an output) the destination's SI unit
-        self.record_units = {sig: declared_unit(self.vars[n]) or signal_unit(sig) or "" for n, sig in
-                             self.fmu_out.items()}
+        self.record_units = {
+            sig: declared_unit(self.vars[n]) or signal_unit(sig) or "" for n, sig in self.fmu_out.items()
+        }
         self.record_units.update({n: declared_unit(self.vars[n]) or "" for n in self.record})
         self._in_vr = [self.vars[n].valueReference for n in self.fmu_in]
         self._in_sig = list(self.fmu_in.values())
@@ -169,9 +195,11 @@ class FmuBlock(ExternalBlock):
         self.warnings: list[str] = []
         step = getattr(md.defaultExperiment, "stepSize", None) if md.defaultExperiment is not None else None
         if step is not None and self.period_s < float(step) * (1.0 - 1e-9):
-            msg = (f"FMU {self.path.name}: communication step period_s={self.period_s:g} s is shorter than its "
-                   f"DefaultExperiment stepSize={float(step):g} s (its own step); it may not compute within a step "
-                   f"that short")
+            msg = (
+                f"FMU {self.path.name}: communication step period_s={self.period_s:g} s is shorter than its "
+                f"DefaultExperiment stepSize={float(step):g} s (its own step); it may not compute within a step "
+                f"that short"
+            )
             self.warnings.append(msg)
             warnings.warn(msg, UserWarning, stacklevel=2)
         self._unzip = None
@@ -183,25 +211,32 @@ class FmuBlock(ExternalBlock):
             declared, si = declared_unit(self.vars[n]), signal_unit(sig)
             if declared is None or si is None or same_unit(self.md, declared, si):
                 continue
-            raise InputError(f"FMU {self.path.name}: {what} '{n}' is in '{declared}' but is wired to '{sig}' in "
-                             f"'{si}'; convert it in the FMU, or accept it with allow_unit_mismatch: true in the "
-                             f"scenario's fmu entry")
+            raise InputError(
+                f"FMU {self.path.name}: {what} '{n}' is in '{declared}' but is wired to '{sig}' in "
+                f"'{si}'; convert it in the FMU, or accept it with allow_unit_mismatch: true in the "
+                f"scenario's fmu entry"
+            )
 
     def _check(self, what: str, names: Mapping[str, object], causalities) -> None:
         for n in names:
             v = self.vars.get(n)
             if v is None:
-                raise InputError(f"FMU {self.path.name}: no variable '{n}' ({what}); variables: "
-                                 f"{', '.join(sorted(self.vars))}")
+                raise InputError(
+                    f"FMU {self.path.name}: no variable '{n}' ({what}); variables: {', '.join(sorted(self.vars))}"
+                )
             if v.causality not in causalities:
-                raise InputError(f"FMU {self.path.name}: variable '{n}' has causality '{v.causality}', a {what} "
-                                 f"must be {' or '.join(causalities)}")
+                raise InputError(
+                    f"FMU {self.path.name}: variable '{n}' has causality '{v.causality}', a {what} "
+                    f"must be {' or '.join(causalities)}"
+                )
             if what in ("input", "output", "start") and v.type != "Real":
-                raise InputError(f"FMU {self.path.name}: variable '{n}' is {v.type}; {what}s exchanged with the "
-                                 f"master are Real")
+                raise InputError(
+                    f"FMU {self.path.name}: variable '{n}' is {v.type}; {what}s exchanged with the master are Real"
+                )
             if what == "record" and v.type not in _RECORDABLE:
-                raise InputError(f"FMU {self.path.name}: variable '{n}' is {v.type}; a record entry must be "
-                                 f"{', '.join(_RECORDABLE)}")
+                raise InputError(
+                    f"FMU {self.path.name}: variable '{n}' is {v.type}; a record entry must be {', '.join(_RECORDABLE)}"
+                )
 
     # ---- life cycle ----------------------------------------------------------------------------------------
     def start(self, t_s: float, values: Mapping[str, float]) -> dict[str, float]:
@@ -211,8 +246,12 @@ class FmuBlock(ExternalBlock):
 
         self.close()
         self._unzip = extract(str(self.path))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self._unzip,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
         self._call("instantiate", t_s, self.fmu.instantiate)
         self._call("setupExperiment", t_s, lambda: self.fmu.setupExperiment(startTime=t_s))
         for n, val in self.parameters.items():
@@ -220,8 +259,10 @@ class FmuBlock(ExternalBlock):
         self._call("enterInitializationMode", t_s, self.fmu.enterInitializationMode)
         for n, sig in self.fmu_start.items():
             if sig not in values:
-                raise InputError(f"FMU block '{self.name}': start value of '{n}' from signal '{sig}', which has no "
-                                 f"value at the start (available: {', '.join(sorted(values))})")
+                raise InputError(
+                    f"FMU block '{self.name}': start value of '{n}' from signal '{sig}', which has no "
+                    f"value at the start (available: {', '.join(sorted(values))})"
+                )
             self._set(n, float(values[sig]), t_s)
         for n, sig in self.fmu_in.items():
             if sig in values:
@@ -241,15 +282,19 @@ class FmuBlock(ExternalBlock):
             self.fmu.doStep(currentCommunicationPoint=t_s, communicationStepSize=self.period_s)
         except Exception as exc:  # noqa: BLE001 - FMPy raises FMICallException (with .status) for a bad status
             if getattr(exc, "status", None) != _FMI2_DISCARD:
-                raise SimulationError(f"t={t_s:.4f} s: FMU block '{self.name}' ({self.path.name}): doStep failed "
-                                      f"({exc})") from None
+                raise SimulationError(
+                    f"t={t_s:.4f} s: FMU block '{self.name}' ({self.path.name}): doStep failed ({exc})"
+                ) from None
             try:
                 terminated = bool(self.fmu.getBooleanStatus(_FMI2_TERMINATED))
             except Exception:  # noqa: BLE001 - the status query is optional for the FMU
                 terminated = False
             why = "it has terminated" if terminated else "it could not complete the step"
-            raise BlockStopped(self.name, t_s, f"FMU {self.path.name}: fmi2DoStep({t_s:g} s, {self.period_s:g} s) "
-                                               f"returned fmi2Discard ({why})") from None
+            raise BlockStopped(
+                self.name,
+                t_s,
+                f"FMU {self.path.name}: fmi2DoStep({t_s:g} s, {self.period_s:g} s) returned fmi2Discard ({why})",
+            ) from None
         return before if before is not None else self._outputs(t_s)
 
     def close(self) -> None:
@@ -274,8 +319,9 @@ class FmuBlock(ExternalBlock):
             other = {}
             for j, typ in self._other:
                 get = self.fmu.getBoolean if typ == "Boolean" else self.fmu.getInteger
-                other[j] = float(self._call(f"get {self._out_names[j]}", t_s,
-                                            lambda get=get, vr=self._out_vr[j]: get([vr]))[0])
+                other[j] = float(
+                    self._call(f"get {self._out_names[j]}", t_s, lambda get=get, vr=self._out_vr[j]: get([vr]))[0]
+                )
             vals = [other[j] if j in other else next(real) for j in range(len(self._out_names))]
         out = {}
         for k, n, v in zip(self._out_keys, self._out_names, vals):
@@ -286,21 +332,37 @@ class FmuBlock(ExternalBlock):
 
     def _set(self, n: str, val, t_s: float) -> None:
         v = self.vars[n]
-        setter = {"Real": (self.fmu.setReal, float), "Integer": (self.fmu.setInteger, int),
-                  "Enumeration": (self.fmu.setInteger, int), "Boolean": (self.fmu.setBoolean, bool),
-                  "String": (self.fmu.setString, lambda s: str(s).encode())}[v.type]
+        setter = {
+            "Real": (self.fmu.setReal, float),
+            "Integer": (self.fmu.setInteger, int),
+            "Enumeration": (self.fmu.setInteger, int),
+            "Boolean": (self.fmu.setBoolean, bool),
+            "String": (self.fmu.setString, lambda s: str(s).encode()),
+        }[v.type]
         self._call(f"set {n}", t_s, lambda: setter[0]([v.valueReference], [setter[1](val)]))
 
     def _call(self, what: str, t_s: float, fn):
         try:
             return fn()
         except Exception as exc:  # noqa: BLE001 - FMPy raises a generic exception for fmi2Error/Discard
-            raise SimulationError(f"t={t_s:.4f} s: FMU block '{self.name}' ({self.path.name}): {what} failed "
-                                  f"({exc})") from None
+            raise SimulationError(
+                f"t={t_s:.4f} s: FMU block '{self.name}' ({self.path.name}): {what} failed ({exc})"
+            ) from None
 
 
 def blocks_from_scenario(sc) -> list[FmuBlock]:
     """The FMU blocks a scenario declares (``sc.external``)."""
-    return [FmuBlock(e.fmu, period_s=e.period_s, inputs=e.inputs, outputs=e.outputs, start=e.start,
-                     parameters=e.parameters, record=e.record, name=e.name,
-                     allow_unit_mismatch=e.allow_unit_mismatch) for e in sc.external]
+    return [
+        FmuBlock(
+            e.fmu,
+            period_s=e.period_s,
+            inputs=e.inputs,
+            outputs=e.outputs,
+            start=e.start,
+            parameters=e.parameters,
+            record=e.record,
+            name=e.name,
+            allow_unit_mismatch=e.allow_unit_mismatch,
+        )
+        for e in sc.external
+    ]

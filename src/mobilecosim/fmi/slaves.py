@@ -24,21 +24,26 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
+from xml.etree.ElementTree import SubElement
 
 import numpy as np
-from xml.etree.ElementTree import SubElement
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
-from pythonfmu.enums import Fmi2Status
 from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
 
 from mobilecosim._version import __version__
 from mobilecosim.fmi.variables import UnitReal, unit_definitions
 
 META_FILE = "mobilecosim_fmu.json"
-STEP_RTOL = 1e-9      # a communication step within this (relative) of an integer multiple of the base step is one
+STEP_RTOL = 1e-9  # a communication step within this (relative) of an integer multiple of the base step is one
 
-P, I, O, CP, LOCAL = (Fmi2Causality.parameter, Fmi2Causality.input, Fmi2Causality.output,
-                      Fmi2Causality.calculatedParameter, Fmi2Causality.local)
+P, I, O, CP, LOCAL = (
+    Fmi2Causality.parameter,
+    Fmi2Causality.input,
+    Fmi2Causality.output,
+    Fmi2Causality.calculatedParameter,
+    Fmi2Causality.local,
+)
 
 
 def _drop_resources_from_sys_path(resources: str | None) -> None:
@@ -76,7 +81,7 @@ def _register_binary(resources: Path, model_identifier: str) -> None:
     import os
 
     if not os.path.basename(sys.executable or "").startswith("python"):
-        return   # embedded by pythonfmu in a non-Python host: the interpreter is pythonfmu's own
+        return  # embedded by pythonfmu in a non-Python host: the interpreter is pythonfmu's own
     sub = {"linux": "linux64", "win32": "win64", "darwin": "darwin64"}.get(sys.platform)
     ext = {"linux": ".so", "win32": ".dll", "darwin": ".dylib"}.get(sys.platform)
     if sub is None:
@@ -85,7 +90,7 @@ def _register_binary(resources: Path, model_identifier: str) -> None:
     if str(path) in _LOADED_BINARIES or not path.is_file():
         return
     try:
-        lib = ctypes.CDLL(str(path))   # the library the host loaded (same handle), kept loaded until exit anyway
+        lib = ctypes.CDLL(str(path))  # the library the host loaded (same handle), kept loaded until exit anyway
         lib.finalizePythonInterpreter.restype = None
     except (OSError, AttributeError):
         return
@@ -101,29 +106,31 @@ class MobilecosimSlave(Fmi2Slave):
     license = "MIT"
     version = __version__
     kind = ""
-    start_depends: tuple[str, ...] | None = None   # variables the start depends on (None: all)
+    start_depends: tuple[str, ...] | None = None  # variables the start depends on (None: all)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         _drop_resources_from_sys_path(self.resources)
         self.res = Path(self.resources)
-        if (self.res / "slavemodule.txt").exists():   # an unpacked FMU (not pythonfmu's builder)
+        if (self.res / "slavemodule.txt").exists():  # an unpacked FMU (not pythonfmu's builder)
             _register_binary(self.res, type(self).__name__)
         self.meta = json.loads((self.res / META_FILE).read_text())
         self.v: dict[str, Any] = {}
         self._units: set[str] = set()
         self.t = 0.0
         self.initialized = False
-        self.in_init = False      # in initialization mode
-        self.dirty = True         # an input or parameter changed since the start was last computed
+        self.in_init = False  # in initialization mode
+        self.dirty = True  # an input or parameter changed since the start was last computed
         self.base_step_s = float(self.meta["base_step_s"])
         self.description = self.meta["description"]
-        self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=float(self.meta.get("stop_s", 1.0)),
-                                                    step_size=self.base_step_s)
+        self.default_experiment = DefaultExperiment(
+            start_time=0.0, stop_time=float(self.meta.get("stop_s", 1.0)), step_size=self.base_step_s
+        )
 
     # ---- declarations --------------------------------------------------------------------------------------
-    def real(self, name: str, causality, unit: str, description: str, start: float = 0.0, *,
-             variability=None, initial=None) -> None:
+    def real(
+        self, name: str, causality, unit: str, description: str, start: float = 0.0, *, variability=None, initial=None
+    ) -> None:
         """Declare a Real variable (SI, ``unit`` from mobilecosim.fmi.variables.UNITS)."""
         if variability is None:
             variability = Fmi2Variability.fixed if causality in (P, CP) else Fmi2Variability.continuous
@@ -133,11 +140,18 @@ class MobilecosimSlave(Fmi2Slave):
             initial = Fmi2Initial.calculated
         self.v[name] = float(start)
         self._units.add(unit)
-        self.register_variable(UnitReal(name, unit=unit, causality=causality, description=description,
-                                        variability=variability, initial=initial,
-                                        getter=(lambda n=name: self._get(n)) if causality in (O, CP) else
-                                        (lambda n=name: self.v[n]),
-                                        setter=lambda x, n=name: self._set(n, float(x))))
+        self.register_variable(
+            UnitReal(
+                name,
+                unit=unit,
+                causality=causality,
+                description=description,
+                variability=variability,
+                initial=initial,
+                getter=(lambda n=name: self._get(n)) if causality in (O, CP) else (lambda n=name: self.v[n]),
+                setter=lambda x, n=name: self._set(n, float(x)),
+            )
+        )
 
     def load_inputs(self) -> None:
         """The circuit's load inputs (valve as opening or as flow demand, load pressure), shared by the circuit
@@ -149,9 +163,17 @@ class MobilecosimSlave(Fmi2Slave):
     def boolean(self, name: str, description: str, start: bool) -> None:
         """Declare a Boolean structural parameter."""
         self.v[name] = bool(start)
-        self.register_variable(Boolean(name, causality=P, description=description, variability=Fmi2Variability.fixed,
-                                       initial=Fmi2Initial.exact, getter=lambda n=name: self.v[n],
-                                       setter=lambda x, n=name: self._set(n, bool(x))))
+        self.register_variable(
+            Boolean(
+                name,
+                causality=P,
+                description=description,
+                variability=Fmi2Variability.fixed,
+                initial=Fmi2Initial.exact,
+                getter=lambda n=name: self.v[n],
+                setter=lambda x, n=name: self._set(n, bool(x)),
+            )
+        )
 
     def _set(self, name: str, value) -> None:
         if self.v.get(name) != value and (self.start_depends is None or name in self.start_depends):
@@ -175,8 +197,9 @@ class MobilecosimSlave(Fmi2Slave):
         structure = root.find("ModelStructure")
         init = SubElement(structure, "InitialUnknowns")
         for i, var in enumerate(self.vars.values()):
-            if var.causality == CP or (var.causality == O and var.initial not in (Fmi2Initial.exact,
-                                                                                   Fmi2Initial.approx)):
+            if var.causality == CP or (
+                var.causality == O and var.initial not in (Fmi2Initial.exact, Fmi2Initial.approx)
+            ):
                 SubElement(init, "Unknown", {"index": str(i + 1)})
         return root
 
@@ -199,8 +222,11 @@ class MobilecosimSlave(Fmi2Slave):
         """Number of base steps in ``step_size``; None (and an error log) unless it is a positive multiple."""
         n = step_size / self.base_step_s
         if not (n >= 1.0 - STEP_RTOL and abs(n - round(n)) <= STEP_RTOL * max(n, 1.0)):
-            self.log(f"communication step {step_size:g} s refused: it must be a positive integer multiple of this "
-                     f"FMU's base step {self.base_step_s:g} s ({self.meta['base_step_doc']})", Fmi2Status.error)
+            self.log(
+                f"communication step {step_size:g} s refused: it must be a positive integer multiple of this "
+                f"FMU's base step {self.base_step_s:g} s ({self.meta['base_step_doc']})",
+                Fmi2Status.error,
+            )
             return None
         return int(round(n))
 
@@ -215,8 +241,12 @@ class MobilecosimSlave(Fmi2Slave):
         return {}
 
     def _get_fmu_state(self) -> dict[str, Any]:
-        return {"t": self.t, "initialized": self.initialized, "v": dict(self.v),
-                "arrays": {k: [float(x) for x in a] for k, a in self.arrays().items()}}
+        return {
+            "t": self.t,
+            "initialized": self.initialized,
+            "v": dict(self.v),
+            "arrays": {k: [float(x) for x in a] for k, a in self.arrays().items()},
+        }
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         self.t = float(state["t"])
@@ -244,32 +274,52 @@ class EngineSlave(MobilecosimSlave):
         self.engine = Engine.from_set(self.res / self.meta["sets"]["engine"])
         self.p, self.tab = self.engine.kernel_args()
         m = self.meta
-        self.real("outer_step_s", LOCAL, "s", "outer step: speed held, fuel and SOI set once per step; the "
-                  "communication step must be a multiple of it", m["base_step_s"], variability=Fmi2Variability.constant,
-                  initial=Fmi2Initial.exact)
-        self.real("ca_step_rad", P, "rad", "crank-angle inner step of the cylinder model (at most)",
-                  math.radians(m["ca_step_deg"]))
-        self.real("start_omega_rad_s", P, "rad/s", "speed of the cyclic-converged start point",
-                  m["start_omega_rad_s"])
-        self.real("start_torque_Nm", P, "N.m", "brake torque of the cyclic-converged start point",
-                  m["start_torque_Nm"])
-        self.boolean("fuel_from_rack", "true: fuel = rack_1 x full-load fuel at the speed; false: the "
-                     "fuel_kg_per_cyl_cycle input", True)
-        self.boolean("soi_from_table", "true: calibrated static injection timing (MBT table) at the speed; "
-                     "false: the soi_rad_btdc input", True)
+        self.real(
+            "outer_step_s",
+            LOCAL,
+            "s",
+            "outer step: speed held, fuel and SOI set once per step; the communication step must be a multiple of it",
+            m["base_step_s"],
+            variability=Fmi2Variability.constant,
+            initial=Fmi2Initial.exact,
+        )
+        self.real(
+            "ca_step_rad",
+            P,
+            "rad",
+            "crank-angle inner step of the cylinder model (at most)",
+            math.radians(m["ca_step_deg"]),
+        )
+        self.real("start_omega_rad_s", P, "rad/s", "speed of the cyclic-converged start point", m["start_omega_rad_s"])
+        self.real("start_torque_Nm", P, "N.m", "brake torque of the cyclic-converged start point", m["start_torque_Nm"])
+        self.boolean(
+            "fuel_from_rack",
+            "true: fuel = rack_1 x full-load fuel at the speed; false: the fuel_kg_per_cyl_cycle input",
+            True,
+        )
+        self.boolean(
+            "soi_from_table",
+            "true: calibrated static injection timing (MBT table) at the speed; false: the soi_rad_btdc input",
+            True,
+        )
         self.real("omega_rad_s", I, "rad/s", "shaft speed, held over the step", m["start_omega_rad_s"])
         self.real("rack_1", I, "1", "governor output: fraction of the full-load fuel [0, 1]", 0.5)
         self.real("fuel_kg_per_cyl_cycle", I, "kg", "injected fuel per cylinder and cycle (fuel_from_rack=false)", 0.0)
-        self.real("soi_rad_btdc", I, "rad", "static (pump) start of injection before firing TDC "
-                  "(soi_from_table=false)", 0.2)
+        self.real(
+            "soi_rad_btdc", I, "rad", "static (pump) start of injection before firing TDC (soi_from_table=false)", 0.2
+        )
         self.real("brake_torque_Nm", O, "N.m", "mean brake torque over the last step")
         self.real("fuel_used_kg_per_cyl_cycle", O, "kg", "fuel per cylinder and cycle applied in the last step")
         self.real("soi_used_rad_btdc", O, "rad", "start of injection applied in the last step")
         self.real("full_load_fuel_kg_per_cyl_cycle", O, "kg", "calibrated full-load fuel at the input speed")
         self.real("fuel_rate_kg_s", O, "kg/s", "fuel mass injected over the last step / step")
         self.real("fuel_injected_kg", O, "kg", "fuel mass injected since the start")
-        self.real("fuel_energy_J", O, "J", "fuel energy released since the start (eta_c LHV x fuel burned; "
-                  "eta_c = 1 without a smoke-limit loss)")
+        self.real(
+            "fuel_energy_J",
+            O,
+            "J",
+            "fuel energy released since the start (eta_c LHV x fuel burned; eta_c = 1 without a smoke-limit loss)",
+        )
         self.real("indicated_work_J", O, "J", "indicated work since the start")
         self.real("friction_work_J", O, "J", "friction work since the start")
         self.real("wall_heat_J", O, "J", "heat to the cylinder walls since the start")
@@ -333,9 +383,11 @@ class EngineSlave(MobilecosimSlave):
         for _ in range(n):
             tsum += EK.engine_advance(self.state, self.p, self.tab, omega, fuel, soi, h, v["ca_step_rad"], self.acc)
             if self.acc[EK.A_STATUS] != 0.0 or not math.isfinite(tsum):
-                return self.fail(f"engine kernel status {int(self.acc[EK.A_STATUS])} at {omega * 30 / math.pi:.1f} "
-                                 f"r/min, fuel {fuel * 1e6:.2f} mg (unphysical state, fuel richer than "
-                                 f"stoichiometric, or combustion incomplete)")
+                return self.fail(
+                    f"engine kernel status {int(self.acc[EK.A_STATUS])} at {omega * 30 / math.pi:.1f} "
+                    f"r/min, fuel {fuel * 1e6:.2f} mg (unphysical state, fuel richer than "
+                    f"stoichiometric, or combustion incomplete)"
+                )
         self.t = current_time + step_size
         self._outputs(tsum / n, fuel, soi, self.acc[EK.A_FUEL_INJ] - f0, step_size)
         return True
@@ -354,19 +406,37 @@ class CircuitSlave(MobilecosimSlave):
 
         self.HK = HK
         s = self.meta["sets"]
-        self.circuit = Circuit.from_sets(self.res / s["pump"], self.res / s["circuit"], self.res / s["fluid"],
-                                         method=self.meta["method"])
+        self.circuit = Circuit.from_sets(
+            self.res / s["pump"], self.res / s["circuit"], self.res / s["fluid"], method=self.meta["method"]
+        )
         self.p, self.tab = self.circuit.kernel_args()
         q_ref = 1.0e-3
         self.area_per_flow = self.circuit.valve_area_for_flow(q_ref) / q_ref
         self.area_max = self.circuit.circuit.valve_area_max_m2
         m = self.meta
-        self.real("hyd_step_s", LOCAL, "s", "fixed step of the circuit solver; the communication step must be a "
-                  "multiple", m["base_step_s"], variability=Fmi2Variability.constant, initial=Fmi2Initial.exact)
-        self.boolean("valve_from_flow_demand", "true: the valve area from flow_demand_m3_s (the flow it passes at "
-                     "the nominal margin); false: from valve_opening_1", False)
-        self.real("start_omega_rad_s", P, "rad/s", "speed of the steady start (algebraic steady state at the start "
-                  "inputs); 0: the omega_rad_s input at initialization", 0.0)
+        self.real(
+            "hyd_step_s",
+            LOCAL,
+            "s",
+            "fixed step of the circuit solver; the communication step must be a multiple",
+            m["base_step_s"],
+            variability=Fmi2Variability.constant,
+            initial=Fmi2Initial.exact,
+        )
+        self.boolean(
+            "valve_from_flow_demand",
+            "true: the valve area from flow_demand_m3_s (the flow it passes at "
+            "the nominal margin); false: from valve_opening_1",
+            False,
+        )
+        self.real(
+            "start_omega_rad_s",
+            P,
+            "rad/s",
+            "speed of the steady start (algebraic steady state at the start "
+            "inputs); 0: the omega_rad_s input at initialization",
+            0.0,
+        )
         self.real("omega_rad_s", I, "rad/s", "pump shaft speed, held over the step", m["start_omega_rad_s"])
         self.load_inputs()
         self.real("pump_torque_Nm", O, "N.m", "mean pump shaft torque over the last step")
@@ -392,8 +462,11 @@ class CircuitSlave(MobilecosimSlave):
 
     def _inputs(self) -> bool:
         HK, v = self.HK, self.v
-        area = v["flow_demand_m3_s"] * self.area_per_flow if v["valve_from_flow_demand"] else \
-            v["valve_opening_1"] * self.area_max
+        area = (
+            v["flow_demand_m3_s"] * self.area_per_flow
+            if v["valve_from_flow_demand"]
+            else v["valve_opening_1"] * self.area_max
+        )
         if not (0.0 <= area <= self.area_max * (1 + 1e-12)) or not (0.0 <= v["p_load_Pa"] <= 4.0e7):
             return False
         self.u[HK.U_VALVE_AREA], self.u[HK.U_P_LOAD] = area, v["p_load_Pa"]
@@ -403,8 +476,10 @@ class CircuitSlave(MobilecosimSlave):
         HK = self.HK
         self.u[:] = self.circuit.inputs(p_load_Pa=1e5, valve_area_m2=0.0)
         if not self._inputs():
-            raise ValueError(f"circuit FMU: start inputs out of range (valve {self.v['valve_opening_1']:g}, "
-                             f"flow {self.v['flow_demand_m3_s']:g} m3/s, p_load {self.v['p_load_Pa']:g} Pa)")
+            raise ValueError(
+                f"circuit FMU: start inputs out of range (valve {self.v['valve_opening_1']:g}, "
+                f"flow {self.v['flow_demand_m3_s']:g} m3/s, p_load {self.v['p_load_Pa']:g} Pa)"
+            )
         w = self.v["start_omega_rad_s"] if self.v["start_omega_rad_s"] > 0 else self.v["omega_rad_s"]
         self.x[:] = self.circuit.solve_steady(self.u, w)
         self.acc[:] = 0.0
@@ -427,14 +502,17 @@ class CircuitSlave(MobilecosimSlave):
             return False
         HK, a = self.HK, self.acc
         if not self._inputs():
-            return self.fail(f"inputs out of range: valve_opening_1={self.v['valve_opening_1']:g} (allowed [0, 1]) "
-                             f"or flow_demand_m3_s={self.v['flow_demand_m3_s']:g}, p_load_Pa="
-                             f"{self.v['p_load_Pa']:g} (allowed [0, 4e7])")
+            return self.fail(
+                f"inputs out of range: valve_opening_1={self.v['valve_opening_1']:g} (allowed [0, 1]) "
+                f"or flow_demand_m3_s={self.v['flow_demand_m3_s']:g}, p_load_Pa="
+                f"{self.v['p_load_Pa']:g} (allowed [0, 4e7])"
+            )
         vp, vv = a[HK.ACC_V_PUMP], a[HK.ACC_V_VALVE]
         tq = HK.circuit_advance(self.x, self.p, self.tab, self.v["omega_rad_s"], self.u, self.base_step_s, n, a)
         if a[HK.ACC_STATUS] != HK.STATUS_OK or not math.isfinite(tq):
-            return self.fail(f"hydraulic circuit diverged (status {a[HK.ACC_STATUS]:g}); state: "
-                             f"{self.circuit.describe(self.x)}")
+            return self.fail(
+                f"hydraulic circuit diverged (status {a[HK.ACC_STATUS]:g}); state: {self.circuit.describe(self.x)}"
+            )
         self.t = current_time + step_size
         self._outputs(tq, (a[HK.ACC_V_PUMP] - vp) / step_size, (a[HK.ACC_V_VALVE] - vv) / step_size)
         return True
@@ -454,18 +532,35 @@ class GovernorSlave(MobilecosimSlave):
 
         self.G = G
         gp = G.Governor.from_set(self.res / self.meta["sets"]["governor"]).params
-        self.real("ecu_period_s", LOCAL, "s", "controller sample period; the communication step must be a multiple",
-                  gp.ecu_period_s, variability=Fmi2Variability.constant, initial=Fmi2Initial.exact)
+        self.real(
+            "ecu_period_s",
+            LOCAL,
+            "s",
+            "controller sample period; the communication step must be a multiple",
+            gp.ecu_period_s,
+            variability=Fmi2Variability.constant,
+            initial=Fmi2Initial.exact,
+        )
         self.real("kp_1_per_rad_s", P, "1/(rad/s)", "proportional gain on speed error", gp.kp_1_per_rad_s)
         self.real("ki_1_per_rad", P, "1/rad", "integral gain on speed error", gp.ki_1_per_rad)
         self.real("tracking_time_s", P, "s", "anti-windup tracking time constant", gp.tracking_time_s)
         self.real("rack_min_1", P, "1", "lower output bound", gp.rack_min_1)
         self.real("rack_max_1", P, "1", "upper output bound", gp.rack_max_1)
-        self.real("speed_window_rad", P, "rad", "angle over which the speed is measured (segment time); 0 = none",
-                  math.radians(gp.speed_window_deg))
+        self.real(
+            "speed_window_rad",
+            P,
+            "rad",
+            "angle over which the speed is measured (segment time); 0 = none",
+            math.radians(gp.speed_window_deg),
+        )
         self.real("start_rack_1", P, "1", "integrator preset: the output at zero error at the start (bumpless)", 0.5)
-        self.real("start_omega_rad_s", P, "rad/s", "speed the measurement history is filled with at the start "
-                  "(steady running before it); 0: empty history", 0.0)
+        self.real(
+            "start_omega_rad_s",
+            P,
+            "rad/s",
+            "speed the measurement history is filled with at the start (steady running before it); 0: empty history",
+            0.0,
+        )
         self.real("omega_rad_s", I, "rad/s", "measured shaft speed", 209.0)
         self.real("omega_target_rad_s", I, "rad/s", "target speed", 209.0)
         self.real("rack_1", O, "1", "fraction of the full-load fuel, held over the period")
@@ -477,13 +572,20 @@ class GovernorSlave(MobilecosimSlave):
 
     def initialize(self):
         G, v = self.G, self.v
-        self.gp[G.GP_KP], self.gp[G.GP_KI], self.gp[G.GP_TT] = v["kp_1_per_rad_s"], v["ki_1_per_rad"], \
-            v["tracking_time_s"]
-        self.gp[G.GP_UMIN], self.gp[G.GP_UMAX], self.gp[G.GP_WIN] = v["rack_min_1"], v["rack_max_1"], \
-            v["speed_window_rad"]
+        self.gp[G.GP_KP], self.gp[G.GP_KI], self.gp[G.GP_TT] = (
+            v["kp_1_per_rad_s"],
+            v["ki_1_per_rad"],
+            v["tracking_time_s"],
+        )
+        self.gp[G.GP_UMIN], self.gp[G.GP_UMAX], self.gp[G.GP_WIN] = (
+            v["rack_min_1"],
+            v["rack_max_1"],
+            v["speed_window_rad"],
+        )
         w = v["start_omega_rad_s"]
-        self.gs[:] = G.Governor.initial_state(v["start_rack_1"], w if w > 0 else None, self.base_step_s if w > 0
-                                              else None)
+        self.gs[:] = G.Governor.initial_state(
+            v["start_rack_1"], w if w > 0 else None, self.base_step_s if w > 0 else None
+        )
         v["rack_1"] = min(max(v["start_rack_1"], v["rack_min_1"]), v["rack_max_1"])
 
     def do_step(self, current_time, step_size):
@@ -492,8 +594,9 @@ class GovernorSlave(MobilecosimSlave):
             return False
         v = self.v
         for _ in range(n):
-            v["rack_1"] = self.G.governor_step(self.gs, self.gp, v["omega_target_rad_s"], v["omega_rad_s"],
-                                               self.base_step_s)
+            v["rack_1"] = self.G.governor_step(
+                self.gs, self.gp, v["omega_target_rad_s"], v["omega_rad_s"], self.base_step_s
+            )
         self.t = current_time + step_size
         return True
 
@@ -513,14 +616,22 @@ class ShaftSlave(MobilecosimSlave):
         super().__init__(**kwargs)
         from mobilecosim.driveline.shaft import load_shaft, shaft_speed_after
 
-        self._speed_after = shaft_speed_after.py_func   # the master's update, run as Python (same IEEE result)
+        self._speed_after = shaft_speed_after.py_func  # the master's update, run as Python (same IEEE result)
         sh = load_shaft(self.res / self.meta["sets"]["driveline"])
         self.real("inertia_kg_m2", P, "kg.m2", "total inertia on the shaft", sh.inertia_kg_m2)
         self.real("start_omega_rad_s", P, "rad/s", "speed at the start", self.meta["start_omega_rad_s"])
-        self.real("omega_min_rad_s", P, "rad/s", "below this speed the shaft is stalled (held at 0)",
-                  sh.speed_min_rpm * math.pi / 30.0)
-        self.boolean("work_inputs", "true: engine_work_J and pump_work_J (cumulative shaft work) drive the shaft; "
-                     "false: the mean torques", False)
+        self.real(
+            "omega_min_rad_s",
+            P,
+            "rad/s",
+            "below this speed the shaft is stalled (held at 0)",
+            sh.speed_min_rpm * math.pi / 30.0,
+        )
+        self.boolean(
+            "work_inputs",
+            "true: engine_work_J and pump_work_J (cumulative shaft work) drive the shaft; false: the mean torques",
+            False,
+        )
         self.real("engine_torque_Nm", I, "N.m", "mean engine brake torque over the step", 0.0)
         self.real("pump_torque_Nm", I, "N.m", "mean pump shaft torque over the step", 0.0)
         self.real("external_torque_Nm", I, "N.m", "external load torque (positive brakes the shaft)", 0.0)
@@ -529,7 +640,7 @@ class ShaftSlave(MobilecosimSlave):
         self.real("omega_rad_s", O, "rad/s", "shaft speed")
         self.real("stalled_1", O, "1", "1 once the speed fell below omega_min_rad_s (the shaft then stays at 0)")
         self.real("kinetic_energy_J", O, "J", "kinetic energy of the shaft")
-        self.w = np.zeros(4)      # speed [rad/s], stalled flag, engine and pump work seen at the last step [J]
+        self.w = np.zeros(4)  # speed [rad/s], stalled flag, engine and pump work seen at the last step [J]
 
     def arrays(self):
         return {"w": self.w}
@@ -557,8 +668,10 @@ class ShaftSlave(MobilecosimSlave):
             if w < v["omega_min_rad_s"]:
                 self.w[1] = 1.0
                 w = 0.0
-                self.log(f"t={current_time + step_size:.4f} s: shaft stalled (speed below "
-                         f"{v['omega_min_rad_s']:g} rad/s)", Fmi2Status.warning)
+                self.log(
+                    f"t={current_time + step_size:.4f} s: shaft stalled (speed below {v['omega_min_rad_s']:g} rad/s)",
+                    Fmi2Status.warning,
+                )
             self.w[0] = w
         self.t = current_time + step_size
         self._outputs()
@@ -583,13 +696,24 @@ class MachineSlave(MobilecosimSlave):
         from mobilecosim.hydraulics.circuit import Circuit
 
         s = {k: str(self.res / f) for k, f in self.meta["sets"].items()}
-        self.system = CoupledSystem(Engine.from_set(s["engine"]), Circuit.from_sets(s["pump"], s["circuit"], s["fluid"]),
-                                    Governor.from_set(s["governor"]), load_shaft(s["driveline"]),
-                                    h_s=self.meta["base_step_s"], ca_step_deg=self.meta["ca_step_deg"])
+        self.system = CoupledSystem(
+            Engine.from_set(s["engine"]),
+            Circuit.from_sets(s["pump"], s["circuit"], s["fluid"]),
+            Governor.from_set(s["governor"]),
+            load_shaft(s["driveline"]),
+            h_s=self.meta["base_step_s"],
+            ca_step_deg=self.meta["ca_step_deg"],
+        )
         m = self.meta
-        self.real("macro_step_s", LOCAL, "s", "master macro step (engine outer step, ECU period); the communication "
-                  "step must be a multiple", m["base_step_s"], variability=Fmi2Variability.constant,
-                  initial=Fmi2Initial.exact)
+        self.real(
+            "macro_step_s",
+            LOCAL,
+            "s",
+            "master macro step (engine outer step, ECU period); the communication step must be a multiple",
+            m["base_step_s"],
+            variability=Fmi2Variability.constant,
+            initial=Fmi2Initial.exact,
+        )
         self.boolean("valve_from_flow_demand", "true: the valve from flow_demand_m3_s; false: valve_opening_1", True)
         self.real("target_speed_rad_s", I, "rad/s", "governor target speed", m["start_omega_rad_s"])
         self.load_inputs()
@@ -614,8 +738,13 @@ class MachineSlave(MobilecosimSlave):
         from mobilecosim.cosim.scenario import Scenario
 
         v = self.v
-        d = {"name": "fmu", "duration_s": 1.0, "target_speed_rpm": v["target_speed_rad_s"] * 30.0 / math.pi,
-             "load_pressure_bar": v["p_load_Pa"] * 1e-5, "external_torque_Nm": v["external_torque_Nm"]}
+        d = {
+            "name": "fmu",
+            "duration_s": 1.0,
+            "target_speed_rpm": v["target_speed_rad_s"] * 30.0 / math.pi,
+            "load_pressure_bar": v["p_load_Pa"] * 1e-5,
+            "external_torque_Nm": v["external_torque_Nm"],
+        }
         if v["valve_from_flow_demand"]:
             d["flow_demand_l_min"] = v["flow_demand_m3_s"] * 6.0e4
         else:
@@ -629,12 +758,16 @@ class MachineSlave(MobilecosimSlave):
         st = self.system.scenario_start(self._scenario())
         self.master = self.system.master(st.e0, st.x0, st.u0)
         self.rack0 = st.rack0
-        self.arr = {"engine": st.e0.copy(), "circuit": st.x0.copy(),
-                    "governor": Governor.initial_state(st.rack0, st.omega0, self.system.h),
-                    "shaft": np.array([st.omega_start]), "fuel": np.zeros(1)}
+        self.arr = {
+            "engine": st.e0.copy(),
+            "circuit": st.x0.copy(),
+            "governor": Governor.initial_state(st.rack0, st.omega0, self.system.h),
+            "shaft": np.array([st.omega_start]),
+            "fuel": np.zeros(1),
+        }
         v = self.v
         v["speed_rad_s"], v["rack_1"] = st.omega_start, st.rack0
-        r = self.system.pump_drive_ratio     # torque on the engine shaft of a pump at r * omega
+        r = self.system.pump_drive_ratio  # torque on the engine shaft of a pump at r * omega
         v["pump_torque_Nm"] = r * self.system.circuit.outputs(st.x0, r * st.omega0, st.u0)[HK.AUX_TORQUE]
         v["engine_torque_Nm"] = v["pump_torque_Nm"] + v["external_torque_Nm"]
         self._circuit_outputs(st.x0)
@@ -657,18 +790,29 @@ class MachineSlave(MobilecosimSlave):
             return False
         v = self.v
         c = self.system.circuit
-        area = c.valve_area_for_flow(v["flow_demand_m3_s"]) if v["valve_from_flow_demand"] else \
-            v["valve_opening_1"] * c.circuit.valve_area_max_m2
+        area = (
+            c.valve_area_for_flow(v["flow_demand_m3_s"])
+            if v["valve_from_flow_demand"]
+            else v["valve_opening_1"] * c.circuit.valve_area_max_m2
+        )
         one = np.array([0.0])
-        prof = [Profile(one, np.array([v["target_speed_rad_s"]]), CK.DEST_TARGET_SPEED),
-                Profile(one, np.array([v["external_torque_Nm"]]), CK.DEST_EXT_TORQUE),
-                Profile(one, np.array([v["p_load_Pa"]]), CK.DEST_HYD_U0 + HK.U_P_LOAD),
-                Profile(one, np.array([area]), CK.DEST_HYD_U0 + HK.U_VALVE_AREA)]
+        prof = [
+            Profile(one, np.array([v["target_speed_rad_s"]]), CK.DEST_TARGET_SPEED),
+            Profile(one, np.array([v["external_torque_Nm"]]), CK.DEST_EXT_TORQUE),
+            Profile(one, np.array([v["p_load_Pa"]]), CK.DEST_HYD_U0 + HK.U_P_LOAD),
+            Profile(one, np.array([area]), CK.DEST_HYD_U0 + HK.U_VALVE_AREA),
+        ]
         a = self.arr
         try:
-            res = self.master.run(n * self.system.h, a["shaft"][0], prof, rack0=self.rack0, t0_s=current_time,
-                                  state={k: a[k] for k in ("engine", "circuit", "governor", "shaft")},
-                                  as_dataset=False)
+            res = self.master.run(
+                n * self.system.h,
+                a["shaft"][0],
+                prof,
+                rack0=self.rack0,
+                t0_s=current_time,
+                state={k: a[k] for k in ("engine", "circuit", "governor", "shaft")},
+                as_dataset=False,
+            )
         except MobilecosimError as exc:
             return self.fail(str(exc))
         for k, arr in res.final_state.items():

@@ -29,11 +29,11 @@ from mobilecosim.hydraulics.fluid import bulk_modulus, orifice
 from mobilecosim.jit import FASTMATH
 from mobilecosim.units import BAR_PA, RPM_RAD_S
 
-PIVOT_STEPS_PER_REV = 1440   # shaft-angle steps per revolution of the piston model (0.25 deg; convergence in tests)
-REVOLUTIONS = 3              # revolutions integrated; the last one is averaged (periodic state reached after ~1)
-NEWTON_ITERS = 100           # max safeguarded-Newton iterations of the implicit chamber step
-NEWTON_TOL_PA = 1e-2         # Newton tolerance on the chamber pressure [Pa]
-BRACKET_PA = 1e7             # upper bracket margin of the chamber pressure solve [Pa]
+PIVOT_STEPS_PER_REV = 1440  # shaft-angle steps per revolution of the piston model (0.25 deg; convergence in tests)
+REVOLUTIONS = 3  # revolutions integrated; the last one is averaged (periodic state reached after ~1)
+NEWTON_ITERS = 100  # max safeguarded-Newton iterations of the implicit chamber step
+NEWTON_TOL_PA = 1e-2  # Newton tolerance on the chamber pressure [Pa]
+BRACKET_PA = 1e7  # upper bracket margin of the chamber pressure solve [Pa]
 
 
 @njit(cache=True)
@@ -43,14 +43,14 @@ def _port_areas(phi, delta, theta_d, a_groove, a_port):
     ph = (phi + delta) % two_pi
     a_d = 0.0
     a_s = 0.0
-    if ph < math.pi:                       # delivery half
+    if ph < math.pi:  # delivery half
         if ph < theta_d:
-            a_d = a_groove                 # relief groove ahead of the kidney (pre-compression)
+            a_d = a_groove  # relief groove ahead of the kidney (pre-compression)
         elif ph <= math.pi - theta_d:
             a_d = a_port
         else:
-            a_d = a_port * (math.pi - ph) / theta_d   # kidney closes toward TDC
-    else:                                  # suction half
+            a_d = a_port * (math.pi - ph) / theta_d  # kidney closes toward TDC
+    else:  # suction half
         ps = ph - math.pi
         if ps < theta_d:
             a_s = a_groove
@@ -133,13 +133,37 @@ def barrel_torque(p_D, p_in, alpha, omega, geo, fluid):
 
 
 def _geo_fluid(pump, fluid, dp_tr_Pa, cd):
-    A_p = math.pi * pump.piston_diameter_m ** 2 / 4.0
-    geo = np.array([pump.pistons_1, A_p, pump.pitch_radius_m, pump.piston_dead_volume_m3, pump.piston_mass_kg,
-                    pump.valve_plate_index_rad, pump.valve_plate_dead_angle_rad, pump.relief_groove_area_m2,
-                    pump.port_area_m2, pump.bias_spring_torque_Nm, pump.bias_spring_rate_Nm_rad,
-                    pump.alpha_max_rad, cd], dtype=np.float64)
-    fl = np.array([fluid.density_kg_m3, fluid.bulk_modulus_liquid_Pa, fluid.air_fraction_1,
-                   fluid.polytropic_index_1, fluid.p_atm_Pa, fluid.p_abs_min_Pa, dp_tr_Pa], dtype=np.float64)
+    A_p = math.pi * pump.piston_diameter_m**2 / 4.0
+    geo = np.array(
+        [
+            pump.pistons_1,
+            A_p,
+            pump.pitch_radius_m,
+            pump.piston_dead_volume_m3,
+            pump.piston_mass_kg,
+            pump.valve_plate_index_rad,
+            pump.valve_plate_dead_angle_rad,
+            pump.relief_groove_area_m2,
+            pump.port_area_m2,
+            pump.bias_spring_torque_Nm,
+            pump.bias_spring_rate_Nm_rad,
+            pump.alpha_max_rad,
+            cd,
+        ],
+        dtype=np.float64,
+    )
+    fl = np.array(
+        [
+            fluid.density_kg_m3,
+            fluid.bulk_modulus_liquid_Pa,
+            fluid.air_fraction_1,
+            fluid.polytropic_index_1,
+            fluid.p_atm_Pa,
+            fluid.p_abs_min_Pa,
+            dp_tr_Pa,
+        ],
+        dtype=np.float64,
+    )
     return geo, fl
 
 
@@ -149,8 +173,9 @@ def piston_model_pact(pump, fluid, p_D_Pa, alpha_frac, speed_rpm, *, dp_tr_Pa=1e
     pump: PumpParams; fluid: FluidParams; p_D_Pa [Pa], alpha_frac = alpha/alpha_max [-], speed_rpm [r/min]
     (arrays broadcast). p_act = T_barrel / (A_act d_act)."""
     geo, fl = _geo_fluid(pump, fluid, dp_tr_Pa, cd)
-    pD, af, n = np.broadcast_arrays(np.asarray(p_D_Pa, float), np.asarray(alpha_frac, float),
-                                    np.asarray(speed_rpm, float))
+    pD, af, n = np.broadcast_arrays(
+        np.asarray(p_D_Pa, float), np.asarray(alpha_frac, float), np.asarray(speed_rpm, float)
+    )
     out = np.empty(pD.shape)
     lever = pump.actuator_area_m2 * pump.actuator_arm_m
     for idx in np.ndindex(pD.shape):
@@ -161,13 +186,14 @@ def piston_model_pact(pump, fluid, p_D_Pa, alpha_frac, speed_rpm, *, dp_tr_Pa=1e
 
 # ---- black-box surface ------------------------------------------------------------------------------------
 
+
 def _design(P, A, N, degrees):
     dp, da, dn = degrees
     cols = []
     for i in range(dp + 1):
         for j in range(da + 1):
             for k in range(dn + 1):
-                cols.append(P ** i * A ** j * N ** k)
+                cols.append(P**i * A**j * N**k)
     return np.column_stack(cols)
 
 
@@ -185,13 +211,17 @@ class PactFit:
 
     def __call__(self, p_D_Pa, alpha_frac, speed_rpm):
         """p_act [Pa] of the surface at p_D [Pa], alpha/alpha_max [-], speed [r/min]."""
-        P, A, N = np.broadcast_arrays(np.asarray(p_D_Pa, float) / self.p_ref_Pa, np.asarray(alpha_frac, float),
-                                      np.asarray(speed_rpm, float) / self.n_ref_rpm)
+        P, A, N = np.broadcast_arrays(
+            np.asarray(p_D_Pa, float) / self.p_ref_Pa,
+            np.asarray(alpha_frac, float),
+            np.asarray(speed_rpm, float) / self.n_ref_rpm,
+        )
         return (_design(P.ravel(), A.ravel(), N.ravel(), self.degrees) @ self.coeffs_Pa).reshape(P.shape)
 
 
-def fit_pact_surface(p_D_Pa, alpha_frac, speed_rpm, p_act_Pa, *, degrees=(2, 2, 2), p_ref_Pa=1e7,
-                     n_ref_rpm=2000.0) -> PactFit:
+def fit_pact_surface(
+    p_D_Pa, alpha_frac, speed_rpm, p_act_Pa, *, degrees=(2, 2, 2), p_ref_Pa=1e7, n_ref_rpm=2000.0
+) -> PactFit:
     """Least-squares tensor-polynomial fit of p_act [Pa] over (p_D [Pa], alpha/alpha_max, speed [r/min])."""
     P = np.asarray(p_D_Pa, float).ravel() / p_ref_Pa
     A = np.asarray(alpha_frac, float).ravel()
@@ -202,8 +232,15 @@ def fit_pact_surface(p_D_Pa, alpha_frac, speed_rpm, p_act_Pa, *, degrees=(2, 2, 
         raise InputError(f"p_act fit needs at least {X.shape[1]} points for degrees {degrees}, got {len(y)}")
     c, *_ = np.linalg.lstsq(X, y, rcond=None)
     res = X @ c - y
-    return PactFit(tuple(int(d) for d in degrees), float(p_ref_Pa), float(n_ref_rpm), c,
-                   float(np.sqrt(np.mean(res ** 2))), float(np.max(np.abs(res))), len(y))
+    return PactFit(
+        tuple(int(d) for d in degrees),
+        float(p_ref_Pa),
+        float(n_ref_rpm),
+        c,
+        float(np.sqrt(np.mean(res**2))),
+        float(np.max(np.abs(res))),
+        len(y),
+    )
 
 
 def piston_model_grid(pump, fluid, *, n_p=8, n_a=6, n_n=5):
@@ -220,8 +257,9 @@ def piston_model_grid(pump, fluid, *, n_p=8, n_a=6, n_n=5):
 def fit_from_piston_model(pump, fluid, degrees=(2, 2, 2)) -> tuple[PactFit, tuple]:
     """Fit the surface to the piston-model grid; returns the fit and the data."""
     data = piston_model_grid(pump, fluid)
-    return fit_pact_surface(*data, degrees=degrees, p_ref_Pa=pump.pact_fit_p_ref_Pa,
-                            n_ref_rpm=pump.pact_fit_n_ref_rpm), data
+    return fit_pact_surface(
+        *data, degrees=degrees, p_ref_Pa=pump.pact_fit_p_ref_Pa, n_ref_rpm=pump.pact_fit_n_ref_rpm
+    ), data
 
 
 _PACT_COLUMNS = ("p_D_bar", "alpha_frac", "speed_rpm", "p_act_bar")
@@ -248,8 +286,12 @@ def read_pact_csv(path) -> tuple[np.ndarray, ...]:
             if not math.isfinite(v):
                 raise InputError(f"p_act CSV {path} line {i}: column {c}={r[c]!r} is not finite")
             cols[c].append(v)
-    return (np.array(cols["p_D_bar"]) * BAR_PA, np.array(cols["alpha_frac"]), np.array(cols["speed_rpm"]),
-            np.array(cols["p_act_bar"]) * BAR_PA)
+    return (
+        np.array(cols["p_D_bar"]) * BAR_PA,
+        np.array(cols["alpha_frac"]),
+        np.array(cols["speed_rpm"]),
+        np.array(cols["p_act_bar"]) * BAR_PA,
+    )
 
 
 # ---- compiled evaluation (used by the circuit kernel) -------------------------------------------------------
@@ -259,8 +301,12 @@ TAB_DP, TAB_DA, TAB_DN, TAB_PREF, TAB_WREF, TAB_AMAX, TAB_C0 = 0, 1, 2, 3, 4, 5,
 
 def pack_table(degrees, p_ref_Pa, n_ref_rpm, alpha_max_rad, coeffs_Pa) -> np.ndarray:
     """Pack a p_act surface into the float64 table the kernels read."""
-    return np.concatenate([[degrees[0], degrees[1], degrees[2], p_ref_Pa, n_ref_rpm * RPM_RAD_S, alpha_max_rad],
-                           np.asarray(coeffs_Pa, float)]).astype(np.float64)
+    return np.concatenate(
+        [
+            [degrees[0], degrees[1], degrees[2], p_ref_Pa, n_ref_rpm * RPM_RAD_S, alpha_max_rad],
+            np.asarray(coeffs_Pa, float),
+        ]
+    ).astype(np.float64)
 
 
 @njit(inline="always")

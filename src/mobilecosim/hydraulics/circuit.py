@@ -18,18 +18,22 @@ from mobilecosim.hydraulics.spool import N_SPOOL, SpoolParams
 from mobilecosim.params.schema import load_set
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-METHODS = {"rosenbrock_euler": K.METHOD_ROSENBROCK_EULER, "ros2": K.METHOD_ROS2, "euler": K.METHOD_EULER,
-           "extrapolated": K.METHOD_EXTRAPOLATED}
-EULER_PAPER_DT_S = 8.0e-8          # paper section 3: explicit Euler at about 80 ns
-P_LS_MAX_BAR = 350.0               # accepted load pressure range of a steady point [0, 350] bar
-STUDY_P_LS_BAR = (5.0, 250.0)      # paper_targets.yaml study.load_sensing_pressure_bar
-STUDY_FLOW_L_MIN = (15.0, 180.0)   # paper_targets.yaml study.pump_outlet_flow_l_min
+METHODS = {
+    "rosenbrock_euler": K.METHOD_ROSENBROCK_EULER,
+    "ros2": K.METHOD_ROS2,
+    "euler": K.METHOD_EULER,
+    "extrapolated": K.METHOD_EXTRAPOLATED,
+}
+EULER_PAPER_DT_S = 8.0e-8  # paper section 3: explicit Euler at about 80 ns
+P_LS_MAX_BAR = 350.0  # accepted load pressure range of a steady point [0, 350] bar
+STUDY_P_LS_BAR = (5.0, 250.0)  # paper_targets.yaml study.load_sensing_pressure_bar
+STUDY_FLOW_L_MIN = (15.0, 180.0)  # paper_targets.yaml study.pump_outlet_flow_l_min
 STUDY_SPEED_RPM = (1200.0, 2200.0)  # paper_targets.yaml study.engine_target_speed_rpm
-PUMP_TORQUE_LIMIT_MAX_NM = 5000.0   # accepted torque-limiter setting (any setting above a pump's peak is 'off')
-STEADY_RUN_CHUNK_S = 0.02          # run-to-steady: chunk length [s]
-STEADY_RUN_MAX_S = 5.0             # run-to-steady: give up after this simulated time [s]
-STEADY_RUN_TOL_PA = 50.0           # run-to-steady: pressures change less than this over a chunk [Pa]
-STEADY_RUN_TOL_ALPHA = 1e-6        # run-to-steady: swash angle changes less than this over a chunk [rad]
+PUMP_TORQUE_LIMIT_MAX_NM = 5000.0  # accepted torque-limiter setting (any setting above a pump's peak is 'off')
+STEADY_RUN_CHUNK_S = 0.02  # run-to-steady: chunk length [s]
+STEADY_RUN_MAX_S = 5.0  # run-to-steady: give up after this simulated time [s]
+STEADY_RUN_TOL_PA = 50.0  # run-to-steady: pressures change less than this over a chunk [Pa]
+STEADY_RUN_TOL_ALPHA = 1e-6  # run-to-steady: swash angle changes less than this over a chunk [rad]
 
 
 @dataclass(frozen=True)
@@ -73,29 +77,38 @@ class Circuit:
 
     state_names = K.STATE_NAMES
 
-    def __init__(self, pump: PumpParams, circuit: CircuitParams, fluid: FluidParams,
-                 method: str = "extrapolated"):
+    def __init__(self, pump: PumpParams, circuit: CircuitParams, fluid: FluidParams, method: str = "extrapolated"):
         if method not in METHODS:
             raise InputError(f"solver method '{method}' unknown; allowed: {', '.join(METHODS)}")
         if not (pump.speed_min_rpm < pump.speed_max_rpm):
-            raise InputError(f"pump speed_min_rpm={pump.speed_min_rpm} must be below speed_max_rpm="
-                             f"{pump.speed_max_rpm}")
+            raise InputError(
+                f"pump speed_min_rpm={pump.speed_min_rpm} must be below speed_max_rpm={pump.speed_max_rpm}"
+            )
         d = pump.pact_fit_degrees_1
         ncoef = (d[0] + 1) * (d[1] + 1) * (d[2] + 1) if len(d) == 3 else -1
         if ncoef != len(pump.pact_fit_coeffs_Pa):
-            raise InputError(f"pump set '{pump.name}': pact_fit_coeffs_Pa has {len(pump.pact_fit_coeffs_Pa)} "
-                             f"entries, degrees {list(d)} need {ncoef}")
+            raise InputError(
+                f"pump set '{pump.name}': pact_fit_coeffs_Pa has {len(pump.pact_fit_coeffs_Pa)} "
+                f"entries, degrees {list(d)} need {ncoef}"
+            )
         self.pump, self.circuit, self.fluid, self.method = pump, circuit, fluid, method
         self._p = self._pack(METHODS[method])
-        self._tab = pack_table(tuple(d), pump.pact_fit_p_ref_Pa, pump.pact_fit_n_ref_rpm, pump.alpha_max_rad,
-                               pump.pact_fit_coeffs_Pa)
+        self._tab = pack_table(
+            tuple(d), pump.pact_fit_p_ref_Pa, pump.pact_fit_n_ref_rpm, pump.alpha_max_rad, pump.pact_fit_coeffs_Pa
+        )
 
     @classmethod
-    def from_sets(cls, pump: str = "casappa_lvp84", circuit: str = "ls_default", fluid: str = "iso_vg46_50C",
-                  method: str = "extrapolated") -> "Circuit":
+    def from_sets(
+        cls,
+        pump: str = "casappa_lvp84",
+        circuit: str = "ls_default",
+        fluid: str = "iso_vg46_50C",
+        method: str = "extrapolated",
+    ) -> "Circuit":
         """Build from shipped parameter-set names (or YAML paths)."""
-        return cls(load_set(PumpParams, pump), load_set(CircuitParams, circuit), load_set(FluidParams, fluid),
-                   method=method)
+        return cls(
+            load_set(PumpParams, pump), load_set(CircuitParams, circuit), load_set(FluidParams, fluid), method=method
+        )
 
     def with_method(self, method: str) -> "Circuit":
         """The same circuit with another fixed-step method ('extrapolated', 'rosenbrock_euler', 'ros2', 'euler')."""
@@ -105,7 +118,7 @@ class Circuit:
     def _pack(self, method_code: float) -> np.ndarray:
         pu, c, fl = self.pump, self.circuit, self.fluid
         p = np.zeros(K.N_P)
-        p[:len(pack_loss(pu, fl))] = pack_loss(pu, fl)
+        p[: len(pack_loss(pu, fl))] = pack_loss(pu, fl)
         p[K.P_ALPHA_MAX] = pu.alpha_max_rad
         p[K.P_TAN_AMAX] = math.tan(pu.alpha_max_rad)
         p[K.P_J_SW] = pu.swash_inertia_kg_m2
@@ -116,8 +129,8 @@ class Circuit:
         p[K.P_V_ACT0] = pu.actuator_dead_volume_m3
         p[K.P_K_OR] = c.discharge_coefficient_1 * math.sqrt(2.0 / fl.density_kg_m3)
         p[K.P_DP_TR] = c.dp_laminar_Pa
-        p[K.P_FC0:K.P_FC0 + N_SPOOL] = self.spool_params("fc").pack()
-        p[K.P_PC0:K.P_PC0 + N_SPOOL] = self.spool_params("pc").pack()
+        p[K.P_FC0 : K.P_FC0 + N_SPOOL] = self.spool_params("fc").pack()
+        p[K.P_PC0 : K.P_PC0 + N_SPOOL] = self.spool_params("pc").pack()
         p[K.P_V_D] = c.delivery_volume_m3
         p[K.P_V_L] = c.load_volume_m3
         p[K.P_V_LS] = c.ls_volume_m3
@@ -145,15 +158,33 @@ class Circuit:
         c = self.circuit
         common = {"stop_stiffness_N_m": c.spool_stop_stiffness_N_m, "stop_damping_Ns_m": c.spool_stop_damping_Ns_m}
         if which == "fc":
-            v = {"area_m2": c.fc_area_m2, "mass_kg": c.fc_mass_kg, "spring_N_m": c.fc_spring_N_m,
-                 "damping_Ns_m": c.fc_damping_Ns_m, "setting_Pa": c.margin_setting_Pa, "centre_m": 0.0,
-                 "underlap_m": c.fc_underlap_m, "width_PA_m": c.fc_width_m, "width_AT_m": c.fc_width_m,
-                 "stop_low_m": -c.fc_stroke_m, "stop_high_m": c.fc_stroke_m}
+            v = {
+                "area_m2": c.fc_area_m2,
+                "mass_kg": c.fc_mass_kg,
+                "spring_N_m": c.fc_spring_N_m,
+                "damping_Ns_m": c.fc_damping_Ns_m,
+                "setting_Pa": c.margin_setting_Pa,
+                "centre_m": 0.0,
+                "underlap_m": c.fc_underlap_m,
+                "width_PA_m": c.fc_width_m,
+                "width_AT_m": c.fc_width_m,
+                "stop_low_m": -c.fc_stroke_m,
+                "stop_high_m": c.fc_stroke_m,
+            }
         elif which == "pc":
-            v = {"area_m2": c.pc_area_m2, "mass_kg": c.pc_mass_kg, "spring_N_m": c.pc_spring_N_m,
-                 "damping_Ns_m": c.pc_damping_Ns_m, "setting_Pa": c.pc_setting_Pa, "centre_m": c.pc_centre_m,
-                 "underlap_m": c.pc_underlap_m, "width_PA_m": c.pc_width_m, "width_AT_m": c.pc_return_width_m,
-                 "stop_low_m": 0.0, "stop_high_m": c.pc_stroke_m}
+            v = {
+                "area_m2": c.pc_area_m2,
+                "mass_kg": c.pc_mass_kg,
+                "spring_N_m": c.pc_spring_N_m,
+                "damping_Ns_m": c.pc_damping_Ns_m,
+                "setting_Pa": c.pc_setting_Pa,
+                "centre_m": c.pc_centre_m,
+                "underlap_m": c.pc_underlap_m,
+                "width_PA_m": c.pc_width_m,
+                "width_AT_m": c.pc_return_width_m,
+                "stop_low_m": 0.0,
+                "stop_high_m": c.pc_stroke_m,
+            }
         else:
             raise InputError(f"spool '{which}' unknown; allowed: fc, pc")
         return SpoolParams.from_values({**v, **common}, name=f"{c.name}.{which}", origin=c.origin)
@@ -175,8 +206,10 @@ class Circuit:
         """Valve area [m^2] passing ``flow_m3_s`` [m^3/s] at the nominal margin (FC setting)."""
         A = flow_m3_s / self._orifice_qa(self.circuit.margin_setting_Pa)
         if A > self.circuit.valve_area_max_m2:
-            raise InputError(f"flow demand {flow_m3_s / L_MIN_M3_S:g} l/min needs a valve area "
-                             f"{A:.4g} m2 above valve_area_max_m2={self.circuit.valve_area_max_m2:g} m2")
+            raise InputError(
+                f"flow demand {flow_m3_s / L_MIN_M3_S:g} l/min needs a valve area "
+                f"{A:.4g} m2 above valve_area_max_m2={self.circuit.valve_area_max_m2:g} m2"
+            )
         return A
 
     def load_dp_Pa(self, flow_m3_s: float, area_m2: float | None = None) -> float:
@@ -195,9 +228,18 @@ class Circuit:
                 break
         return dp
 
-    def inputs(self, *, p_load_Pa: float, valve_area_m2: float | None = None, flow_demand_m3_s: float | None = None,
-               load_mode: str = "boundary", load_area_m2: float | None = None, pump_torque_limit_Nm: float = 0.0,
-               underspeed_cut_on_1: float = 0.0, governor_target_rad_s: float = 0.0) -> np.ndarray:
+    def inputs(
+        self,
+        *,
+        p_load_Pa: float,
+        valve_area_m2: float | None = None,
+        flow_demand_m3_s: float | None = None,
+        load_mode: str = "boundary",
+        load_area_m2: float | None = None,
+        pump_torque_limit_Nm: float = 0.0,
+        underspeed_cut_on_1: float = 0.0,
+        governor_target_rad_s: float = 0.0,
+    ) -> np.ndarray:
         """Input vector u for the kernel.
 
         p_load_Pa: the LS boundary pressure (load_mode='boundary') or the back pressure behind the load
@@ -254,9 +296,11 @@ class Circuit:
         minus the LS margin setting), flow up to the pump's full-displacement flow at its highest speed (at that
         p_LS bound's low end, 0 bar), speed over the pump set's barrel-map range."""
         c, pu = self.circuit, self.pump
-        return {"p_ls_bar": (0.0, (c.pc_setting_Pa - c.margin_setting_Pa) / BAR_PA),
-                "flow_l_min": (0.0, self.max_flow_l_min(pu.speed_max_rpm, 0.0)),
-                "speed_rpm": (pu.speed_min_rpm, pu.speed_max_rpm)}
+        return {
+            "p_ls_bar": (0.0, (c.pc_setting_Pa - c.margin_setting_Pa) / BAR_PA),
+            "flow_l_min": (0.0, self.max_flow_l_min(pu.speed_max_rpm, 0.0)),
+            "speed_rpm": (pu.speed_min_rpm, pu.speed_max_rpm),
+        }
 
     def validate_study_point(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> None:
         """Check a steady-study point against this circuit's own limits (:meth:`study_point_limits`): one line
@@ -289,8 +333,9 @@ class Circuit:
             # FC: net force on its drain stop; pressed into it (penetration) or, when the margin is only just short
             # of the setting, off it where its spring balances the margin
             f_fc = (p_D - p_L_Pa) * c.fc_area_m2 - c.margin_setting_Pa * c.fc_area_m2 + c.fc_spring_N_m * c.fc_stroke_m
-            x[K.X_XFC] = -c.fc_stroke_m + (f_fc / c.spool_stop_stiffness_N_m if f_fc < 0
-                                           else min(f_fc / c.fc_spring_N_m, 2.0 * c.fc_stroke_m))
+            x[K.X_XFC] = -c.fc_stroke_m + (
+                f_fc / c.spool_stop_stiffness_N_m if f_fc < 0 else min(f_fc / c.fc_spring_N_m, 2.0 * c.fc_stroke_m)
+            )
         else:
             xd = max(xd, 0.02)
             al = math.atan(xd * math.tan(pu.alpha_max_rad))
@@ -298,19 +343,25 @@ class Circuit:
             x[K.X_ALPHA] = al
             x[K.X_PACT] = min(max(pact_eval(self._tab, p_D, al, omega_rad_s)[0], 0.0), p_D)
             x[K.X_XFC] = 0.0
-        x[K.X_PM] = x[K.X_PACT]          # PC at rest: the FC output is connected to the actuator
+        x[K.X_PM] = x[K.X_PACT]  # PC at rest: the FC output is connected to the actuator
         # PC: net force on its rest stop; on the stop (penetration) or off it (spring), Newton refines
         f_pc = (p_D - c.pc_setting_Pa) * c.pc_area_m2 + c.pc_spring_N_m * c.pc_centre_m
         x[K.X_XPC] = f_pc / c.spool_stop_stiffness_N_m if f_pc < 0 else min(f_pc / c.pc_spring_N_m, c.pc_stroke_m)
         return x
 
-    def initial_state(self, p_ls_Pa: float, flow_m3_s: float, omega_rad_s: float, *, load_mode: str = "boundary",
-                      load_area_m2: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def initial_state(
+        self,
+        p_ls_Pa: float,
+        flow_m3_s: float,
+        omega_rad_s: float,
+        *,
+        load_mode: str = "boundary",
+        load_area_m2: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Steady state (algebraic solve) and inputs for load pressure ``p_ls_Pa`` [Pa] (boundary p_LS, or in
         volume mode the back pressure behind the load restriction), flow demand [m^3/s] at the nominal margin
         and shaft speed [rad/s]. Returns (x, u); runs started from it stay put."""
-        u = self.inputs(p_load_Pa=p_ls_Pa, flow_demand_m3_s=flow_m3_s, load_mode=load_mode,
-                        load_area_m2=load_area_m2)
+        u = self.inputs(p_load_Pa=p_ls_Pa, flow_demand_m3_s=flow_m3_s, load_mode=load_mode, load_area_m2=load_area_m2)
         return self.solve_steady(u, omega_rad_s), u
 
     def solve_steady(self, u: np.ndarray, omega_rad_s: float, x0: np.ndarray | None = None) -> np.ndarray:
@@ -322,12 +373,15 @@ class Circuit:
                 p_L += self.load_dp_Pa(q_guess, u[K.U_A_LOAD])
             x0 = self.guess_state(p_L, q_guess, omega_rad_s)
         x = np.array(x0, dtype=float)
-        it = K.steady_newton(x, self._p, self._tab, float(omega_rad_s), u, K.NEWTON_STEP_LIMITS,
-                             K.NEWTON_TOLERANCES, K.NEWTON_MAX_ITER)
+        it = K.steady_newton(
+            x, self._p, self._tab, float(omega_rad_s), u, K.NEWTON_STEP_LIMITS, K.NEWTON_TOLERANCES, K.NEWTON_MAX_ITER
+        )
         if it < 0:
-            raise SimulationError(f"steady-state Newton of the hydraulic circuit failed (code {it}) at "
-                                  f"p_load={u[K.U_P_LOAD] / BAR_PA:g} bar, valve area={u[K.U_VALVE_AREA]:.4g} m2, "
-                                  f"speed={omega_rad_s / RPM_RAD_S:g} r/min; last state: {self.describe(x)}")
+            raise SimulationError(
+                f"steady-state Newton of the hydraulic circuit failed (code {it}) at "
+                f"p_load={u[K.U_P_LOAD] / BAR_PA:g} bar, valve area={u[K.U_VALVE_AREA]:.4g} m2, "
+                f"speed={omega_rad_s / RPM_RAD_S:g} r/min; last state: {self.describe(x)}"
+            )
         return x
 
     def describe(self, x: np.ndarray) -> str:
@@ -352,12 +406,22 @@ class Circuit:
         i = int(acc[K.ACC_FAIL_INDEX])
         what = "non-finite state" if st == K.STATUS_NONFINITE else "state out of its physical range"
         name = self.state_names[i] if 0 <= i < K.N_X else "Jacobian (singular)"
-        raise SimulationError(f"hydraulic circuit diverged at t={t0_s + (k + 1) * dt_s:.6g} s ({what}: {name} = "
-                              f"{x[i] if 0 <= i < K.N_X else float('nan'):.6g}); method {self.method}, "
-                              f"dt={dt_s:g} s; state: {self.describe(x)}")
+        raise SimulationError(
+            f"hydraulic circuit diverged at t={t0_s + (k + 1) * dt_s:.6g} s ({what}: {name} = "
+            f"{x[i] if 0 <= i < K.N_X else float('nan'):.6g}); method {self.method}, "
+            f"dt={dt_s:g} s; state: {self.describe(x)}"
+        )
 
-    def advance(self, x: np.ndarray, omega_rad_s: float, u: np.ndarray, dt_s: float, n_steps: int,
-                acc: np.ndarray | None = None, t0_s: float = 0.0) -> float:
+    def advance(
+        self,
+        x: np.ndarray,
+        omega_rad_s: float,
+        u: np.ndarray,
+        dt_s: float,
+        n_steps: int,
+        acc: np.ndarray | None = None,
+        t0_s: float = 0.0,
+    ) -> float:
         """Advance x in place (n_steps of dt_s at speed omega [rad/s]); mean shaft torque [N m].
         Raises SimulationError on divergence."""
         acc = self.new_acc() if acc is None else acc
@@ -371,8 +435,15 @@ class Circuit:
         K.outputs(np.array(x, float), self._p, self._tab, float(omega_rad_s), u, aux)
         return aux
 
-    def run_schedule(self, x0: np.ndarray, omega_rad_s: float, u_rows: np.ndarray, seg_end_steps: np.ndarray,
-                     dt_s: float, rec_stride: int):
+    def run_schedule(
+        self,
+        x0: np.ndarray,
+        omega_rad_s: float,
+        u_rows: np.ndarray,
+        seg_end_steps: np.ndarray,
+        dt_s: float,
+        rec_stride: int,
+    ):
         """Run input segments (u_rows[i] until step seg_end_steps[i]) in one compiled call, recording the
         state and outputs every rec_stride steps. Returns (t [s], X (states), AUX (kernel.AUX_* outputs), acc);
         raises SimulationError on divergence."""
@@ -382,16 +453,34 @@ class Circuit:
         A = np.empty((n_rec, K.N_AUX))
         acc = self.new_acc()
         x = np.array(x0, float)
-        K.run_schedule(x, self._p, self._tab, float(omega_rad_s), np.ascontiguousarray(u_rows, dtype=float),
-                      np.asarray(seg_end_steps, dtype=np.int64), float(dt_s), int(rec_stride), X, A, acc)
+        K.run_schedule(
+            x,
+            self._p,
+            self._tab,
+            float(omega_rad_s),
+            np.ascontiguousarray(u_rows, dtype=float),
+            np.asarray(seg_end_steps, dtype=np.int64),
+            float(dt_s),
+            int(rec_stride),
+            X,
+            A,
+            acc,
+        )
         if acc[K.ACC_STATUS] != K.STATUS_OK:
             self.check_status(x, acc, float(acc[K.ACC_STEPS]) * dt_s - (acc[K.ACC_FAIL_STEP] + 1) * dt_s, dt_s)
         t = np.arange(n_rec) * rec_stride * dt_s
         return t, X, A, acc
 
     # ---- steady operating points ----------------------------------------------------------------------------
-    def steady_state(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float, *, method: str = "algebraic",
-                     dt_s: float | None = None) -> SteadyPoint:
+    def steady_state(
+        self,
+        p_ls_bar: float,
+        flow_l_min: float,
+        speed_rpm: float,
+        *,
+        method: str = "algebraic",
+        dt_s: float | None = None,
+    ) -> SteadyPoint:
         """Steady point with a pressure-boundary load p_LS [bar], flow demand [l/min] at the nominal margin and
         speed [r/min]; ``method`` 'algebraic' (Newton on f(x) = 0) or 'run' (fixed-step run from the idealised
         state until pressures and swash angle settle)."""
@@ -413,8 +502,10 @@ class Circuit:
                 if dp < STEADY_RUN_TOL_PA and abs(x[K.X_ALPHA] - x_prev[K.X_ALPHA]) < STEADY_RUN_TOL_ALPHA:
                     break
                 if t > STEADY_RUN_MAX_S:
-                    raise SimulationError(f"circuit did not settle within {STEADY_RUN_MAX_S} s at p_LS={p_ls_bar} bar,"
-                                          f" {flow_l_min} l/min, {speed_rpm} r/min (last change {dp:.3g} Pa)")
+                    raise SimulationError(
+                        f"circuit did not settle within {STEADY_RUN_MAX_S} s at p_LS={p_ls_bar} bar,"
+                        f" {flow_l_min} l/min, {speed_rpm} r/min (last change {dp:.3g} Pa)"
+                    )
         else:
             raise InputError(f"steady method '{method}' unknown; allowed: algebraic, run")
         return self.point_from_state(x, u, omega, flow_l_min, method, speed_rpm=speed_rpm)
@@ -430,19 +521,34 @@ class Circuit:
         eta_hm = aux[K.AUX_TORQUE_TH] / T if T > 0 else 0.0
         speed_rpm = omega_rad_s / RPM_RAD_S if speed_rpm is None else float(speed_rpm)
         return SteadyPoint(
-            p_ls_bar=p_L / BAR_PA, demand_l_min=float(demand_l_min), speed_rpm=speed_rpm,
-            p_delivery_bar=p_D / BAR_PA, margin_bar=(p_D - p_L) / BAR_PA, swash_fraction=float(xd),
-            flow_l_min=q_v / L_MIN_M3_S, pump_flow_l_min=aux[K.AUX_Q_PUMP] / L_MIN_M3_S,
-            pilot_flow_l_min=aux[K.AUX_Q_PILOT] / L_MIN_M3_S, torque_Nm=T, eta_v=float(eta_v),
-            eta_hm=float(eta_hm), shaft_power_kW=T * omega_rad_s / KW_W,
-            hydraulic_power_load_kW=p_L * q_v / KW_W, valve_loss_kW=(p_D - p_L) * q_v / KW_W,
+            p_ls_bar=p_L / BAR_PA,
+            demand_l_min=float(demand_l_min),
+            speed_rpm=speed_rpm,
+            p_delivery_bar=p_D / BAR_PA,
+            margin_bar=(p_D - p_L) / BAR_PA,
+            swash_fraction=float(xd),
+            flow_l_min=q_v / L_MIN_M3_S,
+            pump_flow_l_min=aux[K.AUX_Q_PUMP] / L_MIN_M3_S,
+            pilot_flow_l_min=aux[K.AUX_Q_PILOT] / L_MIN_M3_S,
+            torque_Nm=T,
+            eta_v=float(eta_v),
+            eta_hm=float(eta_hm),
+            shaft_power_kW=T * omega_rad_s / KW_W,
+            hydraulic_power_load_kW=p_L * q_v / KW_W,
+            valve_loss_kW=(p_D - p_L) * q_v / KW_W,
             max_flow_l_min=self.max_flow_m3_s(speed_rpm, p_L) / L_MIN_M3_S,
-            saturated=bool(x[K.X_ALPHA] > self.pump.alpha_max_rad), method=method)
+            saturated=bool(x[K.X_ALPHA] > self.pump.alpha_max_rad),
+            method=method,
+        )
 
 
-def study_grid_check(circuit: Circuit, p_ls_bar=(5.0, 25.0, 50.0, 100.0, 150.0, 200.0, 250.0),
-                     flow_l_min=(15.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0),
-                     speed_rpm=(1200.0, 1450.0, 1700.0, 1950.0, 2200.0), method: str = "algebraic") -> dict:
+def study_grid_check(
+    circuit: Circuit,
+    p_ls_bar=(5.0, 25.0, 50.0, 100.0, 150.0, 200.0, 250.0),
+    flow_l_min=(15.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0),
+    speed_rpm=(1200.0, 1450.0, 1700.0, 1950.0, 2200.0),
+    method: str = "algebraic",
+) -> dict:
     """Steady points over a grid of the paper's study range; for the unsaturated ones the largest deviations of
     the margin from 15 bar [bar], of the delivered flow from the demand [%] and of the circuit's shaft torque from
     the Eq. 5 torque of the loss model (pump.pump_torque: theoretical torque plus the loss terms) at the same
@@ -463,8 +569,14 @@ def study_grid_check(circuit: Circuit, p_ls_bar=(5.0, 25.0, 50.0, 100.0, 150.0, 
                 dq = max(dq, abs(pt.flow_l_min - q) / q * 100.0)
                 t5 = pump_torque(lp, pt.swash_fraction, pt.p_delivery_bar * BAR_PA, s * RPM_RAD_S)[0]
                 de = max(de, abs(pt.torque_Nm - t5) / t5 * 100.0)
-    return {"method": method, "points_unsaturated": n, "points_saturated": n_sat,
-            "max_margin_deviation_bar": dm, "max_flow_deviation_pct": dq, "max_eq5_torque_deviation_pct": de}
+    return {
+        "method": method,
+        "points_unsaturated": n,
+        "points_saturated": n_sat,
+        "max_margin_deviation_bar": dm,
+        "max_flow_deviation_pct": dq,
+        "max_eq5_torque_deviation_pct": de,
+    }
 
 
 def pc_cap_check(circuit: Circuit, speed_rpm: float, p_back_bar: float = 320.0, settle_s: float = 1.0) -> dict:
@@ -479,6 +591,11 @@ def pc_cap_check(circuit: Circuit, speed_rpm: float, p_back_bar: float = 320.0, 
     for _ in range(20):
         circuit.advance(x, w, u, dt, int(round(0.005 / dt)))
         hist.append(x[K.X_PD] / BAR_PA)
-    return {"speed_rpm": speed_rpm, "p_back_bar": p_back_bar, "setting_bar": circuit.circuit.pc_setting_Pa / BAR_PA,
-            "p_delivery_bar": hist[-1], "p_delivery_range_bar": max(hist) - min(hist),
-            "swash_fraction": float(circuit.outputs(x, w, u)[K.AUX_XD])}
+    return {
+        "speed_rpm": speed_rpm,
+        "p_back_bar": p_back_bar,
+        "setting_bar": circuit.circuit.pc_setting_Pa / BAR_PA,
+        "p_delivery_bar": hist[-1],
+        "p_delivery_range_bar": max(hist) - min(hist),
+        "swash_fraction": float(circuit.outputs(x, w, u)[K.AUX_XD]),
+    }

@@ -100,11 +100,11 @@ def orifice(K, area_m2, dp_Pa, dp_tr_Pa):
     Returns (Q, dQ/d dp, dQ/dA). Turbulent sqrt law for |dp| >> dp_tr, linear (laminar) for |dp| << dp_tr,
     smooth everywhere so that Jacobians and Newton steps behave at dp = 0."""
     s = dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa
-    inv = 1.0 / math.sqrt(math.sqrt(s))          # s^(-1/4)
+    inv = 1.0 / math.sqrt(math.sqrt(s))  # s^(-1/4)
     inv2 = inv * inv
     q_a = K * dp_Pa * inv
     Q = area_m2 * q_a
-    dQ = K * area_m2 * (0.5 * dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa) * inv * inv2 * inv2   # s^(-5/4)
+    dQ = K * area_m2 * (0.5 * dp_Pa * dp_Pa + dp_tr_Pa * dp_tr_Pa) * inv * inv2 * inv2  # s^(-5/4)
     return Q, dQ, q_a
 
 
@@ -133,8 +133,14 @@ class Fluid:
         """Effective bulk modulus [Pa] at gauge pressure(s) ``p_Pa`` [Pa]."""
         f = self.params
         p = np.atleast_1d(np.asarray(p_Pa, dtype=float))
-        out = np.array([bulk_modulus(v, f.bulk_modulus_liquid_Pa, f.air_fraction_1, f.polytropic_index_1,
-                                     f.p_atm_Pa, f.p_abs_min_Pa)[0] for v in p])
+        out = np.array(
+            [
+                bulk_modulus(
+                    v, f.bulk_modulus_liquid_Pa, f.air_fraction_1, f.polytropic_index_1, f.p_atm_Pa, f.p_abs_min_Pa
+                )[0]
+                for v in p
+            ]
+        )
         return out if np.ndim(p_Pa) else float(out[0])
 
     def orifice_K(self, cd: float) -> float:

@@ -53,18 +53,67 @@ import math
 import numpy as np
 from numba import njit
 
-from mobilecosim.hydraulics.barrel import TAB_C0, pact_poly
-from mobilecosim.jit import FASTMATH
 from mobilecosim.hydraulics import fluid as _fluid
-from mobilecosim.hydraulics.pump import (L_AIR, L_CF, L_CH, L_CS, L_CV, L_D, L_D53, L_EL, L_MU, L_NPOLY, L_PABSMIN,
-                                         L_PATM, L_PHI_IN, L_PIN, L_RHO, L_TC, L_VR, N_LOSS, pump_flow_law,
-                                         pump_torque_s)
+from mobilecosim.hydraulics.barrel import TAB_C0, pact_poly
+from mobilecosim.hydraulics.pump import (
+    L_AIR,
+    L_CF,
+    L_CH,
+    L_CS,
+    L_CV,
+    L_D,
+    L_D53,
+    L_EL,
+    L_MU,
+    L_NPOLY,
+    L_PABSMIN,
+    L_PATM,
+    L_PHI_IN,
+    L_PIN,
+    L_RHO,
+    L_TC,
+    L_VR,
+    N_LOSS,
+    pump_flow_law,
+    pump_torque_s,
+)
 from mobilecosim.hydraulics.solve_unrolled import solve_structured_flat
-from mobilecosim.hydraulics.spool import (N_SPOOL, S_AREA, S_CENTRE, S_OPEN_MAX_AT, S_OPEN_MAX_PA, S_STOP_HI, S_STOP_LO,
-                                          S_UNDERLAP, spool_block, stop_contact)
-from mobilecosim.hydraulics.topology import (JAC_PATTERN, MECH_PAIRS, N_X, PRESSURE_STATES, STATE_NAMES, W_F,
-                                             W_J, W_X, X_ALPHA, X_OMEGA, X_PACT, X_PD, X_PL, X_PLS, X_PM, X_VFC,
-                                             X_VPC, X_XFC, X_XPC)
+from mobilecosim.hydraulics.spool import (
+    N_SPOOL,
+    S_AREA,
+    S_CENTRE,
+    S_OPEN_MAX_AT,
+    S_OPEN_MAX_PA,
+    S_STOP_HI,
+    S_STOP_LO,
+    S_UNDERLAP,
+    spool_block,
+    stop_contact,
+)
+from mobilecosim.hydraulics.topology import (
+    JAC_PATTERN,
+    N_X,
+    PRESSURE_STATES,
+    W_F,
+    W_J,
+    W_X,
+    X_ALPHA,
+    X_OMEGA,
+    X_PACT,
+    X_PD,
+    X_PL,
+    X_PLS,
+    X_PM,
+    X_VFC,
+    X_VPC,
+    X_XFC,
+    X_XPC,
+)
+
+# re-exported: callers address the layout through this module (K.STATE_NAMES, K.MECH_PAIRS)
+from mobilecosim.hydraulics.topology import MECH_PAIRS as MECH_PAIRS
+from mobilecosim.hydraulics.topology import STATE_NAMES as STATE_NAMES
+from mobilecosim.jit import FASTMATH
 
 # ---- inputs -----------------------------------------------------------------------------------------------
 U_VALVE_AREA, U_P_LOAD, U_LOAD_MODE, U_A_LOAD, U_TORQUE_LIMIT, U_UNDERSPEED_ON, U_TARGET_SPEED = range(7)
@@ -73,10 +122,29 @@ LOAD_BOUNDARY = 0.0
 LOAD_VOLUME = 1.0
 
 # ---- parameters (the first N_LOSS entries are the pump loss vector of hydraulics.pump) -----------------------
-(P_ALPHA_MAX, P_TAN_AMAX, P_J_SW, P_C_SW, P_K_STOP_SW, P_C_STOP_SW, P_AD_ACT, P_V_ACT0, P_K_OR, P_DP_TR,
- P_V_D, P_V_L, P_V_LS, P_V_M, P_A_LS, P_DP_CHK, P_P_TANK, P_P_GUARD, P_METHOD) = range(N_LOSS, N_LOSS + 19)
-P_FC0 = N_LOSS + 19          # flow-compensator spool: parameter slice (spool.S_*, spool.SpoolParams.pack)
-P_PC0 = P_FC0 + N_SPOOL      # pressure-compensator spool
+(
+    P_ALPHA_MAX,
+    P_TAN_AMAX,
+    P_J_SW,
+    P_C_SW,
+    P_K_STOP_SW,
+    P_C_STOP_SW,
+    P_AD_ACT,
+    P_V_ACT0,
+    P_K_OR,
+    P_DP_TR,
+    P_V_D,
+    P_V_L,
+    P_V_LS,
+    P_V_M,
+    P_A_LS,
+    P_DP_CHK,
+    P_P_TANK,
+    P_P_GUARD,
+    P_METHOD,
+) = range(N_LOSS, N_LOSS + 19)
+P_FC0 = N_LOSS + 19  # flow-compensator spool: parameter slice (spool.S_*, spool.SpoolParams.pack)
+P_PC0 = P_FC0 + N_SPOOL  # pressure-compensator spool
 # anti-stall (docs/theory/pump.md, "Anti-stall"): under-speed threshold [rad/s], gain [-], rate limit [1/s] and
 # largest cut [-] of the engine-speed-sensing under-speed function
 P_US_OMEGA, P_US_GAIN, P_US_RATE, P_US_CUT_MAX = range(P_PC0 + N_SPOOL, P_PC0 + N_SPOOL + 4)
@@ -93,12 +161,26 @@ N_P = P_PC0 + N_SPOOL + 8
 METHOD_ROSENBROCK_EULER = 0.0
 METHOD_ROS2 = 1.0
 METHOD_EULER = 2.0
-METHOD_EXTRAPOLATED = 3.0   # Richardson-extrapolated linearly implicit Euler: 2 x (two h/2 steps) - (one h step)
-ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)   # Verwer, Spee, Blom, Hundsdorfer (1999), SIAM J. Sci. Comput. 20
+METHOD_EXTRAPOLATED = 3.0  # Richardson-extrapolated linearly implicit Euler: 2 x (two h/2 steps) - (one h step)
+ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)  # Verwer, Spee, Blom, Hundsdorfer (1999), SIAM J. Sci. Comput. 20
 
 # ---- accumulators -----------------------------------------------------------------------------------------
-(ACC_W_SHAFT, ACC_W_HYD, ACC_W_LOAD, ACC_W_VALVE, ACC_W_PUMP_LOSS, ACC_W_PILOT, ACC_V_PUMP, ACC_V_VALVE,
- ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX, ACC_US_CUT, ACC_US_OMEGA_F) = range(14)
+(
+    ACC_W_SHAFT,
+    ACC_W_HYD,
+    ACC_W_LOAD,
+    ACC_W_VALVE,
+    ACC_W_PUMP_LOSS,
+    ACC_W_PILOT,
+    ACC_V_PUMP,
+    ACC_V_VALVE,
+    ACC_STEPS,
+    ACC_STATUS,
+    ACC_FAIL_STEP,
+    ACC_FAIL_INDEX,
+    ACC_US_CUT,
+    ACC_US_OMEGA_F,
+) = range(14)
 N_ACC = 14
 # ACC_US_CUT is not an accumulator but the held state of the discrete under-speed function (its displacement cut
 # c in [0, cut_max], updated once per circuit_advance call; 0 = no cut): it lives with the accumulators so that
@@ -109,8 +191,9 @@ STATUS_NONFINITE = 1.0
 STATUS_OUT_OF_RANGE = 2.0
 
 # ---- auxiliary outputs of the right-hand side --------------------------------------------------------------
-(AUX_Q_PUMP, AUX_Q_VALVE, AUX_Q_PILOT, AUX_Q_LOAD_OUT, AUX_TORQUE, AUX_TORQUE_TH, AUX_Q_TH, AUX_XD,
- AUX_Q_DRAIN) = range(9)
+(AUX_Q_PUMP, AUX_Q_VALVE, AUX_Q_PILOT, AUX_Q_LOAD_OUT, AUX_TORQUE, AUX_TORQUE_TH, AUX_Q_TH, AUX_XD, AUX_Q_DRAIN) = (
+    range(9)
+)
 N_AUX = 9
 
 
@@ -123,22 +206,23 @@ _pump_torque = njit(inline="always")(pump_torque_s.py_func)
 
 
 # ---- flat layouts used inside the hot loop (see rhs_jac_flat) --------------------------------------------------
-P_U0 = N_P              # inputs u start here in the packed parameter vector
-P_TAB0 = N_P + N_U      # the p_act surface table starts here
+P_U0 = N_P  # inputs u start here in the packed parameter vector
+P_TAB0 = N_P + N_U  # the p_act surface table starts here
 # work array: W_X state being stepped, W_F right-hand side, W_J Jacobian row-major N_X x N_X (topology.py), then
 W_AUX = W_J + N_X * N_X  # auxiliary outputs
-W_XS = W_AUX + N_AUX    # stage / full-step states and increments
+W_XS = W_AUX + N_AUX  # stage / full-step states and increments
 W_XE = W_XS + N_X
 W_K1 = W_XE + N_X
 W_K2 = W_K1 + N_X
-W_AUX0 = W_K2 + N_X     # outputs at the start of the step (for the accumulators)
-W_R = W_AUX0 + N_AUX    # reciprocals of parameters (fill_recip), so that the right-hand side multiplies
-(R_MU, R_TAN_AMAX, R_DP_CHK, R_V_D, R_V_L, R_V_LS, R_TAB_P, R_TAB_N, R_TAB_A, R_J_SW, R_V_M,
- R_EXP_PHI_IN, R_X_US) = range(13)
-N_R = 13           # R_X_US: displacement-fraction limit 1 - c of the under-speed function (set per call)
-W_X0 = W_R + N_R       # state at the start of the step (kept for a re-step in sub-steps)
+W_AUX0 = W_K2 + N_X  # outputs at the start of the step (for the accumulators)
+W_R = W_AUX0 + N_AUX  # reciprocals of parameters (fill_recip), so that the right-hand side multiplies
+(R_MU, R_TAN_AMAX, R_DP_CHK, R_V_D, R_V_L, R_V_LS, R_TAB_P, R_TAB_N, R_TAB_A, R_J_SW, R_V_M, R_EXP_PHI_IN, R_X_US) = (
+    range(13)
+)
+N_R = 13  # R_X_US: displacement-fraction limit 1 - c of the under-speed function (set per call)
+W_X0 = W_R + N_R  # state at the start of the step (kept for a re-step in sub-steps)
 N_W = W_X0 + N_X
-W_P = N_W              # the packed parameter vector follows the work space
+W_P = N_W  # the packed parameter vector follows the work space
 
 # re-step sizing from a positive eigenvalue (docs/theory/hydraulics.md, "LS line filling from tank"): on y' = lam y
 # the extrapolated LIE's R(z) = 2/(1-z/2)^2 - 1/(1-z), z = h lam, peaks at z = 0.57 and falls back to 1 at
@@ -149,8 +233,8 @@ W_P = N_W              # the packed parameter vector follows the work space
 # one step; 64 sub-steps of 5e-4 s still resolve lam = 64 000 1/s)
 RESTEP_Z_MAX = 0.5
 RESTEP_SUBSTEPS_MAX = 64
-SPOOL_RANGE_FACTOR = 5.0    # a spool more than this many strokes (stop to stop) beyond a stop is out of range
-ALPHA_RANGE_RAD = 0.5       # swash angle more than this beyond its stops is reported as out of range
+SPOOL_RANGE_FACTOR = 5.0  # a spool more than this many strokes (stop to stop) beyond a stop is out of range
+ALPHA_RANGE_RAD = 0.5  # swash angle more than this beyond its stops is reported as out of range
 
 
 @njit(cache=True)
@@ -280,8 +364,14 @@ def _spool_mode(w, o, x):
     P->A edge open, at its largest opening; A->T edge open, at its largest opening."""
     z = x - w[o + S_CENTRE]
     u = w[o + S_UNDERLAP]
-    return ((x < w[o + S_STOP_LO]) * 1 + (x > w[o + S_STOP_HI]) * 2 + (z + u > 0.0) * 4
-            + (z + u > w[o + S_OPEN_MAX_PA]) * 8 + (u - z > 0.0) * 16 + (u - z > w[o + S_OPEN_MAX_AT]) * 32)
+    return (
+        (x < w[o + S_STOP_LO]) * 1
+        + (x > w[o + S_STOP_HI]) * 2
+        + (z + u > 0.0) * 4
+        + (z + u > w[o + S_OPEN_MAX_PA]) * 8
+        + (u - z > 0.0) * 16
+        + (u - z > w[o + S_OPEN_MAX_AT]) * 32
+    )
 
 
 @njit(inline="always")
@@ -294,8 +384,14 @@ def switch_mode(w, ox):
     al = w[ox + X_ALPHA]
     a_hi, _ = displacement_stop(w, p_D)
     dpv = p_D - w[ox + X_PL]
-    return ((al < 0.0) * 1 + (al > a_hi) * 2 + (dpv > 0.0) * 4 + (dpv < w[W_P + P_DP_CHK]) * 8
-            + _spool_mode(w, W_P + P_FC0, w[ox + X_XFC]) * 16 + _spool_mode(w, W_P + P_PC0, w[ox + X_XPC]) * 1024)
+    return (
+        (al < 0.0) * 1
+        + (al > a_hi) * 2
+        + (dpv > 0.0) * 4
+        + (dpv < w[W_P + P_DP_CHK]) * 8
+        + _spool_mode(w, W_P + P_FC0, w[ox + X_XFC]) * 16
+        + _spool_mode(w, W_P + P_PC0, w[ox + X_XPC]) * 1024
+    )
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -359,10 +455,31 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     dxd = (1.0 + ta * ta) * w[W_R + R_TAN_AMAX]
     emphi_D = exp_neg_strain_potential(p_D, El, air, npol, patm, pmin)
     # compression strain 1 - e, e = exp(Phi(p_in)) exp(-Phi(p_D)) (exp(Phi(p_in)) evaluated once, fill_recip)
-    Qp, dQp_dp, dQp_dx, Qth = pump_flow_law(w[W_P + L_D], w[W_P + L_CS], w[W_P + L_VR], w[W_R + R_MU],
-                                            p_D - w[W_P + L_PIN], xd, omega, w[W_R + R_EXP_PHI_IN] * emphi_D, E_D)
-    T, Tth = _pump_torque(w[W_P + L_D], w[W_P + L_CV], w[W_P + L_CF], w[W_P + L_CH], w[W_P + L_TC],
-                          w[W_P + L_MU], w[W_P + L_RHO], w[W_P + L_D53], w[W_P + L_PIN], xd, p_D, omega)
+    Qp, dQp_dp, dQp_dx, Qth = pump_flow_law(
+        w[W_P + L_D],
+        w[W_P + L_CS],
+        w[W_P + L_VR],
+        w[W_R + R_MU],
+        p_D - w[W_P + L_PIN],
+        xd,
+        omega,
+        w[W_R + R_EXP_PHI_IN] * emphi_D,
+        E_D,
+    )
+    T, Tth = _pump_torque(
+        w[W_P + L_D],
+        w[W_P + L_CV],
+        w[W_P + L_CF],
+        w[W_P + L_CH],
+        w[W_P + L_TC],
+        w[W_P + L_MU],
+        w[W_P + L_RHO],
+        w[W_P + L_D53],
+        w[W_P + L_PIN],
+        xd,
+        p_D,
+        omega,
+    )
 
     # flow-control valve with load-holding check (area ramps open over 0..DP_CHK)
     dpv = p_D - p_L
@@ -385,9 +502,11 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     # its spring chamber is vented to the case
     p_T = w[W_P + P_P_TANK]
     (af, daf_dx, daf_dv, daf_dp, Qfa, gfa, dQfa_dx, Qft, gft, dQft_dx) = spool_block(
-        w, W_P + P_FC0, xf, vf, p_D, p_ls, 0.0, p_D, p_m, p_T, K, tr)
+        w, W_P + P_FC0, xf, vf, p_D, p_ls, 0.0, p_D, p_m, p_T, K, tr
+    )
     (ap, dap_dx, dap_dv, dap_dp, Qpa, gpa, dQpa_dx, Qpt, gpt, dQpt_dx) = spool_block(
-        w, W_P + P_PC0, xp, vp, p_D, p_T, 0.0, p_D, p_a, p_m, K, tr)
+        w, W_P + P_PC0, xp, vp, p_D, p_T, 0.0, p_D, p_a, p_m, K, tr
+    )
     # LS line and load
     Qls, dQls, _ = orifice(K, w[W_P + P_A_LS], p_L - p_ls, tr)
     Qlo = 0.0
@@ -424,7 +543,7 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     pt_P = p_D * w[W_R + R_TAB_P]
     pt_A = al * w[W_R + R_TAB_A]
     pt_N = omega * w[W_R + R_TAB_N]
-    if pt_dp == 2 and pt_da == 2 and pt_dn == 2:      # the shipped tensor quadratic: constant trip counts
+    if pt_dp == 2 and pt_da == 2 and pt_dn == 2:  # the shipped tensor quadratic: constant trip counts
         pb, dpb_dp, dpb_da = _pact_poly(w, pt_P, pt_A, pt_N, 2, 2, 2)
     else:
         pb, dpb_dp, dpb_da = _pact_poly(w, pt_P, pt_A, pt_N, pt_dp, pt_da, pt_dn)
@@ -512,8 +631,6 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     w[W_J + X_VPC * N_X + X_VPC] = dap_dv
 
 
-
-
 @njit(cache=True)
 def lu_factor(M, piv):
     """In-place LU factorisation with partial pivoting of the small dense matrix M; returns False if singular."""
@@ -585,7 +702,7 @@ def solve_structured(J, g, r):
         w[W_K1 + i] = r[i]
         for j in range(N_X):
             if J[i, j] != 0.0 and not JAC_MASK[i, j]:
-                return False      # outside the pattern solve_structured_flat is unrolled for
+                return False  # outside the pattern solve_structured_flat is unrolled for
             w[W_J + i * N_X + j] = J[i, j]
     ok = solve_structured_flat(w, g, W_K1)
     for i in range(N_X):
@@ -699,7 +816,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         cut = underspeed_update(cut, omega_f, p, u[U_UNDERSPEED_ON] > 0.5, t_call, u[U_TARGET_SPEED])
         acc[ACC_US_CUT] = cut
         if cut == 0.0 and not u[U_UNDERSPEED_ON] > 0.5:
-            acc[ACC_US_OMEGA_F] = 0.0    # off and released: the sensing stops (a later switch-on starts it afresh)
+            acc[ACC_US_OMEGA_F] = 0.0  # off and released: the sensing stops (a later switch-on starts it afresh)
         w[W_R + R_X_US] = 1.0 - cut
     method = p[P_METHOD]
     n_switch = int(p[P_SWITCH_SUBSTEPS])
@@ -832,8 +949,18 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         # trapezoidal rule over the call: the outputs at x_k (W_AUX0, taken at the start of step k) weigh h/2 at
         # k = 0 and h at the inner points; the end point x_n gets its h/2 after the loop
         wq = 0.5 * h if k == 0 else h
-        torque_sum += _accumulate(acc, wq, w[W_AUX0 + AUX_TORQUE], omega, w[W_AUX0 + AUX_Q_PUMP],
-                                  w[W_AUX0 + AUX_Q_VALVE], w[W_AUX0 + AUX_Q_PILOT], p_D0, p_L0, p_in)
+        torque_sum += _accumulate(
+            acc,
+            wq,
+            w[W_AUX0 + AUX_TORQUE],
+            omega,
+            w[W_AUX0 + AUX_Q_PUMP],
+            w[W_AUX0 + AUX_Q_VALVE],
+            w[W_AUX0 + AUX_Q_PILOT],
+            p_D0,
+            p_L0,
+            p_in,
+        )
         acc[ACC_STEPS] += 1.0
         done = k + 1
         # state check (as _check_state, written out: no call with array arguments in the hot loop)
@@ -866,8 +993,18 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
     if done > 0 and done == n_steps:
         # end point of the trapezoidal rule: the outputs at the final state (same omega and inputs as the call)
         rhs_jac_flat(w, W_X, omega, False)
-        torque_sum += _accumulate(acc, 0.5 * h, w[W_AUX + AUX_TORQUE], omega, w[W_AUX + AUX_Q_PUMP],
-                                  w[W_AUX + AUX_Q_VALVE], w[W_AUX + AUX_Q_PILOT], w[W_X + X_PD], w[W_X + X_PL], p_in)
+        torque_sum += _accumulate(
+            acc,
+            0.5 * h,
+            w[W_AUX + AUX_TORQUE],
+            omega,
+            w[W_AUX + AUX_Q_PUMP],
+            w[W_AUX + AUX_Q_VALVE],
+            w[W_AUX + AUX_Q_PILOT],
+            w[W_X + X_PD],
+            w[W_X + X_PL],
+            p_in,
+        )
         return torque_sum / (done * h)
     # stopped by a status (or no step): the mean over the steps done (weights h/2, h, ..., h)
     return torque_sum / ((done - 0.5) * h) if done > 0 else 0.0

@@ -120,27 +120,50 @@ def pump_torque_s(D, Cv, Cf, Ch, Tc, mu, rho, D53, p_in, x, p_D, omega):
 def pump_flow(lp, x, p_D, omega):
     """Pump outlet flow Q [m^3/s] at displacement fraction x [-], delivery gauge pressure p_D [Pa] and shaft
     speed omega [rad/s]; returns (Q, dQ/dp_D, dQ/dx, Q_th). lp: loss vector of :func:`pack_loss`."""
-    return pump_flow_s(lp[L_D], lp[L_CS], lp[L_VR], lp[L_MU], lp[L_PIN], lp[L_PHI_IN], lp[L_EL], lp[L_AIR],
-                       lp[L_NPOLY], lp[L_PATM], lp[L_PABSMIN], x, p_D, omega)
+    return pump_flow_s(
+        lp[L_D],
+        lp[L_CS],
+        lp[L_VR],
+        lp[L_MU],
+        lp[L_PIN],
+        lp[L_PHI_IN],
+        lp[L_EL],
+        lp[L_AIR],
+        lp[L_NPOLY],
+        lp[L_PATM],
+        lp[L_PABSMIN],
+        x,
+        p_D,
+        omega,
+    )
 
 
 @njit(cache=True)
 def pump_torque(lp, x, p_D, omega):
     """Pump shaft torque T [N m] and the theoretical torque x D dp [N m] (Eq. 5: eta_hm = T_th / T)."""
-    return pump_torque_s(lp[L_D], lp[L_CV], lp[L_CF], lp[L_CH], lp[L_TC], lp[L_MU], lp[L_RHO], lp[L_D53],
-                         lp[L_PIN], x, p_D, omega)
+    return pump_torque_s(
+        lp[L_D], lp[L_CV], lp[L_CF], lp[L_CH], lp[L_TC], lp[L_MU], lp[L_RHO], lp[L_D53], lp[L_PIN], x, p_D, omega
+    )
 
 
 def loss_terms(lp, x: float, p_D_Pa: float, omega_rad_s: float) -> dict[str, float]:
     """Each loss term of LOSS_TERMS at one operating point: flows [m^3/s] and torques [N m]."""
     D = lp[L_D]
-    eps, _ = compression_strain(p_D_Pa, lp[L_PIN], lp[L_PHI_IN], lp[L_EL], lp[L_AIR], lp[L_NPOLY], lp[L_PATM],
-                                lp[L_PABSMIN])
-    _, t_v, t_h, t_f, t_c = torque_terms_s(D, lp[L_CV], lp[L_CF], lp[L_CH], lp[L_TC], lp[L_MU], lp[L_RHO],
-                                          lp[L_D53], lp[L_PIN], x, p_D_Pa, omega_rad_s)
+    eps, _ = compression_strain(
+        p_D_Pa, lp[L_PIN], lp[L_PHI_IN], lp[L_EL], lp[L_AIR], lp[L_NPOLY], lp[L_PATM], lp[L_PABSMIN]
+    )
+    _, t_v, t_h, t_f, t_c = torque_terms_s(
+        D, lp[L_CV], lp[L_CF], lp[L_CH], lp[L_TC], lp[L_MU], lp[L_RHO], lp[L_D53], lp[L_PIN], x, p_D_Pa, omega_rad_s
+    )
     q_leak, q_comp = loss_flows(D, lp[L_CS], lp[L_VR], 1.0 / lp[L_MU], p_D_Pa - lp[L_PIN], x, omega_rad_s, eps)
-    return {"leakage": q_leak, "compressibility": q_comp,
-            "viscous": t_v, "hydrodynamic": t_h, "coulomb": t_f, "constant": t_c}
+    return {
+        "leakage": q_leak,
+        "compressibility": q_comp,
+        "viscous": t_v,
+        "hydrodynamic": t_h,
+        "coulomb": t_f,
+        "constant": t_c,
+    }
 
 
 def pack_loss(pump, fluid) -> np.ndarray:
@@ -189,8 +212,14 @@ def efficiency_maps(lp, x_fracs=(0.5, 1.0), p_bar=None, speed_rpm=None):
     out = {}
     for x in x_fracs:
         ev, eh, eg = efficiencies(lp, x, Pg * BAR_PA, Ng)
-        out[float(x)] = {"p_bar": Pg, "speed_rpm": Ng, "eta_v": ev, "eta_hm": eh, "eta_g": eg,
-                         "eta_g_norm": eg / eg.max()}
+        out[float(x)] = {
+            "p_bar": Pg,
+            "speed_rpm": Ng,
+            "eta_v": ev,
+            "eta_hm": eh,
+            "eta_g": eg,
+            "eta_g_norm": eg / eg.max(),
+        }
     return out
 
 
@@ -229,11 +258,15 @@ def read_iso4409_csv(path) -> dict[str, np.ndarray]:
         raise InputError(f"ISO 4409 CSV {path}: no data rows (need columns {', '.join(ISO_COLUMNS)})")
     missing = [c for c in ISO_COLUMNS if c not in rows[0]]
     if missing:
-        raise InputError(f"ISO 4409 CSV {path}: missing column(s) {', '.join(missing)}; "
-                         f"need {', '.join(ISO_COLUMNS)}")
+        raise InputError(f"ISO 4409 CSV {path}: missing column(s) {', '.join(missing)}; need {', '.join(ISO_COLUMNS)}")
     out = {c: np.empty(len(rows)) for c in ISO_COLUMNS}
-    lims = {"p_bar": (0.0, 1000.0), "speed_rpm": (1.0, 10000.0), "displacement_frac": (0.0, 1.0),
-            "flow_l_min": (-1e4, 1e4), "torque_Nm": (-1e5, 1e5)}
+    lims = {
+        "p_bar": (0.0, 1000.0),
+        "speed_rpm": (1.0, 10000.0),
+        "displacement_frac": (0.0, 1.0),
+        "flow_l_min": (-1e4, 1e4),
+        "torque_Nm": (-1e5, 1e5),
+    }
     for i, r in enumerate(rows):
         for c in ISO_COLUMNS:
             raw = r.get(c)
@@ -243,8 +276,7 @@ def read_iso4409_csv(path) -> dict[str, np.ndarray]:
                 raise InputError(f"ISO 4409 CSV {path} line {i + 2}: column {c}={raw!r} is not a number") from None
             lo, hi = lims[c]
             if not (math.isfinite(v) and lo <= v <= hi):
-                raise InputError(f"ISO 4409 CSV {path} line {i + 2}: column {c}={raw!r} out of range "
-                                 f"[{lo:g}, {hi:g}]")
+                raise InputError(f"ISO 4409 CSV {path} line {i + 2}: column {c}={raw!r} out of range [{lo:g}, {hi:g}]")
             out[c][i] = v
     if len(rows) < 8:
         raise InputError(f"ISO 4409 CSV {path}: {len(rows)} rows, need at least 8 to fit 6 coefficients")
@@ -268,8 +300,14 @@ def fit_loss_model(data: dict[str, np.ndarray], pump, fluid) -> LossFit:
     x = data["displacement_frac"]
     Q = data["flow_l_min"] * L_MIN_M3_S
     T = data["torque_Nm"]
-    eps = np.array([compression_strain(v, lp[L_PIN], lp[L_PHI_IN], lp[L_EL], lp[L_AIR], lp[L_NPOLY], lp[L_PATM],
-                                       lp[L_PABSMIN])[0] for v in p])
+    eps = np.array(
+        [
+            compression_strain(v, lp[L_PIN], lp[L_PHI_IN], lp[L_EL], lp[L_AIR], lp[L_NPOLY], lp[L_PATM], lp[L_PABSMIN])[
+                0
+            ]
+            for v in p
+        ]
+    )
     yq = x * D * w - Q - w * D * 0.5 * (1.0 + x) * eps
     Xq = np.column_stack([D * dp / mu, w * D * eps])
     sq = np.linalg.norm(Xq, axis=0)
@@ -283,16 +321,30 @@ def fit_loss_model(data: dict[str, np.ndarray], pump, fluid) -> LossFit:
     ct /= st
     rq = (Xq @ cq - yq) / L_MIN_M3_S
     rt = Xt @ ct - yt
-    return LossFit(float(cq[0]), float(cq[1]), float(ct[0]), float(ct[1]), float(ct[2]), float(ct[3]),
-                   float(np.sqrt(np.mean(rq ** 2))), float(np.max(np.abs(rq))),
-                   float(np.sqrt(np.mean(rt ** 2))), float(np.max(np.abs(rt))), len(p))
+    return LossFit(
+        float(cq[0]),
+        float(cq[1]),
+        float(ct[0]),
+        float(ct[1]),
+        float(ct[2]),
+        float(ct[3]),
+        float(np.sqrt(np.mean(rq**2))),
+        float(np.max(np.abs(rq))),
+        float(np.sqrt(np.mean(rt**2))),
+        float(np.max(np.abs(rt))),
+        len(p),
+    )
 
 
 def synthetic_iso4409(lp, p_bar, speed_rpm, x_frac):
     """ISO 4409-style table (dict of columns) evaluated from a loss-parameter vector on a grid (for tests and
     examples; no noise added here)."""
-    Pg, Ng, Xg = (a.ravel() for a in np.meshgrid(np.asarray(p_bar, float), np.asarray(speed_rpm, float),
-                                                 np.asarray(x_frac, float), indexing="ij"))
+    Pg, Ng, Xg = (
+        a.ravel()
+        for a in np.meshgrid(
+            np.asarray(p_bar, float), np.asarray(speed_rpm, float), np.asarray(x_frac, float), indexing="ij"
+        )
+    )
     q = np.empty(Pg.size)
     t = np.empty(Pg.size)
     for i in range(Pg.size):

@@ -138,9 +138,11 @@ def render_body(pattern=JAC_PATTERN, pressures=PRESSURE_STATES, pairs=MECH_PAIRS
     remaining = list(range(NP))
     order = []
     while remaining:
+
         def cost(c):
             cand = [i for i in remaining if i != c and c in S[i]]
             return ((len(cand) + 1) * len([j for j in S[c] if j in remaining]), c)
+
         k = min(remaining, key=cost)
         remaining.remove(k)
         order.append((k, [j for j in sorted(S[k]) if j in remaining]))
@@ -157,7 +159,7 @@ def render_body(pattern=JAC_PATTERN, pressures=PRESSURE_STATES, pairs=MECH_PAIRS
         if cand:
             cols = {k} | set(remaining)
             union = {j for j in set(S[k]).union(*(S[i] for i in cand)) if j in cols}
-            for i in [k] + cand:           # entries that a swap can bring in start as zeros
+            for i in [k] + cand:  # entries that a swap can bring in start as zeros
                 for j in sorted(union - S[i]):
                     e(f"s{i}_{j} = 0.0")
                 S[i] |= union
@@ -195,12 +197,19 @@ def render_body(pattern=JAC_PATTERN, pressures=PRESSURE_STATES, pairs=MECH_PAIRS
 def render_module(pattern=JAC_PATTERN, pressures=PRESSURE_STATES, pairs=MECH_PAIRS, n_x: int = N_X) -> str:
     """Source of the whole generated module for a pattern, pressure block and pairs."""
     pat = "(" + ",\n           ".join(repr(tuple(r)) for r in pattern) + ")"
-    doc = ('    """Solve (I - g J) d = r exactly; J row-major at w[W_J:] (not changed), r at w[orr:orr+N_X] '
-           'overwritten\n    by d. Valid for Jacobians inside PATTERN. Returns False if singular."""')
-    return (_HEADER
-            + f"N_X = {n_x}\nPATTERN = {pat}\nPRESSURES = {tuple(pressures)!r}\nPAIRS = {tuple(pairs)!r}\n\n\n"
-            + "@njit(cache=True, fastmath=FASTMATH)\ndef solve_structured_flat(w, g, orr):\n" + doc + "\n"
-            + render_body(pattern, pressures, pairs, n_x) + "\n")
+    doc = (
+        '    """Solve (I - g J) d = r exactly; J row-major at w[W_J:] (not changed), r at w[orr:orr+N_X] '
+        'overwritten\n    by d. Valid for Jacobians inside PATTERN. Returns False if singular."""'
+    )
+    return (
+        _HEADER
+        + f"N_X = {n_x}\nPATTERN = {pat}\nPRESSURES = {tuple(pressures)!r}\nPAIRS = {tuple(pairs)!r}\n\n\n"
+        + "@njit(cache=True, fastmath=FASTMATH)\ndef solve_structured_flat(w, g, orr):\n"
+        + doc
+        + "\n"
+        + render_body(pattern, pressures, pairs, n_x)
+        + "\n"
+    )
 
 
 def write_module(path: Path = MODULE_PATH) -> Path:

@@ -31,8 +31,23 @@ from mobilecosim.hydraulics.fluid import orifice as _orifice
 from mobilecosim.params.schema import P, ParameterSet
 
 # parameter slice of one spool in the kernel's packed parameter vector
-(S_AREA, S_INV_MASS, S_SPRING, S_DAMPING, S_PRELOAD, S_CENTRE, S_UNDERLAP, S_W_PA, S_W_AT, S_OPEN_MAX_PA,
- S_OPEN_MAX_AT, S_STOP_LO, S_STOP_HI, S_K_STOP, S_C_STOP) = range(15)
+(
+    S_AREA,
+    S_INV_MASS,
+    S_SPRING,
+    S_DAMPING,
+    S_PRELOAD,
+    S_CENTRE,
+    S_UNDERLAP,
+    S_W_PA,
+    S_W_AT,
+    S_OPEN_MAX_PA,
+    S_OPEN_MAX_AT,
+    S_STOP_LO,
+    S_STOP_HI,
+    S_K_STOP,
+    S_C_STOP,
+) = range(15)
 N_SPOOL = 15
 
 _orifice_inl = njit(inline="always")(_orifice.py_func)
@@ -47,12 +62,16 @@ class SpoolParams(ParameterSet):
     mass_kg: float = P(unit="kg", doc="spool mass", gt=1e-4, lt=1)
     spring_N_m: float = P(unit="N/m", doc="spring rate", gt=0, lt=1e7)
     damping_Ns_m: float = P(unit="N s/m", doc="viscous damping", ge=0, lt=1e4)
-    setting_Pa: float = P(unit="Pa", doc="p_hi - p_lo at which the spool sits at its metering position", gt=0,
-                          lt=1e8)
-    centre_m: float = P(unit="m", doc="metering position x_c (the spring preload is set so that it is reached at "
-                                      "the setting)", ge=-1e-2, le=1e-2)
-    underlap_m: float = P(unit="m", doc="underlap u of the metering edges at x_c (negative: overlap)",
-                          ge=-1e-3, le=1e-3)
+    setting_Pa: float = P(unit="Pa", doc="p_hi - p_lo at which the spool sits at its metering position", gt=0, lt=1e8)
+    centre_m: float = P(
+        unit="m",
+        doc="metering position x_c (the spring preload is set so that it is reached at the setting)",
+        ge=-1e-2,
+        le=1e-2,
+    )
+    underlap_m: float = P(
+        unit="m", doc="underlap u of the metering edges at x_c (negative: overlap)", ge=-1e-3, le=1e-3
+    )
     width_PA_m: float = P(unit="m", doc="area gradient of the P->A edge", gt=1e-6, lt=0.1)
     width_AT_m: float = P(unit="m", doc="area gradient of the A->T edge", gt=1e-6, lt=0.1)
     stop_low_m: float = P(unit="m", doc="lower end stop (the side where A->T is open)", ge=-1e-2, le=1e-2)
@@ -65,8 +84,10 @@ class SpoolParams(ParameterSet):
         from mobilecosim.errors import ParameterError
 
         if not (self.stop_low_m <= self.centre_m <= self.stop_high_m and self.stop_low_m < self.stop_high_m):
-            raise ParameterError(f"spool '{self.name}': stops [{self.stop_low_m:g}, {self.stop_high_m:g}] m must "
-                                 f"bracket the metering position centre_m={self.centre_m:g} m")
+            raise ParameterError(
+                f"spool '{self.name}': stops [{self.stop_low_m:g}, {self.stop_high_m:g}] m must "
+                f"bracket the metering position centre_m={self.centre_m:g} m"
+            )
         s = np.zeros(N_SPOOL)
         s[S_AREA] = self.area_m2
         s[S_INV_MASS] = 1.0 / self.mass_kg
@@ -131,5 +152,4 @@ def spool_block(w, o, x, v, p_hi, p_lo, f_ext, p_P, p_A, p_T, K, dp_tr):
     q_at = g_at = qa_at = 0.0
     if a_at > 0.0:
         q_at, g_at, qa_at = _orifice_inl(K, a_at, p_A - p_T, dp_tr)
-    return (dvdt, (dF_dx - k) * im, (dF_dv - c) * im, A * im,
-            q_pa, g_pa, qa_pa * da_pa, q_at, g_at, -qa_at * da_at)
+    return (dvdt, (dF_dx - k) * im, (dF_dv - c) * im, A * im, q_pa, g_pa, qa_pa * da_pa, q_at, g_at, -qa_at * da_at)

@@ -32,26 +32,30 @@ from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
 STEP_SPEED_RPM = 1500.0
 STEP_P_BACK0_BAR = 100.0
-STEP_FLOW0_SHARE = 100.0 / 126.0    # 100 l/min of the 126 l/min geometric flow of the paper's pump at 1500 r/min
+STEP_FLOW0_SHARE = 100.0 / 126.0  # 100 l/min of the 126 l/min geometric flow of the paper's pump at 1500 r/min
 STEP_EVENTS = ((0.05, "p_load", +80.0), (0.20, "valve_factor", 0.5), (0.35, "p_load", -120.0))
 STEP_T_END_S = 0.50
-RECORD_DT_S = 1.0e-4             # comparison grid (or the step, when larger)
-REFERENCE_RTOL = 1e-9            # scipy Radau tolerances of the reference
+RECORD_DT_S = 1.0e-4  # comparison grid (or the step, when larger)
+REFERENCE_RTOL = 1e-9  # scipy Radau tolerances of the reference
 ORDER_SPEED_RPM = 1500.0
 ORDER_P_BACK_BAR = 100.0
-ORDER_EXTRA_FLOW_L_MIN = 10.0    # valve opened for this much more than full displacement delivers (saturated)
+ORDER_EXTRA_FLOW_L_MIN = 10.0  # valve opened for this much more than full displacement delivers (saturated)
 ORDER_DP_BACK_BAR = 20.0
 ORDER_T_START_S = 0.01
 ORDER_T_END_S = 0.05
 ORDER_RECORD_DT_S = 1.0e-3
 ORDER_REFERENCE_RTOL = 1e-11
-ORDER_REFERENCE_ATOL_FACTOR = 1e-4   # absolute tolerances 1e-4 of the step test's (1e-4 Pa on pressures)
+ORDER_REFERENCE_ATOL_FACTOR = 1e-4  # absolute tolerances 1e-4 of the step test's (1e-4 Pa on pressures)
 # steps of the order fit per method: inside each method's asymptotic range on this scenario (explicit Euler needs
 # steps below its stability limit of a few microseconds here)
-ORDER_STEPS_S = {"rosenbrock_euler": (1e-4, 5e-5, 2.5e-5, 1.25e-5), "extrapolated": (1e-4, 5e-5, 2.5e-5, 1.25e-5),
-                 "ros2": (1e-4, 5e-5, 2.5e-5, 1.25e-5), "euler": (4e-6, 2e-6, 1e-6, 5e-7)}
+ORDER_STEPS_S = {
+    "rosenbrock_euler": (1e-4, 5e-5, 2.5e-5, 1.25e-5),
+    "extrapolated": (1e-4, 5e-5, 2.5e-5, 1.25e-5),
+    "ros2": (1e-4, 5e-5, 2.5e-5, 1.25e-5),
+    "euler": (4e-6, 2e-6, 1e-6, 5e-7),
+}
 CLASSICAL_ORDER = {"rosenbrock_euler": 1, "extrapolated": 2, "ros2": 2, "euler": 1}
-REFERENCE_ATOL = np.array([1.0, 1.0, 1.0, 1.0, 1e-10, 1e-8, 1e-12, 1e-9, 1e-12, 1e-9, 1.0])   # per state
+REFERENCE_ATOL = np.array([1.0, 1.0, 1.0, 1.0, 1e-10, 1e-8, 1e-12, 1e-9, 1e-12, 1e-9, 1.0])  # per state
 
 
 @dataclass
@@ -92,8 +96,11 @@ def run_fixed(circuit: Circuit, sc: Scenario, dt_s: float, record_dt_s: float = 
     stride = max(1, int(round(record_dt_s / dt_s)))
     seg_end = np.rint(sc.t_ends / dt_s).astype(np.int64)
     if np.any(np.abs(seg_end * dt_s - sc.t_ends) > 1e-9 * max(1.0, sc.t_ends.max())):
-        raise InputError(f"dt={dt_s:g} s does not divide the scenario event times "
-                         f"{[float(t) for t in sc.t_ends]} s", key="dt", value=dt_s)
+        raise InputError(
+            f"dt={dt_s:g} s does not divide the scenario event times {[float(t) for t in sc.t_ends]} s",
+            key="dt",
+            value=dt_s,
+        )
     # compile (cached) and warm up outside the timed call
     circuit.run_schedule(sc.x0, sc.omega_rad_s, sc.u_rows[:1], np.array([stride]), dt_s, stride)
     w0 = time.perf_counter()
@@ -102,8 +109,9 @@ def run_fixed(circuit: Circuit, sc: Scenario, dt_s: float, record_dt_s: float = 
     return t, X, A, wall
 
 
-def run_reference(circuit: Circuit, sc: Scenario, t_eval: np.ndarray, rtol: float = REFERENCE_RTOL,
-                  atol: np.ndarray = REFERENCE_ATOL):
+def run_reference(
+    circuit: Circuit, sc: Scenario, t_eval: np.ndarray, rtol: float = REFERENCE_RTOL, atol: np.ndarray = REFERENCE_ATOL
+):
     """Variable-step stiff reference (scipy Radau, exact Jacobian) on the kernel's own equations, tolerances
     rtol and atol (per state). Returns (X, AUX) at t_eval [s]."""
     from scipy.integrate import solve_ivp
@@ -135,7 +143,7 @@ def run_reference(circuit: Circuit, sc: Scenario, t_eval: np.ndarray, rtol: floa
         sol = solve_ivp(fun, (t0, t1), x, method="Radau", jac=jac, rtol=rtol, atol=atol, t_eval=te)
         if not sol.success:
             raise SimulationError(f"reference solver failed on [{t0}, {t1}] s: {sol.message}")
-        X[mask] = sol.y[:, :len(te_in)].T
+        X[mask] = sol.y[:, : len(te_in)].T
         for i in np.flatnonzero(mask):
             aux = np.empty(K.N_AUX)
             K.outputs(np.ascontiguousarray(X[i]), p, tab, sc.omega_rad_s, u, aux)
@@ -151,23 +159,38 @@ def compare(X, A, Xr, Ar) -> tuple[float, float]:
     P = list(K.PRESSURE_STATES)
     dp = np.max(np.abs(X[:, P] - Xr[:, P])) / BAR_PA
     q_scale = np.max(np.abs(Ar[:, K.AUX_Q_VALVE]))
-    dq = max(np.max(np.abs(A[:, K.AUX_Q_VALVE] - Ar[:, K.AUX_Q_VALVE])),
-             np.max(np.abs(A[:, K.AUX_Q_PUMP] - Ar[:, K.AUX_Q_PUMP])))
+    dq = max(
+        np.max(np.abs(A[:, K.AUX_Q_VALVE] - Ar[:, K.AUX_Q_VALVE])),
+        np.max(np.abs(A[:, K.AUX_Q_PUMP] - Ar[:, K.AUX_Q_PUMP])),
+    )
     return float(dp), float(100.0 * dq / q_scale)
 
 
-def step_test(circuit: Circuit | None = None, *, solver: str = "default", dt_s: float | None = None,
-              t_end_s: float = STEP_T_END_S, reference_cache: dict | None = None) -> dict:
+def step_test(
+    circuit: Circuit | None = None,
+    *,
+    solver: str = "default",
+    dt_s: float | None = None,
+    t_end_s: float = STEP_T_END_S,
+    reference_cache: dict | None = None,
+) -> dict:
     """Run the step test with ``solver`` ('default' = the circuit's method, normally the extrapolated linearly
     implicit Euler; 'rosenbrock_euler', 'ros2', 'extrapolated'; 'euler' = explicit Euler, default step 80 ns as in
     the paper; 'reference' = the Radau reference itself) and compare it
     with the reference. Returns max_pressure_error_bar, max_flow_error_pct, wall_s, realtime_factor, dt_s ..."""
     circuit = Circuit.from_sets() if circuit is None else circuit
-    method = {"default": circuit.method, "rosenbrock_euler": "rosenbrock_euler", "ros2": "ros2",
-              "euler": "euler", "extrapolated": "extrapolated", "reference": "reference"}.get(solver)
+    method = {
+        "default": circuit.method,
+        "rosenbrock_euler": "rosenbrock_euler",
+        "ros2": "ros2",
+        "euler": "euler",
+        "extrapolated": "extrapolated",
+        "reference": "reference",
+    }.get(solver)
     if method is None:
-        raise InputError(f"solver '{solver}' unknown; allowed: default, extrapolated, rosenbrock_euler, ros2, "
-                         f"euler, reference")
+        raise InputError(
+            f"solver '{solver}' unknown; allowed: default, extrapolated, rosenbrock_euler, ros2, euler, reference"
+        )
     if dt_s is None:
         dt_s = EULER_PAPER_DT_S if method == "euler" else circuit.dt_default_s
     check_range("dt", dt_s, 1e-9, 1e-2, unit="s")
@@ -191,14 +214,28 @@ def step_test(circuit: Circuit | None = None, *, solver: str = "default", dt_s: 
             if reference_cache is not None:
                 reference_cache[key] = (Xr, Ar)
     dp, dq = compare(X, A, Xr, Ar)
-    by_node = {K.STATE_NAMES[i].replace("_Pa", "_bar"): float(np.max(np.abs(X[:, i] - Xr[:, i])) / BAR_PA)
-               for i in K.PRESSURE_STATES}
-    return {"solver": solver, "method": method, "dt_s": dt_s, "t_end_s": t_end_s,
-            "max_pressure_error_bar": dp, "max_flow_error_pct": dq, "pressure_error_by_node_bar": by_node,
-            "wall_s": wall,
-            "realtime_factor": t_end_s / wall if wall > 0 else float("inf"),
-            "steps": int(round(t_end_s / dt_s)), "ns_per_step": wall / (t_end_s / dt_s) * 1e9,
-            "_t": t, "_X": X, "_A": A, "_Xr": Xr, "_Ar": Ar}
+    by_node = {
+        K.STATE_NAMES[i].replace("_Pa", "_bar"): float(np.max(np.abs(X[:, i] - Xr[:, i])) / BAR_PA)
+        for i in K.PRESSURE_STATES
+    }
+    return {
+        "solver": solver,
+        "method": method,
+        "dt_s": dt_s,
+        "t_end_s": t_end_s,
+        "max_pressure_error_bar": dp,
+        "max_flow_error_pct": dq,
+        "pressure_error_by_node_bar": by_node,
+        "wall_s": wall,
+        "realtime_factor": t_end_s / wall if wall > 0 else float("inf"),
+        "steps": int(round(t_end_s / dt_s)),
+        "ns_per_step": wall / (t_end_s / dt_s) * 1e9,
+        "_t": t,
+        "_X": X,
+        "_A": A,
+        "_Xr": Xr,
+        "_Ar": Ar,
+    }
 
 
 def smooth_scenario(circuit: Circuit) -> tuple[Scenario, np.ndarray, np.ndarray, np.ndarray]:
@@ -218,9 +255,13 @@ def smooth_scenario(circuit: Circuit) -> tuple[Scenario, np.ndarray, np.ndarray,
     t = np.arange(int(round(T / ORDER_RECORD_DT_S)) + 1) * ORDER_RECORD_DT_S
     Xr, Ar = run_reference(circuit, sc, t, rtol=ORDER_REFERENCE_RTOL, atol=atol)
     fc, pc = circuit.circuit.fc_stroke_m, circuit.pump.alpha_max_rad
-    smooth = (np.all(Xr[:, K.X_ALPHA] > pc) and np.all(np.abs(Xr[:, K.X_XFC]) < fc)
-              and np.all(Xr[:, K.X_XFC] < -circuit.circuit.fc_underlap_m)
-              and np.all(Xr[:, K.X_XPC] < 0.0) and np.all(Xr[:, K.X_PD] - Xr[:, K.X_PL] > circuit.circuit.check_crack_dp_Pa))
+    smooth = (
+        np.all(Xr[:, K.X_ALPHA] > pc)
+        and np.all(np.abs(Xr[:, K.X_XFC]) < fc)
+        and np.all(Xr[:, K.X_XFC] < -circuit.circuit.fc_underlap_m)
+        and np.all(Xr[:, K.X_XPC] < 0.0)
+        and np.all(Xr[:, K.X_PD] - Xr[:, K.X_PL] > circuit.circuit.check_crack_dp_Pa)
+    )
     if not smooth:
         raise SimulationError("order scenario is not smooth: a contact or the check-valve ramp changes during the run")
     return sc, t, Xr, Ar
@@ -243,5 +284,10 @@ def observed_order(circuit: Circuit, method: str, steps_s=None, reference=None) 
         errs.append(float(np.max(np.abs(X[:, P] - Xr[:, P])) / BAR_PA))
     errs = np.array(errs)
     slope = float(np.polyfit(np.log(steps), np.log(errs), 1)[0])
-    return {"method": method, "steps_s": [float(h) for h in steps], "max_pressure_error_bar": errs.tolist(),
-            "observed_order": slope, "classical_order": CLASSICAL_ORDER[method]}
+    return {
+        "method": method,
+        "steps_s": [float(h) for h in steps],
+        "max_pressure_error_bar": errs.tolist(),
+        "observed_order": slope,
+        "classical_order": CLASSICAL_ORDER[method],
+    }

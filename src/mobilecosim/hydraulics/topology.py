@@ -26,11 +26,22 @@ from dataclasses import dataclass
 
 X_PD, X_PL, X_PLS, X_PACT, X_ALPHA, X_OMEGA, X_XFC, X_VFC, X_XPC, X_VPC, X_PM = range(11)
 N_X = 11
-STATE_NAMES = ("p_D_Pa", "p_L_Pa", "p_LS_Pa", "p_act_Pa", "alpha_rad", "alpha_dot_rad_s",
-               "x_fc_m", "v_fc_m_s", "x_pc_m", "v_pc_m_s", "p_m_Pa")
-PRESSURE_STATES = (X_PD, X_PL, X_PLS, X_PACT, X_PM)     # volumes (nodes) with the bulk-modulus law
-MECH_PAIRS = ((X_ALPHA, X_OMEGA), (X_XFC, X_VFC), (X_XPC, X_VPC))   # (position, rate) of each moving part
-NO_NODE = -1    # a port at a boundary pressure (tank, case, the load's back pressure): no state, no row
+STATE_NAMES = (
+    "p_D_Pa",
+    "p_L_Pa",
+    "p_LS_Pa",
+    "p_act_Pa",
+    "alpha_rad",
+    "alpha_dot_rad_s",
+    "x_fc_m",
+    "v_fc_m_s",
+    "x_pc_m",
+    "v_pc_m_s",
+    "p_m_Pa",
+)
+PRESSURE_STATES = (X_PD, X_PL, X_PLS, X_PACT, X_PM)  # volumes (nodes) with the bulk-modulus law
+MECH_PAIRS = ((X_ALPHA, X_OMEGA), (X_XFC, X_VFC), (X_XPC, X_VPC))  # (position, rate) of each moving part
+NO_NODE = -1  # a port at a boundary pressure (tank, case, the load's back pressure): no state, no row
 
 # head of the flat work array of the kernel (state, right-hand side, Jacobian row-major); the rest of the layout
 # is in kernel.py
@@ -68,9 +79,9 @@ def spool(name: str, x: int, v: int, *, P: int, A: int, T: int, hi: int, lo: int
     depend on the three port pressures and the spool position, end-chamber displacement flows A*v out of the
     ``hi`` chamber and into the ``lo`` chamber, and its own rows x' = v, v' = F(p_hi - p_lo, x, v)/m."""
     terms = (
-        (_nodes(P, A), _nodes(P, A) + (x,)),                 # metering edge P -> A
-        (_nodes(A, T), _nodes(A, T) + (x,)),                 # metering edge A -> T
-        (_nodes(hi, lo), (v,)),                              # end chambers: spool displacement flows
+        (_nodes(P, A), _nodes(P, A) + (x,)),  # metering edge P -> A
+        (_nodes(A, T), _nodes(A, T) + (x,)),  # metering edge A -> T
+        (_nodes(hi, lo), (v,)),  # end chambers: spool displacement flows
         ((x,), (v,)),
         ((v,), _nodes(hi, lo) + (x, v)),
     )
@@ -78,14 +89,19 @@ def spool(name: str, x: int, v: int, *, P: int, A: int, T: int, hi: int, lo: int
 
 
 BLOCKS = (
-    Block("pump", (), (((X_PD,), (X_PD, X_ALPHA)),)),                        # Q(p_D, alpha), Eq. 1, 4
-    restriction("flow_control_valve", X_PD, X_PL),                           # with load-holding check
+    Block("pump", (), (((X_PD,), (X_PD, X_ALPHA)),)),  # Q(p_D, alpha), Eq. 1, 4
+    restriction("flow_control_valve", X_PD, X_PL),  # with load-holding check
     restriction("ls_orifice", X_PL, X_PLS),
-    restriction("load_restriction", X_PL, NO_NODE),                          # to the back pressure (input)
-    Block("swash_plate", (X_ALPHA, X_OMEGA), (
-        ((X_PACT,), (X_ALPHA, X_OMEGA)),                                     # chamber volume(alpha), A d alpha'
-        ((X_ALPHA,), (X_OMEGA,)),
-        ((X_OMEGA,), (X_PD, X_PACT, X_ALPHA, X_OMEGA)))),                    # Eq. 2, 3 (p_act surface)
+    restriction("load_restriction", X_PL, NO_NODE),  # to the back pressure (input)
+    Block(
+        "swash_plate",
+        (X_ALPHA, X_OMEGA),
+        (
+            ((X_PACT,), (X_ALPHA, X_OMEGA)),  # chamber volume(alpha), A d alpha'
+            ((X_ALPHA,), (X_OMEGA,)),
+            ((X_OMEGA,), (X_PD, X_PACT, X_ALPHA, X_OMEGA)),
+        ),
+    ),  # Eq. 2, 3 (p_act surface)
     spool("flow_compensator", X_XFC, X_VFC, P=X_PD, A=X_PM, T=NO_NODE, hi=X_PD, lo=X_PLS),
     spool("pressure_compensator", X_XPC, X_VPC, P=X_PD, A=X_PACT, T=X_PM, hi=X_PD, lo=NO_NODE),
 )

@@ -7,8 +7,22 @@ Public API: :class:`Machine` (``load``, ``from_dict``, ``from_resolved``, ``engi
 :func:`available_machines`, :data:`DEFAULT_MACHINE` (the paper's machine). File format: docs/machines.md.
 """
 
-from mobilecosim.machine.machine import (COMPONENTS, DEFAULT_MACHINE, Machine, MachineFile, available_machines,
-                                         load_machine, resolve_machine_path)
+from mobilecosim.machine.machine import (
+    COMPONENTS,
+    DEFAULT_MACHINE,
+    Machine,
+    MachineFile,
+    available_machines,
+    load_machine,
+    resolve_machine_path,
+)
 
-__all__ = ["Machine", "MachineFile", "load_machine", "available_machines", "resolve_machine_path",
-           "DEFAULT_MACHINE", "COMPONENTS"]
+__all__ = [
+    "Machine",
+    "MachineFile",
+    "load_machine",
+    "available_machines",
+    "resolve_machine_path",
+    "DEFAULT_MACHINE",
+    "COMPONENTS",
+]

@@ -54,8 +54,10 @@ def _component_schemas() -> dict[str, type]:
     from mobilecosim.engine.params import EngineParams
     from mobilecosim.hydraulics.params import CircuitParams, FluidParams, PumpParams
 
-    return {c.kind: c for c in (EngineParams, DataSheet, PumpParams, CircuitParams, FluidParams, GovernorParams,
-                                ShaftParams)}
+    return {
+        c.kind: c
+        for c in (EngineParams, DataSheet, PumpParams, CircuitParams, FluidParams, GovernorParams, ShaftParams)
+    }
 
 
 def schema_for_kind(kind: str) -> type:
@@ -65,6 +67,8 @@ def schema_for_kind(kind: str) -> type:
     if kind not in known:
         raise ParameterError(f"unknown parameter-set kind '{kind}'; allowed: {', '.join(sorted(known))}")
     return known[kind]
+
+
 MACHINE_KIND = "machine"
 COMPONENTS = ("engine", "pump", "circuit", "fluid", "governor", "driveline")
 OPTIONAL_DEFAULTS = {"fluid": "iso_vg46_50C", "governor": "default", "driveline": "default"}
@@ -124,8 +128,10 @@ def resolve_machine_path(name_or_path: str | os.PathLike) -> Path:
     p = resolve_name_or_path(name_or_path, sets_dir() / MACHINE_KIND)
     if p is None:
         valid = available_machines()
-        raise ParameterError(f"no machine named '{name_or_path}'; shipped machines: {', '.join(valid) or 'none'}."
-                             f"{did_you_mean(name_or_path, valid)}")
+        raise ParameterError(
+            f"no machine named '{name_or_path}'; shipped machines: {', '.join(valid) or 'none'}."
+            f"{did_you_mean(name_or_path, valid)}"
+        )
     if not p.exists():
         raise ParameterError(f"machine file not found: {p}")
     return p
@@ -144,8 +150,7 @@ def _set_record(ps: ParameterSet, set_of: dict[str, str]) -> dict:
     params = {}
     for k, v in ps.model_dump().items():
         params[k] = {"value": _plain(v), "source": ps.sources.get(k, "unknown"), "set": set_of.get(k, ps.name)}
-    return {"kind": ps.kind, "name": ps.name, "origin": ps.origin, "description": ps._description,
-            "parameters": params}
+    return {"kind": ps.kind, "name": ps.name, "origin": ps.origin, "description": ps._description, "parameters": params}
 
 
 class Machine:
@@ -157,8 +162,16 @@ class Machine:
     :meth:`mobilecosim.cosim.system.CoupledSystem.from_machine` (the machine is the layer below it).
     """
 
-    def __init__(self, name: str, description: str, sets: dict[str, ParameterSet], *, calibrated: bool = True,
-                 origin: str = "<memory>", set_of: dict[str, dict[str, str]] | None = None):
+    def __init__(
+        self,
+        name: str,
+        description: str,
+        sets: dict[str, ParameterSet],
+        *,
+        calibrated: bool = True,
+        origin: str = "<memory>",
+        set_of: dict[str, dict[str, str]] | None = None,
+    ):
         missing = [c for c in COMPONENTS if c not in sets]
         if missing:
             raise ParameterError(f"machine '{name}': missing component(s) {', '.join(missing)}")
@@ -204,26 +217,61 @@ class Machine:
                 schema = schema_for_kind(rec["kind"])
                 vals = {k: e["value"] for k, e in rec["parameters"].items()}
                 srcs = {k: e["source"] for k, e in rec["parameters"].items()}
-                sets[c] = schema.from_values(vals, sources=srcs, name=rec["name"], origin=rec.get("origin", ""),
-                                             description=rec.get("description", ""))
-            set_of = {c: {k: e.get("set", comps[c]["name"]) for k, e in comps[c]["parameters"].items()}
-                      for c in comps if comps[c] is not None}
-            return cls(d["name"], d.get("description", ""), sets, calibrated=bool(d.get("calibrated", True)),
-                       origin=d.get("origin", "<resolved>"), set_of=set_of)
+                sets[c] = schema.from_values(
+                    vals,
+                    sources=srcs,
+                    name=rec["name"],
+                    origin=rec.get("origin", ""),
+                    description=rec.get("description", ""),
+                )
+            set_of = {
+                c: {k: e.get("set", comps[c]["name"]) for k, e in comps[c]["parameters"].items()}
+                for c in comps
+                if comps[c] is not None
+            }
+            return cls(
+                d["name"],
+                d.get("description", ""),
+                sets,
+                calibrated=bool(d.get("calibrated", True)),
+                origin=d.get("origin", "<resolved>"),
+                set_of=set_of,
+            )
         except (KeyError, TypeError) as exc:
             raise ParameterError(f"resolved machine record is incomplete: missing {exc}") from None
 
     @classmethod
-    def from_components(cls, *, engine, circuit, governor, shaft, datasheet=None, name: str = "custom",
-                        description: str = "built in code") -> "Machine":
+    def from_components(
+        cls,
+        *,
+        engine,
+        circuit,
+        governor,
+        shaft,
+        datasheet=None,
+        name: str = "custom",
+        description: str = "built in code",
+    ) -> "Machine":
         """A machine from component objects (Engine, Circuit, Governor, ShaftParams) built in code; the data sheet is
         the given one, else the shipped one of the engine set's name, else none (then :attr:`datasheet` is None)."""
         from mobilecosim.engine.datasheet import load_datasheet
 
-        ds = datasheet if datasheet is not None else load_datasheet(engine.params.name) \
-            if (sets_dir() / "datasheet" / f"{engine.params.name}.yaml").exists() else None
-        sets = {"engine": engine.params, "datasheet": ds, "pump": circuit.pump, "circuit": circuit.circuit,
-                "fluid": circuit.fluid, "governor": governor.params, "driveline": shaft}
+        ds = (
+            datasheet
+            if datasheet is not None
+            else load_datasheet(engine.params.name)
+            if (sets_dir() / "datasheet" / f"{engine.params.name}.yaml").exists()
+            else None
+        )
+        sets = {
+            "engine": engine.params,
+            "datasheet": ds,
+            "pump": circuit.pump,
+            "circuit": circuit.circuit,
+            "fluid": circuit.fluid,
+            "governor": governor.params,
+            "driveline": shaft,
+        }
         return cls(name, description, sets, origin="<components>")
 
     # ---- access ---------------------------------------------------------------------------------------------
@@ -259,9 +307,11 @@ class Machine:
         from mobilecosim.engine.engine import Engine
 
         if calibrated and not self.calibrated:
-            raise ParameterError(f"machine '{self.name}': the engine has only a data sheet, no calibrated set; run "
-                                 f"`mobilecosim engine calibrate --machine {self.origin} --out ENGINE.yaml` and give "
-                                 f"it as `engine: {{set: ENGINE.yaml}}` in the machine file")
+            raise ParameterError(
+                f"machine '{self.name}': the engine has only a data sheet, no calibrated set; run "
+                f"`mobilecosim engine calibrate --machine {self.origin} --out ENGINE.yaml` and give "
+                f"it as `engine: {{set: ENGINE.yaml}}` in the machine file"
+            )
         return Engine(self._sets["engine"])
 
     def circuit(self, method: str | None = None):
@@ -288,8 +338,7 @@ class Machine:
         sets[component] = params
         set_of = {c: dict(v) for c, v in self._set_of.items()}
         set_of[component] = {k: params.name for k in type(params).model_fields}
-        return Machine(self.name, self.description, sets, calibrated=self.calibrated, origin=self.origin,
-                       set_of=set_of)
+        return Machine(self.name, self.description, sets, calibrated=self.calibrated, origin=self.origin, set_of=set_of)
 
     def with_params(self, component: str, **changes) -> "Machine":
         """A copy with some values of one component changed (SI keys; the changed keys get source 'override')."""
@@ -297,15 +346,21 @@ class Machine:
         sets[component] = sets[component].replace(source=f"override of machine '{self.name}'", **changes)
         set_of = {c: dict(v) for c, v in self._set_of.items()}
         set_of.setdefault(component, {}).update({k: "override" for k in changes})
-        return Machine(self.name, self.description, sets, calibrated=self.calibrated, origin=self.origin,
-                       set_of=set_of)
+        return Machine(self.name, self.description, sets, calibrated=self.calibrated, origin=self.origin, set_of=set_of)
 
     # ---- provenance ----------------------------------------------------------------------------------------
     def resolved(self) -> dict:
         """Every parameter of every component with its value, source and the set it came from (JSON-ready)."""
         comps = {c: _set_record(self._sets[c], self._set_of.get(c, {})) for c in self._parts()}
-        return {"kind": MACHINE_KIND, "name": self.name, "description": self.description, "origin": self.origin,
-                "calibrated": self.calibrated, "content_hash": self.content_hash(), "components": comps}
+        return {
+            "kind": MACHINE_KIND,
+            "name": self.name,
+            "description": self.description,
+            "origin": self.origin,
+            "calibrated": self.calibrated,
+            "content_hash": self.content_hash(),
+            "components": comps,
+        }
 
     def content_hash(self) -> str:
         """Hash of the parameter values of every component (not of sources, names or paths)."""
@@ -315,8 +370,11 @@ class Machine:
 
     def attrs(self) -> dict:
         """Attributes for a NetCDF result or a report: name, hash, sets and the resolved machine as JSON."""
-        out = {"machine": self.name, "machine_hash": self.content_hash(),
-               "machine_resolved": json.dumps(self.resolved(), sort_keys=True)}
+        out = {
+            "machine": self.name,
+            "machine_hash": self.content_hash(),
+            "machine_resolved": json.dumps(self.resolved(), sort_keys=True),
+        }
         for c in COMPONENTS:
             out[f"{c}_set"] = self._sets[c].name
         out["datasheet"] = self.datasheet.name if self.datasheet is not None else "none"
@@ -338,37 +396,50 @@ class Machine:
         e, sh, pump, gov = self._sets["engine"], self._sets["driveline"], self._sets["pump"], self._sets["governor"]
         lo, hi = float(e.speed_min_rpm), float(e.speed_max_rpm)
         if hi > sh.speed_max_rpm:
-            warns.append(f"engine set '{e.name}': speed_max_rpm = {hi:g} lies beyond the driveline's over-speed "
-                         f"limit speed_max_rpm = {sh.speed_max_rpm:g} r/min (driveline '{sh.name}')")
+            warns.append(
+                f"engine set '{e.name}': speed_max_rpm = {hi:g} lies beyond the driveline's over-speed "
+                f"limit speed_max_rpm = {sh.speed_max_rpm:g} r/min (driveline '{sh.name}')"
+            )
         if lo < sh.speed_min_rpm:
-            warns.append(f"engine set '{e.name}': speed_min_rpm = {lo:g} lies below the driveline's stall limit "
-                         f"speed_min_rpm = {sh.speed_min_rpm:g} r/min (driveline '{sh.name}')")
+            warns.append(
+                f"engine set '{e.name}': speed_min_rpm = {lo:g} lies below the driveline's stall limit "
+                f"speed_min_rpm = {sh.speed_min_rpm:g} r/min (driveline '{sh.name}')"
+            )
         r = float(sh.pump_drive_ratio_1)
         if hi * r > pump.speed_max_rpm or lo * r < pump.speed_min_rpm:
-            warns.append(f"engine speed range [{lo:g}, {hi:g}] r/min at pump_drive_ratio_1 = {r:g} runs the pump at "
-                         f"[{lo * r:g}, {hi * r:g}] r/min, beyond pump '{pump.name}' speed_min_rpm / speed_max_rpm "
-                         f"[{pump.speed_min_rpm:g}, {pump.speed_max_rpm:g}] r/min (a drive ratio of at most "
-                         f"{pump.speed_max_rpm / hi:.3g} keeps it below its maximum)")
+            warns.append(
+                f"engine speed range [{lo:g}, {hi:g}] r/min at pump_drive_ratio_1 = {r:g} runs the pump at "
+                f"[{lo * r:g}, {hi * r:g}] r/min, beyond pump '{pump.name}' speed_min_rpm / speed_max_rpm "
+                f"[{pump.speed_min_rpm:g}, {pump.speed_max_rpm:g}] r/min (a drive ratio of at most "
+                f"{pump.speed_max_rpm / hi:.3g} keeps it below its maximum)"
+            )
         n_cyl = int(e.n_cylinders_1)
         firing = 720.0 / n_cyl
         w = float(gov.speed_window_deg)
         if w > 0 and abs(w / firing - round(w / firing)) > 1e-6:
-            warns.append(f"governor '{gov.name}': speed_window_deg = {w:g} is not a whole number of firing intervals "
-                         f"of the {n_cyl}-cylinder engine ({firing:g} deg CA); the measured speed then ripples at "
-                         f"the firing frequency")
+            warns.append(
+                f"governor '{gov.name}': speed_window_deg = {w:g} is not a whole number of firing intervals "
+                f"of the {n_cyl}-cylinder engine ({firing:g} deg CA); the measured speed then ripples at "
+                f"the firing frequency"
+            )
         return errors, warns
 
     def _check_engine_matches_datasheet(self) -> None:
         e, ds = self._sets["engine"], self._sets["datasheet"]
         if ds is None:
             return
-        pairs = [("n_cylinders_1", e.n_cylinders_1, ds.n_cylinders_1), ("bore", e.bore_m, ds.bore_mm * 1e-3),
-                 ("stroke", e.stroke_m, ds.stroke_mm * 1e-3),
-                 ("compression_ratio_1", e.compression_ratio_1, ds.compression_ratio_1)]
+        pairs = [
+            ("n_cylinders_1", e.n_cylinders_1, ds.n_cylinders_1),
+            ("bore", e.bore_m, ds.bore_mm * 1e-3),
+            ("stroke", e.stroke_m, ds.stroke_mm * 1e-3),
+            ("compression_ratio_1", e.compression_ratio_1, ds.compression_ratio_1),
+        ]
         for what, a, b in pairs:
             if abs(float(a) - float(b)) > 1e-9 * max(abs(float(b)), 1.0):
-                raise ParameterError(f"machine '{self.name}': engine set '{e.name}' and data sheet '{ds.name}' "
-                                     f"disagree on {what} ({a:g} vs {b:g}); they must describe the same engine")
+                raise ParameterError(
+                    f"machine '{self.name}': engine set '{e.name}' and data sheet '{ds.name}' "
+                    f"disagree on {what} ({a:g} vs {b:g}); they must describe the same engine"
+                )
 
 
 class _Resolver:
@@ -411,9 +482,15 @@ class _Resolver:
             srcs.pop(si, None)
             vals[k], srcs[k] = value, source
             set_of[si] = "override"
-        out = schema.from_values(vals, sources=srcs, name=base.name, origin=f"{base.origin} + overrides in "
-                                 f"{self.origin}", description=base._description, user_units=True,
-                                 key_prefix=f"{component}.")
+        out = schema.from_values(
+            vals,
+            sources=srcs,
+            name=base.name,
+            origin=f"{base.origin} + overrides in {self.origin}",
+            description=base._description,
+            user_units=True,
+            key_prefix=f"{component}.",
+        )
         self.set_of[component] = set_of
         return out
 
@@ -421,8 +498,10 @@ class _Resolver:
         if isinstance(v, dict):
             extra = set(v) - {"value", "source", "note"}
             if "value" not in v or extra:
-                raise ParameterError(f"machine file {self.origin}: {component}.{key} must be a value or "
-                                     f"{{value: ..., source: ...}}, got {v!r}")
+                raise ParameterError(
+                    f"machine file {self.origin}: {component}.{key} must be a value or "
+                    f"{{value: ..., source: ...}}, got {v!r}"
+                )
             src = v.get("source")
             if not isinstance(src, str) or not src.strip():
                 src = default_source
@@ -433,12 +512,20 @@ class _Resolver:
         vals, srcs = {}, {}
         for k, v in (spec.parameters or {}).items():
             if not isinstance(v, dict) or not str(v.get("source", "")).strip():
-                raise ParameterError(f"machine file {self.origin}: inline {component}.{k} must be "
-                                     f"{{value: ..., source: ...}} (give the data sheet, a reference, or "
-                                     f"'assumed typical')")
+                raise ParameterError(
+                    f"machine file {self.origin}: inline {component}.{k} must be "
+                    f"{{value: ..., source: ...}} (give the data sheet, a reference, or "
+                    f"'assumed typical')"
+                )
             vals[k], srcs[k] = self._entry(component, k, v, default_source="")
-        return schema.from_values(vals, sources=srcs, name=spec.name or f"{self.spec.name}_{component}",
-                                  origin=f"inline in {self.origin}", user_units=True, key_prefix=f"{component}.")
+        return schema.from_values(
+            vals,
+            sources=srcs,
+            name=spec.name or f"{self.spec.name}_{component}",
+            origin=f"inline in {self.origin}",
+            user_units=True,
+            key_prefix=f"{component}.",
+        )
 
     def component(self, c: str) -> ParameterSet:
         if c in self._built:
@@ -454,9 +541,12 @@ class _Resolver:
                 return engine_params_from_datasheet(ds)
 
             eng = self.spec.engine
-            out = self._from_spec("engine", "engine", ComponentSpec(set=eng.set, overrides=eng.overrides,
-                                                                    parameters=eng.parameters, name=eng.name),
-                                  derive=derive)
+            out = self._from_spec(
+                "engine",
+                "engine",
+                ComponentSpec(set=eng.set, overrides=eng.overrides, parameters=eng.parameters, name=eng.name),
+                derive=derive,
+            )
         else:
             out = self._from_spec(c, c, getattr(self.spec, c))
         self._built[c] = out

@@ -25,6 +25,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
 from mobilecosim.errors import ParameterError
+
 # atomic_write_text, default_file_mode, temp_file_beside: defined in mobilecosim.fileio, importable from here too
 from mobilecosim.fileio import atomic_write_text, default_file_mode, temp_file_beside  # noqa: F401
 from mobilecosim.params.user_units import UserKey, to_si_key, user_form_candidates
@@ -39,8 +40,16 @@ def sets_dir() -> Path:
     return _SETS_DIR
 
 
-def P(*, unit: str, doc: str, ge: float | None = None, le: float | None = None,
-      gt: float | None = None, lt: float | None = None, default: Any = ...) -> Any:
+def P(
+    *,
+    unit: str,
+    doc: str,
+    ge: float | None = None,
+    le: float | None = None,
+    gt: float | None = None,
+    lt: float | None = None,
+    default: Any = ...,
+) -> Any:
     """Declare a parameter: its unit (also in its name), a one-line meaning and its physical range."""
     return Field(default, ge=ge, le=le, gt=gt, lt=lt, description=doc, json_schema_extra={"unit": unit})
 
@@ -70,7 +79,7 @@ def _user_unit_message(cls, uk: UserKey, err: dict, key_prefix: str) -> str:
     number = isinstance(raw, (int, float)) and not isinstance(raw, bool)
     user_val = uk.from_si(raw) if number else raw
     if isinstance(raw, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in raw):
-        user_val = [float(f"{uk.from_si(v):.12g}") for v in raw]      # the list as the user wrote it
+        user_val = [float(f"{uk.from_si(v):.12g}") for v in raw]  # the list as the user wrote it
     val = f"{user_val:g} {uk.unit}" if isinstance(user_val, float) else "null" if raw is None else repr(user_val)
     lo, lo_s, hi, hi_s = _bounds(cls.model_fields[uk.si_key])
     lo_t = f"{lo_s}{uk.from_si(lo):g}" if lo is not None else "(-inf"
@@ -79,8 +88,9 @@ def _user_unit_message(cls, uk: UserKey, err: dict, key_prefix: str) -> str:
     if not number or err.get("type") not in RANGE_ERRORS:
         # not a number (a string, null, a list where one value is expected): say so, not "out of range"
         what = "is not a number" if not number else err["msg"]
-        return f"{key_prefix}{uk.user_key}={val} {what}" + (f" (allowed {allowed})" if lo is not None or
-                                                          hi is not None else f" ({uk.unit})")
+        return f"{key_prefix}{uk.user_key}={val} {what}" + (
+            f" (allowed {allowed})" if lo is not None or hi is not None else f" ({uk.unit})"
+        )
     return f"{key_prefix}{uk.user_key}={val} is out of range: allowed {allowed}"
 
 
@@ -116,9 +126,17 @@ class ParameterSet(BaseModel):
 
     # ---- construction -------------------------------------------------------------------------------------
     @classmethod
-    def from_values(cls, values: dict[str, Any], *, sources: dict[str, str] | None = None,
-                    name: str = "unnamed", origin: str = "<dict>", description: str = "",
-                    user_units: bool = False, key_prefix: str = ""):
+    def from_values(
+        cls,
+        values: dict[str, Any],
+        *,
+        sources: dict[str, str] | None = None,
+        name: str = "unnamed",
+        origin: str = "<dict>",
+        description: str = "",
+        user_units: bool = False,
+        key_prefix: str = "",
+    ):
         """Validate plain ``{key: value}`` (SI) into a set; raises ParameterError naming key, value and range.
 
         ``user_units``: keys may also be written with another unit suffix (``displacement_max_cm3_rev``,
@@ -134,8 +152,10 @@ class ParameterSet(BaseModel):
                 if uk is None:
                     continue
                 if uk.si_key in values:
-                    raise ParameterError(f"{cls.kind} parameter set '{name}' ({origin}): {key_prefix}{k} and "
-                                         f"{key_prefix}{uk.si_key} name the same parameter; give one of them")
+                    raise ParameterError(
+                        f"{cls.kind} parameter set '{name}' ({origin}): {key_prefix}{k} and "
+                        f"{key_prefix}{uk.si_key} name the same parameter; give one of them"
+                    )
                 values[uk.si_key] = uk.to_si(values.pop(k))
                 if k in sources:
                     sources[uk.si_key] = sources.pop(k)
@@ -146,8 +166,7 @@ class ParameterSet(BaseModel):
             # the closest valid key in the form the user wrote it (``displacement_max_cm3_rev``, not the SI key)
             cands = list(user_form_candidates(k, cls.model_fields)) if user_units else list(cls.model_fields)
             close = difflib.get_close_matches(k, cands, n=1, cutoff=0.5)
-            hint = (f"; did you mean '{close[0]}'?" if close else
-                    f"; valid keys: {', '.join(sorted(cls.model_fields))}")
+            hint = f"; did you mean '{close[0]}'?" if close else f"; valid keys: {', '.join(sorted(cls.model_fields))}"
             raise ParameterError(f"{cls.kind} parameter set '{name}' ({origin}): unknown key '{key_prefix}{k}'{hint}")
         try:
             obj = cls.model_validate(values)
@@ -196,19 +215,26 @@ class ParameterSet(BaseModel):
         values, sources = {}, {}
         for k, entry in params.items():
             if not isinstance(entry, dict) or "value" not in entry:
-                raise ParameterError(f"{cls.kind} parameter set '{name}' ({path}): key '{k}' must be "
-                                     f"{{value: ..., source: ...}}, got {entry!r}")
+                raise ParameterError(
+                    f"{cls.kind} parameter set '{name}' ({path}): key '{k}' must be "
+                    f"{{value: ..., source: ...}}, got {entry!r}"
+                )
             extra = set(entry) - {"value", "source", "note"}
             if extra:
-                raise ParameterError(f"{cls.kind} parameter set '{name}' ({path}): key '{k}' has unknown "
-                                     f"field(s) {sorted(extra)}; allowed: value, source, note")
+                raise ParameterError(
+                    f"{cls.kind} parameter set '{name}' ({path}): key '{k}' has unknown "
+                    f"field(s) {sorted(extra)}; allowed: value, source, note"
+                )
             src = entry.get("source")
             if not isinstance(src, str) or not src.strip():
-                raise ParameterError(f"{cls.kind} parameter set '{name}' ({path}): key '{k}' has no source "
-                                     f"(give the data sheet, a reference, or 'assumed typical')")
+                raise ParameterError(
+                    f"{cls.kind} parameter set '{name}' ({path}): key '{k}' has no source "
+                    f"(give the data sheet, a reference, or 'assumed typical')"
+                )
             values[k], sources[k] = entry["value"], src
-        return cls.from_values(values, sources=sources, name=name, origin=str(path),
-                               description=str(doc.get("description", "")))
+        return cls.from_values(
+            values, sources=sources, name=name, origin=str(path), description=str(doc.get("description", ""))
+        )
 
     # ---- access -------------------------------------------------------------------------------------------
     @property
@@ -232,17 +258,21 @@ class ParameterSet(BaseModel):
         vals.update(changes)
         srcs = self.sources
         srcs.update({k: source for k in changes})
-        return type(self).from_values(vals, sources=srcs, name=self.name, origin=self.origin,
-                                      description=self._description)
+        return type(self).from_values(
+            vals, sources=srcs, name=self.name, origin=self.origin, description=self._description
+        )
 
     def to_yaml_text(self, description: str | None = None) -> str:
         """Serialise to the parameter-set YAML format, keeping the sources."""
         params = {}
         for k, v in self.model_dump().items():
             params[k] = {"value": _plain(v), "source": self._sources.get(k, "unknown")}
-        doc = {"kind": self.kind, "name": self.name,
-               "description": description if description is not None else self._description,
-               "parameters": params}
+        doc = {
+            "kind": self.kind,
+            "name": self.name,
+            "description": description if description is not None else self._description,
+            "parameters": params,
+        }
         return yaml.safe_dump(doc, sort_keys=False, width=120)
 
     def to_yaml(self, path: str | os.PathLike, description: str | None = None) -> None:
@@ -268,8 +298,10 @@ def resolve_set_path(kind: str, name_or_path: str | os.PathLike) -> Path:
     if p is not None:
         return p
     valid = available_sets(kind)
-    raise ParameterError(f"no {kind} parameter set named '{name_or_path}'; available: {', '.join(valid) or 'none'}."
-                         f"{did_you_mean(name_or_path, valid)}")
+    raise ParameterError(
+        f"no {kind} parameter set named '{name_or_path}'; available: {', '.join(valid) or 'none'}."
+        f"{did_you_mean(name_or_path, valid)}"
+    )
 
 
 def load_set(kind: str | type[ParameterSet], name_or_path: str | os.PathLike):

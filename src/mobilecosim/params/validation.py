@@ -134,8 +134,12 @@ def error_text(cls: type[BaseModel], e: dict) -> str:
         return f"{loc}={shown} is not {what}{allowed}"
     got = f" (got {e['input']!r})" if "input" in e and not isinstance(e["input"], dict) else ""
     if e["type"] == "value_error" and (msg.startswith(f"{loc}=") or loc == "<top>"):
-        return msg   # the message names its key(s) itself (a model-level check names the keys it compares)
-    if (e["type"] == "value_error" and isinstance(e.get("input"), dict) and info is not None
-            and re.match(r"^[A-Za-z_][\w.\[\]]*=", msg)):
-        return f"{loc}.{msg}"   # a nested model's own one-line error names its key: say it under the parent key
+        return msg  # the message names its key(s) itself (a model-level check names the keys it compares)
+    if (
+        e["type"] == "value_error"
+        and isinstance(e.get("input"), dict)
+        and info is not None
+        and re.match(r"^[A-Za-z_][\w.\[\]]*=", msg)
+    ):
+        return f"{loc}.{msg}"  # a nested model's own one-line error names its key: say it under the parent key
     return f"{loc}: {msg}{got}"

@@ -10,8 +10,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 # parameter-set attributes of a result Dataset, in the order they are named in a title
-SET_ATTRS = (("engine_set", "engine"), ("pump_set", "pump"), ("circuit_set", "circuit"), ("fluid_set", "fluid"),
-             ("governor_set", "governor"))
+SET_ATTRS = (
+    ("engine_set", "engine"),
+    ("pump_set", "pump"),
+    ("circuit_set", "circuit"),
+    ("fluid_set", "fluid"),
+    ("governor_set", "governor"),
+)
 
 
 def source_line(attrs: dict, run: str = "") -> str:

@@ -24,7 +24,7 @@ def cycle_mean(ds: xr.Dataset, var: str) -> np.ndarray:
     t, omega = ds.time_s.values, ds.speed_rpm.values * RPM_RAD_S
     mean = angle_window_mean(t, ds[var].values, omega, FOUR_PI)
     h = np.diff(t, append=t[-1] + (t[-1] - t[-2] if t.size > 1 else 1.0))
-    turned = np.cumsum(omega * h)    # shaft angle at the end of each tick [rad]
+    turned = np.cumsum(omega * h)  # shaft angle at the end of each tick [rad]
     # a relative tolerance on the comparison: the angle is a float sum of many ticks
     return np.where(turned >= FOUR_PI * (1.0 - 1e-9), mean, np.nan)
 
@@ -97,7 +97,10 @@ def governor_figure(traces: dict[str, xr.Dataset], path: Path, specs: dict, attr
         ax[1, j].set_xlabel("time [s]")
     first = next(iter(traces.values()))
     tgt = float(first.target_speed_rpm.values[0])
-    fig.suptitle(f"Governor check: load rejection and acceptance at {tgt:.0f} r/min\n"
-                 + source_line(attrs if attrs is not None else dict(first.attrs)), fontsize=9.5)
+    fig.suptitle(
+        f"Governor check: load rejection and acceptance at {tgt:.0f} r/min\n"
+        + source_line(attrs if attrs is not None else dict(first.attrs)),
+        fontsize=9.5,
+    )
     fig.tight_layout()
     return save_png(fig, path, dpi=110)

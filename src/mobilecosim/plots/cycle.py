@@ -69,9 +69,15 @@ def tradeoff_figure(summary: dict, path, *, label=str) -> Path:
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     for i, r in enumerate(rows):
         ok = r["completed"]
-        ax.scatter(r["cycle_time_s"], r["fuel_g_per_cycle"], s=70 if r["pareto"] else 35,
-                   facecolors=f"C{i % 10}" if ok else "none", edgecolors=f"C{i % 10}",
-                   marker="D" if r["pareto"] else "o", zorder=3)
+        ax.scatter(
+            r["cycle_time_s"],
+            r["fuel_g_per_cycle"],
+            s=70 if r["pareto"] else 35,
+            facecolors=f"C{i % 10}" if ok else "none",
+            edgecolors=f"C{i % 10}",
+            marker="D" if r["pareto"] else "o",
+            zorder=3,
+        )
     # runs that land on the same point (e.g. auto-idle on a cycle without idle periods equals constant speed) get
     # one label joining their names instead of overprinted text
     labels: dict[tuple[float, float], list[str]] = {}
@@ -110,13 +116,22 @@ def energy_figure(ds, path, summary: dict, *, chain_terms, label=str) -> Path:
         pos = np.where(v > 0, v, 0.0)
         neg = np.where(v < 0, v, 0.0)
         hatch = "//" if t.startswith("compensator_") else None
-        ax.bar(x, pos, bottom=bottom_pos, color=cmap(j % 20), label=t.replace("_", " "), hatch=hatch,
-               edgecolor="white", lw=0.3)
+        ax.bar(
+            x,
+            pos,
+            bottom=bottom_pos,
+            color=cmap(j % 20),
+            label=t.replace("_", " "),
+            hatch=hatch,
+            edgecolor="white",
+            lw=0.3,
+        )
         ax.bar(x, neg, bottom=bottom_neg, color=cmap(j % 20), hatch=hatch, edgecolor="white", lw=0.3)
         bottom_pos += pos
         bottom_neg += neg
-    ax.scatter(x, ds.energy_J.sel(term="fuel").values / 1e3, marker="_", s=600, color="k", zorder=4,
-               label="fuel energy")
+    ax.scatter(
+        x, ds.energy_J.sel(term="fuel").values / 1e3, marker="_", s=600, color="k", zorder=4, label="fuel energy"
+    )
     ax.set_xticks(x, [label(str(s)) for s in ds.strategy.values], rotation=20, ha="right", fontsize=7)
     ax.set_ylabel("energy over the run [kJ]")
     ax.legend(fontsize=6, ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -18,13 +18,14 @@ def soi_sweep_speeds_rpm(ds) -> tuple[float, ...]:
     """Speeds of the torque-vs-SOI figure: low end of the full-load curve, maximum torque, midway, rated
     (1000, 1400, 1800, 2200 r/min for the paper's engine)."""
     mid = 0.5 * (ds.max_torque_speed_rpm + ds.rated_speed_rpm)
-    return tuple(float(round(x, -1)) for x in (ds.full_load_speed_min_rpm, ds.max_torque_speed_rpm, mid,
-                                                ds.rated_speed_rpm))
+    return tuple(
+        float(round(x, -1)) for x in (ds.full_load_speed_min_rpm, ds.max_torque_speed_rpm, mid, ds.rated_speed_rpm)
+    )
 
 
 SOI_SWEEP_DEG = tuple(float(x) for x in np.arange(0.0, 26.0, 2.0))
 SOI_SWEEP_STEP_DEG = 2.0
-SOI_SWEEP_MARGIN_DEG = 4.0     # the sweep reaches this far beyond the earliest and the latest calibrated MBT
+SOI_SWEEP_MARGIN_DEG = 4.0  # the sweep reaches this far beyond the earliest and the latest calibrated MBT
 
 
 def soi_sweep_deg(mbt_deg) -> tuple[float, ...]:
@@ -88,8 +89,12 @@ def write_engine_figures(engine, out_dir, full_load=None, datasheet=None) -> lis
     ax.plot(n, bsfc, "g-o", ms=3, label="model")
     ax.plot([ds.rated_speed_rpm], [ds.bsfc_rated_g_kWh], "ks", label=f"data sheet ({ds.name})")
     if ds.bsfc_points_rpm_g_kWh:
-        ax.plot([p[0] for p in ds.bsfc_points_rpm_g_kWh], [p[1] for p in ds.bsfc_points_rpm_g_kWh], "kx",
-                label="data sheet BSFC points")
+        ax.plot(
+            [p[0] for p in ds.bsfc_points_rpm_g_kWh],
+            [p[1] for p in ds.bsfc_points_rpm_g_kWh],
+            "kx",
+            label="data sheet BSFC points",
+        )
     ax.set_xlabel("engine speed [r/min]")
     ax.set_ylabel("BSFC [g/kWh]")
     title(ax, "Full load: brake specific fuel consumption")
@@ -110,7 +115,7 @@ def write_engine_figures(engine, out_dir, full_load=None, datasheet=None) -> lis
             r = engine.run_point(sp, f, soi, state=st)
             st = r.state
             t_soi.append(r.torque_Nm)
-        line, = ax.plot(sweep, t_soi, "-o", ms=3, label=f"{sp:.0f} r/min")
+        (line,) = ax.plot(sweep, t_soi, "-o", ms=3, label=f"{sp:.0f} r/min")
         s_mbt = engine.mbt_soi_deg(sp)
         ax.plot([s_mbt], [engine.run_point(sp, f, s_mbt, state=st).torque_Nm], "*", ms=10, color=line.get_color())
     ax.set_xlabel("start of injection [deg BTDC]")
@@ -159,8 +164,7 @@ def write_engine_figures(engine, out_dir, full_load=None, datasheet=None) -> lis
     return files
 
 
-def part_load_figure(curves, out_dir, engine_set: str | None = None,
-                     filename: str = "engine_bsfc_vs_load.png") -> Path:
+def part_load_figure(curves, out_dir, engine_set: str | None = None, filename: str = "engine_bsfc_vs_load.png") -> Path:
     """BSFC against load at fixed speeds (top) and the two efficiencies that make its shape (bottom):
     indicated efficiency and mechanical efficiency (brake / net indicated work). ``curves`` from
     :func:`mobilecosim.engine.part_load.part_load`; ``engine_set``: its name, for the title; written as
@@ -177,9 +181,14 @@ def part_load_figure(curves, out_dir, engine_set: str | None = None,
         b = c.bsfc_g_kWh
         ok = np.isfinite(b) & (ld >= 20.0)
         s = c.summary()
-        line, = ax1.plot(ld[ok], b[ok], "-o", ms=3,
-                         label=f"{c.speed_rpm:.0f} r/min: min {s['min_bsfc_g_kWh']:.1f} at {100 * s['load_at_min']:.0f} %,"
-                               f" +{s['rise_to_full_load_pct']:.2f} % to full load")
+        (line,) = ax1.plot(
+            ld[ok],
+            b[ok],
+            "-o",
+            ms=3,
+            label=f"{c.speed_rpm:.0f} r/min: min {s['min_bsfc_g_kWh']:.1f} at {100 * s['load_at_min']:.0f} %,"
+            f" +{s['rise_to_full_load_pct']:.2f} % to full load",
+        )
         ax1.plot([100.0 * s["load_at_min"]], [s["min_bsfc_g_kWh"]], "*", ms=11, color=line.get_color())
         rows = c.rows()
         eta_i = np.array([r["indicated_efficiency"] for r in rows])
@@ -187,9 +196,11 @@ def part_load_figure(curves, out_dir, engine_set: str | None = None,
         ax2.plot(ld[ok], eta_i[ok], "-", color=line.get_color(), label=f"indicated, {c.speed_rpm:.0f} r/min")
         ax3.plot(ld[ok], eta_m[ok], "--", color=line.get_color(), label=f"mechanical, {c.speed_rpm:.0f} r/min")
     ax1.set_ylabel("BSFC [g/kWh]")
-    ax1.set_title("Load characteristic (stars: minimum BSFC)"
-                  + (f"\n{source_line({'engine_set': engine_set})}; crank-angle model" if engine_set else ""),
-                  fontsize=9.5)
+    ax1.set_title(
+        "Load characteristic (stars: minimum BSFC)"
+        + (f"\n{source_line({'engine_set': engine_set})}; crank-angle model" if engine_set else ""),
+        fontsize=9.5,
+    )
     ax1.set_ylim(top=min(ax1.get_ylim()[1], 330.0))
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=7)

@@ -14,9 +14,9 @@ from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.plots._common import plt, save_png, source_line
 from mobilecosim.units import BAR_PA, KW_W, RPM_RAD_S
 
-DENSITY_SPEED_BIN_RPM = 50.0     # cell of the time-density overlay: speed [r/min] ...
-DENSITY_TORQUE_BIN_NM = 10.0     # ... x brake torque [N m]
-BSFC_LEVELS_MAX_FACTOR = 2.5     # iso-BSFC lines up to this multiple of the least BSFC
+DENSITY_SPEED_BIN_RPM = 50.0  # cell of the time-density overlay: speed [r/min] ...
+DENSITY_TORQUE_BIN_NM = 10.0  # ... x brake torque [N m]
+BSFC_LEVELS_MAX_FACTOR = 2.5  # iso-BSFC lines up to this multiple of the least BSFC
 
 
 def bsfc_levels(b_min: float, b_max: float) -> list[float]:
@@ -59,12 +59,17 @@ def run_time_density(run: xr.Dataset, speed_edges: np.ndarray, torque_edges: np.
     ok = np.isfinite(n) & np.isfinite(T)
     sec, _, _ = np.histogram2d(n[ok], T[ok], bins=[speed_edges, torque_edges], weights=h[ok])
     counted = float(h[ok].sum())
-    return {"seconds": sec, "speed_edges": speed_edges, "torque_edges": torque_edges, "time_counted_s": counted,
-            "time_outside_s": counted - float(sec.sum())}
+    return {
+        "seconds": sec,
+        "speed_edges": speed_edges,
+        "torque_edges": torque_edges,
+        "time_counted_s": counted,
+        "time_outside_s": counted - float(sec.sum()),
+    }
 
 
-MAP_FIGURE_SPEEDS = 240          # resampling of the map for the contours: speeds ...
-MAP_FIGURE_TORQUES = 300         # ... x brake torques from 0 to above full load
+MAP_FIGURE_SPEEDS = 240  # resampling of the map for the contours: speeds ...
+MAP_FIGURE_TORQUES = 300  # ... x brake torques from 0 to above full load
 
 
 def bsfc_on_torque_grid(ds: xr.Dataset, n_speeds: int = MAP_FIGURE_SPEEDS, n_torques: int = MAP_FIGURE_TORQUES):
@@ -75,7 +80,8 @@ def bsfc_on_torque_grid(ds: xr.Dataset, n_speeds: int = MAP_FIGURE_SPEEDS, n_tor
     node it follows the Willans line through the two lowest nodes (fuel linear in brake torque at constant speed,
     tests/validation/test_engine_willans.py: the fast path's rule, :meth:`EngineMap.fraction_for_torque`); above
     full load it is undefined. Between speed nodes each fuel level's torque and fuel rate are linear in speed.
-    BSFC = fuel rate / (T omega), T > 0. Returns (speeds, torques, bsfc (n_speeds, n_torques), lowest-node torque at ``speeds``).
+    BSFC = fuel rate / (T omega), T > 0. Returns (speeds, torques, bsfc (n_speeds, n_torques), lowest-node torque
+    at ``speeds``).
     """
     n = ds.speed_rpm.values
     T = ds.torque_Nm.values
@@ -99,8 +105,9 @@ def bsfc_on_torque_grid(ds: xr.Dataset, n_speeds: int = MAP_FIGURE_SPEEDS, n_tor
     return nn, tt, bsfc, Tn[:, 0]
 
 
-def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, density: dict | None = None,
-                      run_label: str = "") -> Path:
+def engine_map_figure(
+    ds: xr.Dataset, path, *, optima: dict | None = None, density: dict | None = None, run_label: str = ""
+) -> Path:
     """Iso-BSFC contours [g/kWh] over engine speed [r/min] and brake torque [N m] (BMEP [bar] on the right axis),
     the full-load curve, lines of constant power [kW] and the least BSFC; ``optima``: {speed_rpm, torque_Nm}
     points
@@ -123,8 +130,14 @@ def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, densi
     ax.plot(n, t_fl, "k-", lw=2.4, label="full load")
     low = T[:, 0]
     if np.any(low > 0.0):
-        ax.plot(n, np.where(low > 0.0, low, np.nan), ":", color="0.15", lw=1.0,
-                label=f"lowest map node ({float(ds.fuel_fraction.values[0]):.0%} fuel); below: Willans line")
+        ax.plot(
+            n,
+            np.where(low > 0.0, low, np.nan),
+            ":",
+            color="0.15",
+            lw=1.0,
+            label=f"lowest map node ({float(ds.fuel_fraction.values[0]):.0%} fuel); below: Willans line",
+        )
     # lines of constant power below the full-load curve
     nn = np.linspace(n[0], n[-1], 400)
     tfl = np.interp(nn, n, t_fl)
@@ -135,17 +148,38 @@ def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, densi
         vis = (tp <= tfl) & (tp >= t_lo)
         if vis.sum() < 2:
             continue
-        ax.plot(np.where(vis, nn, np.nan), np.where(vis, tp, np.nan), "--", color="0.35", lw=0.8,
-                label="constant brake power" if p_kW == _power_levels_kW(p_max)[0] else None)
+        ax.plot(
+            np.where(vis, nn, np.nan),
+            np.where(vis, tp, np.nan),
+            "--",
+            color="0.35",
+            lw=0.8,
+            label="constant brake power" if p_kW == _power_levels_kW(p_max)[0] else None,
+        )
         # label inside the axes, near the right end of the visible part of the line
         k = np.flatnonzero(vis)[-1]
         k = max(np.flatnonzero(vis)[0], k - nn.size // 25)
-        ax.annotate(f"{p_kW:g} kW", (nn[k], tp[k]), fontsize=7, color="0.2", ha="right", va="bottom",
-                    xytext=(0, 1), textcoords="offset points")
+        ax.annotate(
+            f"{p_kW:g} kW",
+            (nn[k], tp[k]),
+            fontsize=7,
+            color="0.2",
+            ha="right",
+            va="bottom",
+            xytext=(0, 1),
+            textcoords="offset points",
+        )
     a = ds.attrs
-    ax.plot([a["bsfc_min_speed_rpm"]], [a["bsfc_min_torque_Nm"]], "*", ms=15, color="C3", mec="k",
-            label=f"least BSFC {a['bsfc_min_g_kWh']:.1f} g/kWh at {a['bsfc_min_speed_rpm']:.0f} r/min, "
-                  f"{a['bsfc_min_torque_Nm']:.0f} N m")
+    ax.plot(
+        [a["bsfc_min_speed_rpm"]],
+        [a["bsfc_min_torque_Nm"]],
+        "*",
+        ms=15,
+        color="C3",
+        mec="k",
+        label=f"least BSFC {a['bsfc_min_g_kWh']:.1f} g/kWh at {a['bsfc_min_speed_rpm']:.0f} r/min, "
+        f"{a['bsfc_min_torque_Nm']:.0f} N m",
+    )
     if density is not None and density["seconds"].sum() > 0:
         sec = density["seconds"]
         share = np.ma.masked_equal(100.0 * sec / density["time_counted_s"], 0.0)
@@ -153,25 +187,51 @@ def engine_map_figure(ds: xr.Dataset, path, *, optima: dict | None = None, densi
         # colour map starts at a visible red so that short transits do not look like holes in the map
         reds = ListedColormap(plt.get_cmap("Reds")(np.linspace(0.3, 1.0, 256)))
         norm = LogNorm(vmin=max(float(share.min()), 1e-3), vmax=float(share.max()))
-        pm = ax.pcolormesh(density["speed_edges"], density["torque_edges"], share.T, cmap=reds, norm=norm,
-                           alpha=0.9, shading="flat", zorder=3)
+        pm = ax.pcolormesh(
+            density["speed_edges"],
+            density["torque_edges"],
+            share.T,
+            cmap=reds,
+            norm=norm,
+            alpha=0.9,
+            shading="flat",
+            zorder=3,
+        )
         fig.colorbar(pm, ax=ax, pad=0.13, label="share of run time [%]")
-        ax.plot([], [], "s", color="C3", alpha=0.6,
-                label=f"run: time at each point ({DENSITY_SPEED_BIN_RPM:g} r/min x {DENSITY_TORQUE_BIN_NM:g} N m "
-                      f"cells, cycle means)")
+        ax.plot(
+            [],
+            [],
+            "s",
+            color="C3",
+            alpha=0.6,
+            label=f"run: time at each point ({DENSITY_SPEED_BIN_RPM:g} r/min x {DENSITY_TORQUE_BIN_NM:g} N m "
+            f"cells, cycle means)",
+        )
     if optima is not None and optima["speed_rpm"].size:
-        ax.plot(optima["speed_rpm"], optima["engine_torque_Nm"], "o", ms=4.5, mfc="w", mec="C1", mew=1.2, zorder=4,
-                label=f"steady study: engine at the fuel-optimal speed ({optima['speed_rpm'].size} working points)")
+        ax.plot(
+            optima["speed_rpm"],
+            optima["engine_torque_Nm"],
+            "o",
+            ms=4.5,
+            mfc="w",
+            mec="C1",
+            mew=1.2,
+            zorder=4,
+            label=f"steady study: engine at the fuel-optimal speed ({optima['speed_rpm'].size} working points)",
+        )
     ax.set_xlabel("engine speed [r/min]")
     ax.set_ylabel("brake torque [N m]")
     vd = float(a["displacement_m3"])
-    sec_ax = ax.secondary_yaxis("right", functions=(lambda t: t * FOUR_PI / vd / BAR_PA,
-                                                    lambda p: p * BAR_PA * vd / FOUR_PI))
+    sec_ax = ax.secondary_yaxis(
+        "right", functions=(lambda t: t * FOUR_PI / vd / BAR_PA, lambda p: p * BAR_PA * vd / FOUR_PI)
+    )
     sec_ax.set_ylabel("BMEP [bar]")
     ax.set_xlim(n[0], n[-1])
     ax.set_ylim(max(0.0, t_lo), 1.08 * float(np.max(t_fl)))
     ax.grid(alpha=0.25)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=2)
-    ax.set_title("Engine fuel map: BSFC [g/kWh], crank-angle model at the calibrated MBT timing\n"
-                 + source_line(a, run_label), fontsize=9.5)
+    ax.set_title(
+        "Engine fuel map: BSFC [g/kWh], crank-angle model at the calibrated MBT timing\n" + source_line(a, run_label),
+        fontsize=9.5,
+    )
     return save_png(fig, path)

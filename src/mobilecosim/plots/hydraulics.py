@@ -3,8 +3,6 @@ its data (Fig. 10) and step-test time histories. Every figure is written atomica
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -31,8 +29,15 @@ def eta_levels(z_max: float) -> list[float]:
     return [v for v in lv if v <= z_max + 1e-12] or lv[:2]
 
 
-def efficiency_maps_figure(maps: dict, path, *, points: dict | None = None, displacement_max_m3_rev: float | None
-                           = None, attrs: dict | None = None, run_label: str = "") -> Path:
+def efficiency_maps_figure(
+    maps: dict,
+    path,
+    *,
+    points: dict | None = None,
+    displacement_max_m3_rev: float | None = None,
+    attrs: dict | None = None,
+    run_label: str = "",
+) -> Path:
     """Contours of eta_g/eta_g,max over speed [r/min] and delivery pressure [bar], one panel per displacement
     fraction (dict from :func:`mobilecosim.hydraulics.pump.efficiency_maps`), each panel's peak marked.
 
@@ -64,26 +69,60 @@ def efficiency_maps_figure(maps: dict, path, *, points: dict | None = None, disp
         cl = ax.contour(d["speed_rpm"], d["p_bar"], z, levels=lv, colors="k", linewidths=0.4)
         ax.clabel(cl, fmt=lambda v: f"{v:.3g}", fontsize=6.5, inline_spacing=2)
         k = np.unravel_index(np.argmax(z), z.shape)
-        ax.plot(d["speed_rpm"][k], d["p_bar"][k], "*", ms=13, color="C3", mec="k",
-                label=f"peak {z[k]:.3f} at {d['speed_rpm'][k]:.0f} r/min, {d['p_bar'][k]:.0f} bar")
+        ax.plot(
+            d["speed_rpm"][k],
+            d["p_bar"][k],
+            "*",
+            ms=13,
+            color="C3",
+            mec="k",
+            label=f"peak {z[k]:.3f} at {d['speed_rpm'][k]:.0f} r/min, {d['p_bar'][k]:.0f} bar",
+        )
         if x_pt is not None:
             near = np.array([min(fracs, key=lambda f: abs(f - xp)) == x for xp in x_pt])
-            ax.plot(points["speed_rpm"][~near], points["p_delivery_bar"][~near], "o", ms=3.5, mfc="none",
-                    mec="0.4", mew=0.8, label="study working points (other displacement)")
-            ax.plot(points["speed_rpm"][near], points["p_delivery_bar"][near], "o", ms=4.5, mfc="w", mec="k",
-                    mew=0.9, label=f"study working points, flow/full-stroke flow nearest {x:g}")
+            ax.plot(
+                points["speed_rpm"][~near],
+                points["p_delivery_bar"][~near],
+                "o",
+                ms=3.5,
+                mfc="none",
+                mec="0.4",
+                mew=0.8,
+                label="study working points (other displacement)",
+            )
+            ax.plot(
+                points["speed_rpm"][near],
+                points["p_delivery_bar"][near],
+                "o",
+                ms=4.5,
+                mfc="w",
+                mec="k",
+                mew=0.9,
+                label=f"study working points, flow/full-stroke flow nearest {x:g}",
+            )
         elif points is not None and points["speed_rpm"].size:
-            ax.plot(points["speed_rpm"], points["p_delivery_bar"], "o", ms=4, mfc="w", mec="k",
-                    label="study working points at the optimal speed")
+            ax.plot(
+                points["speed_rpm"],
+                points["p_delivery_bar"],
+                "o",
+                ms=4,
+                mfc="w",
+                mec="k",
+                label="study working points at the optimal speed",
+            )
         ax.set_xlim(float(d["speed_rpm"].min()), float(d["speed_rpm"].max()))
-        ax.set_ylim(float(d["p_bar"].min()), float(d["p_bar"].max()))   # the map's range (points beyond: clipped)
+        ax.set_ylim(float(d["p_bar"].min()), float(d["p_bar"].max()))  # the map's range (points beyond: clipped)
         ax.set_title(f"displacement alpha/alpha_max = {x:g}", fontsize=10)
         ax.set_xlabel("pump speed [r/min]")
         ax.set_ylabel("delivery pressure [bar]")
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1)
         fig.colorbar(cs, ax=ax, label="eta_g / eta_g,max [-]")
-    fig.suptitle(f"Pump overall efficiency eta_g normalised by eta_g,max = {eg_max:.3f} (loss model)\n"
-                 + source_line(attrs or {}, run_label), fontsize=10, y=1.06)
+    fig.suptitle(
+        f"Pump overall efficiency eta_g normalised by eta_g,max = {eg_max:.3f} (loss model)\n"
+        + source_line(attrs or {}, run_label),
+        fontsize=10,
+        y=1.06,
+    )
     return _save(fig, path)
 
 
@@ -106,15 +145,17 @@ def pact_surface_figure(fit, data, path, alpha_max_rad: float, attrs: dict | Non
             col = cmap(k / max(1, len(afs) - 1))
             ax.plot(pD[m] / BAR_PA, pa[m] / BAR_PA, "o", color=col, ms=3)
             pp = np.linspace(pD.min(), pD.max(), 50)
-            ax.plot(pp / BAR_PA, fit(pp, a, sp) / BAR_PA, "-", color=col, lw=1,
-                    label=f"alpha/alpha_max={a:.2f}")
+            ax.plot(pp / BAR_PA, fit(pp, a, sp) / BAR_PA, "-", color=col, lw=1, label=f"alpha/alpha_max={a:.2f}")
         ax.set_title(f"{sp:.0f} r/min")
         ax.set_xlabel("delivery pressure p_D [bar]")
     axes[0][0].set_ylabel("actuator pressure p_act [bar]")
     axes[0][-1].legend(fontsize=6)
-    fig.suptitle(f"Actuator pressure p_act(p_D, alpha, n): fit (lines) to piston-model data (markers); "
-                 f"rms {fit.rms_residual_Pa / BAR_PA:.2f} bar, max {fit.max_residual_Pa / BAR_PA:.2f} bar\n"
-                 + source_line(attrs or {}, "barrel-torque surface of the pump set (Eq. 3)"), fontsize=10)
+    fig.suptitle(
+        f"Actuator pressure p_act(p_D, alpha, n): fit (lines) to piston-model data (markers); "
+        f"rms {fit.rms_residual_Pa / BAR_PA:.2f} bar, max {fit.max_residual_Pa / BAR_PA:.2f} bar\n"
+        + source_line(attrs or {}, "barrel-torque surface of the pump set (Eq. 3)"),
+        fontsize=10,
+    )
     return _save(fig, path)
 
 
@@ -152,8 +193,10 @@ def step_test_figure(result: dict, path, attrs: dict | None = None) -> Path:
         from mobilecosim.hydraulics.circuit import Circuit
 
         attrs = circuit_attrs(Circuit.from_sets())
-    fig.suptitle(f"Step test, {result['method']} dt={result['dt_s']:g} s: max pressure error "
-                 f"{result['max_pressure_error_bar']:.3f} bar, flow error {result['max_flow_error_pct']:.3f} %\n"
-                 + source_line(attrs, "load +80 bar, valve halved, load -120 bar; dashed: Radau reference"),
-                 fontsize=10)
+    fig.suptitle(
+        f"Step test, {result['method']} dt={result['dt_s']:g} s: max pressure error "
+        f"{result['max_pressure_error_bar']:.3f} bar, flow error {result['max_flow_error_pct']:.3f} %\n"
+        + source_line(attrs, "load +80 bar, valve halved, load -120 bar; dashed: Radau reference"),
+        fontsize=10,
+    )
     return _save(fig, path)

@@ -22,8 +22,10 @@ def run_label(ds: xr.Dataset) -> str:
     """Which study the figure shows: method and grid, from the Dataset."""
     method = {"fast": "fast path", "simulated": "simulated"}.get(ds.attrs.get("method", ""), ds.attrs.get("method", ""))
     P, Q, N = ds.p_ls_bar.values, ds.flow_l_min.values, ds.speed_rpm.values
-    return (f"steady study ({method}): p_LS {P.min():g}-{P.max():g} bar x Q {Q.min():g}-{Q.max():g} l/min, "
-            f"{N.min():g}-{N.max():g} r/min")
+    return (
+        f"steady study ({method}): p_LS {P.min():g}-{P.max():g} bar x Q {Q.min():g}-{Q.max():g} l/min, "
+        f"{N.min():g}-{N.max():g} r/min"
+    )
 
 
 def _title(ax, ds: xr.Dataset, first: str) -> None:
@@ -48,8 +50,9 @@ def extend_into(z: np.ndarray, region: np.ndarray, passes: int = 2) -> np.ndarra
     return z
 
 
-def draw_served_map(ax, Q: np.ndarray, P: np.ndarray, z: np.ndarray, infeas: np.ndarray, *, levels=None,
-                    cmap="viridis", fmt="%.0f"):
+def draw_served_map(
+    ax, Q: np.ndarray, P: np.ndarray, z: np.ndarray, infeas: np.ndarray, *, levels=None, cmap="viridis", fmt="%.0f"
+):
     """Filled contours of ``z`` (p_LS x Q) over the served points and the not-served region hatched, the two
     meeting at the boundary where feasibility changes (the 0.5 level of the served/not-served indicator, midway
     between a served and a not-served node) with no gap between them. Returns the filled contour set (None if
@@ -57,10 +60,17 @@ def draw_served_map(ax, Q: np.ndarray, P: np.ndarray, z: np.ndarray, infeas: np.
     cf = None
     if np.isfinite(z).sum() >= 4:
         zm = np.ma.masked_invalid(extend_into(z, infeas))
-        cf = ax.contourf(Q, P, zm, levels=levels if levels is not None else 12, cmap=cmap, extend="max"
-                         if levels is not None else "neither")
-        cs = ax.contour(Q, P, np.ma.masked_invalid(np.where(infeas, np.nan, z)), levels=cf.levels, colors="k",
-                        linewidths=0.5)
+        cf = ax.contourf(
+            Q,
+            P,
+            zm,
+            levels=levels if levels is not None else 12,
+            cmap=cmap,
+            extend="max" if levels is not None else "neither",
+        )
+        cs = ax.contour(
+            Q, P, np.ma.masked_invalid(np.where(infeas, np.nan, z)), levels=cf.levels, colors="k", linewidths=0.5
+        )
         ax.clabel(cs, fmt=fmt, fontsize=7)
     if infeas.any():
         # opaque under the hatch, so that the colours extended into the region end at its boundary
@@ -71,8 +81,18 @@ def draw_served_map(ax, Q: np.ndarray, P: np.ndarray, z: np.ndarray, infeas: np.
     return cf
 
 
-def _contour(ds: xr.Dataset, var: str, title: str, path: Path, *, levels=None, cmap="viridis", fmt="%.0f",
-             mask_var: str | None = None, cbar_label: str = "") -> Path:
+def _contour(
+    ds: xr.Dataset,
+    var: str,
+    title: str,
+    path: Path,
+    *,
+    levels=None,
+    cmap="viridis",
+    fmt="%.0f",
+    mask_var: str | None = None,
+    cbar_label: str = "",
+) -> Path:
     Q, P = ds.flow_l_min.values, ds.p_ls_bar.values
     z = ds[var].values
     fig, ax = plt.subplots(figsize=(6.6, 5.0))
@@ -103,15 +123,27 @@ def working_points(ds: xr.Dataset, path: Path) -> Path:
     return _save(fig, path)
 
 
-def fuel_vs_speed(speeds_rpm: np.ndarray, fuel_g_s: np.ndarray, p_ls_bar: float, flow_l_min: float,
-                  n_opt: float, f_opt: float, path: Path, fuel_fast_g_s: np.ndarray | None = None,
-                  ds: xr.Dataset | None = None) -> Path:
+def fuel_vs_speed(
+    speeds_rpm: np.ndarray,
+    fuel_g_s: np.ndarray,
+    p_ls_bar: float,
+    flow_l_min: float,
+    n_opt: float,
+    f_opt: float,
+    path: Path,
+    fuel_fast_g_s: np.ndarray | None = None,
+    ds: xr.Dataset | None = None,
+) -> Path:
     """Fig. 15: fuel mass flow vs engine speed at one working point, with the refined minimum; ``ds``: the study
     Dataset (for the title's machine and run)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     fast = ds is not None and ds.attrs.get("method") == "fast"
-    ax.plot(speeds_rpm, fuel_g_s, "o-", label="fast path (engine map + algebraic pump)" if fast
-            else "simulated steady states")
+    ax.plot(
+        speeds_rpm,
+        fuel_g_s,
+        "o-",
+        label="fast path (engine map + algebraic pump)" if fast else "simulated steady states",
+    )
     if fuel_fast_g_s is not None:
         ax.plot(speeds_rpm, fuel_fast_g_s, "--", color="0.4", label="fast path")
     if np.isfinite(n_opt):
@@ -128,7 +160,7 @@ def fuel_vs_speed(speeds_rpm: np.ndarray, fuel_g_s: np.ndarray, p_ls_bar: float,
     return _save(fig, path)
 
 
-SFC_LEVELS_MAX_G_KWH = 2000.0   # above this the map is one colour (points where the load power is tiny)
+SFC_LEVELS_MAX_G_KWH = 2000.0  # above this the map is one colour (points where the load power is tiny)
 
 
 def _sfc_levels(z: np.ndarray):
@@ -146,17 +178,35 @@ def _sfc_levels(z: np.ndarray):
 def study_figures(ds: xr.Dataset, out_dir: Path) -> dict[str, Path]:
     """All contour figures of the study into ``out_dir``; returns {name: path}."""
     out_dir = Path(out_dir)
-    figs = {"working_points": working_points(ds, out_dir / "fig14_working_points.png"),
-            "optimal_speed": _contour(ds, "optimal_speed_rpm", "Optimal engine speed [r/min] (paper Fig. 16)",
-                                      out_dir / "fig16_optimal_speed.png", cbar_label="optimal engine speed [r/min]"),
-            "system_sfc": _contour(ds, "system_sfc_g_kWh", "System specific fuel consumption [g/kWh] (paper Fig. 17)",
-                                   out_dir / "fig17_system_sfc.png", levels=_sfc_levels(ds.system_sfc_g_kWh.values),
-                                   cbar_label="fuel / hydraulic load energy [g/kWh]")}
+    figs = {
+        "working_points": working_points(ds, out_dir / "fig14_working_points.png"),
+        "optimal_speed": _contour(
+            ds,
+            "optimal_speed_rpm",
+            "Optimal engine speed [r/min] (paper Fig. 16)",
+            out_dir / "fig16_optimal_speed.png",
+            cbar_label="optimal engine speed [r/min]",
+        ),
+        "system_sfc": _contour(
+            ds,
+            "system_sfc_g_kWh",
+            "System specific fuel consumption [g/kWh] (paper Fig. 17)",
+            out_dir / "fig17_system_sfc.png",
+            levels=_sfc_levels(ds.system_sfc_g_kWh.values),
+            cbar_label="fuel / hydraulic load energy [g/kWh]",
+        ),
+    }
     for name, fig_no in (("1500", 18), ("2000", 19)):
         var = f"improvement_vs_{name}_pct"
         if var in ds:
-            figs[f"improvement_{name}"] = _contour(ds, var, f"Improvement vs constant {name} r/min [%] (paper Fig. {fig_no})",
-                                                   out_dir / f"fig{fig_no}_improvement_vs_{name}.png", cmap="magma",
-                                                   fmt="%.1f", mask_var=f"baseline_{name}_feasible",
-                                                   cbar_label=f"fuel saved vs constant {name} r/min [%]")
+            figs[f"improvement_{name}"] = _contour(
+                ds,
+                var,
+                f"Improvement vs constant {name} r/min [%] (paper Fig. {fig_no})",
+                out_dir / f"fig{fig_no}_improvement_vs_{name}.png",
+                cmap="magma",
+                fmt="%.1f",
+                mask_var=f"baseline_{name}_feasible",
+                cbar_label=f"fuel saved vs constant {name} r/min [%]",
+            )
     return figs

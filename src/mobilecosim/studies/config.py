@@ -14,8 +14,8 @@ from mobilecosim.params.validation import read_yaml, unknown_key_text, validate_
 # margin is the machine's (its circuit set: 15 bar for the paper's) unless the config sets margin_bar. The speed
 # sweep is the machine's (default_speed_range_rpm: the paper's 1200-2200 r/min on the paper's machine) unless the
 # config sets speed_min_rpm / speed_max_rpm.
-PAPER_SPEED_RANGE_RPM = (1200.0, 2200.0)   # paper section 3 (paper_targets.yaml "study"): its machine's sweep
-PAPER_MACHINE_COMPONENTS = ("datasheet", "engine", "pump")   # what makes a machine the paper's (see is_paper_machine)
+PAPER_SPEED_RANGE_RPM = (1200.0, 2200.0)  # paper section 3 (paper_targets.yaml "study"): its machine's sweep
+PAPER_MACHINE_COMPONENTS = ("datasheet", "engine", "pump")  # what makes a machine the paper's (see is_paper_machine)
 
 
 def _component_values(machine, component: str):
@@ -56,8 +56,10 @@ def default_speed_range_rpm(machine) -> tuple[float, float]:
         hi.append(("the highest speed of the engine's tables", max(eng.table_speed_rpm)))
     (lo_what, lo_v), (hi_what, hi_v) = max(lo, key=lambda x: x[1]), min(hi, key=lambda x: x[1])
     if not lo_v < hi_v:
-        raise InputError(f"machine '{machine.name}': no default speed sweep: {lo_what} {lo_v:g} r/min is not below "
-                         f"{hi_what} {hi_v:g} r/min; set speed_min_rpm and speed_max_rpm in the study config")
+        raise InputError(
+            f"machine '{machine.name}': no default speed sweep: {lo_what} {lo_v:g} r/min is not below "
+            f"{hi_what} {hi_v:g} r/min; set speed_min_rpm and speed_max_rpm in the study config"
+        )
     return float(lo_v), float(hi_v)
 
 
@@ -104,14 +106,23 @@ class StudyConfig(_UserModel):
     flow_min_l_min: float = Field(default=15.0, gt=0.0, le=400.0)
     flow_max_l_min: float = Field(default=180.0, gt=0.0, le=400.0)
     n_flow: int = Field(default=12, ge=1, le=200)
-    speed_min_rpm: float | None = Field(default=None, gt=0.0, description="lowest target speed of the sweep "
-                                        "[r/min]; default: the machine's (default_speed_range_rpm)")
-    speed_max_rpm: float | None = Field(default=None, gt=0.0, description="highest target speed of the sweep "
-                                        "[r/min]; default: the machine's (default_speed_range_rpm)")
+    speed_min_rpm: float | None = Field(
+        default=None,
+        gt=0.0,
+        description="lowest target speed of the sweep [r/min]; default: the machine's (default_speed_range_rpm)",
+    )
+    speed_max_rpm: float | None = Field(
+        default=None,
+        gt=0.0,
+        description="highest target speed of the sweep [r/min]; default: the machine's (default_speed_range_rpm)",
+    )
     speed_step_rpm: float = Field(default=50.0, gt=0.0, le=500.0)
-    margin_bar: float | None = Field(default=None, description="LS margin of the run (flow-compensator setting, "
-                                                                 "delivery minus load pressure) [bar]; default: "
-                                                                 "the machine's circuit set")
+    margin_bar: float | None = Field(
+        default=None,
+        description="LS margin of the run (flow-compensator setting, "
+        "delivery minus load pressure) [bar]; default: "
+        "the machine's circuit set",
+    )
     baselines_rpm: tuple[float, ...] = Field(default=(1500.0, 2000.0))
     steady: SteadyCriterion = Field(default_factory=SteadyCriterion)
 
@@ -119,12 +130,15 @@ class StudyConfig(_UserModel):
 
     @model_validator(mode="after")
     def _check(self):
-        for what, a, b, unit in (("p_ls", "p_ls_min_bar", "p_ls_max_bar", "bar"),
-                                 ("flow", "flow_min_l_min", "flow_max_l_min", "l/min"),
-                                 ("speed", "speed_min_rpm", "speed_max_rpm", "r/min")):
+        for what, a, b, unit in (
+            ("p_ls", "p_ls_min_bar", "p_ls_max_bar", "bar"),
+            ("flow", "flow_min_l_min", "flow_max_l_min", "l/min"),
+            ("speed", "speed_min_rpm", "speed_max_rpm", "r/min"),
+        ):
             if getattr(self, a) is not None and getattr(self, b) is not None and getattr(self, a) > getattr(self, b):
-                raise ValueError(f"{what} range reversed: {a}={getattr(self, a):g} {unit} > "
-                                 f"{b}={getattr(self, b):g} {unit}")
+                raise ValueError(
+                    f"{what} range reversed: {a}={getattr(self, a):g} {unit} > {b}={getattr(self, b):g} {unit}"
+                )
         if self.margin_bar is not None and self.margin_bar <= 0:
             raise ValueError(f"margin_bar={self.margin_bar:g} bar is out of range: allowed > 0 bar")
         return self
@@ -140,11 +154,17 @@ class StudyConfig(_UserModel):
         d["speed_max_rpm"] = hi if self.speed_max_rpm is None else self.speed_max_rpm
         if d["speed_min_rpm"] > d["speed_max_rpm"]:
             where = f"study config {self._origin}".rstrip()
-            given, default = (("speed_min_rpm", "speed_max_rpm") if self.speed_min_rpm is not None
-                              else ("speed_max_rpm", "speed_min_rpm"))
-            raise InputError(f"{where}: {given}={d[given]:g} r/min is beyond the machine's default "
-                             f"{default}={d[default]:g} r/min (sweep {lo:g}-{hi:g} r/min); set both ends",
-                             key=given, value=d[given])
+            given, default = (
+                ("speed_min_rpm", "speed_max_rpm")
+                if self.speed_min_rpm is not None
+                else ("speed_max_rpm", "speed_min_rpm")
+            )
+            raise InputError(
+                f"{where}: {given}={d[given]:g} r/min is beyond the machine's default "
+                f"{default}={d[default]:g} r/min (sweep {lo:g}-{hi:g} r/min); set both ends",
+                key=given,
+                value=d[given],
+            )
         out = type(self).model_validate(d)
         out._origin = self._origin
         return out
@@ -160,16 +180,20 @@ class StudyConfig(_UserModel):
 
     def _speeds(self):
         lo, hi = self.speed_range_rpm
-        return [("speed_min_rpm", lo), ("speed_max_rpm", hi),
-                *[(f"baselines_rpm[{i}]", b) for i, b in enumerate(self.baselines_rpm)]]
+        return [
+            ("speed_min_rpm", lo),
+            ("speed_max_rpm", hi),
+            *[(f"baselines_rpm[{i}]", b) for i, b in enumerate(self.baselines_rpm)],
+        ]
 
     def check_engine_range(self, lo_rpm: float, hi_rpm: float, what: str = "the engine's range") -> None:
         """Raise InputError when the speed sweep or a baseline leaves [lo_rpm, hi_rpm] (``what`` names it)."""
         where = f"study config {self._origin}".rstrip()
         for name, v in self._speeds():
             if not (lo_rpm <= v <= hi_rpm):
-                raise InputError(f"{where}: {name}={v:g} r/min is outside {what} [{lo_rpm:g}, {hi_rpm:g}] r/min",
-                                 key=name, value=v)
+                raise InputError(
+                    f"{where}: {name}={v:g} r/min is outside {what} [{lo_rpm:g}, {hi_rpm:g}] r/min", key=name, value=v
+                )
 
     def check_system(self, system, method: str = "simulated") -> None:
         """Raise InputError (in the config's keys and units) when the sweep leaves what the system can run: the
@@ -177,15 +201,20 @@ class StudyConfig(_UserModel):
         speed range of the engine map it interpolates (it would be extrapolated beyond)."""
         self.check_engine_range(*system.engine.speed_range_rpm)
         pump = system.circuit.pump
-        r = getattr(system, "pump_drive_ratio", 1.0)     # engine speeds at which the pump is in its range
-        self.check_engine_range(pump.speed_min_rpm / r, pump.speed_max_rpm / r,
-                                "the pump's speed range (its barrel-torque map)" if r == 1.0 else
-                                f"the engine speeds that keep the pump in its speed range [{pump.speed_min_rpm:g}, "
-                                f"{pump.speed_max_rpm:g}] r/min at drive ratio {r:g}")
+        r = getattr(system, "pump_drive_ratio", 1.0)  # engine speeds at which the pump is in its range
+        self.check_engine_range(
+            pump.speed_min_rpm / r,
+            pump.speed_max_rpm / r,
+            "the pump's speed range (its barrel-torque map)"
+            if r == 1.0
+            else f"the engine speeds that keep the pump in its speed range [{pump.speed_min_rpm:g}, "
+            f"{pump.speed_max_rpm:g}] r/min at drive ratio {r:g}",
+        )
         if method == "fast":
-            table = system.engine.params.table_speed_rpm   # the engine map's speeds (studies.engine_map)
-            self.check_engine_range(float(min(table)), float(max(table)),
-                                    "the speed range of the fast path's engine map")
+            table = system.engine.params.table_speed_rpm  # the engine map's speeds (studies.engine_map)
+            self.check_engine_range(
+                float(min(table)), float(max(table)), "the speed range of the fast path's engine map"
+            )
 
     # ---- grids --------------------------------------------------------------------------------------------
     def p_ls_grid_bar(self) -> np.ndarray:

@@ -2,7 +2,8 @@
 tabulated from the crank-angle model; used by the fast path of the study and by ``mobilecosim engine map``.
 
 Each node is a cyclic-converged :meth:`Engine.run_point` at constant speed with the calibrated MBT SOI, at the
-speeds of the engine's calibrated tables (its data sheet's full-load range); the nodes of one speed are run from low to high fuel, each warm-started from the previous state. Besides the torque
+speeds of the engine's calibrated tables (its data sheet's full-load range); the nodes of one speed are run from
+low to high fuel, each warm-started from the previous state. Besides the torque
 the fast path needs, every node keeps the figures of the fuel map (indicated efficiency, air excess ratio, peak
 pressure, exhaust temperature, ...: ``MAP_EXTRA_FIELDS``), so that one cache serves both. The map is cached on disk
 keyed by a hash of the engine parameter set, the grid and the engine model's source code (and the compiler flags
@@ -27,7 +28,7 @@ from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError
 from mobilecosim.units import BAR_PA, G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
 
-MAP_FUEL_FRACTIONS = np.linspace(0.1, 1.0, 10)              # of the full-load fuel at each speed
+MAP_FUEL_FRACTIONS = np.linspace(0.1, 1.0, 10)  # of the full-load fuel at each speed
 
 # figures of every node besides the torque: PointResult attribute -> (map variable, units, long name)
 MAP_EXTRA_FIELDS = {
@@ -53,11 +54,11 @@ class EngineMap:
 
     speeds_rpm: np.ndarray
     fractions: np.ndarray
-    fuel_mg: np.ndarray       # (n_speed, n_frac) fuel per cylinder and cycle [mg]
-    torque_Nm: np.ndarray     # (n_speed, n_frac) brake torque [N m]
+    fuel_mg: np.ndarray  # (n_speed, n_frac) fuel per cylinder and cycle [mg]
+    torque_Nm: np.ndarray  # (n_speed, n_frac) brake torque [N m]
     n_cylinders: int
-    extra: dict = field(default_factory=dict)   # PointResult attribute (MAP_EXTRA_FIELDS) -> (n_speed, n_frac)
-    from_cache: bool = field(default=False, compare=False)   # loaded from the disk cache (not part of the data)
+    extra: dict = field(default_factory=dict)  # PointResult attribute (MAP_EXTRA_FIELDS) -> (n_speed, n_frac)
+    from_cache: bool = field(default=False, compare=False)  # loaded from the disk cache (not part of the data)
 
     def __post_init__(self):
         self._spl = RectBivariateSpline(self.speeds_rpm, self.fractions, self.torque_Nm, kx=3, ky=3)
@@ -101,16 +102,27 @@ class EngineMap:
         return mg * 1e-3 * self.n_cylinders * speed_rpm / 120.0
 
     def to_dict(self) -> dict:
-        return {"speeds_rpm": self.speeds_rpm.tolist(), "fractions": self.fractions.tolist(),
-                "fuel_mg": self.fuel_mg.tolist(), "torque_Nm": self.torque_Nm.tolist(),
-                "n_cylinders": self.n_cylinders, "extra": {k: np.asarray(v).tolist() for k, v in self.extra.items()}}
+        return {
+            "speeds_rpm": self.speeds_rpm.tolist(),
+            "fractions": self.fractions.tolist(),
+            "fuel_mg": self.fuel_mg.tolist(),
+            "torque_Nm": self.torque_Nm.tolist(),
+            "n_cylinders": self.n_cylinders,
+            "extra": {k: np.asarray(v).tolist() for k, v in self.extra.items()},
+        }
 
     @classmethod
     def from_dict(cls, d: dict) -> "EngineMap":
         """Inverse of :meth:`to_dict`; KeyError when a figure of ``MAP_EXTRA_FIELDS`` is missing (an older cache)."""
         extra = {k: np.asarray(d["extra"][k]) for k in MAP_EXTRA_FIELDS}
-        return cls(np.asarray(d["speeds_rpm"]), np.asarray(d["fractions"]), np.asarray(d["fuel_mg"]),
-                   np.asarray(d["torque_Nm"]), int(d["n_cylinders"]), extra)
+        return cls(
+            np.asarray(d["speeds_rpm"]),
+            np.asarray(d["fractions"]),
+            np.asarray(d["fuel_mg"]),
+            np.asarray(d["torque_Nm"]),
+            int(d["n_cylinders"]),
+            extra,
+        )
 
 
 def _engine_code_hash() -> str:
@@ -122,22 +134,39 @@ def _engine_code_hash() -> str:
 
 
 def _key(engine: Engine, speeds, fracs, ca_step_deg) -> str:
-    blob = json.dumps({"p": engine.params.model_dump(), "n": list(map(float, speeds)),
-                       "f": list(map(float, fracs)), "ca": ca_step_deg, "code": _engine_code_hash()},
-                      sort_keys=True, default=str)
+    blob = json.dumps(
+        {
+            "p": engine.params.model_dump(),
+            "n": list(map(float, speeds)),
+            "f": list(map(float, fracs)),
+            "ca": ca_step_deg,
+            "code": _engine_code_hash(),
+        },
+        sort_keys=True,
+        default=str,
+    )
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def build_engine_map(engine: Engine, *, speeds_rpm=None, fractions=MAP_FUEL_FRACTIONS,
-                     ca_step_deg: float = 1.0, use_cache: bool = True, progress=None) -> EngineMap:
+def build_engine_map(
+    engine: Engine,
+    *,
+    speeds_rpm=None,
+    fractions=MAP_FUEL_FRACTIONS,
+    ca_step_deg: float = 1.0,
+    use_cache: bool = True,
+    progress=None,
+) -> EngineMap:
     """Tabulate (or load from cache) the engine map on the grid; speeds default to the engine's table speeds."""
     if speeds_rpm is None:
         speeds_rpm = engine.params.table_speed_rpm
     speeds_rpm, fractions = np.asarray(speeds_rpm, float), np.asarray(fractions, float)
     lo, hi = engine.speed_range_rpm
     if speeds_rpm.min() < lo or speeds_rpm.max() > hi:
-        raise InputError(f"engine map speeds {speeds_rpm.min():g}-{speeds_rpm.max():g} r/min outside the engine's "
-                         f"range [{lo:g}, {hi:g}] r/min")
+        raise InputError(
+            f"engine map speeds {speeds_rpm.min():g}-{speeds_rpm.max():g} r/min outside the engine's "
+            f"range [{lo:g}, {hi:g}] r/min"
+        )
     path = cache_dir() / f"engine_map_{_key(engine, speeds_rpm, fractions, ca_step_deg)}.json"
     if use_cache and path.exists():
         try:
@@ -145,7 +174,7 @@ def build_engine_map(engine: Engine, *, speeds_rpm=None, fractions=MAP_FUEL_FRAC
             m.from_cache = True
             return m
         except (OSError, ValueError, KeyError, TypeError):
-            pass   # unreadable or from an older version without the extra figures: rebuild and overwrite
+            pass  # unreadable or from an older version without the extra figures: rebuild and overwrite
     fuel = np.zeros((speeds_rpm.size, fractions.size))
     torque = np.zeros_like(fuel)
     extra = {k: np.zeros_like(fuel) for k in MAP_EXTRA_FIELDS}
@@ -163,6 +192,7 @@ def build_engine_map(engine: Engine, *, speeds_rpm=None, fractions=MAP_FUEL_FRAC
     m = EngineMap(speeds_rpm, fractions, fuel, torque, engine.n_cylinders, extra)
     if use_cache:
         from mobilecosim.fileio import atomic_write_text
+
         try:
             atomic_write_text(path, json.dumps(m.to_dict()))
         except OSError:
@@ -192,31 +222,46 @@ def engine_map_dataset(engine: Engine, m: EngineMap, attrs: dict | None = None) 
     bsfc = np.where(has_power, fuel_kg_s / safe_p * G_KWH_PER_KG_J, np.nan)
     eta_b = np.where(has_power, power_w / (fuel_kg_s * engine.params.fuel_lhv_J_kg), np.nan)
     d2 = ("speed_rpm", "fuel_fraction")
-    ds = xr.Dataset(coords={
-        "speed_rpm": ("speed_rpm", n, {"units": "r/min", "long_name": "engine speed"}),
-        "fuel_fraction": ("fuel_fraction", f, {"units": "1", "long_name": "fuel per cycle / full-load fuel"})})
+    ds = xr.Dataset(
+        coords={
+            "speed_rpm": ("speed_rpm", n, {"units": "r/min", "long_name": "engine speed"}),
+            "fuel_fraction": ("fuel_fraction", f, {"units": "1", "long_name": "fuel per cycle / full-load fuel"}),
+        }
+    )
     ds["fuel_mg_per_cycle"] = (d2, m.fuel_mg, {"units": "mg", "long_name": "fuel per cylinder and cycle"})
     ds["torque_Nm"] = (d2, torque, {"units": "N m", "long_name": "brake torque"})
-    ds["bmep_bar"] = (d2, torque * FOUR_PI / engine.displacement_m3 / BAR_PA,
-                      {"units": "bar", "long_name": "brake mean effective pressure"})
+    ds["bmep_bar"] = (
+        d2,
+        torque * FOUR_PI / engine.displacement_m3 / BAR_PA,
+        {"units": "bar", "long_name": "brake mean effective pressure"},
+    )
     ds["power_kW"] = (d2, power_w / KW_W, {"units": "kW", "long_name": "brake power"})
     ds["fuel_rate_g_s"] = (d2, fuel_kg_s * 1e3, {"units": "g/s", "long_name": "fuel mass flow"})
     ds["bsfc_g_kWh"] = (d2, bsfc, {"units": "g/kWh", "long_name": "brake specific fuel consumption"})
     ds["brake_efficiency_1"] = (d2, eta_b, {"units": "1", "long_name": "brake power / (fuel mass flow x LHV)"})
     for k, (name, units, long_name) in MAP_EXTRA_FIELDS.items():
         ds[name] = (d2, np.asarray(m.extra[k]), {"units": units, "long_name": long_name})
-    ds["air_fuel_ratio_1"] = (d2, ds.lambda_1.values * engine.afr_stoich,
-                              {"units": "1", "long_name": "air/fuel mass ratio (lambda x stoichiometric AFR)"})
+    ds["air_fuel_ratio_1"] = (
+        d2,
+        ds.lambda_1.values * engine.afr_stoich,
+        {"units": "1", "long_name": "air/fuel mass ratio (lambda x stoichiometric AFR)"},
+    )
     ds["full_load_torque_Nm"] = ("speed_rpm", torque[:, -1], {"units": "N m", "long_name": "full-load brake torque"})
     ds["full_load_power_kW"] = ("speed_rpm", power_w[:, -1] / KW_W, {"units": "kW", "long_name": "full-load power"})
     lo = bsfc_minimum(ds, m)
     from mobilecosim._version import __version__
 
-    ds.attrs.update({"title": "engine fuel map (crank-angle model, calibrated MBT timing)",
-                     "engine_set": engine.params.name, "software_version": __version__,
-                     "n_cylinders": m.n_cylinders, "displacement_m3": engine.displacement_m3,
-                     "nodes_without_brake_power": int((~has_power).sum()),
-                     **{f"bsfc_min_{k}": v for k, v in lo.items()}})
+    ds.attrs.update(
+        {
+            "title": "engine fuel map (crank-angle model, calibrated MBT timing)",
+            "engine_set": engine.params.name,
+            "software_version": __version__,
+            "n_cylinders": m.n_cylinders,
+            "displacement_m3": engine.displacement_m3,
+            "nodes_without_brake_power": int((~has_power).sum()),
+            **{f"bsfc_min_{k}": v for k, v in lo.items()},
+        }
+    )
     if attrs:
         ds.attrs.update(attrs)
     return ds
@@ -232,8 +277,11 @@ def bsfc_minimum(ds: xr.Dataset, m: EngineMap) -> dict:
 
     b = ds.bsfc_g_kWh.values
     i, j = np.unravel_index(np.nanargmin(b), b.shape)
-    out = {"node_g_kWh": float(b[i, j]), "node_speed_rpm": float(m.speeds_rpm[i]),
-           "node_torque_Nm": float(m.torque_Nm[i, j])}
+    out = {
+        "node_g_kWh": float(b[i, j]),
+        "node_speed_rpm": float(m.speeds_rpm[i]),
+        "node_torque_Nm": float(m.torque_Nm[i, j]),
+    }
     n, f = m.speeds_rpm, m.fractions
     # the spline spans the fuel levels from the lowest one at which every speed gives brake power up to full load
     bad = np.flatnonzero(~np.isfinite(b).all(axis=0))
@@ -256,18 +304,32 @@ def bsfc_minimum(ds: xr.Dataset, m: EngineMap) -> dict:
     return out
 
 
-def run_engine_map(engine: Engine, out_dir, *, speeds_rpm=None, fractions=MAP_FUEL_FRACTIONS,
-                   ca_step_deg: float = 1.0, study=None, run=None, attrs: dict | None = None,
-                   progress=None) -> dict:
+def run_engine_map(
+    engine: Engine,
+    out_dir,
+    *,
+    speeds_rpm=None,
+    fractions=MAP_FUEL_FRACTIONS,
+    ca_step_deg: float = 1.0,
+    study=None,
+    run=None,
+    attrs: dict | None = None,
+    progress=None,
+) -> dict:
     """Tabulate (or load from the fast path's cache) the fuel map, write ``engine_map.nc`` and ``engine_map.png``
-    into ``out_dir`` (default speeds: the engine's calibrated table, the fast path's grid); ``study``: a steady-study NetCDF whose optima are drawn on the map; ``run``: a simulate
+    into ``out_dir`` (default speeds: the engine's calibrated table, the fast path's grid); ``study``: a steady-study
+    NetCDF whose optima are drawn on the map; ``run``: a simulate
     ``run.nc`` whose time at each point is drawn as a density. Returns a summary (least BSFC, files, timing)."""
     import time
 
     from mobilecosim.cosim.recorder import write_netcdf
+    from mobilecosim.plots.engine_map import (
+        DENSITY_SPEED_BIN_RPM,
+        DENSITY_TORQUE_BIN_NM,
+        engine_map_figure,
+        run_time_density,
+    )
     from mobilecosim.studies.overlays import open_result, study_optimum_points
-    from mobilecosim.plots.engine_map import (DENSITY_SPEED_BIN_RPM, DENSITY_TORQUE_BIN_NM, engine_map_figure,
-                                              run_time_density)
 
     optima = density = None
     labels = []
@@ -278,8 +340,7 @@ def run_engine_map(engine: Engine, out_dir, *, speeds_rpm=None, fractions=MAP_FU
     if run is not None:
         run_ds = open_result(run, "run file (--run)")
     t0 = time.perf_counter()
-    m = build_engine_map(engine, speeds_rpm=speeds_rpm, fractions=fractions, ca_step_deg=ca_step_deg,
-                         progress=progress)
+    m = build_engine_map(engine, speeds_rpm=speeds_rpm, fractions=fractions, ca_step_deg=ca_step_deg, progress=progress)
     t_map = time.perf_counter() - t0
     ds = engine_map_dataset(engine, m, attrs={"ca_step_deg": ca_step_deg, **(attrs or {})})
     if run is not None:
@@ -287,24 +348,32 @@ def run_engine_map(engine: Engine, out_dir, *, speeds_rpm=None, fractions=MAP_FU
         t_top = 1.08 * float(ds.full_load_torque_Nm.max())
         dn, dt = DENSITY_SPEED_BIN_RPM, DENSITY_TORQUE_BIN_NM
         # cells centred on round speeds and torques (a run held at 2000 r/min falls in one cell, not on an edge)
-        density = run_time_density(run_ds, np.arange(n[0] - dn / 2, n[-1] + dn, dn),
-                                   np.arange(-dt / 2, t_top + dt, dt))
+        density = run_time_density(run_ds, np.arange(n[0] - dn / 2, n[-1] + dn, dn), np.arange(-dt / 2, t_top + dt, dt))
         scen = run_ds.attrs.get("scenario")
         name = json.loads(scen).get("name", "") if isinstance(scen, str) and scen.startswith("{") else ""
         labels.append(f"time density of {Path(run).name}" + (f" (scenario {name})" if name else ""))
     out_dir = Path(out_dir)
     nc = write_netcdf(ds, out_dir / "engine_map.nc")
-    png = engine_map_figure(ds, out_dir / "engine_map.png", optima=optima, density=density,
-                            run_label="; ".join(labels) or "no overlay")
+    png = engine_map_figure(
+        ds, out_dir / "engine_map.png", optima=optima, density=density, run_label="; ".join(labels) or "no overlay"
+    )
     a = ds.attrs
-    summary = {"bsfc_min_g_kWh": a["bsfc_min_g_kWh"], "bsfc_min_speed_rpm": a["bsfc_min_speed_rpm"],
-               "bsfc_min_torque_Nm": a["bsfc_min_torque_Nm"], "bsfc_min_node_g_kWh": a["bsfc_min_node_g_kWh"],
-               "bsfc_min_node_speed_rpm": a["bsfc_min_node_speed_rpm"],
-               "bsfc_min_node_torque_Nm": a["bsfc_min_node_torque_Nm"],
-               "max_torque_Nm": float(ds.full_load_torque_Nm.max()),
-               "max_power_kW": float(ds.full_load_power_kW.max()),
-               "nodes": int(ds.torque_Nm.size), "map_s": t_map, "map_from_cache": bool(m.from_cache),
-               "variables": [v for v in ds.data_vars], "netcdf": str(nc), "figure": str(png)}
+    summary = {
+        "bsfc_min_g_kWh": a["bsfc_min_g_kWh"],
+        "bsfc_min_speed_rpm": a["bsfc_min_speed_rpm"],
+        "bsfc_min_torque_Nm": a["bsfc_min_torque_Nm"],
+        "bsfc_min_node_g_kWh": a["bsfc_min_node_g_kWh"],
+        "bsfc_min_node_speed_rpm": a["bsfc_min_node_speed_rpm"],
+        "bsfc_min_node_torque_Nm": a["bsfc_min_node_torque_Nm"],
+        "max_torque_Nm": float(ds.full_load_torque_Nm.max()),
+        "max_power_kW": float(ds.full_load_power_kW.max()),
+        "nodes": int(ds.torque_Nm.size),
+        "map_s": t_map,
+        "map_from_cache": bool(m.from_cache),
+        "variables": [v for v in ds.data_vars],
+        "netcdf": str(nc),
+        "figure": str(png),
+    }
     if optima is not None:
         summary["study_points"] = int(optima["speed_rpm"].size)
     if density is not None:
@@ -313,8 +382,8 @@ def run_engine_map(engine: Engine, out_dir, *, speeds_rpm=None, fractions=MAP_FU
     return summary
 
 
-MAP_SPEED_STEP_RPM = (25.0, 500.0)    # accepted speed spacing of a map [r/min]
-MAP_FUEL_STEPS = (4, 40)              # accepted fuel levels per speed
+MAP_SPEED_STEP_RPM = (25.0, 500.0)  # accepted speed spacing of a map [r/min]
+MAP_FUEL_STEPS = (4, 40)  # accepted fuel levels per speed
 
 
 def map_grid(engine: Engine, *, speed_step_rpm: float = 100.0, fuel_steps: int = 10) -> tuple[np.ndarray, np.ndarray]:

@@ -22,12 +22,18 @@ from mobilecosim.errors import InputError, MobilecosimError, SimulationError
 from mobilecosim.hydraulics import kernel as HK
 from mobilecosim.studies.config import StudyConfig
 from mobilecosim.studies.engine_map import EngineMap, build_engine_map
-from mobilecosim.studies.tasks import (STATUS_FAILED, STATUS_INFEASIBLE_FLOW, STATUS_INFEASIBLE_POWER,
-                                      STATUS_NOT_SETTLED, STATUS_OK, STATUS_OUTSIDE_MAP)
+from mobilecosim.studies.tasks import (
+    STATUS_FAILED,
+    STATUS_INFEASIBLE_FLOW,
+    STATUS_INFEASIBLE_POWER,
+    STATUS_NOT_SETTLED,
+    STATUS_OK,
+    STATUS_OUTSIDE_MAP,
+)
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 
-REFERENCE_FUEL_FRACTION = 0.5   # warm-start state of each speed: converged at half of the full-load fuel
-RACK_SATURATED = 0.999      # a run whose mean rack exceeds this while below the target speed is power-limited
+REFERENCE_FUEL_FRACTION = 0.5  # warm-start state of each speed: converged at half of the full-load fuel
+RACK_SATURATED = 0.999  # a run whose mean rack exceeds this while below the target speed is power-limited
 
 
 def study_machine(machine, cfg: StudyConfig):
@@ -55,10 +61,12 @@ def study_system(system: CoupledSystem, cfg: StudyConfig) -> CoupledSystem:
 
 
 def _flow_infeasible(system: CoupledSystem, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> dict | None:
-    qmax = system.circuit.max_flow_l_min(system.pump_drive_ratio * speed_rpm, p_ls_bar)   # pump speed
+    qmax = system.circuit.max_flow_l_min(system.pump_drive_ratio * speed_rpm, p_ls_bar)  # pump speed
     if flow_l_min > qmax:
-        return {"status": STATUS_INFEASIBLE_FLOW,
-                "reason": f"{flow_l_min:g} l/min > {qmax:.1f} l/min at full displacement at {speed_rpm:g} r/min"}
+        return {
+            "status": STATUS_INFEASIBLE_FLOW,
+            "reason": f"{flow_l_min:g} l/min > {qmax:.1f} l/min at full displacement at {speed_rpm:g} r/min",
+        }
     return None
 
 
@@ -83,10 +91,12 @@ class FastEvaluator:
 
     def __call__(self, p_ls_bar: float, flow_l_min: float, speed_rpm: float) -> dict:
         if not self.map.covers_speed(speed_rpm):
-            return {"status": STATUS_OUTSIDE_MAP,
-                    "reason": f"{speed_rpm:g} r/min outside the engine map's speed range "
-                              f"{self.map.speeds_rpm[0]:g}-{self.map.speeds_rpm[-1]:g} r/min (the engine's "
-                              f"calibrated full-load range); the fast path does not extrapolate in speed"}
+            return {
+                "status": STATUS_OUTSIDE_MAP,
+                "reason": f"{speed_rpm:g} r/min outside the engine map's speed range "
+                f"{self.map.speeds_rpm[0]:g}-{self.map.speeds_rpm[-1]:g} r/min (the engine's "
+                f"calibrated full-load range); the fast path does not extrapolate in speed",
+            }
         bad = _flow_infeasible(self.system, p_ls_bar, flow_l_min, speed_rpm)
         if bad:
             return bad
@@ -97,17 +107,28 @@ class FastEvaluator:
         tp = float(aux[HK.AUX_TORQUE])
         frac = self.map.fraction_for_torque(speed_rpm, tp)
         if frac is None:
-            return {"status": STATUS_INFEASIBLE_POWER,
-                    "reason": f"pump torque {tp:.1f} N m > full-load torque "
-                              f"{self.map.full_load_torque(speed_rpm):.1f} N m at {speed_rpm:g} r/min"}
+            return {
+                "status": STATUS_INFEASIBLE_POWER,
+                "reason": f"pump torque {tp:.1f} N m > full-load torque "
+                f"{self.map.full_load_torque(speed_rpm):.1f} N m at {speed_rpm:g} r/min",
+            }
         omega = speed_rpm * RPM_RAD_S
-        return {"status": STATUS_OK, "fuel_rate_g_s": self.map.fuel_rate_g_s(speed_rpm, frac),
-                "engine_torque_Nm": tp, "pump_torque_Nm": tp, "rack_1": frac, "speed_mean_rpm": speed_rpm,
-                "p_delivery_bar": x[HK.X_PD] / BAR_PA, "margin_bar": (x[HK.X_PD] - x[HK.X_PL]) / BAR_PA,
-                "delivered_flow_l_min": aux[HK.AUX_Q_VALVE] / L_MIN_M3_S,
-                "valve_loss_kW": (x[HK.X_PD] - x[HK.X_PL]) * aux[HK.AUX_Q_VALVE] / KW_W,
-                "shaft_power_kW": tp * omega / KW_W, "settle_time_s": 0.0, "sim_time_s": 0.0,
-                "map_extrapolated_1": float(self.map.below_lowest_node(speed_rpm, tp))}
+        return {
+            "status": STATUS_OK,
+            "fuel_rate_g_s": self.map.fuel_rate_g_s(speed_rpm, frac),
+            "engine_torque_Nm": tp,
+            "pump_torque_Nm": tp,
+            "rack_1": frac,
+            "speed_mean_rpm": speed_rpm,
+            "p_delivery_bar": x[HK.X_PD] / BAR_PA,
+            "margin_bar": (x[HK.X_PD] - x[HK.X_PL]) / BAR_PA,
+            "delivered_flow_l_min": aux[HK.AUX_Q_VALVE] / L_MIN_M3_S,
+            "valve_loss_kW": (x[HK.X_PD] - x[HK.X_PL]) * aux[HK.AUX_Q_VALVE] / KW_W,
+            "shaft_power_kW": tp * omega / KW_W,
+            "settle_time_s": 0.0,
+            "sim_time_s": 0.0,
+            "map_extrapolated_1": float(self.map.below_lowest_node(speed_rpm, tp)),
+        }
 
 
 class SimulatedEvaluator:
@@ -132,8 +153,11 @@ class SimulatedEvaluator:
         st = self._warm.get(speed_rpm)
         if st is None:
             eng = self.system.engine
-            st = eng.run_point(speed_rpm, REFERENCE_FUEL_FRACTION * eng.full_load_fuel_mg(speed_rpm),
-                               ca_step_deg=self.system.ca_step_deg).state
+            st = eng.run_point(
+                speed_rpm,
+                REFERENCE_FUEL_FRACTION * eng.full_load_fuel_mg(speed_rpm),
+                ca_step_deg=self.system.ca_step_deg,
+            ).state
             self._warm[speed_rpm] = st
         return st
 
@@ -161,14 +185,18 @@ class SimulatedEvaluator:
         eng = sysm.engine
         fl = eng.full_load_fuel_mg(speed_rpm)
         try:
-            r = eng.run_point(speed_rpm, frac * fl, ca_step_deg=sysm.ca_step_deg, state=self._reference_state(speed_rpm))
+            r = eng.run_point(
+                speed_rpm, frac * fl, ca_step_deg=sysm.ca_step_deg, state=self._reference_state(speed_rpm)
+            )
         except MobilecosimError as exc:
             return {"status": STATUS_FAILED, "reason": f"engine start point: {exc}"}
         e0 = r.state
-        prof = [Profile(np.array([0.0]), np.array([omega]), CK.DEST_TARGET_SPEED),
-                Profile(np.array([0.0]), np.array([0.0]), CK.DEST_EXT_TORQUE),
-                Profile(np.array([0.0]), np.array([u0[HK.U_P_LOAD]]), CK.DEST_HYD_U0 + HK.U_P_LOAD),
-                Profile(np.array([0.0]), np.array([u0[HK.U_VALVE_AREA]]), CK.DEST_HYD_U0 + HK.U_VALVE_AREA)]
+        prof = [
+            Profile(np.array([0.0]), np.array([omega]), CK.DEST_TARGET_SPEED),
+            Profile(np.array([0.0]), np.array([0.0]), CK.DEST_EXT_TORQUE),
+            Profile(np.array([0.0]), np.array([u0[HK.U_P_LOAD]]), CK.DEST_HYD_U0 + HK.U_P_LOAD),
+            Profile(np.array([0.0]), np.array([u0[HK.U_VALVE_AREA]]), CK.DEST_HYD_U0 + HK.U_VALVE_AREA),
+        ]
         h = sysm.h
         win = max(2, int(round(crit.window_cycles * FOUR_PI / (omega * h))))
         state = {"settle_row": None}
@@ -177,12 +205,15 @@ class SimulatedEvaluator:
             n = rec.shape[0]
             if n < 2 * win:
                 return False
-            a, b = rec[n - 2 * win:n - win], rec[n - win:]
+            a, b = rec[n - 2 * win : n - win], rec[n - win :]
             fa, fb = self._fuel_rate_kg_s(a, cols), self._fuel_rate_kg_s(b, cols)
             wa, wb = a[:, cols["omega"]].mean(), b[:, cols["omega"]].mean()
             pa, pb = a[:, cols["p_delivery_Pa"]].mean(), b[:, cols["p_delivery_Pa"]].mean()
-            ok = (abs(wb - wa) <= crit.speed_tol_rel * wb and abs(fb - fa) <= crit.fuel_tol_rel * max(fb, 1e-12)
-                  and abs(pb - pa) <= crit.pressure_tol_rel * max(pb, 1.0))
+            ok = (
+                abs(wb - wa) <= crit.speed_tol_rel * wb
+                and abs(fb - fa) <= crit.fuel_tol_rel * max(fb, 1e-12)
+                and abs(pb - pa) <= crit.pressure_tol_rel * max(pb, 1.0)
+            )
             if ok:
                 state["settle_row"] = n
             return ok
@@ -190,8 +221,16 @@ class SimulatedEvaluator:
         try:
             w_start = sysm.phase_corrected_speed(e0, x0, u0, omega, frac, prof)
             m = sysm.master(e0, x0, u0)
-            res = m.run(crit.max_time_s, w_start, prof, rack0=frac, chunk_ticks=win, stop=stop,
-                        omega_history_rad_s=omega, as_dataset=False)
+            res = m.run(
+                crit.max_time_s,
+                w_start,
+                prof,
+                rack0=frac,
+                chunk_ticks=win,
+                stop=stop,
+                omega_history_rad_s=omega,
+                as_dataset=False,
+            )
         except SimulationError as exc:
             return {"status": STATUS_FAILED, "reason": str(exc)}
         if res.event is not None:
@@ -203,16 +242,22 @@ class SimulatedEvaluator:
             return {"status": STATUS_INFEASIBLE_POWER, "reason": res.event.message, "sim_time_s": res.event.time_s}
         rec, cols = res.rec, res.columns
         n = rec.shape[0]
-        last = rec[n - win:]
+        last = rec[n - win :]
         rack = float(last[:, cols["rack"]].mean())
         w_mean = float(last[:, cols["omega"]].mean())
         sim_t = n * h
         if rack >= RACK_SATURATED and w_mean < omega * (1.0 - crit.speed_tol_rel * 10):
-            return {"status": STATUS_INFEASIBLE_POWER, "reason": f"rack at full load, speed {w_mean / RPM_RAD_S:.0f} "
-                    f"r/min below target", "sim_time_s": sim_t}
+            return {
+                "status": STATUS_INFEASIBLE_POWER,
+                "reason": f"rack at full load, speed {w_mean / RPM_RAD_S:.0f} r/min below target",
+                "sim_time_s": sim_t,
+            }
         if state["settle_row"] is None:
-            return {"status": STATUS_NOT_SETTLED, "reason": f"not steady within {crit.max_time_s:g} s",
-                    "sim_time_s": sim_t}
+            return {
+                "status": STATUS_NOT_SETTLED,
+                "reason": f"not steady within {crit.max_time_s:g} s",
+                "sim_time_s": sim_t,
+            }
         fuel = self._fuel_rate_kg_s(last, cols)
         tpm = float(last[:, cols["torque_pump"]].mean())
         # mean engine torque from the shaft balance over the window (the tick torques pulse with firing, and a
@@ -223,11 +268,22 @@ class SimulatedEvaluator:
         w_loss = rec[n - 1, cols["hyd_acc_valve_loss_J"]] - rec[n - win - 1, cols["hyd_acc_valve_loss_J"]]
         p_d = float(last[:, cols["p_delivery_Pa"]].mean())
         p_l = float(last[:, cols["p_load_Pa"]].mean())
-        return {"status": STATUS_OK, "fuel_rate_g_s": fuel * 1e3, "engine_torque_Nm": te, "pump_torque_Nm": tpm,
-                "rack_1": rack, "speed_mean_rpm": w_mean / RPM_RAD_S, "p_delivery_bar": p_d / BAR_PA,
-                "margin_bar": (p_d - p_l) / BAR_PA, "delivered_flow_l_min": v_valve / (win * h) / L_MIN_M3_S,
-                "valve_loss_kW": w_loss / (win * h) / KW_W, "shaft_power_kW": tpm * w_mean / KW_W,
-                "settle_time_s": state["settle_row"] * h, "sim_time_s": sim_t, "map_extrapolated_1": 0.0}
+        return {
+            "status": STATUS_OK,
+            "fuel_rate_g_s": fuel * 1e3,
+            "engine_torque_Nm": te,
+            "pump_torque_Nm": tpm,
+            "rack_1": rack,
+            "speed_mean_rpm": w_mean / RPM_RAD_S,
+            "p_delivery_bar": p_d / BAR_PA,
+            "margin_bar": (p_d - p_l) / BAR_PA,
+            "delivered_flow_l_min": v_valve / (win * h) / L_MIN_M3_S,
+            "valve_loss_kW": w_loss / (win * h) / KW_W,
+            "shaft_power_kW": tpm * w_mean / KW_W,
+            "settle_time_s": state["settle_row"] * h,
+            "sim_time_s": sim_t,
+            "map_extrapolated_1": 0.0,
+        }
 
 
 def make_evaluator(method: str, cfg: StudyConfig, system: CoupledSystem | None = None):

@@ -21,8 +21,9 @@ SCHEDULER_HTTP_ADDRESS = "127.0.0.1:0"
 
 
 def _shutdown_loggers() -> list[logging.Logger]:
-    names = [n for n in logging.root.manager.loggerDict
-             if any(n == p or n.startswith(p + ".") for p in SHUTDOWN_LOGGERS)]
+    names = [
+        n for n in logging.root.manager.loggerDict if any(n == p or n.startswith(p + ".") for p in SHUTDOWN_LOGGERS)
+    ]
     return [logging.getLogger(n) for n in sorted(set(names) | set(SHUTDOWN_LOGGERS))]
 
 
@@ -51,8 +52,14 @@ def worker_count(workers: int | None) -> int:
     return workers or os.cpu_count() or 1
 
 
-def run_on_cluster(fn: Callable, jobs: Sequence[tuple[str, tuple]], on_result: Callable[[Any], None], *,
-                   workers: int | None = None, scheduler: str | None = None) -> None:
+def run_on_cluster(
+    fn: Callable,
+    jobs: Sequence[tuple[str, tuple]],
+    on_result: Callable[[Any], None],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+) -> None:
     """Run ``fn(*args)`` for every ``(key, args)`` of ``jobs`` on a cluster and call ``on_result`` with each
     result as it completes (in completion order). ``workers``: local worker processes (default: the cores);
     ``scheduler``: address of a running Dask scheduler (then no local cluster is started). The keys name the
@@ -66,9 +73,14 @@ def run_on_cluster(fn: Callable, jobs: Sequence[tuple[str, tuple]], on_result: C
         n = worker_count(workers)
         # no dashboard; the scheduler's small HTTP server on a free local port (its default, 8787, is taken
         # whenever another cluster runs on the machine, and distributed then warns on the terminal)
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               scheduler_kwargs={"dashboard_address": SCHEDULER_HTTP_ADDRESS},
-                               silence_logs=logging.ERROR)
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": SCHEDULER_HTTP_ADDRESS},
+            silence_logs=logging.ERROR,
+        )
         client = Client(cluster)
     try:
         futs = [client.submit(fn, *args, key=key, pure=False) for key, args in jobs]
@@ -76,10 +88,10 @@ def run_on_cluster(fn: Callable, jobs: Sequence[tuple[str, tuple]], on_result: C
             on_result(fut.result())
     finally:
         if cluster is None:
-            client.close()         # someone else's scheduler and workers: they stay as they are
+            client.close()  # someone else's scheduler and workers: they stay as they are
         else:
             with quiet_shutdown():
-                with suppress(Exception):     # a worker already gone has nothing left to say
+                with suppress(Exception):  # a worker already gone has nothing left to say
                     client.run(quiet_worker_shutdown)
                 client.close()
                 cluster.close()

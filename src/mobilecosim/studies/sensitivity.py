@@ -50,17 +50,17 @@ from mobilecosim.units import BAR_PA
 RANGES_KIND = "sensitivity"
 DEFAULT_RANGES = "default_ranges"
 PARTIAL = "partial_sensitivity"
-METHOD = "sensitivity-fast"              # the study key's method: the fast path of the steady study
+METHOD = "sensitivity-fast"  # the study key's method: the fast path of the steady study
 
 # derived parameters (no key of a set): handled by :func:`apply_case`
-SPLIT_KEY = "loss_speed_neutral_share_1"      # pump: share of the loss power at the reference point in the
-                                              # speed-neutral terms (total held)
+SPLIT_KEY = "loss_speed_neutral_share_1"  # pump: share of the loss power at the reference point in the
+# speed-neutral terms (total held)
 DURATION_SCALE_KEY = "watson_duration_scale_1"  # engine: factor on the calibrated Watson reference duration
 DERIVED = {"pump": (SPLIT_KEY,), "engine": (DURATION_SCALE_KEY,)}
 
 # headline figures of every case (keys of steady_map.headline plus the share served); the first is the tornado's
 MORRIS_LEVELS_DEFAULT = 4
-MORRIS_TRAJECTORIES_DEFAULT = 10    # about half of them hold a case the calibration cannot fit (reported)
+MORRIS_TRAJECTORIES_DEFAULT = 10  # about half of them hold a case the calibration cannot fit (reported)
 MORRIS_SEED_DEFAULT = 10
 
 
@@ -74,8 +74,10 @@ class ParameterRange(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     label: str = Field(min_length=1, description="short name for tables and figures")
     component: Literal["engine", "pump", "study"]
-    key: str = Field(min_length=1, description="set key (SI or in a unit of params.user_units), a derived key, or "
-                                               "'margin_bar' (study)")
+    key: str = Field(
+        min_length=1,
+        description="set key (SI or in a unit of params.user_units), a derived key, or 'margin_bar' (study)",
+    )
     low: float | None = None
     high: float | None = None
     factor: tuple[float, float] | None = Field(default=None, description="(low, high) x the machine's value")
@@ -136,8 +138,8 @@ class Param:
     name: str
     label: str
     component: str
-    key: str            # as written in the ranges file
-    si_key: str         # the set key (or the derived key)
+    key: str  # as written in the ranges file
+    si_key: str  # the set key (or the derived key)
     unit: str
     factor_to_si: float
     offset_to_si: float
@@ -152,9 +154,19 @@ class Param:
 
 
 def _unit_of_key(key: str) -> str:
-    for suffix, unit in (("_Pa_s2_m2", "Pa s2/m2"), ("_Pa_s_m", "Pa s/m"), ("_Nm", "N m"), ("_ms", "ms"),
-                         ("_bar", "bar"), ("_degC", "degC"), ("_K", "K"), ("_deg", "deg"), ("_rpm", "r/min"),
-                         ("_Pa", "Pa"), ("_1", "1")):
+    for suffix, unit in (
+        ("_Pa_s2_m2", "Pa s2/m2"),
+        ("_Pa_s_m", "Pa s/m"),
+        ("_Nm", "N m"),
+        ("_ms", "ms"),
+        ("_bar", "bar"),
+        ("_degC", "degC"),
+        ("_K", "K"),
+        ("_deg", "deg"),
+        ("_rpm", "r/min"),
+        ("_Pa", "Pa"),
+        ("_1", "1"),
+    ):
         if key.endswith(suffix):
             return unit
     return ""
@@ -171,12 +183,15 @@ def resolve_params(ranges: RangesFile, machine, cfg: StudyConfig) -> list[Param]
         if r.component == "study":
             if r.key != "margin_bar":
                 raise InputError(f"sensitivity parameter '{name}': study key '{r.key}' unknown; allowed: margin_bar")
-            nominal = cfg.margin_bar if cfg.margin_bar is not None else \
-                machine.params("circuit").margin_setting_Pa / BAR_PA
+            nominal = (
+                cfg.margin_bar if cfg.margin_bar is not None else machine.params("circuit").margin_setting_Pa / BAR_PA
+            )
         elif r.key in DERIVED[r.component]:
-            nominal = 1.0 if r.key == DURATION_SCALE_KEY else split_share(machine.params("pump"),
-                                                                         machine.params("fluid"),
-                                                                         ranges.split_reference)
+            nominal = (
+                1.0
+                if r.key == DURATION_SCALE_KEY
+                else split_share(machine.params("pump"), machine.params("fluid"), ranges.split_reference)
+            )
         else:
             ps = machine.params(r.component)
             fields = type(ps).model_fields
@@ -189,10 +204,27 @@ def resolve_params(ranges: RangesFile, machine, cfg: StudyConfig) -> list[Param]
         lo, hi = (r.factor[0] * nominal, r.factor[1] * nominal) if r.factor is not None else (r.low, r.high)
         unit = _unit_of_key(r.key)
         if not lo <= nominal <= hi:
-            raise InputError(f"sensitivity parameter '{name}' ({r.component}.{r.key}): the machine's value "
-                             f"{nominal:g} {unit} lies outside its range [{lo:g}, {hi:g}] {unit}")
-        out.append(Param(name, r.label, r.component, r.key, si_key, unit, fac, off, float(nominal), float(lo),
-                         float(hi), r.recalibrate or r.key == DURATION_SCALE_KEY, r.source))
+            raise InputError(
+                f"sensitivity parameter '{name}' ({r.component}.{r.key}): the machine's value "
+                f"{nominal:g} {unit} lies outside its range [{lo:g}, {hi:g}] {unit}"
+            )
+        out.append(
+            Param(
+                name,
+                r.label,
+                r.component,
+                r.key,
+                si_key,
+                unit,
+                fac,
+                off,
+                float(nominal),
+                float(lo),
+                float(hi),
+                r.recalibrate or r.key == DURATION_SCALE_KEY,
+                r.source,
+            )
+        )
     return out
 
 
@@ -236,8 +268,9 @@ def with_split(pump, fluid, ref: SplitReference, share: float):
         raise InputError(f"{SPLIT_KEY}={share:g} is out of range: allowed (0, 1)")
     s0 = split_share(pump, fluid, ref)
     k_n, k_d = share / s0, (1.0 - share) / (1.0 - s0)
-    changes = {key: (k_n if dep == "speed-neutral" else k_d) * getattr(pump, key)
-               for key, _kind, dep in LOSS_TERMS.values()}
+    changes = {
+        key: (k_n if dep == "speed-neutral" else k_d) * getattr(pump, key) for key, _kind, dep in LOSS_TERMS.values()
+    }
     return pump.replace(source=f"sensitivity: loss split {SPLIT_KEY}={share:g}", **changes)
 
 
@@ -248,8 +281,16 @@ def _calibration_cache_path(params, datasheet, scale: float) -> Path:
     from mobilecosim.provenance import source_hash
     from mobilecosim.studies.engine_map import cache_dir
 
-    blob = json.dumps({"p": params.model_dump(), "ds": datasheet.model_dump(), "scale": scale,
-                       "code": source_hash(("engine", "jit.py"))}, sort_keys=True, default=str)
+    blob = json.dumps(
+        {
+            "p": params.model_dump(),
+            "ds": datasheet.model_dump(),
+            "scale": scale,
+            "code": source_hash(("engine", "jit.py")),
+        },
+        sort_keys=True,
+        default=str,
+    )
     return cache_dir() / f"calibration_{hashlib.sha256(blob.encode()).hexdigest()[:16]}.json"
 
 
@@ -264,8 +305,9 @@ def recalibrated_params(params, datasheet, duration_scale: float = 1.0):
     if path.exists():
         try:
             d = json.loads(path.read_text())
-            return type(params).from_values(d["values"], sources=d["sources"], name=params.name,
-                                            origin="re-calibrated (sensitivity study, cached)")
+            return type(params).from_values(
+                d["values"], sources=d["sources"], name=params.name, origin="re-calibrated (sensitivity study, cached)"
+            )
         except (OSError, ValueError, KeyError, TypeError, MobilecosimError):
             pass
     eng, _res = calibrate(Engine(params), datasheet, duration_scale=duration_scale, log=None)
@@ -277,8 +319,15 @@ def recalibrated_params(params, datasheet, duration_scale: float = 1.0):
     return out
 
 
-def apply_case(machine, cfg: StudyConfig, params: list[Param], values: dict[str, float], ref: SplitReference,
-               *, force_recalibration: bool = False):
+def apply_case(
+    machine,
+    cfg: StudyConfig,
+    params: list[Param],
+    values: dict[str, float],
+    ref: SplitReference,
+    *,
+    force_recalibration: bool = False,
+):
     """The machine and study config of one case: ``values`` (parameter name -> value in the unit of its key)
     applied to the nominal machine. Engine sub-model parameters are set, then the engine is re-calibrated to the
     data sheet (once, whatever how many changed), then the operating conditions are set; pump coefficients are
@@ -307,11 +356,12 @@ def apply_case(machine, cfg: StudyConfig, params: list[Param], values: dict[str,
         ep = machine.params("engine")
         if eng_sub or scale != 1.0 or force_recalibration:
             if machine.datasheet is None:
-                raise InputError(f"machine '{machine.name}' has no engine data sheet: the sensitivity study cannot "
-                                 f"re-calibrate its engine")
+                raise InputError(
+                    f"machine '{machine.name}' has no engine data sheet: the sensitivity study cannot "
+                    f"re-calibrate its engine"
+                )
             ep = recalibrated_params(ep.replace(source=src, **eng_sub) if eng_sub else ep, machine.datasheet, scale)
-            info.update(watson_duration_deg=float(ep.watson_duration_deg), cf_a_Pa=float(ep.cf_a_Pa),
-                        recalibrated=True)
+            info.update(watson_duration_deg=float(ep.watson_duration_deg), cf_a_Pa=float(ep.cf_a_Pa), recalibrated=True)
         if eng_cond:
             ep = ep.replace(source=src, **eng_cond)
         machine = machine.with_set("engine", ep)
@@ -341,12 +391,23 @@ def headline_figures(head: dict, baselines) -> dict[str, float]:
 def figure_names(cfg: StudyConfig) -> list[str]:
     """Names of the headline figures, the mean saving against the highest baseline first (the tornado's)."""
     tags = [f"{int(round(b))}" for b in sorted(cfg.baselines_rpm, reverse=True)]
-    return ([f"improvement_vs_{t}_mean_pct" for t in tags] + [f"improvement_vs_{t}_max_pct" for t in tags]
-            + ["points_served_pct"] + [f"served_by_{t}_pct" for t in tags])
+    return (
+        [f"improvement_vs_{t}_mean_pct" for t in tags]
+        + [f"improvement_vs_{t}_max_pct" for t in tags]
+        + ["points_served_pct"]
+        + [f"served_by_{t}_pct" for t in tags]
+    )
 
 
-def evaluate_case(machine, cfg: StudyConfig, params: list[Param], values: dict[str, float], ref: SplitReference,
-                  *, force_recalibration: bool = False) -> dict:
+def evaluate_case(
+    machine,
+    cfg: StudyConfig,
+    params: list[Param],
+    values: dict[str, float],
+    ref: SplitReference,
+    *,
+    force_recalibration: bool = False,
+) -> dict:
     """The steady study's headline (fast path) of one case; ``status`` 'ok' or 'failed' with the reason."""
     from mobilecosim.studies.steady_map import run_steady_map
 
@@ -377,8 +438,7 @@ class Case:
     @property
     def key(self) -> str:
         """File-name key: a hash of what decides the result (the values and the re-calibration flag)."""
-        blob = json.dumps({"v": [[k, repr(float(v))] for k, v in sorted(self.values)],
-                           "r": self.force_recalibration})
+        blob = json.dumps({"v": [[k, repr(float(v))] for k, v in sorted(self.values)], "r": self.force_recalibration})
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -409,8 +469,9 @@ def design(params: list[Param], trajectories: int, levels: int, seed: int) -> tu
 _CONTEXT: dict[str, tuple] = {}
 
 
-def run_case_task(machine_json: str, cfg_json: str, ranges_json: str, case: Case, partial_dir: str | None,
-                  study_key: str) -> tuple[str, dict]:
+def run_case_task(
+    machine_json: str, cfg_json: str, ranges_json: str, case: Case, partial_dir: str | None, study_key: str
+) -> tuple[str, dict]:
     """Evaluate one case on a worker (machine rebuilt from its resolved content) and save its result."""
     from mobilecosim.machine import Machine
     from mobilecosim.studies.steady_map import save_partial
@@ -425,8 +486,9 @@ def run_case_task(machine_json: str, cfg_json: str, ranges_json: str, case: Case
         _CONTEXT.clear()
         _CONTEXT[ck] = ctx
     machine, cfg, ranges, params = ctx
-    res = evaluate_case(machine, cfg, params, dict(case.values), ranges.split_reference,
-                        force_recalibration=case.force_recalibration)
+    res = evaluate_case(
+        machine, cfg, params, dict(case.values), ranges.split_reference, force_recalibration=case.force_recalibration
+    )
     res.update(case=case.name, study_key=study_key)
     if partial_dir is not None:
         save_partial(Path(partial_dir), case.key, res)
@@ -436,8 +498,9 @@ def run_case_task(machine_json: str, cfg_json: str, ranges_json: str, case: Case
 # ------------------------------------------------------------------------------------------------------------
 # the whole study
 # ------------------------------------------------------------------------------------------------------------
-def _analyse_morris(params: list[Param], X: np.ndarray, results: list[dict], figs: list[str], levels: int,
-                    seed: int) -> dict:
+def _analyse_morris(
+    params: list[Param], X: np.ndarray, results: list[dict], figs: list[str], levels: int, seed: int
+) -> dict:
     """Morris' mu, mu*, sigma and the 95 % bootstrap interval of mu* per figure (SALib ``analyze.morris``), over
     the trajectories whose every row was evaluated."""
     from SALib.analyze import morris as morris_analyze
@@ -452,18 +515,29 @@ def _analyse_morris(params: list[Param], X: np.ndarray, results: list[dict], fig
     rows = np.concatenate([np.arange(t * (k + 1), (t + 1) * (k + 1)) for t in keep])
     for f in figs:
         Y = np.array([results[i][f] for i in rows], dtype=float)
-        si = morris_analyze.analyze(morris_problem(params), X[rows], Y, num_levels=levels, seed=seed,
-                                    print_to_console=False)
+        si = morris_analyze.analyze(
+            morris_problem(params), X[rows], Y, num_levels=levels, seed=seed, print_to_console=False
+        )
         out[f] = {m: np.asarray(si[m], dtype=float) for m in ("mu", "mu_star", "sigma", "mu_star_conf")}
     return out
 
 
-def run_sensitivity(cfg: StudyConfig | None = None, out_dir: Path | None = None, *, machine=None,
-                    ranges: str | Path | RangesFile = DEFAULT_RANGES,
-                    trajectories: int = MORRIS_TRAJECTORIES_DEFAULT, levels: int = MORRIS_LEVELS_DEFAULT,
-                    seed: int = MORRIS_SEED_DEFAULT, workers: int | None = None, scheduler: str | None = None,
-                    in_process: bool = False, progress: Callable[[int, int], None] | None = None,
-                    force: bool = False, figures: bool = True) -> tuple[xr.Dataset, dict]:
+def run_sensitivity(
+    cfg: StudyConfig | None = None,
+    out_dir: Path | None = None,
+    *,
+    machine=None,
+    ranges: str | Path | RangesFile = DEFAULT_RANGES,
+    trajectories: int = MORRIS_TRAJECTORIES_DEFAULT,
+    levels: int = MORRIS_LEVELS_DEFAULT,
+    seed: int = MORRIS_SEED_DEFAULT,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    in_process: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    force: bool = False,
+    figures: bool = True,
+) -> tuple[xr.Dataset, dict]:
     """The sensitivity of the steady study's headline (fast path) on a machine (name, file or Machine; default the
     paper's) over the parameters of ``ranges`` (a shipped name, a file, or a RangesFile).
 
@@ -490,8 +564,9 @@ def run_sensitivity(cfg: StudyConfig | None = None, out_dir: Path | None = None,
     cases, X = design(params, int(trajectories), int(levels), int(seed))
     figs = figure_names(cfg)
     t0 = time.perf_counter()
-    partial, study_key, done = saved_results(out_dir, PARTIAL, study_key_parts(METHOD, cfg, m),
-                                             {c.key for c in cases}, force=force)
+    partial, study_key, done = saved_results(
+        out_dir, PARTIAL, study_key_parts(METHOD, cfg, m), {c.key for c in cases}, force=force
+    )
     todo = [c for c in {c.key: c for c in cases}.values() if c.key not in done]
     n_total = len({c.key for c in cases})
     n_loaded = n_total - len(todo)
@@ -518,9 +593,16 @@ def run_sensitivity(cfg: StudyConfig | None = None, out_dir: Path | None = None,
     elif todo:
         from mobilecosim.studies.parallel import run_on_cluster
 
-        run_on_cluster(run_case_task, [(f"sensitivity-{study_key}-{c.key}",
-                                        (machine_json, cfg_json, ranges_json, c, pdir, study_key)) for c in todo],
-                       on_result, workers=workers, scheduler=scheduler)
+        run_on_cluster(
+            run_case_task,
+            [
+                (f"sensitivity-{study_key}-{c.key}", (machine_json, cfg_json, ranges_json, c, pdir, study_key))
+                for c in todo
+            ],
+            on_result,
+            workers=workers,
+            scheduler=scheduler,
+        )
     wall = time.perf_counter() - t0
     results = [done[c.key] for c in cases]
     ds = assemble(params, cases, results, X, figs, cfg, m, rf, levels=int(levels), seed=int(seed))
@@ -551,15 +633,31 @@ def timing_figures(cases: list[Case], results: list[dict], wall_s: float, n_load
     """Run time: wall time, cases, cost per evaluation (with and without re-calibration)."""
     w_cal = [r["wall_s"] for c, r in zip(cases, results) if r.get("recalibrated")]
     w_no = [r["wall_s"] for c, r in zip(cases, results) if not r.get("recalibrated")]
-    return {"wall_s": wall_s, "cases": len(cases), "cases_loaded_from_previous_run": n_loaded,
-            "cases_failed": sum(r["status"] != "ok" for r in results),
-            "evaluation_s_mean_recalibrated": float(np.mean(w_cal)) if w_cal else 0.0,
-            "evaluation_s_mean_not_recalibrated": float(np.mean(w_no)) if w_no else 0.0,
-            "evaluations_recalibrated": len(w_cal), "evaluation_s_total": float(sum(w_cal) + sum(w_no))}
+    return {
+        "wall_s": wall_s,
+        "cases": len(cases),
+        "cases_loaded_from_previous_run": n_loaded,
+        "cases_failed": sum(r["status"] != "ok" for r in results),
+        "evaluation_s_mean_recalibrated": float(np.mean(w_cal)) if w_cal else 0.0,
+        "evaluation_s_mean_not_recalibrated": float(np.mean(w_no)) if w_no else 0.0,
+        "evaluations_recalibrated": len(w_cal),
+        "evaluation_s_total": float(sum(w_cal) + sum(w_no)),
+    }
 
 
-def assemble(params: list[Param], cases: list[Case], results: list[dict], X: np.ndarray, figs: list[str],
-             cfg: StudyConfig, machine, ranges: RangesFile, *, levels: int, seed: int) -> xr.Dataset:
+def assemble(
+    params: list[Param],
+    cases: list[Case],
+    results: list[dict],
+    X: np.ndarray,
+    figs: list[str],
+    cfg: StudyConfig,
+    machine,
+    ranges: RangesFile,
+    *,
+    levels: int,
+    seed: int,
+) -> xr.Dataset:
     """The Dataset: nominal figures, one-at-a-time figures (figure x parameter x end), Morris design, figures and
     indices; the machine and the ranges in the attributes."""
     from mobilecosim._version import __version__
@@ -569,45 +667,77 @@ def assemble(params: list[Param], cases: list[Case], results: list[dict], X: np.
     val = lambda r, f: r.get(f, np.nan) if r.get("status") == "ok" else np.nan  # noqa: E731
     nominal = np.array([val(by["nominal"], f) for f in figs])
     oat = np.array([[[val(by[f"{p.name}:{e}"], f) for e in ("low", "high")] for p in params] for f in figs])
-    ds = xr.Dataset(coords={"figure": ("figure", figs), "parameter": ("parameter", names),
-                            "end": ("end", ["low", "high"])})
+    ds = xr.Dataset(
+        coords={"figure": ("figure", figs), "parameter": ("parameter", names), "end": ("end", ["low", "high"])}
+    )
     ds["label"] = ("parameter", [p.label for p in params])
     ds["unit"] = ("parameter", [p.unit for p in params])
     ds["component"] = ("parameter", [p.component for p in params])
-    ds["recalibrated"] = ("parameter", np.array([p.recalibrate for p in params], dtype=np.int8),
-                          {"long_name": "the engine is re-calibrated to the data sheet after the change"})
+    ds["recalibrated"] = (
+        "parameter",
+        np.array([p.recalibrate for p in params], dtype=np.int8),
+        {"long_name": "the engine is re-calibrated to the data sheet after the change"},
+    )
     ds["source"] = ("parameter", [p.source for p in params])
     ds["nominal_value"] = ("parameter", [p.nominal for p in params], {"long_name": "machine's value (unit of 'unit')"})
-    ds["value"] = (("parameter", "end"), [[p.low, p.high] for p in params],
-                   {"long_name": "parameter value at the end of its range (unit of 'unit')"})
+    ds["value"] = (
+        ("parameter", "end"),
+        [[p.low, p.high] for p in params],
+        {"long_name": "parameter value at the end of its range (unit of 'unit')"},
+    )
     ds["nominal"] = ("figure", nominal, {"units": "%", "long_name": "headline figure of the nominal machine"})
-    ds["nominal_recalibrated"] = ("figure", np.array([val(by["nominal_recalibrated"], f) for f in figs]),
-                                  {"units": "%", "long_name": "nominal machine with its engine re-calibrated"})
-    ds["oat"] = (("figure", "parameter", "end"), oat,
-                 {"units": "%", "long_name": "headline figure with one parameter at an end of its range"})
-    ds["oat_effect"] = (("figure", "parameter", "end"), oat - nominal[:, None, None],
-                        {"units": "percentage points", "long_name": "one-at-a-time change against the nominal"})
-    ds["oat_failed"] = (("parameter", "end"), np.array([[by[f"{p.name}:{e}"]["status"] != "ok" for e in ("low", "high")]
-                                                        for p in params], dtype=np.int8))
+    ds["nominal_recalibrated"] = (
+        "figure",
+        np.array([val(by["nominal_recalibrated"], f) for f in figs]),
+        {"units": "%", "long_name": "nominal machine with its engine re-calibrated"},
+    )
+    ds["oat"] = (
+        ("figure", "parameter", "end"),
+        oat,
+        {"units": "%", "long_name": "headline figure with one parameter at an end of its range"},
+    )
+    ds["oat_effect"] = (
+        ("figure", "parameter", "end"),
+        oat - nominal[:, None, None],
+        {"units": "percentage points", "long_name": "one-at-a-time change against the nominal"},
+    )
+    ds["oat_failed"] = (
+        ("parameter", "end"),
+        np.array([[by[f"{p.name}:{e}"]["status"] != "ok" for e in ("low", "high")] for p in params], dtype=np.int8),
+    )
     k = len(params)
     mor = [r for c, r in zip(cases, results) if c.name.startswith("morris:")]
     if X.shape[0]:
         ds["morris_x"] = (("morris_run", "parameter"), X, {"long_name": "Morris design (unit of 'unit')"})
-        ds["morris_y"] = (("figure", "morris_run"), np.array([[val(r, f) for r in mor] for f in figs]),
-                          {"units": "%"})
+        ds["morris_y"] = (("figure", "morris_run"), np.array([[val(r, f) for r in mor] for f in figs]), {"units": "%"})
         an = _analyse_morris(params, X, mor, figs, levels, seed)
         ds.attrs.update(morris_trajectories=an["trajectories"], morris_trajectories_used=an["trajectories_used"])
         if an["trajectories_used"] >= 2:
             for m_ in ("mu", "mu_star", "sigma", "mu_star_conf"):
-                ds[f"morris_{m_}"] = (("figure", "parameter"), np.array([an[f][m_] for f in figs]),
-                                      {"units": "percentage points per range",
-                                       "long_name": f"Morris {m_} (elementary effect over the whole range)"})
-    ds.attrs.update({**machine.attrs(), "title": "sensitivity of the steady study's headline (fast path)",
-                     "software_version": __version__, "study_config": cfg.model_dump_json(),
-                     "ranges": ranges.model_dump_json(), "ranges_name": ranges.name, "morris_levels": levels,
-                     "morris_seed": seed, "n_parameters": k,
-                     "margin_bar": cfg.margin_bar if cfg.margin_bar is not None
-                     else machine.params("circuit").margin_setting_Pa / BAR_PA})
+                ds[f"morris_{m_}"] = (
+                    ("figure", "parameter"),
+                    np.array([an[f][m_] for f in figs]),
+                    {
+                        "units": "percentage points per range",
+                        "long_name": f"Morris {m_} (elementary effect over the whole range)",
+                    },
+                )
+    ds.attrs.update(
+        {
+            **machine.attrs(),
+            "title": "sensitivity of the steady study's headline (fast path)",
+            "software_version": __version__,
+            "study_config": cfg.model_dump_json(),
+            "ranges": ranges.model_dump_json(),
+            "ranges_name": ranges.name,
+            "morris_levels": levels,
+            "morris_seed": seed,
+            "n_parameters": k,
+            "margin_bar": cfg.margin_bar
+            if cfg.margin_bar is not None
+            else machine.params("circuit").margin_setting_Pa / BAR_PA,
+        }
+    )
     for f, v in zip(figs, nominal):
         ds.attrs[f"nominal_{f}"] = float(v)
     return ds
@@ -620,8 +750,16 @@ def summarise(ds: xr.Dataset, params: list[Param], figs: list[str], timing: dict
     rows = []
     for i, p in enumerate(params):
         eff = ds.oat_effect.sel(figure=f0).values[i]
-        row = {"parameter": p.name, "label": p.label, "unit": p.unit, "nominal": p.nominal, "low": p.low,
-               "high": p.high, "recalibrated": p.recalibrate, "source": p.source}
+        row = {
+            "parameter": p.name,
+            "label": p.label,
+            "unit": p.unit,
+            "nominal": p.nominal,
+            "low": p.low,
+            "high": p.high,
+            "recalibrated": p.recalibrate,
+            "source": p.source,
+        }
         for f in figs:
             lo, hi = ds.oat.sel(figure=f).values[i]
             row[f"{f}_low"], row[f"{f}_high"] = float(lo), float(hi)
@@ -632,17 +770,32 @@ def summarise(ds: xr.Dataset, params: list[Param], figs: list[str], timing: dict
             row["morris_mu_star_conf_pp"] = float(ds.morris_mu_star_conf.sel(figure=f0).values[i])
         rows.append(row)
     rows.sort(key=lambda r: -r["largest_change_pp"] if math.isfinite(r["largest_change_pp"]) else 0.0)
-    top = [{"parameter": r["parameter"], "label": r["label"], "largest_change_pp": r["largest_change_pp"],
-            "low": r[f"{f0}_low"], "high": r[f"{f0}_high"]} for r in rows[:3]]
+    top = [
+        {
+            "parameter": r["parameter"],
+            "label": r["label"],
+            "largest_change_pp": r["largest_change_pp"],
+            "low": r[f"{f0}_low"],
+            "high": r[f"{f0}_high"],
+        }
+        for r in rows[:3]
+    ]
     nominal = {f: float(v) for f, v in zip(figs, ds.nominal.values)}
     recal = {f: float(v) for f, v in zip(figs, ds.nominal_recalibrated.values)}
-    for r in rows:   # a failed case is None in the summary (JSON has no NaN), NaN in the Dataset
+    for r in rows:  # a failed case is None in the summary (JSON has no NaN), NaN in the Dataset
         r.update({k: None for k, v in r.items() if isinstance(v, float) and not math.isfinite(v)})
     for t in top:
         t.update({k: None for k, v in t.items() if isinstance(v, float) and not math.isfinite(v)})
-    out = {"machine": ds.attrs["machine"], "machine_hash": ds.attrs["machine_hash"], "figure": f0,
-           "nominal": nominal, "nominal_recalibrated_change_pp": {f: recal[f] - nominal[f] for f in figs},
-           "table": rows, "top_three": top, "timing": timing}
+    out = {
+        "machine": ds.attrs["machine"],
+        "machine_hash": ds.attrs["machine_hash"],
+        "figure": f0,
+        "nominal": nominal,
+        "nominal_recalibrated_change_pp": {f: recal[f] - nominal[f] for f in figs},
+        "table": rows,
+        "top_three": top,
+        "timing": timing,
+    }
     if "morris_mu_star" in ds:
         order = np.argsort(-ds.morris_mu_star.sel(figure=f0).values)
         out["morris_top_three"] = [params[i].name for i in order[:3]]

@@ -27,13 +27,23 @@ import xarray as xr
 from mobilecosim.errors import InputError
 from mobilecosim.fileio import atomic_write_text
 from mobilecosim.studies.config import StudyConfig
-from mobilecosim.studies.tasks import (RESULT_FIELDS, RESULT_UNITS, STATUS_FAILED, STATUS_INFEASIBLE_FLOW,  # noqa: F401
-                                      STATUS_INFEASIBLE_POWER, STATUS_MEANINGS, STATUS_NOT_SETTLED, STATUS_OK,
-                                      STATUS_OUTSIDE_MAP, Task,
-                                      all_tasks, task_key)
+from mobilecosim.studies.tasks import (  # noqa: F401
+    RESULT_FIELDS,
+    RESULT_UNITS,
+    STATUS_FAILED,
+    STATUS_INFEASIBLE_FLOW,
+    STATUS_INFEASIBLE_POWER,
+    STATUS_MEANINGS,
+    STATUS_NOT_SETTLED,
+    STATUS_OK,
+    STATUS_OUTSIDE_MAP,
+    Task,
+    all_tasks,
+    task_key,
+)
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S
 
-MANIFEST = "study_key.json"         # in each partial folder: what the saved task results were computed for
+MANIFEST = "study_key.json"  # in each partial folder: what the saved task results were computed for
 
 
 class StaleResultsError(InputError):
@@ -77,7 +87,7 @@ def refine_minimum(speeds: np.ndarray, fuel: np.ndarray) -> tuple[float, float]:
     s, f = speeds[ok], fuel[ok]
     i = int(np.argmin(f))
     if 0 < i < s.size - 1:
-        x, y = s[i - 1:i + 2], f[i - 1:i + 2]
+        x, y = s[i - 1 : i + 2], f[i - 1 : i + 2]
         a, b, c = np.polyfit(x, y, 2)
         if a > 0:
             xm = -b / (2 * a)
@@ -86,8 +96,14 @@ def refine_minimum(speeds: np.ndarray, fuel: np.ndarray) -> tuple[float, float]:
     return float(s[i]), float(f[i])
 
 
-def assemble(cfg: StudyConfig, results: dict[str, dict], *, method: str, attrs: dict | None = None,
-             extra_points: list[tuple[float, float]] = ()) -> xr.Dataset:
+def assemble(
+    cfg: StudyConfig,
+    results: dict[str, dict],
+    *,
+    method: str,
+    attrs: dict | None = None,
+    extra_points: list[tuple[float, float]] = (),
+) -> xr.Dataset:
     """Build the study Dataset from task results (dims p_ls_bar, flow_l_min, speed_rpm) and derive the maps."""
     P, Q, N = cfg.p_ls_grid_bar(), cfg.flow_grid_l_min(), cfg.speed_grid_rpm()
     shape = (P.size, Q.size, N.size)
@@ -107,15 +123,25 @@ def assemble(cfg: StudyConfig, results: dict[str, dict], *, method: str, attrs: 
                     data[f][i, j, k] = np.nan if v is None else v
     units = RESULT_UNITS
     dims = ("p_ls_bar", "flow_l_min", "speed_rpm")
-    ds = xr.Dataset(coords={"p_ls_bar": ("p_ls_bar", P, {"units": "bar", "long_name": "load-sensing pressure"}),
-                            "flow_l_min": ("flow_l_min", Q, {"units": "l/min", "long_name": "pump flow demand"}),
-                            "speed_rpm": ("speed_rpm", N, {"units": "r/min", "long_name": "engine target speed"})})
+    ds = xr.Dataset(
+        coords={
+            "p_ls_bar": ("p_ls_bar", P, {"units": "bar", "long_name": "load-sensing pressure"}),
+            "flow_l_min": ("flow_l_min", Q, {"units": "l/min", "long_name": "pump flow demand"}),
+            "speed_rpm": ("speed_rpm", N, {"units": "r/min", "long_name": "engine target speed"}),
+        }
+    )
     ok = status == STATUS_OK
     for f in RESULT_FIELDS:
-        ds[f] = (dims, np.where(ok | (f in ("settle_time_s", "sim_time_s", "wall_s")), data[f], np.nan),
-                 {"units": units[f]})
-    ds["status"] = (dims, status, {"flag_values": np.arange(len(STATUS_MEANINGS.split()), dtype=np.int8),
-                                   "flag_meanings": STATUS_MEANINGS})
+        ds[f] = (
+            dims,
+            np.where(ok | (f in ("settle_time_s", "sim_time_s", "wall_s")), data[f], np.nan),
+            {"units": units[f]},
+        )
+    ds["status"] = (
+        dims,
+        status,
+        {"flag_values": np.arange(len(STATUS_MEANINGS.split()), dtype=np.int8), "flag_meanings": STATUS_MEANINGS},
+    )
     ds["feasible"] = (dims, ok.astype(np.int8), {"units": "1", "long_name": "steady state reached and feasible"})
     derive_maps(ds, cfg)
     ds.attrs.update({"method": method, "missing_tasks": missing, "study_config": cfg.model_dump_json()})
@@ -142,21 +168,29 @@ def derive_maps(ds: xr.Dataset, cfg: StudyConfig) -> None:
     ds["optimal_speed_rpm"] = (d2, n_opt, {"units": "r/min", "long_name": "speed of least fuel mass flow (refined)"})
     ds["fuel_rate_opt_g_s"] = (d2, f_opt, {"units": "g/s"})
     ds["load_power_kW"] = (d2, hyd_kw, {"units": "kW", "long_name": "hydraulic power to the load p_LS*Q"})
-    ds["system_sfc_g_kWh"] = (d2, f_opt * 3600.0 / hyd_kw, {"units": "g/kWh",
-                              "long_name": "fuel mass flow at the optimal speed / (p_LS*Q)"})
+    ds["system_sfc_g_kWh"] = (
+        d2,
+        f_opt * 3600.0 / hyd_kw,
+        {"units": "g/kWh", "long_name": "fuel mass flow at the optimal speed / (p_LS*Q)"},
+    )
     ds["point_feasible"] = (d2, np.isfinite(f_opt).astype(np.int8), {"units": "1"})
     for b in cfg.baselines_rpm:
         k = int(np.argmin(np.abs(N - b)))
         fb = fuel[:, :, k]
         tag = f"{int(round(b))}"
         ds[f"fuel_rate_{tag}_g_s"] = (d2, fb, {"units": "g/s", "long_name": f"fuel mass flow at constant {tag} r/min"})
-        ds[f"improvement_vs_{tag}_pct"] = (d2, (fb - f_opt) / fb * 100.0,
-                                           {"units": "%", "long_name": f"(m_{tag} - m_opt)/m_{tag}*100; NaN where "
-                                            f"constant {tag} r/min cannot serve the point"})
+        ds[f"improvement_vs_{tag}_pct"] = (
+            d2,
+            (fb - f_opt) / fb * 100.0,
+            {
+                "units": "%",
+                "long_name": f"(m_{tag} - m_opt)/m_{tag}*100; NaN where constant {tag} r/min cannot serve the point",
+            },
+        )
         ds[f"baseline_{tag}_feasible"] = (d2, np.isfinite(fb).astype(np.int8), {"units": "1"})
 
 
-POWER_BINS_KW = (0.0, 5.0, 10.0, 20.0, 30.0, 50.0)   # load-power bins of the improvement table
+POWER_BINS_KW = (0.0, 5.0, 10.0, 20.0, 30.0, 50.0)  # load-power bins of the improvement table
 
 
 def improvement_by_power(ds: xr.Dataset, cfg: StudyConfig) -> list[dict]:
@@ -170,7 +204,7 @@ def improvement_by_power(ds: xr.Dataset, cfg: StudyConfig) -> list[dict]:
             imp = ds[f"improvement_vs_{tag}_pct"].values
             sel = np.isfinite(imp) & (P >= lo) & (P < hi)
             row[f"points_{tag}"] = int(sel.sum())
-            row[f"mean_vs_{tag}_pct"] = float(np.mean(imp[sel])) if sel.any() else None   # no point in the bin
+            row[f"mean_vs_{tag}_pct"] = float(np.mean(imp[sel])) if sel.any() else None  # no point in the bin
             row[f"max_vs_{tag}_pct"] = float(np.max(imp[sel])) if sel.any() else None
         rows.append(row)
     return rows
@@ -178,8 +212,7 @@ def improvement_by_power(ds: xr.Dataset, cfg: StudyConfig) -> list[dict]:
 
 def headline(ds: xr.Dataset, cfg: StudyConfig) -> dict:
     """Headline numbers: mean and max improvement against each baseline, share of points each baseline cannot serve."""
-    out = {"n_points": int(ds.p_ls_bar.size * ds.flow_l_min.size),
-           "n_points_feasible": int(ds.point_feasible.sum())}
+    out = {"n_points": int(ds.p_ls_bar.size * ds.flow_l_min.size), "n_points_feasible": int(ds.point_feasible.sum())}
     feas = ds.point_feasible.values.astype(bool)
     N = ds.speed_rpm.values
     for b in cfg.baselines_rpm:
@@ -198,13 +231,17 @@ def headline(ds: xr.Dataset, cfg: StudyConfig) -> dict:
 # execution
 # ------------------------------------------------------------------------------------------------------------
 _EVALUATORS: dict[str, object] = {}
-SYSTEM_OPTIONS = ("h_s", "hyd_dt_s", "ca_step_deg", "method")   # what a worker needs besides the machine
+SYSTEM_OPTIONS = ("h_s", "hyd_dt_s", "ca_step_deg", "method")  # what a worker needs besides the machine
 
 
 def system_options(system) -> dict:
     """The solver settings of a system, for a worker to rebuild the same system from its machine."""
-    return {"h_s": system.h, "hyd_dt_s": system.h / system.n_sub, "ca_step_deg": system.ca_step_deg,
-            "method": system.circuit.method}
+    return {
+        "h_s": system.h,
+        "hyd_dt_s": system.h / system.n_sub,
+        "ca_step_deg": system.ca_step_deg,
+        "method": system.circuit.method,
+    }
 
 
 def _worker_evaluator(method: str, cfg_json: str, machine_json: str, options_json: str):
@@ -215,16 +252,22 @@ def _worker_evaluator(method: str, cfg_json: str, machine_json: str, options_jso
         from mobilecosim.machine import Machine
         from mobilecosim.studies.evaluators import make_evaluator
 
-        system = CoupledSystem.from_machine(Machine.from_resolved(json.loads(machine_json)),
-                                            **json.loads(options_json))
+        system = CoupledSystem.from_machine(Machine.from_resolved(json.loads(machine_json)), **json.loads(options_json))
         ev = make_evaluator(method, StudyConfig.model_validate_json(cfg_json), system)
-        _EVALUATORS.clear()          # one study per worker at a time: do not keep old systems alive
+        _EVALUATORS.clear()  # one study per worker at a time: do not keep old systems alive
         _EVALUATORS[key] = ev
     return ev
 
 
-def run_task(method: str, cfg_json: str, machine_json: str, options_json: str, task: Task,
-             partial_dir: str | None, study_key: str) -> tuple[str, dict]:
+def run_task(
+    method: str,
+    cfg_json: str,
+    machine_json: str,
+    options_json: str,
+    task: Task,
+    partial_dir: str | None,
+    study_key: str,
+) -> tuple[str, dict]:
     """Evaluate one (point, speed) on the machine rebuilt from its resolved content, and save it (on a worker)."""
     ev = _worker_evaluator(method, cfg_json, machine_json, options_json)
     t0 = time.perf_counter()
@@ -236,8 +279,15 @@ def run_task(method: str, cfg_json: str, machine_json: str, options_json: str, t
     return task.key, res
 
 
-def run_task_batch(method: str, cfg_json: str, machine_json: str, options_json: str, tasks: list[Task],
-                   partial_dir: str | None, study_key: str) -> list[tuple[str, dict]]:
+def run_task_batch(
+    method: str,
+    cfg_json: str,
+    machine_json: str,
+    options_json: str,
+    tasks: list[Task],
+    partial_dir: str | None,
+    study_key: str,
+) -> list[tuple[str, dict]]:
     """:func:`run_task` for several tasks in one Dask job (each saved on the worker as it completes)."""
     return [run_task(method, cfg_json, machine_json, options_json, t, partial_dir, study_key) for t in tasks]
 
@@ -253,7 +303,7 @@ JOBS_PER_WORKER_MIN = 8
 def job_batches(tasks: list[Task], n_workers: int) -> list[list[Task]]:
     """Consecutive groups of ``tasks`` for the Dask jobs (see ``TASKS_PER_JOB_MAX``)."""
     per = max(1, min(TASKS_PER_JOB_MAX, len(tasks) // (JOBS_PER_WORKER_MIN * max(1, n_workers))))
-    return [tasks[i:i + per] for i in range(0, len(tasks), per)]
+    return [tasks[i : i + per] for i in range(0, len(tasks), per)]
 
 
 def study_key_parts(method: str, cfg: StudyConfig, machine) -> dict:
@@ -263,8 +313,14 @@ def study_key_parts(method: str, cfg: StudyConfig, machine) -> dict:
 
     cfg_d = json.loads(cfg.model_dump_json())
     steady = cfg_d.pop("steady")
-    return {"method": method, "study_config": cfg_d, "steady_criterion": steady, "machine": machine.name,
-            "machine_hash": machine.content_hash(), "model_code": model_code_hash()}
+    return {
+        "method": method,
+        "study_config": cfg_d,
+        "steady_criterion": steady,
+        "machine": machine.name,
+        "machine_hash": machine.content_hash(),
+        "model_code": model_code_hash(),
+    }
 
 
 def _key_of(parts: dict) -> str:
@@ -284,8 +340,10 @@ def _what_changed(old: dict, new: dict) -> str:
         if diff:
             out.append(f"{label} ({', '.join(diff[:3])}{', ...' if len(diff) > 3 else ''})")
     if old.get("machine_hash") != new.get("machine_hash"):
-        out.append(f"machine ({old.get('machine')} {old.get('machine_hash')} -> {new.get('machine')} "
-                   f"{new.get('machine_hash')})")
+        out.append(
+            f"machine ({old.get('machine')} {old.get('machine_hash')} -> {new.get('machine')} "
+            f"{new.get('machine_hash')})"
+        )
     if old.get("model_code") != new.get("model_code"):
         out.append(f"model code ({old.get('model_code')} -> {new.get('model_code')})")
     return "; ".join(out) or "unknown"
@@ -305,10 +363,15 @@ def prepare_partials(partial: Path, parts: dict, *, force: bool = False) -> str:
             old = {}
     stale = (old is not None and old.get("key") != key) or (old is None and saved)
     if stale and not force:
-        what = (_what_changed(old.get("parts", {}), parts) if old else
-                "results saved without a study key (an older version)")
-        raise StaleResultsError(f"{partial} holds {len(saved)} task results of another study: {what} changed; "
-                                f"rerun with --force to discard them, or choose another --out")
+        what = (
+            _what_changed(old.get("parts", {}), parts)
+            if old
+            else "results saved without a study key (an older version)"
+        )
+        raise StaleResultsError(
+            f"{partial} holds {len(saved)} task results of another study: {what} changed; "
+            f"rerun with --force to discard them, or choose another --out"
+        )
     if stale:
         for f in saved:
             f.unlink()
@@ -317,8 +380,9 @@ def prepare_partials(partial: Path, parts: dict, *, force: bool = False) -> str:
     return key
 
 
-def saved_results(out_dir: Path | None, partial_name: str, parts: dict, keys: set[str], *,
-                  force: bool = False) -> tuple[Path | None, str, dict[str, dict]]:
+def saved_results(
+    out_dir: Path | None, partial_name: str, parts: dict, keys: set[str], *, force: bool = False
+) -> tuple[Path | None, str, dict[str, dict]]:
     """(partial folder, study key, saved results of ``keys``) of a study keyed by ``parts`` in
     ``out_dir/partial_name`` (:func:`prepare_partials`: StaleResultsError or, with ``force``, a reset when the folder
     holds another study); with ``out_dir=None`` nothing is saved or loaded."""
@@ -329,10 +393,21 @@ def saved_results(out_dir: Path | None, partial_name: str, parts: dict, keys: se
     return partial, study_key, {k: v for k, v in load_partials(partial, study_key).items() if k in keys}
 
 
-def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path | None, *, system=None,
-              workers: int | None = None, scheduler: str | None = None,
-              progress: Callable[[int, int], None] | None = None, in_process: bool = False,
-              partial_name: str = "partial", stats: dict | None = None, force: bool = False) -> dict[str, dict]:
+def run_tasks(
+    method: str,
+    cfg: StudyConfig,
+    tasks: list[Task],
+    out_dir: Path | None,
+    *,
+    system=None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    in_process: bool = False,
+    partial_name: str = "partial",
+    stats: dict | None = None,
+    force: bool = False,
+) -> dict[str, dict]:
     """Run every task not already saved under ``out_dir/<partial_name>``; returns all results (saved + new).
 
     ``system``: the CoupledSystem (default: the paper's machine); Dask workers rebuild it from its resolved
@@ -380,31 +455,50 @@ def run_tasks(method: str, cfg: StudyConfig, tasks: list[Task], out_dir: Path | 
         nonlocal n_done
         for k, r in batch:
             if partial is not None:
-                save_partial(partial, k, r)   # also on the client side: a remote worker's disk may not be ours
+                save_partial(partial, k, r)  # also on the client side: a remote worker's disk may not be ours
             done[k] = r
             n_done += 1
         if progress:
             progress(n_done, n_total)
 
     batches = job_batches(todo, worker_count(workers))
-    run_on_cluster(run_task_batch, [(f"steady-{study_key}-{b[0].key}-{len(b)}",
-                                     (method, cfg_json, machine_json, options_json, b, pdir, study_key))
-                                    for b in batches],
-                   on_result, workers=workers, scheduler=scheduler)
+    run_on_cluster(
+        run_task_batch,
+        [
+            (
+                f"steady-{study_key}-{b[0].key}-{len(b)}",
+                (method, cfg_json, machine_json, options_json, b, pdir, study_key),
+            )
+            for b in batches
+        ],
+        on_result,
+        workers=workers,
+        scheduler=scheduler,
+    )
     return done
 
 
 # ------------------------------------------------------------------------------------------------------------
 # the whole study
 # ------------------------------------------------------------------------------------------------------------
-FIG15_POINT = (50.0, 90.0)          # paper Fig. 15: fuel vs speed at 90 l/min, 50 bar (p_ls_bar, flow_l_min)
-FAST_CHECK_SAMPLE = 12              # points of the simulated study re-evaluated by the fast path
+FIG15_POINT = (50.0, 90.0)  # paper Fig. 15: fuel vs speed at 90 l/min, 50 bar (p_ls_bar, flow_l_min)
+FAST_CHECK_SAMPLE = 12  # points of the simulated study re-evaluated by the fast path
 
 
-def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, *, machine=None, system=None,
-                   method: str = "simulated", workers: int | None = None, scheduler: str | None = None,
-                   progress: Callable[[int, int], None] | None = None, in_process: bool | None = None,
-                   figures: bool = True, force: bool = False) -> tuple[xr.Dataset, dict]:
+def run_steady_map(
+    cfg: StudyConfig | None = None,
+    out_dir: Path | None = None,
+    *,
+    machine=None,
+    system=None,
+    method: str = "simulated",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    in_process: bool | None = None,
+    figures: bool = True,
+    force: bool = False,
+) -> tuple[xr.Dataset, dict]:
     """Run the steady study on a machine (a :class:`~mobilecosim.machine.Machine`, a name or file) or a
     ``system``; default the paper's machine and the paper's grid (the speed sweep
     the machine's where the config leaves it open: :meth:`StudyConfig.for_machine`).
@@ -423,7 +517,13 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
         from mobilecosim.cosim.system import CoupledSystem
         from mobilecosim.machine import Machine
 
-        m = machine if isinstance(machine, Machine) else Machine.load(machine) if machine is not None else Machine.load()
+        m = (
+            machine
+            if isinstance(machine, Machine)
+            else Machine.load(machine)
+            if machine is not None
+            else Machine.load()
+        )
         system = CoupledSystem.from_machine(m)
     elif machine is not None:
         raise InputError("run_steady_map: give a machine or a system, not both")
@@ -436,26 +536,45 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
     if in_process is None:
         in_process = method == "fast" and scheduler is None
     stats: dict = {}
-    results = run_tasks(method, cfg, tasks, out_dir, system=system, workers=workers, scheduler=scheduler,
-                        progress=progress, in_process=in_process,
-                        partial_name="partial" if method == "simulated" else f"partial_{method}", stats=stats,
-                        force=force)
+    results = run_tasks(
+        method,
+        cfg,
+        tasks,
+        out_dir,
+        system=system,
+        workers=workers,
+        scheduler=scheduler,
+        progress=progress,
+        in_process=in_process,
+        partial_name="partial" if method == "simulated" else f"partial_{method}",
+        stats=stats,
+        force=force,
+    )
     wall = time.perf_counter() - t0
     attrs = {**system.set_names(), "margin_bar": system.circuit.circuit.margin_setting_Pa / BAR_PA}
     ds = assemble(cfg, results, method=method, attrs=attrs)
     head = headline(ds, cfg)
     sim_s = float(np.nansum(ds.sim_time_s.values))
     failures = failed_tasks(tasks, results)
-    timing = {"wall_s": wall, "tasks": len(tasks), "tasks_loaded_from_previous_run": stats["loaded"],
-              "simulated_time_s": sim_s,
-              "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
-              "tasks_failed": len(failures),
-              "tasks_outside_engine_map": int((ds.status.values == STATUS_OUTSIDE_MAP).sum()),
-              "tasks_map_extrapolated": int(np.nansum(ds.map_extrapolated_1.values))}
+    timing = {
+        "wall_s": wall,
+        "tasks": len(tasks),
+        "tasks_loaded_from_previous_run": stats["loaded"],
+        "simulated_time_s": sim_s,
+        "tasks_not_settled": int((ds.status.values == STATUS_NOT_SETTLED).sum()),
+        "tasks_failed": len(failures),
+        "tasks_outside_engine_map": int((ds.status.values == STATUS_OUTSIDE_MAP).sum()),
+        "tasks_map_extrapolated": int(np.nansum(ds.map_extrapolated_1.values)),
+    }
     ds.attrs.update({f"headline_{k}": v for k, v in head.items() if v is not None})
-    summary = {"machine": system.machine.name, "machine_hash": system.machine.content_hash(), "headline": head,
-               "timing": timing, "improvement_by_load_power": improvement_by_power(ds, cfg),
-               "failed_tasks": failures}
+    summary = {
+        "machine": system.machine.name,
+        "machine_hash": system.machine.content_hash(),
+        "headline": head,
+        "timing": timing,
+        "improvement_by_load_power": improvement_by_power(ds, cfg),
+        "failed_tasks": failures,
+    }
     check = fast_vs_simulated(cfg, ds, results, system) if method == "simulated" else None
     if check:
         summary["fast_check"] = check
@@ -466,26 +585,48 @@ def run_steady_map(cfg: StudyConfig | None = None, out_dir: Path | None = None, 
     summary["netcdf"] = str(nc)
     if figures:
         from mobilecosim.plots.study import fuel_vs_speed, study_figures
+
         figs = study_figures(ds, out_dir)
         sp = cfg.speed_grid_rpm()
-        f15 = np.array([results.get(task_key(*FIG15_POINT, n), {}).get("fuel_rate_g_s", np.nan)
-                        if results.get(task_key(*FIG15_POINT, n), {}).get("status") == STATUS_OK else np.nan
-                        for n in sp], dtype=float)
+        f15 = np.array(
+            [
+                results.get(task_key(*FIG15_POINT, n), {}).get("fuel_rate_g_s", np.nan)
+                if results.get(task_key(*FIG15_POINT, n), {}).get("status") == STATUS_OK
+                else np.nan
+                for n in sp
+            ],
+            dtype=float,
+        )
         n_opt, f_opt = refine_minimum(sp, f15)
         f15_fast = None
         if method == "simulated":
             from mobilecosim.studies.evaluators import FastEvaluator
+
             fe = FastEvaluator(cfg, system)
             rr = [fe(*FIG15_POINT, float(n)) for n in sp]
             f15_fast = np.array([r["fuel_rate_g_s"] if r["status"] == STATUS_OK else np.nan for r in rr])
-        figs = {"fuel_vs_speed": fuel_vs_speed(sp, f15, *FIG15_POINT, n_opt, f_opt,
-                                               out_dir / "fig15_fuel_vs_speed.png", fuel_fast_g_s=f15_fast, ds=ds),
-                **figs}
+        figs = {
+            "fuel_vs_speed": fuel_vs_speed(
+                sp, f15, *FIG15_POINT, n_opt, f_opt, out_dir / "fig15_fuel_vs_speed.png", fuel_fast_g_s=f15_fast, ds=ds
+            ),
+            **figs,
+        }
         summary["fig15_optimal_speed_rpm"] = n_opt if np.isfinite(n_opt) else None
         from mobilecosim.studies.report import write_report
-        summary["report"] = str(write_report(ds, head, figs, out_dir, timing=timing, check=check,
-                                             by_power=summary["improvement_by_load_power"],
-                                             machine=system.machine, failures=failures))
+
+        summary["report"] = str(
+            write_report(
+                ds,
+                head,
+                figs,
+                out_dir,
+                timing=timing,
+                check=check,
+                by_power=summary["improvement_by_load_power"],
+                machine=system.machine,
+                failures=failures,
+            )
+        )
     return ds, summary
 
 
@@ -497,8 +638,14 @@ def failed_tasks(tasks: list[Task], results: dict[str, dict]) -> list[dict]:
     for t in tasks:
         r = results.get(t.key)
         if r is None or r.get("status") == STATUS_FAILED:
-            out.append({"p_ls_bar": t.p_ls_bar, "flow_l_min": t.flow_l_min, "speed_rpm": t.speed_rpm,
-                        "reason": "no result" if r is None else str(r.get("reason", "unknown"))})
+            out.append(
+                {
+                    "p_ls_bar": t.p_ls_bar,
+                    "flow_l_min": t.flow_l_min,
+                    "speed_rpm": t.speed_rpm,
+                    "reason": "no result" if r is None else str(r.get("reason", "unknown")),
+                }
+            )
     return out
 
 
@@ -508,8 +655,10 @@ def failures_line(failures: list[dict], n_tasks: int) -> str:
         return ""
     f = failures[0]
     same = sum(1 for g in failures if g["reason"] == f["reason"])
-    return (f"{len(failures)} of {n_tasks} tasks failed; first at p_LS {f['p_ls_bar']:g} bar, Q {f['flow_l_min']:g} "
-            f"l/min, {f['speed_rpm']:g} r/min: {f['reason']}" + (f" ({same} tasks with this reason)" if same > 1 else ""))
+    return (
+        f"{len(failures)} of {n_tasks} tasks failed; first at p_LS {f['p_ls_bar']:g} bar, Q {f['flow_l_min']:g} "
+        f"l/min, {f['speed_rpm']:g} r/min: {f['reason']}" + (f" ({same} tasks with this reason)" if same > 1 else "")
+    )
 
 
 def fast_vs_simulated(cfg: StudyConfig, ds: xr.Dataset, results: dict[str, dict], system=None) -> dict:
@@ -530,7 +679,12 @@ def fast_vs_simulated(cfg: StudyConfig, ds: xr.Dataset, results: dict[str, dict]
             continue
         rows.append((p, q, n, r["fuel_rate_g_s"], f["fuel_rate_g_s"]))
     d = np.array([100.0 * (b - a) / a for *_, a, b in rows])
-    return {"n_sampled": len(rows), "max_abs_fuel_diff_pct": float(np.max(np.abs(d))) if d.size else None,
-            "mean_abs_fuel_diff_pct": float(np.mean(np.abs(d))) if d.size else None,
-            "points": [{"p_ls_bar": p, "flow_l_min": q, "speed_rpm": n, "fuel_sim_g_s": a, "fuel_fast_g_s": b}
-                       for p, q, n, a, b in rows]}
+    return {
+        "n_sampled": len(rows),
+        "max_abs_fuel_diff_pct": float(np.max(np.abs(d))) if d.size else None,
+        "mean_abs_fuel_diff_pct": float(np.mean(np.abs(d))) if d.size else None,
+        "points": [
+            {"p_ls_bar": p, "flow_l_min": q, "speed_rpm": n, "fuel_sim_g_s": a, "fuel_fast_g_s": b}
+            for p, q, n, a, b in rows
+        ],
+    }

@@ -35,11 +35,14 @@ def run_summary(ds: xr.Dataset, wall_s: float) -> dict:
         if k in ds.attrs:
             out[k] = float(ds.attrs[k])
     if "event_kind" in ds.attrs:
-        out["event"] = {"kind": str(ds.attrs["event_kind"]), "time_s": float(ds.attrs["event_time_s"]),
-                        "speed_rpm": float(ds.attrs["event_speed_rpm"])}
-        if "event_limit_rpm" in ds.attrs:        # a stall or over-speed: the speed limit it crossed
+        out["event"] = {
+            "kind": str(ds.attrs["event_kind"]),
+            "time_s": float(ds.attrs["event_time_s"]),
+            "speed_rpm": float(ds.attrs["event_speed_rpm"]),
+        }
+        if "event_limit_rpm" in ds.attrs:  # a stall or over-speed: the speed limit it crossed
             out["event"]["limit_rpm"] = float(ds.attrs["event_limit_rpm"])
-        if "event_block" in ds.attrs:            # an external block (an FMU) ended the run
+        if "event_block" in ds.attrs:  # an external block (an FMU) ended the run
             out["event"]["block"] = str(ds.attrs["event_block"])
         out["event"]["message"] = str(ds.attrs["event_message"])
     return out

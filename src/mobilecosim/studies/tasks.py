@@ -11,20 +11,45 @@ from dataclasses import dataclass
 
 # status codes of a (point, speed) result, stored as int8 with CF flag attributes
 STATUS_OK = 0
-STATUS_INFEASIBLE_FLOW = 1      # full displacement cannot give the flow at this speed
-STATUS_INFEASIBLE_POWER = 2     # the engine cannot give the torque at this speed
-STATUS_NOT_SETTLED = 3          # the run did not reach the steady criterion in max_time_s
-STATUS_FAILED = 4               # the run stopped with an error (message kept)
-STATUS_OUTSIDE_MAP = 5          # fast path: the speed lies outside the engine map's speed range (never extrapolated)
+STATUS_INFEASIBLE_FLOW = 1  # full displacement cannot give the flow at this speed
+STATUS_INFEASIBLE_POWER = 2  # the engine cannot give the torque at this speed
+STATUS_NOT_SETTLED = 3  # the run did not reach the steady criterion in max_time_s
+STATUS_FAILED = 4  # the run stopped with an error (message kept)
+STATUS_OUTSIDE_MAP = 5  # fast path: the speed lies outside the engine map's speed range (never extrapolated)
 STATUS_MEANINGS = "ok infeasible_flow infeasible_power not_settled failed outside_map"
 
-RESULT_FIELDS = ("fuel_rate_g_s", "engine_torque_Nm", "pump_torque_Nm", "rack_1", "speed_mean_rpm",
-                 "p_delivery_bar", "margin_bar", "delivered_flow_l_min", "valve_loss_kW", "shaft_power_kW",
-                 "settle_time_s", "sim_time_s", "wall_s", "map_extrapolated_1")
-RESULT_UNITS = {"fuel_rate_g_s": "g/s", "engine_torque_Nm": "N m", "pump_torque_Nm": "N m", "rack_1": "1",
-                "speed_mean_rpm": "r/min", "p_delivery_bar": "bar", "margin_bar": "bar",
-                "delivered_flow_l_min": "l/min", "valve_loss_kW": "kW", "shaft_power_kW": "kW", "settle_time_s": "s",
-                "sim_time_s": "s", "wall_s": "s", "map_extrapolated_1": "1"}
+RESULT_FIELDS = (
+    "fuel_rate_g_s",
+    "engine_torque_Nm",
+    "pump_torque_Nm",
+    "rack_1",
+    "speed_mean_rpm",
+    "p_delivery_bar",
+    "margin_bar",
+    "delivered_flow_l_min",
+    "valve_loss_kW",
+    "shaft_power_kW",
+    "settle_time_s",
+    "sim_time_s",
+    "wall_s",
+    "map_extrapolated_1",
+)
+RESULT_UNITS = {
+    "fuel_rate_g_s": "g/s",
+    "engine_torque_Nm": "N m",
+    "pump_torque_Nm": "N m",
+    "rack_1": "1",
+    "speed_mean_rpm": "r/min",
+    "p_delivery_bar": "bar",
+    "margin_bar": "bar",
+    "delivered_flow_l_min": "l/min",
+    "valve_loss_kW": "kW",
+    "shaft_power_kW": "kW",
+    "settle_time_s": "s",
+    "sim_time_s": "s",
+    "wall_s": "s",
+    "map_extrapolated_1": "1",
+}
 # map_extrapolated_1: 1 where the fast path's fuel lies below the engine map's lowest fuel node at that speed and
 # comes from the straight line through the two lowest nodes (the Willans line: fuel linear in brake torque at
 # constant speed at part load; tests/validation/test_engine_willans.py), 0 inside the map and on the simulated path
