@@ -96,7 +96,7 @@ def compile_all(machine: str | None = None, report: Callable[[str], None] = prin
         from mobilecosim.cycles import run_cycle
         from mobilecosim.cycles.cycle import Cycle
 
-        run_cycle(Cycle.from_dict(WARM_CYCLE, origin="compile"), "map_based", system=m.system())
+        run_cycle(Cycle.from_dict(WARM_CYCLE, origin="compile"), "map_based", system=CoupledSystem.from_machine(m))
 
     part("working cycle (map-based fuel table)", cycle)
 

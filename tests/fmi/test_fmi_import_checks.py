@@ -16,7 +16,7 @@ from tests_fmi_helpers import write_block_fmu
 
 from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.errors import InputError
-from mobilecosim.fmi.importer import FmuBlock, same_unit
+from mobilecosim.fmi.importer import FmuBlock, blocks_from_scenario, same_unit
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
 ROUNDING = 1e-9  # same arithmetic in double precision: differences only from the order of operations
@@ -119,7 +119,7 @@ def test_an_accepted_unit_mismatch_is_recorded_with_the_declared_unit(system, c_
             ],
         }
     )
-    ds = system.simulate(sc)
+    ds = system.simulate(sc, open_external=blocks_from_scenario)
     assert ds["ext_len_external_torque_Nm"].attrs["units"] == "m"
     assert ds["ext_len_counter"].attrs["units"] == ""
     np.testing.assert_array_equal(ds["ext_len_external_torque_Nm"].values, 5.0)

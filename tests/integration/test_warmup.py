@@ -36,7 +36,10 @@ def test_compile_all_runs_every_part(monkeypatch, tmp_path):
     from mobilecosim.machine import Machine
 
     assert list((tmp_path / "maps").glob("cycle_fuel_table_*.json"))
-    system = Machine.from_resolved(json.loads(json.dumps(Machine.load().resolved(), sort_keys=True))).system()
+    from mobilecosim.cosim.system import CoupledSystem
+
+    resolved = json.loads(json.dumps(Machine.load().resolved(), sort_keys=True))
+    system = CoupledSystem.from_machine(Machine.from_resolved(resolved))
     monkeypatch.setattr(strategies, "_TABLES", {})
 
     def no_rebuild(*a, **k):
