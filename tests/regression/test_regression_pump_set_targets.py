@@ -1,5 +1,5 @@
 """Regression: the shipped pump and circuit sets hold the values the paper gives (Casoli et al., Energy Procedia
-2014, copied here from shared/reference/paper_targets.yaml so that the test runs without the shared folder). The
+2014, copied here from the figures the paper states). The
 set was written from these figures, so this re-checks an input, not a model result (moved from
 tests/validation/test_pump_targets.py)."""
 

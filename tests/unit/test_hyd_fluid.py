@@ -12,7 +12,8 @@ E_L, AIR, P_ATM, P_MIN = 1.5e9, 0.005, 101325.0, 2000.0
 
 @pytest.mark.parametrize("p_bar, expected_GPa", [(5.0, 0.48), (20.0, 1.28), (100.0, 1.49)])
 def test_bulk_modulus_matches_hydraulics_md_figures(p_bar, expected_GPa):
-    # shared/reference/hydraulics.md: E_l 1.5 GPa, 0.5 % air, n = 1 -> 0.48 / 1.28 / 1.49 GPa (2 digits given)
+    # the mixture law's worked values (the project's note of typical parameters): E_l 1.5 GPa, 0.5 % air, n = 1
+    # -> 0.48 / 1.28 / 1.49 GPa (2 digits given)
     E, _ = bulk_modulus(p_bar * 1e5, E_L, AIR, 1.0, P_ATM, P_MIN)
     assert E / 1e9 == pytest.approx(expected_GPa, abs=0.006)
 

@@ -21,7 +21,8 @@ from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.hydraulics.pump import efficiencies, pack_loss, pump_torque
 from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
-# shared/reference/hydraulics.md, "McCandlish & Dorey ... With D taken per radian these give, for 84 cm3":
+# McCandlish & Dorey (1984) coefficients as the OpenHydraulics library uses them, worked out for 84 cm3 with D per
+# radian (the project's note of typical parameters):
 # (delivery pressure [bar], speed [r/min], displacement fraction, eta_v, eta_hm), two decimals given
 MD_FIGURES = [(50.0, 1000.0, 1.0, 0.99, 0.95), (250.0, 2200.0, 1.0, 0.97, 0.97), (250.0, 2200.0, 0.2, 0.88, 0.88)]
 MD_ROUNDING = 0.005

@@ -1,5 +1,5 @@
-"""Pump and circuit against the figures of the seed paper (copied here from shared/reference/paper_targets.yaml,
-each with where the paper states it, so that the test runs without the shared folder). That the pump set holds
+"""Pump and circuit against the figures of the seed paper (Casoli et al., Energy Procedia 2014, copied
+here, each with where the paper states it). That the pump set holds
 the paper's displacement, speed range and margin is a regression test of the set
 (tests/regression/test_regression_pump_set_targets.py)."""
 
