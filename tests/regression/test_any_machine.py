@@ -174,8 +174,10 @@ def test_made_up_machine_runs_at_its_rated_speed():
     ds = sysm.simulate(sc)
     assert bool(ds.attrs["completed"])
     t = ds.time_s.values
-    # PI governor: no steady error; 1 % covers what is left of the recovery 0.6 s after the load step
-    assert ds.speed_rpm.values[t > 0.9].mean() == pytest.approx(3000.0, rel=0.01)
+    # PI governor: no steady error. The last 0.1 s holds 7.5 firing intervals (3 cylinders at 3000 r/min) of a
+    # ripple of about +-19 r/min (2974-3012 r/min measured), so the part interval biases the mean by up to
+    # 19/7.5 = 2.5 r/min; 0.2 % (6 r/min) leaves room for the end of the recovery (measured: 3000.26 r/min)
+    assert ds.speed_rpm.values[t > 0.9].mean() == pytest.approx(3000.0, rel=2e-3)
     assert ds.attrs["energy_balance_error_pct"] < 0.1  # the tolerance of the other coupled runs
     w_pump = ds.attrs["shaft_work_pump_J"]  # sum of (0.8 T_pump) omega h on the engine shaft
     w_circuit = float(ds.hyd_acc_shaft_work_J.values[-1])  # the circuit's own T_pump (0.8 omega) dt

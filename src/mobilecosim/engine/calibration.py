@@ -29,10 +29,9 @@ from scipy.optimize import brentq, minimize_scalar
 
 from mobilecosim.engine.datasheet import DEFAULT_TABLE_STEP_RPM, DataSheet
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, Engine
-from mobilecosim.engine.kinematics import FOUR_PI
+from mobilecosim.engine.kinematics import FOUR_PI, bmep_bar
 from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.fileio import atomic_write_text
-from mobilecosim.units import BAR_PA
 
 SOI_SEARCH_DEG = (-5.0, 30.0)  # first bracket of the MBT search [deg BTDC] (then the set's SOI range)
 SOI_EDGE_DEG = 0.5  # an optimum this close to a bracket end is "at the end" [deg]
@@ -273,7 +272,7 @@ def tune_burn_duration(
 
 def _bmep_bar(engine: Engine, torque_Nm: float) -> float:
     """Brake mean effective pressure [bar] of a brake torque [N m]: 4 pi T / V_d (four-stroke)."""
-    return FOUR_PI * torque_Nm / engine.displacement_m3 / BAR_PA
+    return bmep_bar(torque_Nm, engine.displacement_m3)
 
 
 def set_friction_offset(engine: Engine, rated: RatedTargets, log, state=None) -> float:

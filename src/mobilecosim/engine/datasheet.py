@@ -238,8 +238,10 @@ BSFC_RATED_TYPICAL_G_KWH = (215.0, 280.0)
 
 
 def bmep_bar(ds: DataSheet, torque_Nm: float) -> float:
-    """Brake mean effective pressure [bar] of a brake torque [N m] of this engine: 4 pi T / V_d (four-stroke)."""
-    return 2.0 * FOUR_STROKE_REVS_PER_CYCLE * math.pi * torque_Nm / ds.displacement_m3 / 1e5
+    """Brake mean effective pressure [bar] of a brake torque [N m] of this engine (:func:`kinematics.bmep_bar`)."""
+    from mobilecosim.engine.kinematics import bmep_bar as bmep
+
+    return bmep(torque_Nm, ds.displacement_m3)
 
 
 def plausibility(ds: DataSheet) -> tuple[list[str], list[str]]:

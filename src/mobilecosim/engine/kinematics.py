@@ -9,8 +9,15 @@ import math
 from numba import njit
 
 import mobilecosim.jit  # noqa: F401  (registers the package's numba cache locator before the kernels below)
+from mobilecosim.units import BAR_PA
 
 FOUR_PI = 4.0 * math.pi  # crank angle of one four-stroke cycle (720 deg CA) [rad]
+
+
+def bmep_bar(torque_Nm, displacement_m3: float):
+    """Brake mean effective pressure [bar] of a brake torque [N m] (a float or an array): 4 pi T / V_d, the work
+    of one four-stroke cycle per swept volume (Heywood 1988, sec. 2.7)."""
+    return FOUR_PI * torque_Nm / displacement_m3 / BAR_PA
 
 
 @njit(cache=True, error_model="numpy")

@@ -26,9 +26,6 @@ METHODS = {
 }
 EULER_PAPER_DT_S = 8.0e-8  # paper section 3: explicit Euler at about 80 ns
 P_LS_MAX_BAR = 350.0  # accepted load pressure range of a steady point [0, 350] bar
-STUDY_P_LS_BAR = (5.0, 250.0)  # paper_targets.yaml study.load_sensing_pressure_bar
-STUDY_FLOW_L_MIN = (15.0, 180.0)  # paper_targets.yaml study.pump_outlet_flow_l_min
-STUDY_SPEED_RPM = (1200.0, 2200.0)  # paper_targets.yaml study.engine_target_speed_rpm
 PUMP_TORQUE_LIMIT_MAX_NM = 5000.0  # accepted torque-limiter setting (any setting above a pump's peak is 'off')
 STEADY_RUN_CHUNK_S = 0.02  # run-to-steady: chunk length [s]
 STEADY_RUN_MAX_S = 5.0  # run-to-steady: give up after this simulated time [s]

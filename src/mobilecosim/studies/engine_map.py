@@ -24,9 +24,9 @@ from scipy.interpolate import RectBivariateSpline
 from scipy.optimize import brentq
 
 from mobilecosim.engine.engine import Engine
-from mobilecosim.engine.kinematics import FOUR_PI
+from mobilecosim.engine.kinematics import bmep_bar
 from mobilecosim.errors import InputError
-from mobilecosim.units import BAR_PA, G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
+from mobilecosim.units import G_KWH_PER_KG_J, KW_W, MG_KG, RPM_RAD_S
 
 MAP_FUEL_FRACTIONS = np.linspace(0.1, 1.0, 10)  # of the full-load fuel at each speed
 
@@ -232,7 +232,7 @@ def engine_map_dataset(engine: Engine, m: EngineMap, attrs: dict | None = None) 
     ds["torque_Nm"] = (d2, torque, {"units": "N m", "long_name": "brake torque"})
     ds["bmep_bar"] = (
         d2,
-        torque * FOUR_PI / engine.displacement_m3 / BAR_PA,
+        bmep_bar(torque, engine.displacement_m3),
         {"units": "bar", "long_name": "brake mean effective pressure"},
     )
     ds["power_kW"] = (d2, power_w / KW_W, {"units": "kW", "long_name": "brake power"})
