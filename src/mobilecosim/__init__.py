@@ -14,7 +14,7 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 :func:`load_set`,
 :func:`load_cycle`, :func:`available_cycles`, :func:`run_cycle`, :func:`run_cycle_study`, :class:`AntiStall`,
 :class:`StrategyInputs`,
-:class:`DataSheet`; errors :class:`MobilecosimError`, :class:`ParameterError`, :class:`InputError`,
+:class:`DataSheet`, :class:`MeasuredMap`, :func:`load_measured_map`; errors :class:`MobilecosimError`, :class:`ParameterError`, :class:`InputError`,
 :class:`SimulationError`.
 """
 
@@ -30,6 +30,8 @@ _LAZY = {
     "available_machines": "mobilecosim.machine",
     "Engine": "mobilecosim.engine",
     "DataSheet": "mobilecosim.engine",
+    "MeasuredMap": "mobilecosim.engine.measured_map",
+    "load_measured_map": "mobilecosim.engine.measured_map",
     "Circuit": "mobilecosim.hydraulics.circuit",
     "CoupledSystem": "mobilecosim.cosim.system",
     "Scenario": "mobilecosim.cosim.scenario",
