@@ -269,3 +269,43 @@ def engine_map(
             title=f"engine map, machine '{m.name}', engine set '{eng.params.name}'",
         )
         typer.echo("variables: " + ", ".join(d["variables"]))
+
+
+@app.command("compare-map")
+@cli_errors
+def compare_map(
+    map_file: str = typer.Option(..., "--map", help="measured map: shipped name or CSV file (docs/measured_maps.md)"),
+    out_dir: Path = typer.Option(..., "--out", help="folder for compare_map.nc, .json, the report and the figures"),
+    machine: str = machine_option(),
+    param_set: Optional[str] = typer.Option(None, "--set", help=_SET_HELP),
+    powers: Optional[str] = typer.Option(
+        None, "--powers", help="constant-power levels [kW], comma-separated (default: 25, 50, 75 % of the map's "
+        "largest full-load power)"
+    ),
+    json_out: bool = typer.Option(False, "--json", help="print the summary as JSON instead of the report"),
+) -> None:
+    """The engine model against a measured fuel map: BSFC error at every data cell (RMS and largest, overall and by
+    load band), least BSFC, its load and the rise to full load per measured speed, BSFC along constant power; model
+    beside measured. Writes NetCDF, JSON, a text report and four figures into OUT."""
+    from mobilecosim.errors import InputError
+    from mobilecosim.studies.compare_map import compare_map as run_compare
+
+    out_dir = output_path(out_dir, "--out")
+    levels = None
+    if powers is not None:
+        try:
+            levels = [float(s) for s in powers.split(",") if s.strip()]
+        except ValueError:
+            raise InputError(f"--powers={powers!r}: expected comma-separated powers in kW, e.g. 10,20,30") from None
+        if not levels or any(not (p > 0 and p < float("inf")) for p in levels):
+            raise InputError(f"--powers={powers!r}: expected positive powers in kW, e.g. 10,20,30")
+    try:
+        res = run_compare(load_machine(machine), map_file, param_set=param_set, power_levels_kW=levels)
+    except InputError as exc:
+        raise exc.relabeled("--map") from None
+    files = res.write(out_dir)
+    if json_out:
+        emit_json({**res.summary(), "files": [str(f) for f in files]})
+    else:
+        typer.echo(res.report_text(), nl=False)
+        typer.echo("written: " + ", ".join(str(f) for f in files), err=True)
