@@ -3,8 +3,8 @@ name: advisor_ci119
 description: >
   engine of the measured map advisor_fc_ci119 (NREL ADVISOR FC_CI119): built from data sheet 'advisor_ci119' alone (size
   rules of engine.scaling, class defaults engine_defaults/na_di_diesel) and calibrated to it by `mobilecosim engine
-  calibrate --machine examples/advisor_maps/ci119_uncalibrated.yaml --table-step 500 --out SET.yaml` (tables at the
-  map's speeds); nothing fitted to the map's part load
+  calibrate --machine examples/advisor_maps/ci119_uncalibrated.yaml --out SET.yaml`; nothing fitted to the map's
+  part load
 parameters:
   n_cylinders_1:
     value: 8
@@ -208,45 +208,121 @@ parameters:
   table_speed_rpm:
     value:
     - 1000.0
+    - 1100.0
+    - 1200.0
+    - 1300.0
+    - 1400.0
     - 1500.0
+    - 1600.0
+    - 1700.0
+    - 1800.0
+    - 1900.0
     - 2000.0
+    - 2100.0
+    - 2200.0
+    - 2300.0
+    - 2400.0
     - 2500.0
+    - 2600.0
+    - 2700.0
+    - 2800.0
+    - 2900.0
     - 3000.0
+    - 3100.0
     - 3200.0
+    - 3300.0
+    - 3400.0
     - 3500.0
     source: data sheet 'advisor_ci119' full-load range and data points
   full_load_fuel_mg_per_cycle:
     value:
-    - 29.30938
-    - 35.48574
-    - 37.88852
-    - 38.32513
-    - 37.76471
+    - 29.31441
+    - 30.8786
+    - 32.34062
+    - 33.63999
+    - 34.71201
+    - 35.48647
+    - 36.09646
+    - 36.68248
+    - 37.21197
+    - 37.62443
+    - 37.88581
+    - 38.03359
+    - 38.13461
+    - 38.20405
+    - 38.26211
+    - 38.32491
+    - 38.33594
+    - 38.25341
+    - 38.10671
+    - 37.92624
+    - 37.76466
+    - 37.58408
     - 37.34245
-    - 36.24614
+    - 37.03953
+    - 36.67462
+    - 36.2454
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-22 against data sheet ''advisor_ci119'' (paper sec. 2.1.1
       procedure, see engine.calibration): fuel for which the model gives target_torque_Nm at MBT; at the rated speed = data-sheet
       BSFC x rated power'
   mbt_soi_deg_btdc:
     value:
-    - -4.375
-    - 2.387
-    - 7.76
+    - -4.374
+    - -2.809
+    - -1.487
+    - 0.119
+    - 1.289
+    - 2.388
+    - 3.646
+    - 4.611
+    - 5.814
+    - 6.807
+    - 7.759
+    - 8.8
+    - 9.549
+    - 10.516
+    - 11.448
     - 12.276
+    - 13.091
+    - 13.998
+    - 14.808
+    - 15.613
     - 16.329
+    - 17.146
     - 18.0
-    - 20.201
+    - 18.756
+    - 19.547
+    - 20.2
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-22 against data sheet ''advisor_ci119'' (paper sec. 2.1.1
       procedure, see engine.calibration): minimum advance for maximum torque (MBT); the data-sheet timing at the rated speed
       by the Watson tuning'
   target_torque_Nm:
     value:
     - 310.0
+    - 328.4444
+    - 345.3333
+    - 360.0
+    - 371.7778
     - 380.0
+    - 386.0622
+    - 391.52
+    - 395.9467
+    - 398.9156
     - 400.0
+    - 399.552
+    - 398.336
+    - 396.544
+    - 394.368
     - 392.0
+    - 388.867
+    - 384.521
+    - 379.3414
+    - 373.7079
     - 368.0
+    - 361.9573
     - 355.1145
+    - 347.5124
+    - 339.1419
     - 330.0
     source: 'data sheet: 310 N m at 1000 r/min, 380 N m at 1500 r/min, 400 N m at 2000 r/min, 392 N m at 2500 r/min, 368 N
       m at 3000 r/min, 355.1 N m at 3200 r/min, 330 N m at 3500 r/min; between and beyond them shape-preserving PCHIP through

@@ -3,8 +3,8 @@ name: advisor_ci37
 description: >
   engine of the measured map advisor_fc_ci37 (NREL ADVISOR FC_CI37): built from data sheet 'advisor_ci37' alone (size
   rules of engine.scaling, class defaults engine_defaults/na_di_diesel) and calibrated to it by `mobilecosim engine
-  calibrate --machine examples/advisor_maps/ci37_uncalibrated.yaml --table-step 500 --out SET.yaml` (tables at the
-  map's speeds); nothing fitted to the map's part load
+  calibrate --machine examples/advisor_maps/ci37_uncalibrated.yaml --out SET.yaml`; nothing fitted to the map's
+  part load
 parameters:
   n_cylinders_1:
     value: 4
@@ -208,36 +208,120 @@ parameters:
   table_speed_rpm:
     value:
     - 1500.0
+    - 1600.0
+    - 1700.0
+    - 1800.0
+    - 1900.0
     - 2000.0
+    - 2100.0
+    - 2200.0
+    - 2300.0
+    - 2400.0
     - 2500.0
+    - 2600.0
+    - 2700.0
+    - 2800.0
+    - 2900.0
     - 3000.0
+    - 3100.0
+    - 3200.0
+    - 3300.0
+    - 3400.0
     - 3500.0
+    - 3600.0
+    - 3700.0
+    - 3800.0
+    - 3900.0
     - 4000.0
+    - 4100.0
+    - 4200.0
+    - 4300.0
+    - 4400.0
     - 4500.0
+    - 4600.0
+    - 4700.0
+    - 4800.0
+    - 4900.0
     - 5000.0
     source: data sheet 'advisor_ci37' full-load range and data points
   full_load_fuel_mg_per_cycle:
     value:
-    - 15.16522
-    - 16.5752
-    - 17.67484
-    - 18.09406
-    - 18.46562
-    - 18.66412
-    - 18.31919
+    - 15.16708
+    - 15.47018
+    - 15.7691
+    - 16.0534
+    - 16.32253
+    - 16.57425
+    - 16.82751
+    - 17.09457
+    - 17.3431
+    - 17.54402
+    - 17.67469
+    - 17.75753
+    - 17.84335
+    - 17.92805
+    - 18.0134
+    - 18.09391
+    - 18.17168
+    - 18.24515
+    - 18.31862
+    - 18.39075
+    - 18.46544
+    - 18.53292
+    - 18.58299
+    - 18.62007
+    - 18.64541
+    - 18.66715
+    - 18.64724
+    - 18.58081
+    - 18.48985
+    - 18.39401
+    - 18.31921
+    - 18.26217
+    - 18.20923
+    - 18.15953
+    - 18.11291
     - 18.06875
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-22 against data sheet ''advisor_ci37'' (paper sec. 2.1.1
       procedure, see engine.calibration): fuel for which the model gives target_torque_Nm at MBT; at the rated speed = data-sheet
       BSFC x rated power'
   mbt_soi_deg_btdc:
     value:
-    - -3.197
+    - -3.199
+    - -2.51
+    - -1.34
+    - -0.471
+    - 0.378
     - 1.45
+    - 2.036
+    - 3.013
+    - 3.98
+    - 4.545
     - 5.395
+    - 6.229
+    - 6.969
+    - 7.537
+    - 8.308
     - 9.107
+    - 9.836
+    - 10.307
+    - 11.075
+    - 11.786
     - 12.398
-    - 15.792
+    - 13.185
+    - 13.705
+    - 14.405
+    - 15.132
+    - 15.793
+    - 16.47
+    - 17.003
+    - 17.59
+    - 18.197
     - 18.854
+    - 19.567
+    - 20.22
+    - 20.893
+    - 21.414
     - 22.0
     source: 'calibrated by `mobilecosim engine calibrate` on 2026-12-22 against data sheet ''advisor_ci37'' (paper sec. 2.1.1
       procedure, see engine.calibration): minimum advance for maximum torque (MBT); the data-sheet timing at the rated speed
@@ -245,12 +329,40 @@ parameters:
   target_torque_Nm:
     value:
     - 70.77
+    - 72.6526
+    - 74.4282
+    - 76.0816
+    - 77.5973
     - 78.96
+    - 80.293
+    - 81.6321
+    - 82.8307
+    - 83.7421
     - 84.22
+    - 84.4172
+    - 84.5805
+    - 84.7042
+    - 84.7826
     - 84.81
+    - 84.7788
+    - 84.6927
+    - 84.5633
+    - 84.4019
     - 84.22
+    - 83.9638
+    - 83.5842
+    - 83.0997
+    - 82.5288
     - 81.89
+    - 81.0423
+    - 79.9126
+    - 78.6219
+    - 77.2907
     - 76.04
+    - 74.8697
+    - 73.6993
+    - 72.5287
+    - 71.3581
     - 70.1873
     source: 'data sheet: 70.77 N m at 1500 r/min, 78.96 N m at 2000 r/min, 84.22 N m at 2500 r/min, 84.81 N m at 3000 r/min,
       84.22 N m at 3500 r/min, 81.89 N m at 4000 r/min, 76.04 N m at 4500 r/min, 70.19 N m at 5000 r/min; between and beyond
