@@ -61,7 +61,9 @@ def test_bmep_and_fuel_rate_columns_give_the_same_map_as_torque_and_bsfc():
 
 def test_motored_torque_is_optional_and_read_in_si():
     assert parse_measured_map(GOOD).motored_torque_at(1500 * RPM_RAD_S) is None
-    text = GOOD.replace("# displacement_l", "# motored: {speed_rpm: [1000, 2000], fmep_bar: [1.0, 2.0]}\n# displacement_l")
+    text = GOOD.replace(
+        "# displacement_l", "# motored: {speed_rpm: [1000, 2000], fmep_bar: [1.0, 2.0]}\n# displacement_l"
+    )
     m = parse_measured_map(text)
     # FMEP 1.5 bar at 1500 r/min of 2 l: T = fmep V_d / (4 pi)
     assert m.motored_torque_at(1500 * RPM_RAD_S) == pytest.approx(1.5e5 * 2e-3 / (4 * np.pi), rel=1e-12)
@@ -72,31 +74,62 @@ BAD = [
     ("unknown column", GOOD.replace("bsfc_g_kWh\n", "bsfc_g_kWh,colour\n"), ["unknown column 'colour'"]),
     ("unit missing", GOOD.replace("torque_Nm,bsfc", "torque,bsfc"), ["column 'torque' has no unit", "torque_Nm"]),
     ("unknown unit", GOOD.replace("bsfc_g_kWh\n", "bsfc_lb_hph\n"), ["'bsfc_lb_hph'", "bsfc_g_kWh"]),
-    ("no fuel column", GOOD.replace(",bsfc_g_kWh\n", ",above_full_load\n").replace(",260", ",0").replace(",240", ",0")
-     .replace(",250", ",0").replace(",235", ",0"), ["no fuel column"]),
-    ("two load columns", GOOD.replace("bsfc_g_kWh\n", "bsfc_g_kWh,bmep_bar\n").replace("260\n", "260,1\n"),
-     ["two load columns"]),
-    ("speeds not monotonic", GOOD.replace("2000,60,250\n2000,110,235\n", "2000,60,250\n1000,110,235\n"),
-     [":9:", "speed_rpm=1000 after 2000", "not monotonic"]),
-    ("loads not monotonic", GOOD.replace("1000,100,240", "1000,40,240"),
-     [":7:", "torque_Nm=40 after 50", "not monotonic"]),
+    (
+        "no fuel column",
+        GOOD.replace(",bsfc_g_kWh\n", ",above_full_load\n")
+        .replace(",260", ",0")
+        .replace(",240", ",0")
+        .replace(",250", ",0")
+        .replace(",235", ",0"),
+        ["no fuel column"],
+    ),
+    (
+        "two load columns",
+        GOOD.replace("bsfc_g_kWh\n", "bsfc_g_kWh,bmep_bar\n").replace("260\n", "260,1\n"),
+        ["two load columns"],
+    ),
+    (
+        "speeds not monotonic",
+        GOOD.replace("2000,60,250\n2000,110,235\n", "2000,60,250\n1000,110,235\n"),
+        [":9:", "speed_rpm=1000 after 2000", "not monotonic"],
+    ),
+    (
+        "loads not monotonic",
+        GOOD.replace("1000,100,240", "1000,40,240"),
+        [":7:", "torque_Nm=40 after 50", "not monotonic"],
+    ),
     ("not a number", GOOD.replace("2000,60,250", "2000,sixty,250"), [":8:", "torque_Nm='sixty' is not a number"]),
     ("negative value", GOOD.replace("1000,50,260", "1000,50,-260"), [":6:", "bsfc_g_kWh=-260", "allowed > 0"]),
     ("row too short", GOOD.replace("2000,60,250", "2000,60"), [":8:", "2 cells"]),
     ("no source", GOOD.replace("# source: made-up test map\n", ""), ["'source' is missing"]),
-    ("no header", GOOD[GOOD.index("speed_rpm,"):], ["no YAML header"]),
+    ("no header", GOOD[GOOD.index("speed_rpm,") :], ["no YAML header"]),
     ("wrong kind", GOOD.replace("measured_engine_map", "engine"), ["kind='engine'"]),
     ("unknown header key", GOOD.replace("# source:", "# colour: red\n# source:"), ["unknown header key 'colour'"]),
-    ("no full load", GOOD.replace("# full_load: {speed_rpm: [1000, 2000], torque_Nm: [100, 120]}\n", ""),
-     ["'full_load' is missing"]),
-    ("full load without unit", GOOD.replace("torque_Nm: [100, 120]", "torque: [100, 120]"),
-     ["header 'full_load'", "column 'torque' has no unit"]),
-    ("speed outside the full-load curve", GOOD.replace("2000,110,235", "2500,110,235"),
-     [":9:", "speed_rpm=2500 lies outside the full-load curve"]),
-    ("flag disagrees with the curve", HEAD + "speed_rpm,torque_Nm,bsfc_g_kWh,above_full_load\n1000,100,240,0\n"
-     "1000,105,241,0\n", [":7:", "above_full_load=0", "above the full-load curve"]),
-    ("bad flag", HEAD + "speed_rpm,torque_Nm,bsfc_g_kWh,above_full_load\n1000,100,240,yes\n",
-     [":6:", "above_full_load='yes'", "0 or 1"]),
+    (
+        "no full load",
+        GOOD.replace("# full_load: {speed_rpm: [1000, 2000], torque_Nm: [100, 120]}\n", ""),
+        ["'full_load' is missing"],
+    ),
+    (
+        "full load without unit",
+        GOOD.replace("torque_Nm: [100, 120]", "torque: [100, 120]"),
+        ["header 'full_load'", "column 'torque' has no unit"],
+    ),
+    (
+        "speed outside the full-load curve",
+        GOOD.replace("2000,110,235", "2500,110,235"),
+        [":9:", "speed_rpm=2500 lies outside the full-load curve"],
+    ),
+    (
+        "flag disagrees with the curve",
+        HEAD + "speed_rpm,torque_Nm,bsfc_g_kWh,above_full_load\n1000,100,240,0\n1000,105,241,0\n",
+        [":7:", "above_full_load=0", "above the full-load curve"],
+    ),
+    (
+        "bad flag",
+        HEAD + "speed_rpm,torque_Nm,bsfc_g_kWh,above_full_load\n1000,100,240,yes\n",
+        [":6:", "above_full_load='yes'", "0 or 1"],
+    ),
     ("no rows", HEAD + "speed_rpm,torque_Nm,bsfc_g_kWh\n", ["no rows"]),
     ("comment in the table", GOOD + "# late comment\n", [":10:", "comment line inside the table"]),
     ("bad YAML", GOOD.replace("# source: made-up test map", "# source: [unclosed"), ["not valid YAML"]),

@@ -279,8 +279,9 @@ def compare_map(
     machine: str = machine_option(),
     param_set: Optional[str] = typer.Option(None, "--set", help=_SET_HELP),
     powers: Optional[str] = typer.Option(
-        None, "--powers", help="constant-power levels [kW], comma-separated (default: 25, 50, 75 % of the map's "
-        "largest full-load power)"
+        None,
+        "--powers",
+        help="constant-power levels [kW], comma-separated (default: 25, 50, 75 % of the map's largest full-load power)",
     ),
     json_out: bool = typer.Option(False, "--json", help="print the summary as JSON instead of the report"),
 ) -> None:

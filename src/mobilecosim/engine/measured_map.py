@@ -312,8 +312,11 @@ def parse_measured_map(text: str, where: str = "<text>") -> MeasuredMap:
 
         raise InputError(yaml_error_text("measured map header of", where, exc)) from None
     if not isinstance(header, dict):
-        raise _fail(where, f"no YAML header: the leading '#' lines must hold at least 'kind: {KIND}', 'source', "
-                    "'displacement_l' and 'full_load' (docs/measured_maps.md)")
+        raise _fail(
+            where,
+            f"no YAML header: the leading '#' lines must hold at least 'kind: {KIND}', 'source', "
+            "'displacement_l' and 'full_load' (docs/measured_maps.md)",
+        )
     unknown = [k for k in header if k not in HEADER_KEYS]
     if unknown:
         raise _fail(where, f"unknown header key '{unknown[0]}'; allowed: {', '.join(HEADER_KEYS)}")
@@ -332,8 +335,11 @@ def parse_measured_map(text: str, where: str = "<text>") -> MeasuredMap:
     lhv = header.get("fuel_lhv_MJ_kg")
     lhv_J = None if lhv is None else _number(lhv, f"{where} header", "fuel_lhv_MJ_kg") * 1e6
     if "full_load" not in header:
-        raise _fail(where, "header 'full_load' is missing: give the full-load curve {speed_rpm: [...], torque_Nm: "
-                    "[...]} (or a bmep column)")
+        raise _fail(
+            where,
+            "header 'full_load' is missing: give the full-load curve {speed_rpm: [...], torque_Nm: "
+            "[...]} (or a bmep column)",
+        )
     loads = {**COLUMNS["torque"], **COLUMNS["bmep"]}
     fl_n, fl_v, fl_col = _curve(header, "full_load", where, loads)
     fl_t = fl_v if fl_col in COLUMNS["torque"] else fl_v * vd / FOUR_PI
@@ -392,11 +398,17 @@ def parse_measured_map(text: str, where: str = "<text>") -> MeasuredMap:
     for k in range(1, speed_a.size):
         w = f"{where}:{lines[k]}"
         if speed_a[k] < speed_a[k - 1]:
-            raise _fail(w, f"{su}={speed_a[k] / sf:g} after {speed_a[k - 1] / sf:g}: the grid is not monotonic "
-                        f"(rows sorted by speed, then by load, both ascending)")
+            raise _fail(
+                w,
+                f"{su}={speed_a[k] / sf:g} after {speed_a[k - 1] / sf:g}: the grid is not monotonic "
+                f"(rows sorted by speed, then by load, both ascending)",
+            )
         if speed_a[k] == speed_a[k - 1] and load_a[k] <= load_a[k - 1]:
-            raise _fail(w, f"{lu}={load_a[k] / lf:g} after {load_a[k - 1] / lf:g} at {su}={speed_a[k] / sf:g}: the "
-                        f"grid is not monotonic (at one speed, loads strictly ascending)")
+            raise _fail(
+                w,
+                f"{lu}={load_a[k] / lf:g} after {load_a[k - 1] / lf:g} at {su}={speed_a[k] / sf:g}: the "
+                f"grid is not monotonic (at one speed, loads strictly ascending)",
+            )
     torque = load_a if lq[0] == "torque" else load_a * vd / FOUR_PI
     if fq[0] == "bsfc":
         bsfc = fuel_a
@@ -405,8 +417,11 @@ def parse_measured_map(text: str, where: str = "<text>") -> MeasuredMap:
     lo, hi = fl_n[0], fl_n[-1]
     for k in range(speed_a.size):
         if not lo * (1 - 1e-12) <= speed_a[k] <= hi * (1 + 1e-12):
-            raise _fail(f"{where}:{lines[k]}", f"{su}={speed_a[k] / sf:g} lies outside the full-load curve's "
-                        f"speeds {lo / sf:g}-{hi / sf:g}: extend the header's full_load")
+            raise _fail(
+                f"{where}:{lines[k]}",
+                f"{su}={speed_a[k] / sf:g} lies outside the full-load curve's "
+                f"speeds {lo / sf:g}-{hi / sf:g}: extend the header's full_load",
+            )
     t_fl = np.interp(speed_a, fl_n, fl_t)
     inside = torque <= t_fl * (1.0 + FULL_LOAD_REL_TOL)
     if flags:
@@ -414,8 +429,11 @@ def parse_measured_map(text: str, where: str = "<text>") -> MeasuredMap:
             if f == bool(ins):
                 w = f"{where}:{lines[k]}"
                 rel = "above" if not ins else "at or below"
-                raise _fail(w, f"{FLAG_COLUMN}={int(f)} but {lu}={load_a[k] / lf:g} lies {rel} the full-load curve "
-                            f"({t_fl[k]:.4g} N m at {su}={speed_a[k] / sf:g}); the mark must agree with the curve")
+                raise _fail(
+                    w,
+                    f"{FLAG_COLUMN}={int(f)} but {lu}={load_a[k] / lf:g} lies {rel} the full-load curve "
+                    f"({t_fl[k]:.4g} N m at {su}={speed_a[k] / sf:g}); the mark must agree with the curve",
+                )
     if not inside.any():
         raise _fail(where, "every cell lies above the full-load curve: no data")
     return MeasuredMap(

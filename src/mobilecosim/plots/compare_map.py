@@ -77,13 +77,26 @@ def difference_figure(c, path) -> Path:
         cf = ax.tricontourf(tri, np.where(ok, e, 0.0), levels=lv, cmap="RdBu_r")
         fig.colorbar(cf, ax=ax, label="BSFC model - measured [%]")
     for n, t, v in zip(c.speed_rpm, c.torque_Nm, e):
-        ax.annotate("failed" if not np.isfinite(v) else f"{v:+.1f}", (n, t), fontsize=6.5, ha="center",
-                    va="bottom", xytext=(0, 2), textcoords="offset points")
+        ax.annotate(
+            "failed" if not np.isfinite(v) else f"{v:+.1f}",
+            (n, t),
+            fontsize=6.5,
+            ha="center",
+            va="bottom",
+            xytext=(0, 2),
+            textcoords="offset points",
+        )
     ax.plot(c.speed_rpm, c.torque_Nm, "k.", ms=3)
     _full_load(ax, c)
     st = c.statistics()["overall"]
-    ax.set_title(_title(c, f"BSFC difference, model - measured: RMS {st.get('rms_pct', np.nan):.1f} %, largest "
-                           f"{st.get('max_abs_pct', np.nan):+.1f} %"), fontsize=9.5)
+    ax.set_title(
+        _title(
+            c,
+            f"BSFC difference, model - measured: RMS {st.get('rms_pct', np.nan):.1f} %, largest "
+            f"{st.get('max_abs_pct', np.nan):+.1f} %",
+        ),
+        fontsize=9.5,
+    )
     ax.set_xlabel("engine speed [r/min]")
     ax.set_ylabel("brake torque [N m]")
     ax.legend(fontsize=8, loc="lower right")
@@ -103,8 +116,14 @@ def bsfc_vs_load_figure(c, path) -> Path:
         i = i[np.argsort(c.load[i])]
         r = rows[float(n)]
         mod = f", model +{r['model_rise_pct']:.1f} %" if "model_rise_pct" in r else ""
-        ax.plot(100 * c.load[i], c.bsfc_measured_g_kWh[i], "-o", color=col, ms=4,
-                label=f"{n:g} r/min: rise measured +{r['measured_rise_pct']:.1f} %{mod}")
+        ax.plot(
+            100 * c.load[i],
+            c.bsfc_measured_g_kWh[i],
+            "-o",
+            color=col,
+            ms=4,
+            label=f"{n:g} r/min: rise measured +{r['measured_rise_pct']:.1f} %{mod}",
+        )
         ax.plot(100 * c.load[i], c.bsfc_model_g_kWh[i], "--x", color=col, ms=5)
     ax.set_xlabel("load = brake torque / measured full-load torque [%]")
     ax.set_ylabel("BSFC [g/kWh]")
@@ -123,8 +142,11 @@ def constant_power_figure(c, path) -> Path:
         if not r["speeds_rpm"]:
             continue
         col = cmap(0.85 * k / max(1, len(rows) - 1))
-        ch = (f": measured {r['measured_change_pct']:+.0f} %, model {r['model_change_pct']:+.0f} %"
-              if "measured_change_pct" in r else "")
+        ch = (
+            f": measured {r['measured_change_pct']:+.0f} %, model {r['model_change_pct']:+.0f} %"
+            if "measured_change_pct" in r
+            else ""
+        )
         ax.plot(r["speeds_rpm"], r["measured_g_kWh"], "-o", color=col, ms=4, label=f"{r['power_kW']:g} kW{ch}")
         ax.plot(r["speeds_rpm"], r["model_g_kWh"], "--x", color=col, ms=5)
     ax.set_xlabel("engine speed [r/min]")

@@ -109,14 +109,27 @@ def model_at_points(
     t_all = np.asarray(torques_Nm, float).ravel()
     if n_all.shape != t_all.shape:
         raise InputError(f"speeds_rpm ({n_all.size}) and torques_Nm ({t_all.size}) must have the same length")
-    keys = ("bsfc_g_kWh", "torque_Nm", "fuel_mg_per_cycle", "lambda_1", "soi_deg_btdc", "indicated_efficiency_1",
-            "fmep_bar")
+    keys = (
+        "bsfc_g_kWh",
+        "torque_Nm",
+        "fuel_mg_per_cycle",
+        "lambda_1",
+        "soi_deg_btdc",
+        "indicated_efficiency_1",
+        "fmep_bar",
+    )
     out = {k: np.full(n_all.size, np.nan) for k in keys}
     ok = np.zeros(n_all.size, bool)
     reason = np.array([""] * n_all.size, dtype=object)
-    attr = {"bsfc_g_kWh": "bsfc_g_kWh", "torque_Nm": "torque_Nm", "fuel_mg_per_cycle": "fuel_mg_per_cycle",
-            "lambda_1": "lambda_", "soi_deg_btdc": "soi_deg_btdc", "indicated_efficiency_1": "indicated_efficiency",
-            "fmep_bar": "fmep_bar"}
+    attr = {
+        "bsfc_g_kWh": "bsfc_g_kWh",
+        "torque_Nm": "torque_Nm",
+        "fuel_mg_per_cycle": "fuel_mg_per_cycle",
+        "lambda_1": "lambda_",
+        "soi_deg_btdc": "soi_deg_btdc",
+        "indicated_efficiency_1": "indicated_efficiency",
+        "fmep_bar": "fmep_bar",
+    }
     for n in np.unique(n_all):
         idx = np.flatnonzero(n_all == n)
         idx = idx[np.argsort(t_all[idx], kind="stable")]
@@ -211,7 +224,13 @@ class MapComparison:
     def statistics(self) -> dict:
         """RMS and largest BSFC error overall and per load band (cells where the model point ran)."""
         ok = np.isfinite(self.bsfc_model_g_kWh)
-        e, g, n, t, b = self.error_pct[ok], self.error_g_kWh[ok], self.speed_rpm[ok], self.torque_Nm[ok], self.band()[ok]
+        e, g, n, t, b = (
+            self.error_pct[ok],
+            self.error_g_kWh[ok],
+            self.speed_rpm[ok],
+            self.torque_Nm[ok],
+            self.band()[ok],
+        )
         out = {"overall": _stats(e, g, n, t)}
         for k, name in enumerate(BAND_NAMES):
             s = b == k
@@ -241,9 +260,12 @@ class MapComparison:
         rows = []
         for k, p in enumerate(self.power_levels_kW):
             ok = np.isfinite(self.cp_measured_g_kWh[k]) & np.isfinite(self.cp_model_g_kWh[k])
-            row = {"power_kW": p, "speeds_rpm": self.cp_speed_rpm[ok].tolist(),
-                   "measured_g_kWh": self.cp_measured_g_kWh[k][ok].tolist(),
-                   "model_g_kWh": self.cp_model_g_kWh[k][ok].tolist()}
+            row = {
+                "power_kW": p,
+                "speeds_rpm": self.cp_speed_rpm[ok].tolist(),
+                "measured_g_kWh": self.cp_measured_g_kWh[k][ok].tolist(),
+                "model_g_kWh": self.cp_model_g_kWh[k][ok].tolist(),
+            }
             if ok.sum() >= 2:
                 m, s = self.cp_measured_g_kWh[k][ok], self.cp_model_g_kWh[k][ok]
                 row["measured_change_pct"] = float(100.0 * (m[-1] / m[0] - 1.0))
@@ -281,25 +303,39 @@ class MapComparison:
             }
         )
         vd = self.measured.displacement_m3
-        ds["bmep_bar"] = (c, 4 * np.pi * self.torque_Nm / vd / BAR_PA, {"units": "bar", "long_name": "BMEP (map's V_d)"})
+        ds["bmep_bar"] = (
+            c,
+            4 * np.pi * self.torque_Nm / vd / BAR_PA,
+            {"units": "bar", "long_name": "BMEP (map's V_d)"},
+        )
         ds["load_1"] = (c, self.load, {"units": "1", "long_name": "torque / measured full-load torque at the speed"})
-        ds["load_band"] = (c, self.band(), {"units": "1", "long_name": "load band", "flag_values": "0 1 2",
-                                            "flag_meanings": " ".join(BAND_NAMES)})
+        ds["load_band"] = (
+            c,
+            self.band(),
+            {"units": "1", "long_name": "load band", "flag_values": "0 1 2", "flag_meanings": " ".join(BAND_NAMES)},
+        )
         ds["bsfc_measured_g_kWh"] = (c, self.bsfc_measured_g_kWh, {"units": "g/kWh", "long_name": "measured BSFC"})
         ds["bsfc_model_g_kWh"] = (c, self.bsfc_model_g_kWh, {"units": "g/kWh", "long_name": "model BSFC"})
         ds["bsfc_error_g_kWh"] = (c, self.error_g_kWh, {"units": "g/kWh", "long_name": "model - measured BSFC"})
         ds["bsfc_error_pct"] = (c, self.error_pct, {"units": "%", "long_name": "(model - measured) / measured BSFC"})
-        for k, units, ln in (("fuel_mg_per_cycle", "mg", "model fuel per cylinder and cycle"),
-                             ("lambda_1", "1", "model air excess ratio"),
-                             ("soi_deg_btdc", "deg BTDC", "model start of injection (calibrated table)"),
-                             ("indicated_efficiency_1", "1", "model indicated efficiency"),
-                             ("fmep_bar", "bar", "model friction mean effective pressure")):
+        for k, units, ln in (
+            ("fuel_mg_per_cycle", "mg", "model fuel per cylinder and cycle"),
+            ("lambda_1", "1", "model air excess ratio"),
+            ("soi_deg_btdc", "deg BTDC", "model start of injection (calibrated table)"),
+            ("indicated_efficiency_1", "1", "model indicated efficiency"),
+            ("fmep_bar", "bar", "model friction mean effective pressure"),
+        ):
             ds[f"model_{k}"] = (c, m[k], {"units": units, "long_name": ln})
         ds["full_load_measured_Nm"] = (
-            "full_load_speed_rpm", self.measured.full_load_torque_Nm, {"units": "N m", "long_name": "measured"})
+            "full_load_speed_rpm",
+            self.measured.full_load_torque_Nm,
+            {"units": "N m", "long_name": "measured"},
+        )
         ds["full_load_model_Nm"] = (
-            "full_load_speed_rpm", self.full_load_model_Nm,
-            {"units": "N m", "long_name": "model at its calibrated full-load fuel (NaN outside its speed range)"})
+            "full_load_speed_rpm",
+            self.full_load_model_Nm,
+            {"units": "N m", "long_name": "model at its calibrated full-load fuel (NaN outside its speed range)"},
+        )
         rows = self.per_speed()
         sp = ("speed",)
         ds = ds.assign_coords(speed=(sp, [r["speed_rpm"] for r in rows], {"units": "r/min"}))
@@ -308,9 +344,15 @@ class MapComparison:
                 units = {"min_g_kWh": "g/kWh", "load_at_min": "1", "rise_pct": "%"}[key]
                 ds[f"{who}_{key}"] = (sp, [r.get(f"{who}_{key}", np.nan) for r in rows], {"units": units})
         cp = ("power_kW", "cp_speed_rpm")
-        ds["cp_bsfc_measured_g_kWh"] = (cp, self.cp_measured_g_kWh, {
-            "units": "g/kWh", "long_name": "measured BSFC at constant power (linear in torque between data cells; "
-                                           "NaN: the power lies outside the data at that speed)"})
+        ds["cp_bsfc_measured_g_kWh"] = (
+            cp,
+            self.cp_measured_g_kWh,
+            {
+                "units": "g/kWh",
+                "long_name": "measured BSFC at constant power (linear in torque between data cells; "
+                "NaN: the power lies outside the data at that speed)",
+            },
+        )
         ds["cp_bsfc_model_g_kWh"] = (cp, self.cp_model_g_kWh, {"units": "g/kWh", "long_name": "model BSFC"})
         st = self.statistics()
         flat = {"cells_failed": st["cells_failed"]}
@@ -319,17 +361,19 @@ class MapComparison:
                 flat[f"{grp}_{k}"] = v
         from mobilecosim._version import __version__
 
-        ds.attrs.update({
-            "title": "engine model against a measured fuel map",
-            "map": self.measured.name,
-            "map_source": self.measured.source,
-            "map_engine": self.measured.engine,
-            "engine_set": self.engine_set,
-            "software_version": __version__,
-            "skipped": json.dumps(self.skipped),
-            **flat,
-            **self.attrs,
-        })
+        ds.attrs.update(
+            {
+                "title": "engine model against a measured fuel map",
+                "map": self.measured.name,
+                "map_source": self.measured.source,
+                "map_engine": self.measured.engine,
+                "engine_set": self.engine_set,
+                "software_version": __version__,
+                "skipped": json.dumps(self.skipped),
+                **flat,
+                **self.attrs,
+            }
+        )
         return ds
 
     def report_text(self) -> str:
@@ -337,8 +381,8 @@ class MapComparison:
         st = self.statistics()
         lines = [
             f"Model against measured map '{self.measured.name}'",
-            f"  engine set: {self.engine_set}" + (f" (machine '{self.attrs['machine']}')" if self.attrs.get("machine")
-                                                   else ""),
+            f"  engine set: {self.engine_set}"
+            + (f" (machine '{self.attrs['machine']}')" if self.attrs.get("machine") else ""),
             f"  map source: {self.measured.source}",
             f"  map engine: {self.measured.engine}" if self.measured.engine else "",
             f"  compared: {st['overall'].get('cells', 0)} data cells (cells above the map's full-load curve are not "
@@ -347,8 +391,12 @@ class MapComparison:
             "BSFC error, model - measured:",
             f"  {'cells':>22s} {'n':>4s} {'RMS %':>7s} {'RMS g/kWh':>10s} {'mean %':>7s} {'max %':>7s}  at",
         ]
-        names = {"overall": "all", "below_50pct": "load < 50 %", "50_to_80pct": "load 50-80 %",
-                 "above_80pct": "load > 80 %"}
+        names = {
+            "overall": "all",
+            "below_50pct": "load < 50 %",
+            "50_to_80pct": "load 50-80 %",
+            "above_80pct": "load > 80 %",
+        }
         for grp, label in names.items():
             s = st[grp]
             if not s.get("cells"):
@@ -358,22 +406,33 @@ class MapComparison:
                 f"  {label:>22s} {s['cells']:4d} {s['rms_pct']:7.1f} {s['rms_g_kWh']:10.1f} {s['mean_pct']:+7.1f} "
                 f"{s['max_abs_pct']:+7.1f}  {s['max_at_speed_rpm']:g} r/min, {s['max_at_torque_Nm']:.1f} N m"
             )
-        lines += ["", "Per measured speed: least BSFC over the data cells, its load, rise to the highest data cell",
-                  f"  {'r/min':>6s} | {'measured: min g/kWh':>19s} {'load %':>6s} {'rise %':>6s} | "
-                  f"{'model: min g/kWh':>16s} {'load %':>6s} {'rise %':>6s}"]
+        lines += [
+            "",
+            "Per measured speed: least BSFC over the data cells, its load, rise to the highest data cell",
+            f"  {'r/min':>6s} | {'measured: min g/kWh':>19s} {'load %':>6s} {'rise %':>6s} | "
+            f"{'model: min g/kWh':>16s} {'load %':>6s} {'rise %':>6s}",
+        ]
         for r in self.per_speed():
-            mod = (f"{r['model_min_g_kWh']:16.1f} {100 * r['model_load_at_min']:6.0f} {r['model_rise_pct']:6.1f}"
-                   if "model_min_g_kWh" in r else f"{'(failed)':>16s}")
-            lines.append(f"  {r['speed_rpm']:6.0f} | {r['measured_min_g_kWh']:19.1f} "
-                         f"{100 * r['measured_load_at_min']:6.0f} {r['measured_rise_pct']:6.1f} | {mod}")
+            mod = (
+                f"{r['model_min_g_kWh']:16.1f} {100 * r['model_load_at_min']:6.0f} {r['model_rise_pct']:6.1f}"
+                if "model_min_g_kWh" in r
+                else f"{'(failed)':>16s}"
+            )
+            lines.append(
+                f"  {r['speed_rpm']:6.0f} | {r['measured_min_g_kWh']:19.1f} "
+                f"{100 * r['measured_load_at_min']:6.0f} {r['measured_rise_pct']:6.1f} | {mod}"
+            )
         lines += ["", "Constant power: BSFC against speed (measured linear in torque between data cells)"]
         for r in self.constant_power():
-            pts = ", ".join(f"{n:g}: {a:.1f}/{b:.1f}" for n, a, b in
-                            zip(r["speeds_rpm"], r["measured_g_kWh"], r["model_g_kWh"]))
+            pts = ", ".join(
+                f"{n:g}: {a:.1f}/{b:.1f}" for n, a, b in zip(r["speeds_rpm"], r["measured_g_kWh"], r["model_g_kWh"])
+            )
             lines.append(f"  {r['power_kW']:g} kW  r/min: measured/model g/kWh  {pts or '(no speed within the data)'}")
             if "measured_change_pct" in r:
-                lines.append(f"      from {r['speeds_rpm'][0]:g} to {r['speeds_rpm'][-1]:g} r/min: measured "
-                             f"{r['measured_change_pct']:+.1f} %, model {r['model_change_pct']:+.1f} %")
+                lines.append(
+                    f"      from {r['speeds_rpm'][0]:g} to {r['speeds_rpm'][-1]:g} r/min: measured "
+                    f"{r['measured_change_pct']:+.1f} %, model {r['model_change_pct']:+.1f} %"
+                )
         if self.skipped:
             lines += ["", "Not compared:", *[f"  {s}" for s in self.skipped]]
         return "\n".join(x for x in lines if x is not None) + "\n"
