@@ -165,3 +165,18 @@ def test_a_malformed_map_file_stops_the_command_in_one_line(tmp_path):
     r = cli("engine", "compare-map", "--machine", MACHINE, "--map", f, "--out", tmp_path / "o")
     assert r.returncode == 2 and "column 'speed' has no unit" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("machine", ["advisor_ci37", "advisor_ci119"])
+def test_the_map_engines_meet_their_derived_data_sheets(machine):
+    """The shipped engine sets of the two maps are calibrated to their data sheets (what `engine calibrate` wrote):
+    issue 2's tolerances, rated power +-2 %, maximum torque +-2 % at its speed +-100 r/min, BSFC at rated +-3 %,
+    every full-load point +-2 % (the calibration meets them to 0.01 %: a regression, not a validation)."""
+    from mobilecosim.engine.calibration import datasheet_check
+
+    m = mc.load_machine(machine)
+    chk = datasheet_check(m.engine(), m.datasheet)
+    assert abs(chk["rated_power_dev_pct"]) <= 2.0 and abs(chk["bsfc_rated_dev_pct"]) <= 3.0
+    assert abs(chk["max_torque_dev_pct"]) <= 2.0 and abs(chk["max_torque_speed_dev_rpm"]) <= 100.0
+    assert len(chk["full_load_points"]) >= 7
+    assert all(abs(r["dev_pct"]) <= 2.0 for r in chk["full_load_points"]), chk["full_load_points"]
