@@ -180,3 +180,15 @@ def test_the_map_engines_meet_their_derived_data_sheets(machine):
     assert abs(chk["max_torque_dev_pct"]) <= 2.0 and abs(chk["max_torque_speed_dev_rpm"]) <= 100.0
     assert len(chk["full_load_points"]) >= 7
     assert all(abs(r["dev_pct"]) <= 2.0 for r in chk["full_load_points"]), chk["full_load_points"]
+
+
+def test_a_map_of_one_speed_gives_its_figures(self_map, tmp_path):
+    """One speed spans no area: the two maps are drawn as coloured cells instead of contours."""
+    path, _ = self_map
+    lines = path.read_text().splitlines()
+    one = tmp_path / "one_speed.csv"
+    one.write_text("\n".join(x for x in lines if not x.startswith(f"{SPEEDS[1]:g},")) + "\n")
+    c = mc.compare_map(MACHINE, one, power_levels_kW=[])
+    assert np.unique(c.speed_rpm).tolist() == [SPEEDS[0]] and c.constant_power() == []
+    files = c.write(tmp_path / "out")
+    assert all(f.stat().st_size > 5_000 for f in files if f.suffix == ".png")

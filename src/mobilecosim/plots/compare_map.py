@@ -20,10 +20,39 @@ def _title(c, what: str) -> str:
     return f"{what}\n{who}engine set '{c.engine_set}' against measured map '{c.measured.name}'"
 
 
-def _triangulation(c):
+def _triangulation(c, ok=None):
+    """Delaunay triangulation of the cells (triangles touching a cell where ``ok`` is False masked); None where
+    the cells span no area (one speed, fewer than 3 cells, every triangle masked): the figure then shows the cells
+    as coloured dots."""
     import matplotlib.tri as mtri
 
-    return mtri.Triangulation(c.speed_rpm, c.torque_Nm)
+    if np.unique(c.speed_rpm).size < 2 or c.speed_rpm.size < 3:
+        return None
+    try:
+        tri = mtri.Triangulation(c.speed_rpm, c.torque_Nm)
+    except (ValueError, RuntimeError):
+        return None
+    if ok is not None and not ok.all():
+        mask = ~ok[tri.triangles].all(axis=1)
+        if mask.all():
+            return None
+        tri.set_mask(mask)
+    return tri
+
+
+def _field(ax, tri, c, values, levels, cmap, lines: bool, extend: str = "max"):
+    """Filled contours of ``values`` on ``tri`` (with labelled lines), or the cells as dots on the same levels."""
+    from matplotlib.colors import BoundaryNorm
+
+    if tri is None:
+        ok = np.isfinite(values)
+        norm = BoundaryNorm(levels, plt.get_cmap(cmap).N, extend=extend)
+        return ax.scatter(c.speed_rpm[ok], c.torque_Nm[ok], c=values[ok], cmap=cmap, norm=norm, s=60)
+    cf = ax.tricontourf(tri, np.where(np.isfinite(values), values, 0.0), levels=levels, cmap=cmap, extend=extend)
+    if lines:
+        cs = ax.tricontour(tri, np.where(np.isfinite(values), values, 0.0), levels=levels, colors="k", linewidths=0.5)
+        ax.clabel(cs, fmt="%g", fontsize=7)
+    return cf
 
 
 def _full_load(ax, c) -> None:
@@ -41,16 +70,12 @@ def iso_bsfc_figure(c, path) -> Path:
         levels = [*levels, float(np.ceil(b_all.max()))]
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     tri = _triangulation(c)
-    if not ok.all():  # triangles touching a failed model cell are left out of the model panel
-        tri_m = _triangulation(c)
-        tri_m.set_mask(~ok[tri.triangles].all(axis=1))
-    else:
-        tri_m = tri
-    model_b = np.where(ok, c.bsfc_model_g_kWh, np.nanmean(c.bsfc_model_g_kWh) if ok.any() else 0.0)
-    for ax, b, tr, label in ((axes[0], c.bsfc_measured_g_kWh, tri, "measured"), (axes[1], model_b, tri_m, "model")):
-        cf = ax.tricontourf(tr, b, levels=levels, cmap="viridis_r", extend="max")
-        cs = ax.tricontour(tr, b, levels=levels, colors="k", linewidths=0.5)
-        ax.clabel(cs, fmt="%g", fontsize=7)
+    tri_m = _triangulation(c, ok)  # triangles touching a failed model cell are left out of the model panel
+    for ax, b, tr, label in (
+        (axes[0], c.bsfc_measured_g_kWh, tri, "measured"),
+        (axes[1], c.bsfc_model_g_kWh, tri_m, "model"),
+    ):
+        cf = _field(ax, tr, c, b, levels, "viridis_r", lines=True)
         ax.plot(c.speed_rpm, c.torque_Nm, ".", color="0.3", ms=3)
         _full_load(ax, c)
         ax.set_title(label, fontsize=10)
@@ -68,13 +93,11 @@ def difference_figure(c, path) -> Path:
     ok = np.isfinite(c.error_pct)
     e = c.error_pct
     fig, ax = plt.subplots(figsize=(8, 5.5))
-    if ok.sum() >= 3:
-        tri = _triangulation(c)
-        tri.set_mask(~ok[tri.triangles].all(axis=1))
+    if ok.any():
         top = DIFF_LEVEL_STEP_PCT * np.ceil(np.nanmax(np.abs(e)) / DIFF_LEVEL_STEP_PCT)
         top = max(top, DIFF_LEVEL_STEP_PCT)
         lv = np.arange(-top, top + 0.5 * DIFF_LEVEL_STEP_PCT, DIFF_LEVEL_STEP_PCT)
-        cf = ax.tricontourf(tri, np.where(ok, e, 0.0), levels=lv, cmap="RdBu_r")
+        cf = _field(ax, _triangulation(c, ok), c, e, lv, "RdBu_r", lines=False, extend="neither")
         fig.colorbar(cf, ax=ax, label="BSFC model - measured [%]")
     for n, t, v in zip(c.speed_rpm, c.torque_Nm, e):
         ax.annotate(
@@ -153,7 +176,10 @@ def constant_power_figure(c, path) -> Path:
     ax.set_ylabel("BSFC [g/kWh]")
     ax.set_title(_title(c, "BSFC at constant power: measured (solid), model (dashed)"), fontsize=9.5)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, title="change from lowest to highest speed", title_fontsize=7)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8, title="change from lowest to highest speed", title_fontsize=7)
+    else:
+        ax.text(0.5, 0.5, "no power level lies within the data", transform=ax.transAxes, ha="center")
     return save_png(fig, path)
 
 
