@@ -47,12 +47,13 @@ def test_the_model_side_reproduces_a_map_the_model_made(self_map):
     path, truth = self_map
     c = mc.compare_map(MACHINE, path, power_levels_kW=[12.0])
     assert c.speed_rpm.size == len(truth) and not c.skipped
-    # the secant stops within TORQUE_REL_TOL of the cell's torque and each cycle is converged to CONV_REL_TOL: the
-    # BSFC (fuel / torque at fixed speed) then agrees to a few times TORQUE_REL_TOL
+    # the secant stops within TORQUE_REL_TOL of the cell's torque and carries the BSFC to the torque itself along
+    # its slope (second order: ~1e-10); what is left is the difference of two converged cycles, which the cyclic
+    # convergence tolerance CONV_REL_TOL bounds (measured 1e-7)
     assert np.all(np.abs(c.model["torque_Nm"] / c.torque_Nm - 1.0) <= TORQUE_REL_TOL)
-    np.testing.assert_allclose(c.bsfc_model_g_kWh, c.bsfc_measured_g_kWh, rtol=5 * TORQUE_REL_TOL)
+    np.testing.assert_allclose(c.bsfc_model_g_kWh, c.bsfc_measured_g_kWh, rtol=CONV_REL_TOL)
     st = c.statistics()
-    assert st["overall"]["cells"] == 6 and st["overall"]["rms_pct"] < 100 * 5 * TORQUE_REL_TOL
+    assert st["overall"]["cells"] == 6 and st["overall"]["rms_pct"] < 100 * CONV_REL_TOL
     # the same measured and model cells give the same per-speed minimum and rise
     for r in c.per_speed():
         assert r["model_rise_pct"] == pytest.approx(r["measured_rise_pct"], abs=0.01)
@@ -76,6 +77,8 @@ def test_model_at_points_keeps_the_order_and_reports_an_impossible_point():
     assert res["ok"].tolist() == [True, True, False] and res["reason"][2]
     np.testing.assert_allclose(res["torque_Nm"][:2], [0.8 * t_fl, 0.4 * t_fl], rtol=TORQUE_REL_TOL)
     assert np.isnan(res["bsfc_g_kWh"][2]) and res["bsfc_g_kWh"][1] > res["bsfc_g_kWh"][0]
+    with pytest.raises(mc.InputError, match=r"torques_Nm\[1\]=-5: allowed positive"):
+        model_at_points(eng, [3000.0, 3000.0], [10.0, -5.0])
 
 
 def test_statistics_per_speed_and_bands_follow_their_definitions():

@@ -69,14 +69,17 @@ def _solve_speed(engine: Engine, n: float, targets: np.ndarray, ca_step_deg: flo
                 r = engine.run_point(n, f, None, ca_step_deg, state=state, rel_tol=rel_tol)
                 state = r.state
                 pts.append((f, r.torque_Nm))
-                if abs(r.torque_Nm - t_star) <= TORQUE_REL_TOL * t_star:
-                    rec.update(ok=True, result=r)
-                    break
                 if len(pts) == 1:  # first step: brake torque ~ fuel - friction (Willans), slope from the full load
                     slope = (t_fl + 0.1 * t_fl) / fl
                 else:
                     (fa, ta), (fb, tb) = pts[-2], pts[-1]
                     slope = (tb - ta) / (fb - fa) if fb != fa else t_fl / fl
+                if abs(r.torque_Nm - t_star) <= TORQUE_REL_TOL * t_star:
+                    # BSFC at the target torque itself: the last secant step's fuel, first order along the slope
+                    # (what is left is second order in the torque miss, below 1e-9, plus the cycle convergence)
+                    f_exact = f + (t_star - r.torque_Nm) / slope
+                    rec.update(ok=True, result=r, bsfc=r.bsfc_g_kWh * (f_exact / f) * (r.torque_Nm / t_star))
+                    break
                 if slope <= 0:
                     raise SimulationError(f"brake torque does not grow with fuel near {f:.3f} mg")
                 f = max(f + (t_star - r.torque_Nm) / slope, MIN_FUEL_SHARE * fl)
@@ -101,7 +104,8 @@ def model_at_points(
 ) -> dict[str, np.ndarray]:
     """The model's steady operation at each (speed [r/min], brake torque [N m]) point at the calibrated timing.
 
-    Returns arrays in the points' order: ``bsfc_g_kWh``, ``torque_Nm`` (reached, within TORQUE_REL_TOL),
+    Returns arrays in the points' order: ``bsfc_g_kWh`` (at the given torque: the converged point's, carried to
+    it along the secant's slope), ``torque_Nm`` (reached, within TORQUE_REL_TOL; the other figures are at it),
     ``fuel_mg_per_cycle``, ``lambda_1``, ``soi_deg_btdc``, ``indicated_efficiency_1``, ``fmep_bar``, ``ok``
     (bool) and ``reason`` (why a point failed: no converged cycle, fuel beyond stoichiometric); a failed point
     has NaN figures. The points of one speed run in ascending torque, warm-started (deterministic)."""
@@ -109,6 +113,12 @@ def model_at_points(
     t_all = np.asarray(torques_Nm, float).ravel()
     if n_all.shape != t_all.shape:
         raise InputError(f"speeds_rpm ({n_all.size}) and torques_Nm ({t_all.size}) must have the same length")
+    for name, v in (("speeds_rpm", n_all), ("torques_Nm", t_all)):
+        bad = np.flatnonzero(~(np.isfinite(v) & (v > 0.0)))
+        if bad.size:
+            raise InputError(
+                f"{name}[{bad[0]}]={v[bad[0]]:g}: allowed positive finite numbers (BSFC needs brake power)"
+            )
     keys = (
         "bsfc_g_kWh",
         "torque_Nm",
@@ -138,6 +148,7 @@ def model_at_points(
             if rec["ok"]:
                 for k in keys:
                     out[k][i] = getattr(rec["result"], attr[k])
+                out["bsfc_g_kWh"][i] = rec["bsfc"]
     out["ok"], out["reason"] = ok, reason
     return out
 
