@@ -18,6 +18,7 @@ OUTPUT_COMMANDS = [
     (["engine", "report"], "--out", "folder"),
     (["engine", "part-load"], "--plot", "folder"),
     (["engine", "map"], "--out", "folder"),
+    (["engine", "compare-map", "--map", "advisor_fc_ci37"], "--out", "folder"),
     (["governor", "tune"], "--out", "file"),
     (["governor", "check"], "--plot", "folder"),
     (["study", "steady-map"], "--out", "folder"),
