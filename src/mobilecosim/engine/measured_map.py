@@ -39,7 +39,7 @@ import yaml
 from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError
 from mobilecosim.params.schema import sets_dir
-from mobilecosim.units import G_KWH_PER_KG_J, RPM_RAD_S
+from mobilecosim.units import BAR_PA, G_KWH_PER_KG_J, KPA_PA, RPM_RAD_S
 
 KIND = "measured_engine_map"
 MAPS_FOLDER = "measured_maps"  # params/sets/measured_maps/<name>.csv: the shipped maps
@@ -50,7 +50,7 @@ FLAG_COLUMN = "above_full_load"
 FULL_LOAD_REL_TOL = 1.0e-3
 G_S_KG_S = 1.0e-3  # kg/s per g/s
 KG_H_KG_S = 1.0 / 3600.0  # kg/s per kg/h
-KPA_PA, BAR_PA, MPA_PA = 1.0e3, 1.0e5, 1.0e6
+MPA_PA = 1.0e6  # 1 MPa in Pa
 L_M3, CM3_M3 = 1.0e-3, 1.0e-6
 
 # quantity -> {column name: factor to SI}; the SI quantity: speed rad/s, torque N m, bmep Pa, bsfc kg/J, fuel kg/s

@@ -30,9 +30,10 @@ import xarray as xr
 
 from mobilecosim.engine.datasheet import DISPLACEMENT_REL_TOL
 from mobilecosim.engine.engine import DEFAULT_CA_STEP_DEG, Engine
+from mobilecosim.engine.kinematics import bmep_bar
 from mobilecosim.engine.measured_map import MeasuredMap, load_measured_map
 from mobilecosim.errors import InputError, SimulationError
-from mobilecosim.units import BAR_PA, KW_W, RPM_RAD_S
+from mobilecosim.units import KW_W, RPM_RAD_S
 
 BAND_EDGES = (0.5, 0.8)  # load bands of the error statistics (issue 21): < 50 %, 50-80 %, > 80 % of full load
 BAND_NAMES = ("below_50pct", "50_to_80pct", "above_80pct")
@@ -316,7 +317,7 @@ class MapComparison:
         vd = self.measured.displacement_m3
         ds["bmep_bar"] = (
             c,
-            4 * np.pi * self.torque_Nm / vd / BAR_PA,
+            bmep_bar(self.torque_Nm, vd),
             {"units": "bar", "long_name": "BMEP (map's V_d)"},
         )
         ds["load_1"] = (c, self.load, {"units": "1", "long_name": "torque / measured full-load torque at the speed"})
