@@ -1,0 +1,52 @@
+"""Small rigs for the component tests (tests/unit/test_components_*.py): a fixed-step implicit Euler with Newton
+iterations on the components' own Jacobian entries, a stiff scipy reference, and central differences."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+
+def implicit_euler(fun_jac, x0, t_end, h, scale, newton_tol=1e-12, max_iter=20):
+    """Fixed-step implicit Euler x_{n+1} = x_n + h f(x_{n+1}); each step solved by Newton with the analytic
+    Jacobian of ``fun_jac(x) -> (f, J)``. Returns (t, X) with X[i] the state at t[i]. Raises if a Newton
+    iteration does not converge (every |step| below newton_tol (|x| + scale), scale: each state's typical size)
+    within max_iter: a wrong Jacobian shows here."""
+    n = int(round(t_end / h))
+    x = np.array(x0, float)
+    X = np.empty((n + 1, x.size))
+    X[0] = x
+    eye = np.eye(x.size)
+    scale = np.asarray(scale, float)
+    for k in range(n):
+        z = x.copy()
+        for _ in range(max_iter):
+            f, J = fun_jac(z)
+            r = z - x - h * f
+            dz = np.linalg.solve(eye - h * J, -r)
+            z = z + dz
+            if np.all(np.abs(dz) <= newton_tol * (np.abs(z) + scale)):
+                break
+        else:
+            raise AssertionError(f"Newton did not converge at step {k}: last step {dz}")
+        x = z
+        X[k + 1] = x
+    return np.arange(n + 1) * h, X
+
+
+def stiff_reference(fun, x0, t_end, t_eval, rtol=1e-10, atol=None, method="Radau"):
+    """scipy solve_ivp (Radau by default, its own finite-difference Jacobian) at tight tolerances."""
+    t_eval = np.minimum(np.asarray(t_eval, float), t_end)
+    sol = solve_ivp(lambda t, x: fun(x), (0.0, t_end), np.asarray(x0, float), method=method, t_eval=t_eval,
+                    rtol=rtol, atol=atol if atol is not None else 1e-12)
+    assert sol.success, sol.message
+    return sol.y.T
+
+
+def central_differences(fn, args, i, scale):
+    """(fn(args + e_i scale) - fn(args - e_i scale)) / (2 scale) for a function returning a tuple (as array)."""
+    a = list(args)
+    b = list(args)
+    a[i] += scale
+    b[i] -= scale
+    return (np.array(fn(*a)) - np.array(fn(*b))) / (2.0 * scale)
