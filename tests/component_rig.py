@@ -7,31 +7,48 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 
-def implicit_euler(fun_jac, x0, t_end, h, scale, newton_tol=1e-12, max_iter=20):
+def _ie_step(fun_jac, x, h, scale, newton_tol, max_iter):
+    """One implicit Euler step by Newton; None if it does not converge."""
+    eye = np.eye(x.size)
+    z = x.copy()
+    for _ in range(max_iter):
+        f, J = fun_jac(z)
+        dz = np.linalg.solve(eye - h * J, -(z - x - h * f))
+        z = z + dz
+        if np.all(np.abs(dz) <= newton_tol * (np.abs(z) + scale)):
+            return z
+    return None
+
+
+def implicit_euler(fun_jac, x0, t_end, h, scale, newton_tol=1e-12, max_iter=20, max_split=6):
     """Fixed-step implicit Euler x_{n+1} = x_n + h f(x_{n+1}); each step solved by Newton with the analytic
-    Jacobian of ``fun_jac(x) -> (f, J)``. Returns (t, X) with X[i] the state at t[i]. Raises if a Newton
-    iteration does not converge (every |step| below newton_tol (|x| + scale), scale: each state's typical size)
-    within max_iter: a wrong Jacobian shows here."""
+    Jacobian of ``fun_jac(x) -> (f, J)``. Returns (t, X) with X[i] the state at t[i]. Newton has converged when
+    every |step| is below newton_tol (|x| + scale) (scale: each state's typical size). A step whose Newton
+    iteration does not converge within max_iter (at a switch of a non-smooth element: a stop contact) is taken
+    as 2, 4, ... sub-steps, as the circuit kernel re-steps; failing at 2**max_split sub-steps raises: a wrong
+    Jacobian shows here. The number of split steps is returned as the third value."""
     n = int(round(t_end / h))
     x = np.array(x0, float)
     X = np.empty((n + 1, x.size))
     X[0] = x
-    eye = np.eye(x.size)
     scale = np.asarray(scale, float)
+    splits = 0
     for k in range(n):
-        z = x.copy()
-        for _ in range(max_iter):
-            f, J = fun_jac(z)
-            r = z - x - h * f
-            dz = np.linalg.solve(eye - h * J, -r)
-            z = z + dz
-            if np.all(np.abs(dz) <= newton_tol * (np.abs(z) + scale)):
-                break
-        else:
-            raise AssertionError(f"Newton did not converge at step {k}: last step {dz}")
+        z = _ie_step(fun_jac, x, h, scale, newton_tol, max_iter)
+        m = 1
+        while z is None:
+            m *= 2
+            if m > 2**max_split:
+                raise AssertionError(f"Newton did not converge at step {k} in {m // 2} sub-steps")
+            z = x
+            for _ in range(m):
+                z = _ie_step(fun_jac, z, h / m, scale, newton_tol, max_iter)
+                if z is None:
+                    break
+        splits += m > 1
         x = z
         X[k + 1] = x
-    return np.arange(n + 1) * h, X
+    return np.arange(n + 1) * h, X, splits
 
 
 def stiff_reference(fun, x0, t_end, t_eval, rtol=1e-10, atol=None, method="Radau"):

@@ -161,8 +161,8 @@ def test_rig_pressure_build_up_and_relief(order):
     x0 = [0.0, 0.0] + ([0.0] if order == 2 else [])
     h = 4e-5
     scale = [1e7, 1.0, 100.0][: order + 1]
-    t1, X1 = implicit_euler(fj, x0, t_end, h, scale)
-    t2, X2 = implicit_euler(fj, x0, t_end, h / 2, scale)
+    t1, X1, _ = implicit_euler(fj, x0, t_end, h, scale)
+    _, X2, _ = implicit_euler(fj, x0, t_end, h / 2, scale)
     ref = stiff_reference(lambda x: fj(x)[0], x0, t_end, t1, atol=np.array([1.0, 1e-9] + [1e-7] * (order - 1)))
     X2c = X2[::2]
     e1 = np.max(np.abs(X1[:, 0] - ref[:, 0]))
