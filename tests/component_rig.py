@@ -54,8 +54,15 @@ def implicit_euler(fun_jac, x0, t_end, h, scale, newton_tol=1e-12, max_iter=20, 
 def stiff_reference(fun, x0, t_end, t_eval, rtol=1e-10, atol=None, method="Radau"):
     """scipy solve_ivp (Radau by default, its own finite-difference Jacobian) at tight tolerances."""
     t_eval = np.minimum(np.asarray(t_eval, float), t_end)
-    sol = solve_ivp(lambda t, x: fun(x), (0.0, t_end), np.asarray(x0, float), method=method, t_eval=t_eval,
-                    rtol=rtol, atol=atol if atol is not None else 1e-12)
+    sol = solve_ivp(
+        lambda t, x: fun(x),
+        (0.0, t_end),
+        np.asarray(x0, float),
+        method=method,
+        t_eval=t_eval,
+        rtol=rtol,
+        atol=atol if atol is not None else 1e-12,
+    )
     assert sol.success, sol.message
     return sol.y.T
 

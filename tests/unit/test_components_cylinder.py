@@ -74,13 +74,11 @@ def test_friction_law_breakaway_peak_and_sliding_limit():
     c = load_set(CylinderParams, "excavator_boom")
     w = c.pack()
     vs = np.linspace(-0.2, 0.2, 2001)
-    F = np.array([-( _cyl(w, 0.0, 0.0, 0.5, v, 0.0)[12] - c.gravity_factor_1 * G_STANDARD_M_S2) * c.mass_kg
-                  for v in vs])
+    F = np.array([-(_cyl(w, 0.0, 0.0, 0.5, v, 0.0)[12] - c.gravity_factor_1 * G_STANDARD_M_S2) * c.mass_kg for v in vs])
     assert np.allclose(F, [_friction_closed(c, v) for v in vs], rtol=1e-12, atol=1e-9)
     # F_brk reached near v_S/sqrt(2) (the Coulomb tanh is saturated there; the viscous term adds b v)
     v_pk = c.stribeck_velocity_m_s / math.sqrt(2)
-    assert _friction_closed(c, v_pk) == pytest.approx(c.breakaway_friction_N + c.viscous_friction_Ns_m * v_pk,
-                                                      rel=1e-6)
+    assert _friction_closed(c, v_pk) == pytest.approx(c.breakaway_friction_N + c.viscous_friction_Ns_m * v_pk, rel=1e-6)
     # sliding: Coulomb + viscous once the Stribeck term has died out (exp(-400) at 20 v_S)
     assert _friction_closed(c, 0.2) == pytest.approx(c.coulomb_friction_N + c.viscous_friction_Ns_m * 0.2, rel=1e-12)
     assert np.allclose(F, -F[::-1], rtol=0, atol=1e-9)  # odd in v
@@ -189,12 +187,12 @@ def test_rig_lift_into_the_end_stop():
     closed-form force balance at the stop (penetration F/k_stop)."""
     c = load_set(CylinderParams, "excavator_boom")
     w = c.pack()
-    aa, ab = c.area_A_m2, c.area_B_m2
+    aa = c.area_A_m2
     wt = c.gravity_factor_1 * c.mass_kg * G_STANDARD_M_S2
     p_s = 2e7
     a_in, a_out = 6e-5, 8e-5
     fj = _rig(w, p_s, a_in, a_out)
-    x0 = [-wt / aa + c.breakaway_friction_N * 0, 0.0, 1.15, 0.0]  # holding pressure (friction at rest is 0)
+    x0 = [-wt / aa, 0.0, 1.15, 0.0]  # holding pressure (friction at rest is 0)
     t_end = 0.8
     h = 2e-4
     scale = [1e7, 1e7, 1.0, 0.1]
@@ -216,5 +214,6 @@ def test_rig_lift_into_the_end_stop():
     assert ref[-1, 0] == pytest.approx(p_s, rel=1e-6)
     assert ref[-1, 1] == pytest.approx(0.0, abs=1e2)
     assert ref[-1, 2] == pytest.approx(x_end, abs=1e-7)
-    print(f"v_max {v_max:.4f} m/s, x_end {ref[-1, 2]:.7f} m, IE position error h {e1 * 1e3:.3f} mm, "
-          f"h/2 {e2 * 1e3:.3f} mm")
+    print(
+        f"v_max {v_max:.4f} m/s, x_end {ref[-1, 2]:.7f} m, IE position error h {e1 * 1e3:.3f} mm, h/2 {e2 * 1e3:.3f} mm"
+    )

@@ -56,9 +56,9 @@ def test_shipped_sets_and_schema():
 
 @pytest.mark.parametrize("name", ["main_relief_300bar", "port_relief_330bar"])
 def test_steady_characteristic_is_the_turbulent_orifice_closed_form(name):
-    """At steady state y = (dp - p_cr)/dp_ov and q = Cd A_r y sqrt(2 dp / rho) (Merritt 1967, eq. 2-?; the
-    turbulent orifice law), with A_r from the rated point. The regularised law differs from the sqrt law by the
-    factor (1 + (dp_tr/dp)^2)^(-1/4), below 1e-7 at dp >= 100 bar: tolerance 1e-6."""
+    """At steady state y = (dp - p_cr)/dp_ov and q = Cd A_r y sqrt(2 dp / rho) (the turbulent orifice law,
+    Merritt, Hydraulic Control Systems, 1967), with A_r from the rated point. The regularised law differs from
+    the sqrt law by the factor (1 + (dp_tr/dp)^2)^(-1/4), below 1e-7 at dp >= 100 bar: tolerance 1e-6."""
     rv = load_set(ReliefValveParams, name)
     w = rv.pack(K, DP_TR)
     p_cr, dp_ov, q_r = rv.cracking_pressure_Pa, rv.override_pressure_Pa, rv.rated_flow_m3_s
@@ -151,9 +151,10 @@ def _rig(w, order, q_src, volume):
 def test_rig_pressure_build_up_and_relief(order):
     """100 l/min into 1 l of oil from 0 bar: the pressure builds up in about 20 ms, overshoots the cracking
     pressure while the valve opens and settles on the steady characteristic (order 2: the poppet and the oil
-    volume ring at 190 Hz, decaying at 62 1/s, the eigenvalues of the rig's Jacobian at the end state). Implicit Euler (first order) at
-    h and h/2 against Radau at rtol 1e-10: its error halves with h (ratio 0.5 within 0.1: first-order
-    convergence), which only holds if the flows and the Jacobian entries the Newton iteration uses agree."""
+    volume ring at 190 Hz, decaying at 62 1/s, the eigenvalues of the rig's Jacobian at the end state).
+    Implicit Euler (first order) at h and h/2 against Radau at rtol 1e-10: its error halves with h (ratio 0.5
+    within 0.1: first-order convergence), which only holds if the flows and the Jacobian entries the Newton
+    iteration uses agree."""
     rv = _set("main_relief_300bar", order_1=order)
     w = rv.pack(K, DP_TR)
     q_src, volume, t_end = 100.0 / 60000.0, 1e-3, 0.2
@@ -177,5 +178,7 @@ def test_rig_pressure_build_up_and_relief(order):
     assert np.ptp(ref[t1 > t_end - 0.01, 0]) < 1e4
     peak = ref[:, 0].max()
     assert p_ss < peak < p_cr + 2 * dp_ov  # overshoot while the poppet opens, below the override band
-    print(f"order {order}: p_ss {p_ss / 1e5:.3f} bar, peak {peak / 1e5:.3f} bar, IE error h {e1 / 1e5:.4f} bar, "
-          f"h/2 {e2 / 1e5:.4f} bar")
+    print(
+        f"order {order}: p_ss {p_ss / 1e5:.3f} bar, peak {peak / 1e5:.3f} bar, IE error h {e1 / 1e5:.4f} bar, "
+        f"h/2 {e2 / 1e5:.4f} bar"
+    )

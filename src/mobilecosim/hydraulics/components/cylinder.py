@@ -8,7 +8,7 @@ volumes V_A0, V_B0 (ports, cushion pockets, the chamber left at the end of strok
     V_A = V_A0 + A_A x,   V_B = V_B0 + A_B (L - x),   A_A = pi D^2/4,  A_B = pi (D^2 - d^2)/4
 
 Flows into the port nodes (the moving piston's volume change, internal leakage A -> B and external leakage of
-each chamber to drain, laminar; Merritt 1967, section 5.2):
+each chamber to drain, laminar; the leakage coefficients of Merritt, Hydraulic Control Systems, 1967):
 
     q_A = -A_A v - G_i (p_A - p_B) - G_e p_A,     q_B = A_B v + G_i (p_A - p_B) - G_e p_B
 
@@ -79,14 +79,14 @@ class CylinderParams(ParameterSet):
     )
     mass_kg: float = P(unit="kg", doc="moving mass: piston, rod and the load reduced to the rod", gt=0.1, lt=1e6)
     gravity_factor_1: float = P(
-        unit="1", doc="weight of the load along extension over m g (-1: lifted vertically by extending)", ge=-50.0,
+        unit="1",
+        doc="weight of the load along extension over m g (-1: lifted vertically by extending)",
+        ge=-50.0,
         le=50.0,
     )
     viscous_friction_Ns_m: float = P(unit="N s/m", doc="viscous friction coefficient b", ge=0.0, lt=1e7)
     coulomb_friction_N: float = P(unit="N", doc="Coulomb (sliding) friction force F_C", ge=0.0, lt=1e6)
-    breakaway_friction_N: float = P(
-        unit="N", doc="breakaway (static) friction force F_brk, >= F_C", ge=0.0, lt=1e6
-    )
+    breakaway_friction_N: float = P(unit="N", doc="breakaway (static) friction force F_brk, >= F_C", ge=0.0, lt=1e6)
     stribeck_velocity_m_s: float = P(unit="m/s", doc="Stribeck velocity v_S", gt=1e-5, lt=1.0)
     coulomb_velocity_m_s: float = P(
         unit="m/s", doc="width v_C of the tanh that smooths the Coulomb force's sign", gt=1e-6, lt=0.1
@@ -154,9 +154,7 @@ def friction_force(v, f_c, f_st, v_s, v_c, b):
 def cylinder_friction(w, o, v):
     """Friction force [N] and dF/dv of the cylinder with parameters at w[o:o+N_CY] at rod velocity v [m/s] (its
     power F v is the friction loss of the energy account)."""
-    return friction_force(
-        v, w[o + CY_F_C], w[o + CY_F_STRIBECK], w[o + CY_V_S], w[o + CY_V_C], w[o + CY_B_VISC]
-    )
+    return friction_force(v, w[o + CY_F_C], w[o + CY_F_STRIBECK], w[o + CY_V_S], w[o + CY_V_C], w[o + CY_B_VISC])
 
 
 @njit(inline="always")

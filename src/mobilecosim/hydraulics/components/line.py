@@ -2,7 +2,7 @@
 "Line volume and hose compliance".
 
 A node holds the oil volumes V_i its components add (lines, hoses, cylinder chambers, valve passages) and the
-wall compliances C_w,i = dV_wall/dp of hoses (Merritt 1967, section 2.4: the effective bulk modulus of a
+wall compliances C_w,i = dV_wall/dp of hoses (Merritt, Hydraulic Control Systems, 1967: the effective bulk modulus of a
 container, 1/beta_e = 1/beta_oil + 1/beta_wall). Mass balance of the node, with E(p) the oil's effective bulk
 modulus (:func:`mobilecosim.hydraulics.fluid.bulk_modulus`) and sum q the flows into the node (the volume changes
 of moving boundaries, -A v of a piston, included):
