@@ -25,8 +25,9 @@ def implicit_euler(fun_jac, x0, t_end, h, scale, newton_tol=1e-12, max_iter=20, 
     Jacobian of ``fun_jac(x) -> (f, J)``. Returns (t, X) with X[i] the state at t[i]. Newton has converged when
     every |step| is below newton_tol (|x| + scale) (scale: each state's typical size). A step whose Newton
     iteration does not converge within max_iter (at a switch of a non-smooth element: a stop contact) is taken
-    as 2, 4, ... sub-steps, as the circuit kernel re-steps; failing at 2**max_split sub-steps raises: a wrong
-    Jacobian shows here. The number of split steps is returned as the third value."""
+    as 2, 4, ... sub-steps, as the circuit kernel re-steps; failing at 2**max_split sub-steps raises (a badly
+    wrong Jacobian shows here; a slightly wrong one only slows Newton down). The number of split steps is
+    returned as the third value."""
     n = int(round(t_end / h))
     x = np.array(x0, float)
     X = np.empty((n + 1, x.size))

@@ -153,8 +153,8 @@ def test_rig_pressure_build_up_and_relief(order):
     pressure while the valve opens and settles on the steady characteristic (order 2: the poppet and the oil
     volume ring at 190 Hz, decaying at 62 1/s, the eigenvalues of the rig's Jacobian at the end state).
     Implicit Euler (first order) at h and h/2 against Radau at rtol 1e-10: its error halves with h (ratio 0.5
-    within 0.1: first-order convergence), which only holds if the flows and the Jacobian entries the Newton
-    iteration uses agree."""
+    within 0.1: first-order convergence), a check of the flows and state derivatives (the Jacobian entries are
+    checked by test_partials_vs_central_differences)."""
     rv = _set("main_relief_300bar", order_1=order)
     w = rv.pack(K, DP_TR)
     q_src, volume, t_end = 100.0 / 60000.0, 1e-3, 0.2

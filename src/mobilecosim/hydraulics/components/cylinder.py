@@ -60,6 +60,8 @@ SQRT_2E = math.sqrt(2.0 * math.e)  # the Stribeck term's scale: its peak is F_br
     CY_C_STOP,
 ) = range(16)
 N_CY = 16
+PORTS = ("A", "B")  # cap side, rod side
+INPUTS = ("force_N",)  # external force along extension
 
 
 class CylinderParams(ParameterSet):

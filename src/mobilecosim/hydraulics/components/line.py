@@ -25,6 +25,8 @@ from mobilecosim.params.schema import P, ParameterSet
 
 LN_VOLUME, LN_C_WALL, LN_G_LAM = range(3)
 N_LN = 3
+PORTS = ("a", "b")  # a two-port line; a one-port volume uses "a" only
+INPUTS: tuple[str, ...] = ()
 
 
 class LineParams(ParameterSet):

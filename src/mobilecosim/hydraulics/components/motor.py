@@ -47,6 +47,8 @@ _torque_terms = njit(inline="always")(torque_terms_s.py_func)
     MO_B_LOAD,
 ) = range(14)
 N_MO = 14
+PORTS = ("A", "B")  # p_A > p_B turns it forward
+INPUTS = ("torque_Nm",)  # external torque on the load
 
 
 class MotorParams(ParameterSet):

@@ -48,6 +48,8 @@ from mobilecosim.params.schema import P, ParameterSet
     RV_ORDER,
 ) = range(13)
 N_RV = 13
+PORTS = ("in", "out")  # q leaves "in" and enters "out"
+INPUTS: tuple[str, ...] = ()
 
 
 class ReliefValveParams(ParameterSet):

@@ -63,6 +63,8 @@ COMP_POST = 2
     VS_DP_LS,
 ) = range(14)
 N_VS = 14
+PORTS = ("P", "A", "B", "T", "LS")
+INPUTS = ("spool_1",)  # signed spool position in [-1, 1]
 
 
 class ValveSectionParams(ParameterSet):
