@@ -21,6 +21,7 @@ from mobilecosim.hydraulics.components.section import (
     N_VS,
     ValveSectionParams,
     section_flow,
+    section_port_flows,
 )
 from mobilecosim.hydraulics.fluid import bulk_modulus
 from mobilecosim.params.schema import load_set
@@ -246,3 +247,24 @@ def test_rig_spool_step(name):
         f"{name}: p_A {pA / BAR:.3f} bar, p_LS {pLS / BAR:.3f} bar, xi {xi:.4f}, q {r[1] * 6e4:.3f} l/min, "
         f"IE error h {e1 / BAR:.4f} bar, h/2 {e2 / BAR:.4f} bar"
     )
+
+
+@njit
+def _ports(w, pP, pA, pB, pT, pLS, xi, s):
+    return section_port_flows(w, 0, pP, pA, pB, pT, pLS, xi, s, K, DP_TR)
+
+
+@pytest.mark.parametrize("comp", [COMP_PRE, COMP_POST])
+@pytest.mark.parametrize("pt", POINTS + [(250 * BAR, 210 * BAR, 3 * BAR, 0.0, 205 * BAR, 0.4, 0.1)])
+def test_port_form_conserves_flow_and_matches_central_differences(comp, pt):
+    """The port form: the flows into the five ports sum to zero (the section stores no oil), and every partial
+    with respect to the five port pressures and xi matches central differences (the last point: spool in its
+    overlap)."""
+    w = _set("ludv_90l_min", compensator_1=comp, compensator_band_Pa=3e6).pack()
+    r = np.array(_ports(w, *pt))
+    assert abs(r[:5].sum()) <= 1e-15 * max(1e-12, np.abs(r[:5]).max())
+    for j, sc in enumerate((1.0, 1.0, 1.0, 1.0, 1.0, 1e-7)):
+        d = central_differences(_ports, (w, *pt), 1 + j, sc)
+        for port in range(5):
+            assert r[5 + 6 * port + j] == pytest.approx(d[port], rel=1e-5, abs=1e-15), (port, j)
+        assert r[36 + j] == pytest.approx(d[35], rel=1e-5, abs=1e-9), j

@@ -262,3 +262,46 @@ def section_flow(w, o, p_P, p_A, p_B, p_T, p_LS, xi, s, K, dp_tr):
         dxd_pLS,
         dxd_s,
     )
+
+
+@njit(inline="always")
+def section_port_flows(w, o, p_P, p_A, p_B, p_T, p_LS, xi, s, K, dp_tr):
+    """:func:`section_flow` scattered onto the ports, for a generator that treats every component alike.
+
+    Returns a tuple of 42: the flows into the port nodes (q_P, q_A, q_B, q_T, q_LS) [m^3/s]; then, port by port in
+    that order, their partials with respect to (p_P, p_A, p_B, p_T, p_LS, xi) (30 values, row-major); then xi' and
+    its partials with respect to (p_P, p_A, p_B, p_T, p_LS, xi) (7 values)."""
+    (side, qf, f_P, f_W, f_xi, _, _, qr, r_R, r_T, _, qls, l_W, l_LS, xd, x_xi, x_P, x_W, x_LS, _) = section_flow(
+        w, o, p_P, p_A, p_B, p_T, p_LS, xi, s, K, dp_tr
+    )
+    # work-port rows: W is fed (and feeds the LS line), R returns to tank
+    wW_P, wW_W, wW_LS, wW_xi = f_P, f_W - l_W, -l_LS, f_xi
+    if side > 0.0:  # W = A, R = B
+        return (
+            -qf, qf - qls, -qr, qr, qls,
+            -f_P, -f_W, 0.0, 0.0, 0.0, -f_xi,
+            wW_P, wW_W, 0.0, 0.0, wW_LS, wW_xi,
+            0.0, 0.0, -r_R, -r_T, 0.0, 0.0,
+            0.0, 0.0, r_R, r_T, 0.0, 0.0,
+            0.0, l_W, 0.0, 0.0, l_LS, 0.0,
+            xd, x_P, x_W, 0.0, 0.0, x_LS, x_xi,
+        )  # fmt: skip
+    if side < 0.0:  # W = B, R = A
+        return (
+            -qf, -qr, qf - qls, qr, qls,
+            -f_P, 0.0, -f_W, 0.0, 0.0, -f_xi,
+            0.0, -r_R, 0.0, -r_T, 0.0, 0.0,
+            wW_P, 0.0, wW_W, 0.0, wW_LS, wW_xi,
+            0.0, r_R, 0.0, r_T, 0.0, 0.0,
+            0.0, 0.0, l_W, 0.0, l_LS, 0.0,
+            xd, x_P, 0.0, x_W, 0.0, x_LS, x_xi,
+        )  # fmt: skip
+    return (
+        0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        xd, 0.0, 0.0, 0.0, 0.0, 0.0, x_xi,
+    )  # fmt: skip
