@@ -41,6 +41,7 @@ _LAZY = {
     "available_cycles": "mobilecosim.cycles",
     "run_cycle": "mobilecosim.cycles",
     "run_cycle_study": "mobilecosim.cycles.study",
+    "optimal_speed_bound": "mobilecosim.cycles.bound",
     "AntiStall": "mobilecosim.cycles",
     "StrategyInputs": "mobilecosim.cycles",
 }

@@ -297,6 +297,68 @@ class MapBased(_RateLimited):
         return self._limit(inputs.time_s, n * RPM_RAD_S, p["up_rpm_s"], p["down_rpm_s"])
 
 
+class Schedule(Strategy):
+    """A time-indexed speed schedule ``schedule:FILE``: a CSV table with columns ``t_s`` and ``speed_rpm``
+    (times from the start of the run, increasing), linearly interpolated, held after its last point; e.g. the
+    optimal trajectory of :func:`mobilecosim.cycles.bound.optimal_speed_bound` re-simulated in the co-simulation."""
+
+    name = "schedule"
+
+    def __init__(self, file: str):
+        import csv
+        from pathlib import Path
+
+        path = Path(file)
+        try:
+            with path.open(newline="") as fh:
+                rows = list(csv.DictReader(fh))
+        except OSError as exc:
+            raise InputError(f"strategy schedule:{file}: cannot read the file ({exc.strerror})", key="file") from None
+        if not rows or not {"t_s", "speed_rpm"} <= set(rows[0]):
+            raise InputError(f"strategy schedule:{file}: a CSV table with columns t_s, speed_rpm is needed", key="file")
+        try:
+            t = np.array([float(r["t_s"]) for r in rows])
+            n = np.array([float(r["speed_rpm"]) for r in rows])
+        except (TypeError, ValueError):
+            raise InputError(f"strategy schedule:{file}: t_s and speed_rpm must be numbers", key="file") from None
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(n))) or np.any(np.diff(t) <= 0) or t[0] < 0:
+            raise InputError(
+                f"strategy schedule:{file}: t_s must be finite, >= 0 and increasing, speed_rpm finite", key="file"
+            )
+        super().__init__(file=str(file))
+        self._t, self._n = t, n
+
+    @classmethod
+    def from_points(cls, t_s, speed_rpm, label: str) -> "Schedule":
+        """A schedule from arrays of time [s] and speed [r/min] (checked as a file's), named ``schedule:label``."""
+        t, n = np.asarray(t_s, dtype=float), np.asarray(speed_rpm, dtype=float)
+        if t.size == 0 or t.shape != n.shape or not (np.all(np.isfinite(t)) and np.all(np.isfinite(n))):
+            raise InputError(f"strategy schedule:{label}: t_s and speed_rpm must be finite arrays of one length")
+        if np.any(np.diff(t) <= 0) or t[0] < 0:
+            raise InputError(f"strategy schedule:{label}: t_s must be >= 0 and increasing")
+        obj = cls.__new__(cls)
+        Strategy.__init__(obj, file=str(label))
+        obj._t, obj._n = t.copy(), n.copy()
+        return obj
+
+    @property
+    def spec(self) -> str:
+        return f"{self.name}:{self.params['file']}"
+
+    def prepare(self, system):
+        super().prepare(system)
+        lo, hi = system.engine.speed_range_rpm
+        if self._n.min() < lo or self._n.max() > hi:
+            raise InputError(
+                f"strategy {self.spec}: speed_rpm {self._n.min():g}-{self._n.max():g} r/min outside the engine's "
+                f"speed range [{lo:g}, {hi:g}] r/min",
+                key="speed_rpm",
+            )
+
+    def __call__(self, inputs):
+        return float(np.interp(inputs.time_s, self._t, self._n)) * RPM_RAD_S
+
+
 class CallableStrategy(Strategy):
     """Any Python callable ``fn(StrategyInputs) -> target speed [rad/s]`` as a strategy."""
 
@@ -401,13 +463,19 @@ def _build(spec: str, name: str, values: dict[str, float]) -> Strategy:
 
 def parse_strategy(spec) -> Strategy:
     """A strategy from ``NAME[:PARAMS]`` (``constant:2200``, ``auto_idle:delay_s=4,idle_rpm=1000``: a bare first
-    value is the first parameter), a :class:`Strategy`, or a callable (:class:`CallableStrategy`)."""
+    value is the first parameter; ``schedule:FILE`` a speed schedule, :class:`Schedule`), a :class:`Strategy`, or
+    a callable (:class:`CallableStrategy`)."""
     if isinstance(spec, Strategy):
         return spec
     if callable(spec):
         return CallableStrategy(spec)
     if not isinstance(spec, str) or not spec.strip():
         raise InputError(f"strategy {spec!r}: expected NAME[:PARAMS], a Strategy or a callable")
+    name, _, rest = spec.strip().partition(":")
+    if name.strip() == Schedule.name:
+        if not rest.strip():
+            raise InputError(f"strategy '{spec}': write schedule:FILE (a CSV table t_s, speed_rpm)")
+        return Schedule(rest.strip())
     name, items = _split_spec(spec)
     if name not in SHIPPED:
         return _build(spec, name, {})  # the one-line error naming the shipped strategies
