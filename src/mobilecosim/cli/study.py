@@ -237,6 +237,18 @@ def cycle(
     scheduler: str = typer.Option(None, "--scheduler", help="address of a Dask distributed scheduler"),
     list_: bool = typer.Option(False, "--list", help="list the shipped cycles and strategies"),
     as_json: bool = typer.Option(False, "--json", help="print the results (or the list) as JSON"),
+    bound: bool = typer.Option(
+        False,
+        "--bound",
+        help="also the fuel-optimal speed trajectory (dynamic programming), re-simulated as schedule:bound, and "
+        "every strategy's gap to it",
+    ),
+    bound_options: str = typer.Option(
+        None,
+        "--bound-options",
+        help="KEY=VALUE,... of the bound: speed_step_rpm, stage_s, torque_reserve_pct, min_rpm, max_rpm, "
+        "up_rpm_s, down_rpm_s, max_time_s, time_price_g_s, start_rpm",
+    ),
 ) -> None:
     """Engine-speed strategies on a working cycle: fuel per cycle and per hour, cycle time, the trade-off and the
     energy account (docs/cycles.md); the strategies run in parallel on Dask."""
@@ -265,6 +277,11 @@ def cycle(
     out = output_path(out)
     from mobilecosim.cycles.study import run_cycle_study
 
+    if bound_options and not bound:
+        raise InputError("--bound-options given without --bound")
+    from mobilecosim.cycles.bound import parse_bound_options
+
+    bound_arg = parse_bound_options(bound_options) if bound else None
     m = load_machine(machine)
     with _progress("cycle study (runs)", as_json) as prog:
         task = prog.add_task("runs", total=None)
@@ -278,6 +295,7 @@ def cycle(
             workers=workers,
             scheduler=scheduler,
             progress=lambda done, total: prog.update(task, completed=done, total=total),
+            bound=bound_arg,
         )
     if as_json:
         emit_json(
@@ -290,6 +308,7 @@ def cycle(
                 "runs": summ["table"],
                 "outputs": summ["outputs"],
                 "timing": summ["timing"],
+                **({"bound": summ["bound"]} if "bound" in summ else {}),
             }
         )
         return
@@ -307,6 +326,8 @@ def cycle(
         ("pareto", "Pareto"),
         ("completed", "done"),
     )
+    if "bound" in summ:
+        cols = (*cols, ("fuel_vs_bound_pct", "vs bound %"), ("saving_reached_pct", "saving reached %"))
     from mobilecosim.cycles.strategies import short_label
 
     print_table(
@@ -314,4 +335,11 @@ def cycle(
         title=f"cycle {summ['cycle']}, machine {summ['machine']}, against {summ['reference_strategy']} "
         f"(fuel %, time %)",
     )
+    if "bound" in summ:
+        b = summ["bound"]
+        typer.echo(
+            f"bound: {b['fuel_g_per_cycle']:.2f} g/cycle in {b['cycle_time_s']:.2f} s on the quasi-static plant "
+            f"({b['fuel_vs_reference_pct']:+.1f} % against constant {b['max_rpm']:g} r/min there); re-simulated "
+            f"{b.get('resimulated_fuel_g_per_cycle', float('nan')):.2f} g/cycle"
+        )
     typer.echo(f"written: {summ['outputs']['netcdf']}, {summ['outputs']['report']}")

@@ -74,6 +74,8 @@ def write_report(path, ds: xr.Dataset, summary: dict) -> Path:
             + " | ".join(_cell(f, short_label(r[k]) if k == "strategy" else r.get(k)) for k, _, f in REPORT_COLUMNS)
             + " |"
         )
+    if summary.get("bound"):
+        lines += bound_section(summary)
     incomplete = [r for r in summary["runs"] if not r["completed"]]
     if incomplete:
         lines += ["", "Runs that did not complete the cycle:"]
@@ -109,3 +111,77 @@ def write_report(path, ds: xr.Dataset, summary: dict) -> Path:
     ]
     atomic_write_text(path, "\n".join(lines))
     return Path(path)
+
+
+def bound_section(summary: dict) -> list[str]:
+    """The report's lines on the bound: its figures, the re-simulation, every run's gap and share of the saving."""
+    from mobilecosim.cycles.strategies import short_label
+
+    b = summary["bound"]
+    price = b.get("time_price_g_s")
+    if b.get("max_time_s") is not None:
+        prod = f"cycle time at most {b['max_time_s']:.2f} s (the constant highest speed's on the same plant)"
+    else:
+        prod = f"a price of {price:g} g per second of cycle time"
+    lines = [
+        "",
+        "## The bound (fuel-optimal engine-speed trajectory)",
+        "",
+        f'Dynamic programming over the whole cycle on the quasi-static plant (docs/cycles.md, "The bound"): '
+        f"speed grid {b['speed_step_rpm']:g} r/min in [{b['min_rpm']:g}, {b['max_rpm']:g}] r/min, stage "
+        f"{b['stage_s']:g} s, torque reserve {b['torque_reserve_pct']:g} % of full load, end speed = start speed "
+        f"({b['start_speed_rpm']:.0f} r/min), {prod}; computed in {b['wall_s']:.2f} s.",
+        "",
+        f"- bound: {b['fuel_g_per_cycle']:.2f} g per cycle in {b['cycle_time_s']:.2f} s; the constant highest speed "
+        f"on the same plant {b['reference_fuel_g_per_cycle']:.2f} g in {b['reference_cycle_time_s']:.2f} s: "
+        f"{b['fuel_vs_reference_pct']:+.1f} % is what engine-speed management can give on this plant.",
+    ]
+    if b.get("other_reserve_fuel_g_per_cycle") is not None:
+        lines.append(
+            f"- with a torque reserve of {b['other_reserve_pct']:g} % the bound is "
+            f"{b['other_reserve_fuel_g_per_cycle']:.2f} g ({b['other_reserve_fuel_vs_reference_pct']:+.1f} %); a "
+            f"run that uses more of the torque than a bound's reserve leaves can come below that bound."
+        )
+    if b.get("dual_fuel_g_per_cycle") is not None:
+        lines.append(
+            f"- dual bound (a lower bound of the constrained optimum on the grid): {b['dual_fuel_g_per_cycle']:.2f} g."
+        )
+    if "resimulated_fuel_g_per_cycle" in b:
+        lines.append(
+            f"- re-simulated (the trajectory as the speed schedule `schedule:bound` in the coupled model): "
+            f"{b['resimulated_fuel_g_per_cycle']:.2f} g per cycle in {b['resimulated_cycle_time_s']:.2f} s "
+            f"({b['resimulated_vs_bound_pct']:+.1f} % against the bound's own figure). The difference is the "
+            f"plants': the coupled model's governor follows the schedule with its lag (the speed is below the "
+            f"target while it accelerates), its engine runs on crank-angle cycles rather than the steady map, "
+            f"and its pump and valve have dynamics the algebraic circuit has not."
+        )
+    lines += [
+        f"- carried to the coupled model (the reference run times the bound's ratio to its reference on the "
+        f"quasi-static plant): {b['cosim_equivalent_fuel_g_per_cycle']:.2f} g per cycle in "
+        f"{b['cosim_equivalent_cycle_time_s']:.2f} s. Fuel per cycle and the saving reached are against the "
+        f"optimal front at the run's own cycle time (a slower run is held to the optimum that may take as long); "
+        f"fuel per hour and cycle time against the bound.",
+        "",
+        "| strategy | bound at its cycle time [g] | fuel/cycle vs bound [%] | fuel/h vs bound [%] "
+        "| cycle time vs bound [%] | saving reached [%] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in summary["table"]:
+        lines.append(
+            f"| {short_label(r['strategy'])} | {_cell('{:.2f}', r.get('bound_at_own_time_g_per_cycle'))} | "
+            f"{_cell('{:+.1f}', r.get('fuel_vs_bound_pct'))} | "
+            f"{_cell('{:+.1f}', r.get('fuel_g_per_h_vs_bound_pct'))} | "
+            f"{_cell('{:+.1f}', r.get('cycle_time_vs_bound_pct'))} | {_cell('{:.0f}', r.get('saving_reached_pct'))} |"
+        )
+    lines += [""]
+    ref = next(r for r in summary["table"] if r["strategy"] == summary["reference_strategy"])
+    for r in summary["table"]:
+        if r["strategy"] == summary["reference_strategy"] or r.get("saving_reached_pct") is None:
+            continue
+        possible = 100.0 * (1.0 - r["bound_at_own_time_g_per_cycle"] / ref["fuel_g_per_cycle"])
+        lines.append(
+            f"- `{short_label(r['strategy'])}` reaches {r['saving_reached_pct']:.0f} % of the possible saving "
+            f"({-r['fuel_vs_reference_pct']:.1f} % of {possible:.1f} % fuel per cycle at its cycle time, "
+            f"{r['cycle_time_vs_bound_pct']:+.1f} % against the bound's)."
+        )
+    return lines

@@ -35,6 +35,17 @@ REPORT = "report.md"
 SUMMARY = "summary.json"
 FIGURES = ("traces.png", "tradeoff.png", "energy_account.png")
 REFERENCE_STRATEGY = "constant:speed_rpm=2200"
+BOUND_SCHEDULE = "bound_schedule.csv"
+BOUND_LABEL = "schedule:bound"
+# the front's prices per second of cycle time, in units of the reference's mean fuel rate (0: time is free)
+BOUND_FRONT_PRICES = (0.0, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
+BOUND_FIELDS = (
+    ("bound_at_own_time_g_per_cycle", "g"),
+    ("fuel_vs_bound_pct", "%"),
+    ("fuel_g_per_h_vs_bound_pct", "%"),
+    ("cycle_time_vs_bound_pct", "%"),
+    ("saving_reached_pct", "%"),
+)
 
 TABLE_FIELDS = (
     ("fuel_g_per_cycle", "g"),
@@ -132,13 +143,17 @@ def run_cycle_study(
     in_process: bool = False,
     figures: bool = True,
     progress: Callable[[int, int], None] | None = None,
+    bound=None,
 ) -> tuple[xr.Dataset, dict]:
     """Every strategy on ``cycle`` (a name, file or Cycle) on ``machine``; ``strategies``: ``NAME[:PARAMS]``
     texts, Strategy objects or callables (default: the shipped five); ``sweep``: one strategy parameter over
     values (``auto_idle:delay_s=2,4,8``; ``strategies`` are then added to the sweep's runs); ``anti_stall``:
     the switches of every run. Runs on Dask worker processes unless ``in_process`` (a script needs the
-    ``__main__`` guard). Returns (Dataset: table at the root, traces in ``ds.attrs['traces']`` order, and the
-    summary dict); with ``out_dir`` writes cycle.nc, the figures, summary.json and report.md."""
+    ``__main__`` guard). ``bound``: True or a dict of :func:`~mobilecosim.cycles.bound.optimal_speed_bound`'s
+    options: the fuel-optimal trajectory (dynamic programming on the quasi-static plant), re-simulated as the
+    run ``schedule:bound``, every run's gap to it and the fuel-against-cycle-time front (docs/cycles.md, "The
+    bound"). Returns (Dataset: table at the root, traces in ``ds.attrs['traces']`` order, and the summary dict);
+    with ``out_dir`` writes cycle.nc, the figures, summary.json and report.md (and bound_schedule.csv)."""
     from mobilecosim.machine import Machine
 
     t0 = time.perf_counter()
@@ -155,6 +170,13 @@ def run_cycle_study(
     # check the cycle against the machine before any worker starts (one clear line)
     system = _system_for(m_json)
     cyc.check_machine(system)
+    bnd = None
+    if bound is not None and bound is not False:  # True or a dict of options ({}: the defaults)
+        bnd = _bound(cyc, system, {} if bound is True else dict(bound))
+        strats.append(bnd["strategy"])
+        labels.append(BOUND_LABEL)
+        if len(set(labels)) != len(labels):
+            raise InputError(f"strategy {BOUND_LABEL} given and --bound: the bound's run has that name")
     for s in strats:  # each strategy's parameters against the machine, here rather than on a worker
         copy.deepcopy(s).prepare(system)
     jobs = [
@@ -177,14 +199,86 @@ def run_cycle_study(
         run_on_cluster(cycle_task, jobs, on_result, workers=workers, scheduler=scheduler)
     runs = [results[lab] for lab in labels]
     ds, summary = assemble(cyc, m, runs, labels, sweep_key=sweep_key, anti_stall=asl)
+    if bnd is not None:
+        add_bound(ds, summary, bnd)
     summary["timing"] = {
         "wall_s": time.perf_counter() - t0,
         "runs": len(runs),
         "workers": 0 if in_process else worker_count(workers),
     }
     if out_dir is not None:
-        write_outputs(Path(out_dir), ds, runs, summary, figures=figures)
+        write_outputs(Path(out_dir), ds, runs, summary, figures=figures, bound=bnd["bound"] if bnd else None)
     return ds, summary
+
+
+def _bound(cyc, system, opts: dict) -> dict:
+    """The bound of ``cyc`` (options of :func:`~mobilecosim.cycles.bound.optimal_speed_bound`), its front and its
+    schedule strategy."""
+    from mobilecosim.cycles.bound import bound_front, optimal_speed_bound
+    from mobilecosim.cycles.strategies import Schedule
+
+    t0 = time.perf_counter()
+    b = optimal_speed_bound(cyc, system=system, **opts)
+    wall = time.perf_counter() - t0
+    rate = b.reference_fuel_g / b.reference_time_s
+    front = bound_front(b.problem, [rate * f for f in BOUND_FRONT_PRICES])
+    summ = {**b.summary(), "wall_s": wall}
+    front.append(
+        {"time_price_g_s": None, "fuel_g_per_cycle": summ["fuel_g_per_cycle"], "cycle_time_s": summ["cycle_time_s"]}
+    )
+    summ["front"] = front
+    strat = Schedule.from_points(b.time_s_points, b.speed_rpm, BOUND_LABEL.partition(":")[2])
+    # the other reserve: none when the bound keeps one, else map_based's (a run that uses more of the torque
+    # than the bound's reserve leaves can come below the bound, never below the no-reserve one)
+    from mobilecosim.cycles.strategies import MapBased, _params_of
+
+    other = 0.0 if b.settings["torque_reserve_pct"] > 0 else float(_params_of(MapBased)["torque_reserve_pct"])
+    alt = optimal_speed_bound(cyc, system=system, **{**opts, "torque_reserve_pct": other})
+    summ["other_reserve_pct"] = other
+    summ["other_reserve_fuel_g_per_cycle"] = alt.summary()["fuel_g_per_cycle"]
+    summ["other_reserve_fuel_vs_reference_pct"] = 100.0 * (alt.fuel_g / alt.reference_fuel_g - 1.0)
+    return {"bound": b, "summary": summ, "strategy": strat}
+
+
+def add_bound(ds: xr.Dataset, summary: dict, bnd: dict) -> None:
+    """Every run's gap to the bound (in the table, the Dataset and the summary). The bound and its front are
+    carried to the coupled model: fuel times the reference run's fuel over the reference's on the quasi-static
+    plant, time likewise. ``fuel_vs_bound_pct``: fuel per cycle against the front at the run's own cycle time
+    (:func:`~mobilecosim.cycles.bound.front_fuel`: a run that takes longer is held to the optimum that may take as
+    long); per hour and cycle time against the bound at the reference's cycle time; ``saving_reached_pct``: the
+    run's saving against the reference over the saving the front allows at its cycle time."""
+    from mobilecosim.cycles.bound import front_fuel
+
+    b = bnd["summary"]
+    rows = summary["table"]
+    ref = next(r for r in rows if r["strategy"] == summary["reference_strategy"])
+    kf = ref["fuel_g_per_cycle"] / b["reference_fuel_g_per_cycle"]
+    kt = ref["cycle_time_s"] / b["reference_cycle_time_s"]
+    fuel_b = b["fuel_g_per_cycle"] * kf
+    time_b = b["cycle_time_s"] * kt
+    rate_b = fuel_b / time_b * 3600.0
+    for r in rows:
+        at_own = front_fuel(b["front"], r["cycle_time_s"] / kt) * kf
+        r["fuel_vs_bound_pct"] = 100.0 * (r["fuel_g_per_cycle"] / at_own - 1.0)
+        r["fuel_g_per_h_vs_bound_pct"] = 100.0 * (r["fuel_g_per_h"] / rate_b - 1.0)
+        r["cycle_time_vs_bound_pct"] = 100.0 * (r["cycle_time_s"] / time_b - 1.0)
+        possible = ref["fuel_g_per_cycle"] - at_own
+        r["saving_reached_pct"] = (
+            100.0 * (ref["fuel_g_per_cycle"] - r["fuel_g_per_cycle"]) / possible if possible > 0 else None
+        )
+        r["bound_at_own_time_g_per_cycle"] = at_own
+    for k, u in BOUND_FIELDS:
+        ds[k] = ("run", np.array([np.nan if r[k] is None else float(r[k]) for r in rows]), {"units": u})
+    resim = next((r for r in rows if r["strategy"] == BOUND_LABEL), None)
+    b["cosim_equivalent_fuel_g_per_cycle"] = fuel_b
+    b["cosim_equivalent_cycle_time_s"] = time_b
+    if resim is not None:
+        b["resimulated_fuel_g_per_cycle"] = resim["fuel_g_per_cycle"]
+        b["resimulated_cycle_time_s"] = resim["cycle_time_s"]
+        b["resimulated_vs_bound_pct"] = 100.0 * (resim["fuel_g_per_cycle"] / b["fuel_g_per_cycle"] - 1.0)
+    summary["bound"] = b
+    ds.attrs["bound"] = json.dumps({k: v for k, v in b.items() if k != "front"})
+    ds.attrs["bound_front"] = json.dumps(b["front"])
 
 
 def assemble(cyc, machine, runs: list[dict], labels: list[str], *, sweep_key=None, anti_stall=None):
@@ -269,8 +363,11 @@ def _param_of(spec: str, key: str) -> float | None:
     return None
 
 
-def write_outputs(out_dir: Path, ds: xr.Dataset, runs: list[dict], summary: dict, *, figures: bool = True) -> None:
-    """Stage every output in a temporary folder beside ``out_dir``, then move them in (see the module doc)."""
+def write_outputs(
+    out_dir: Path, ds: xr.Dataset, runs: list[dict], summary: dict, *, figures: bool = True, bound=None
+) -> None:
+    """Stage every output in a temporary folder beside ``out_dir``, then move them in (see the module doc);
+    ``bound``: the :class:`~mobilecosim.cycles.bound.Bound` whose trajectory is written as bound_schedule.csv."""
     from mobilecosim.cycles.report import write_report
     from mobilecosim.textio import to_json_text
 
@@ -300,6 +397,10 @@ def write_outputs(out_dir: Path, ds: xr.Dataset, runs: list[dict], summary: dict
             "report": str(out_dir / REPORT),
             "figures": [str(out_dir / f) for f in FIGURES] if figures else [],
         }
+        if bound is not None:
+            bound.write_schedule(stage / BOUND_SCHEDULE)
+            names.append(BOUND_SCHEDULE)
+            summary["outputs"]["bound_schedule"] = str(out_dir / BOUND_SCHEDULE)
         write_report(stage / REPORT, ds, summary)
         (stage / SUMMARY).write_text(to_json_text({k: v for k, v in summary.items() if k != "segments"}))
         names += [REPORT, SUMMARY]

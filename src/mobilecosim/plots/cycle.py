@@ -64,7 +64,7 @@ def tradeoff_figure(summary: dict, path, *, label=str) -> Path:
     """Fuel per cycle against cycle time, one point per run, labelled with the volume it did not deliver where it
     missed any; the Pareto set (no run better in fuel, time and missed volume,
     :func:`mobilecosim.cycles.study.pareto_mask`) marked and joined; runs that did not complete drawn hollow
-    (``label``: a strategy spec -> its annotation)."""
+    (``label``: a strategy spec -> its annotation); with ``summary['bound']`` the optimal front and the bound."""
     rows = summary["table"]
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     for i, r in enumerate(rows):
@@ -90,6 +90,23 @@ def tradeoff_figure(summary: dict, path, *, label=str) -> Path:
     par = sorted((r["cycle_time_s"], r["fuel_g_per_cycle"]) for r in rows if r["pareto"])
     if par:
         ax.plot(*zip(*par), color="k", lw=0.8, ls="--", label="Pareto set over fuel, time and missed volume (diamonds)")
+    b = summary.get("bound")
+    if b and b.get("front"):
+        # the optimal front, carried to the coupled model as the table's gaps are (docs/cycles.md, "The bound")
+        kf = b["cosim_equivalent_fuel_g_per_cycle"] / b["fuel_g_per_cycle"]
+        kt = b["cosim_equivalent_cycle_time_s"] / b["cycle_time_s"]
+        pts = sorted((p["cycle_time_s"] * kt, p["fuel_g_per_cycle"] * kf) for p in b["front"])
+        ax.plot(*zip(*pts), color="C3", lw=1.2, marker=".", label="optimal front (bound, carried to the coupled model)")
+        ax.scatter(
+            [b["cosim_equivalent_cycle_time_s"]],
+            [b["cosim_equivalent_fuel_g_per_cycle"]],
+            marker="*",
+            s=140,
+            color="C3",
+            zorder=4,
+            label="bound at the reference's cycle time",
+        )
+    if par or (b and b.get("front")):
         ax.legend(fontsize=8)
     ax.set_xlabel("cycle time [s]")
     ax.set_ylabel("fuel per cycle [g]")
