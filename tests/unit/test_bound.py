@@ -137,3 +137,15 @@ def test_front_fuel_is_the_lower_hull():
     assert front_fuel(front, 9.0) == 30.0  # faster than the fastest optimum: its fuel
     assert front_fuel(front, 20.0) == 28.8  # slower than the slowest: the least fuel of all
     assert all(front_fuel(front, p["cycle_time_s"]) <= p["fuel_g_per_cycle"] for p in front)
+
+
+def test_time_constraint_through_the_price(system):
+    prob = bound_problem("dig_dump", system, speed_step_rpm=40.0, stage_s=0.2)  # coarse: many solves follow
+    hard = optimal_speed_bound("dig_dump", problem=prob)  # the default: every demanded flow delivered in time
+    t_max = 1.03 * hard.time_s  # 3 % more time allowed
+    b = optimal_speed_bound("dig_dump", problem=prob, max_time_s=t_max)
+    assert b.time_s <= t_max * (1.0 + 1e-12)
+    assert b.fuel_g < hard.fuel_g  # the time it may take more is worth fuel
+    assert b.dual_fuel_g <= b.fuel_g + 1e-9  # the dual bound lies below the trajectory it comes with
+    free = optimal_speed_bound("dig_dump", problem=prob, time_price_g_s=0.0)  # time free: the least fuel
+    assert free.fuel_g <= b.fuel_g

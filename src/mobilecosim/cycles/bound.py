@@ -59,6 +59,8 @@ PUMP_TABLE_NEAR_FULL = 0.99
 ENGINE_TABLE_FRACTIONS = 41  # fuel fractions 0..1 per map speed (fuel is linear in the fraction)
 ENGINE_TABLE_TORQUE_STEP_NM = 2.0
 BISECTION_STEPS = 40
+# the bisection stops when the price is known to this fraction (the trajectory meets the constraint at the upper end)
+PRICE_TOL_REL = 1e-4
 PRICE_CAP_G_S = 1e4  # a price per second above this is the hard constraint (no missed flow anywhere)
 TIME_TOL_REL = 1e-9  # a stage whose effective time exceeds its nominal time by this is short of flow
 
@@ -524,7 +526,7 @@ class BoundProblem:
                 hi, best = mid, (mid, path, fig)
             else:
                 lo = mid
-            if hi - lo <= 1e-6 * hi:
+            if hi - lo <= PRICE_TOL_REL * hi:
                 break
         price, path, fig = best
         dual = max(dual, fig["fuel_g"] + price * (fig["time_s"] - max_time_s))
