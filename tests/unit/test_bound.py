@@ -149,3 +149,5 @@ def test_time_constraint_through_the_price(system):
     assert b.dual_fuel_g <= b.fuel_g + 1e-9  # the dual bound lies below the trajectory it comes with
     free = optimal_speed_bound("dig_dump", problem=prob, time_price_g_s=0.0)  # time free: the least fuel
     assert free.fuel_g <= b.fuel_g
+    with pytest.raises(InputError, match="max_time_s=15 s per cycle is below"):
+        optimal_speed_bound("dig_dump", problem=prob, max_time_s=15.0)  # the cycle takes 16.6 s at the least

@@ -491,6 +491,14 @@ class BoundProblem:
             return {"path": path, **self.path_figures(path), "price_g_s": float(time_price_g_s), "dual_fuel_g": None}
         if max_time_s is None:
             raise InputError("bound: give max_time_s or time_price_g_s")
+        if max_time_s < nominal_T * (1.0 - TIME_TOL_REL):
+            reps = self.settings["repetitions"]
+            raise InputError(
+                f"bound: max_time_s={max_time_s / reps:g} s per cycle is below the cycle's time with every demanded "
+                f"flow delivered ({nominal_T / reps:g} s); allowed: at least that",
+                key="max_time_s",
+                value=max_time_s / reps,
+            )
         if max_time_s <= nominal_T * (1.0 + TIME_TOL_REL):
             path = self._solve_price(0.0, True, start, terminal)
             if path is None:
