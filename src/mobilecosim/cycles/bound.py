@@ -787,7 +787,8 @@ def strategy_path(problem: BoundProblem, strategy, system) -> np.ndarray:
     """A strategy run on the quasi-static plant and put on the grid: its target followed at once within the
     physical rate (full-load torque less the pump's over the inertia up, the pump's less the motoring torque
     down), at each stage end the grid node nearest the speed among those the plant can reach from the last node
-    (a feasible move of the stage arrays). A node path to compare with the optimum on the same plant and grid."""
+    (a feasible move of the stage arrays). A node path to compare with the optimum on the same plant and grid. A
+    strategy's pump power limit (``eco``) is not applied: the plant has no torque limiter."""
     from mobilecosim.cycles.strategies import StrategyInputs, parse_strategy
 
     strat = parse_strategy(strategy)
