@@ -33,11 +33,11 @@ def test_study_with_the_bound(tmp_path):
     out = tmp_path / "study"
     ds, s = run_cycle_study(
         Cycle.from_dict(SHORT, origin="short"),
-        ["constant:2200", "feed_forward"],
+        ["constant:2200"],
         out,
         in_process=True,
         figures=False,
-        bound=True,
+        bound={"speed_step_rpm": 40.0, "stage_s": 0.2},  # a coarse grid: the test is of the study's plumbing
     )
     rows = {r["strategy"]: r for r in s["table"]}
     assert BOUND_LABEL in rows and rows[BOUND_LABEL]["completed"]
