@@ -490,6 +490,7 @@ def main() -> dict:
     }
     hops = None
     if not a.hopsancli:
+        our_wall(circ, our_dt)  # loads circuit_advance from numba's cache: outside the timing
         doc["ours"]["speed"] = speed([our_wall(circ, our_dt) for _ in range(a.runs)], our_dt)
         doc["hopsan"] = None
         doc["hopsan_note"] = "Hopsan skipped: give --hopsancli or HOPSAN_CLI"
@@ -531,6 +532,7 @@ def main() -> dict:
                 )
             # timing, ours and Hopsan's runs alternated (the machine's load moves); Hopsan logging two samples only
             # (as the peer's bench.sh), its own simulation time
+            our_wall(circ, our_dt)  # loads circuit_advance from numba's cache: outside the timing
             walls, sims = [], []
             for _ in range(a.runs):
                 walls.append(our_wall(circ, our_dt))
