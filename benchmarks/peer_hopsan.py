@@ -363,9 +363,13 @@ def hopsan_run(
         v = col(*spec)
         sig[k] = np.interp(grid, t_h, v)
     sig["q_valve"] = -sig["q_valve"]  # Hopsan counts a port's flow out of the component: the sign of ours
-    sig["_settle"] = {
-        k: (float(np.interp(-0.1, t_h, col(*s))), float(np.interp(0.0, t_h, col(*s))))
-        for k, s in HOPSAN_SIGNALS.items()
+    flip = {"q_valve": -1.0}
+    sig["_settle"] = {  # each signal 0.1 s before the first step and at it: the settle hold's end
+        k: (
+            flip.get(k, 1.0) * float(np.interp(-0.1, t_h, col(*sp))),
+            flip.get(k, 1.0) * float(np.interp(0.0, t_h, col(*sp))),
+        )
+        for k, sp in HOPSAN_SIGNALS.items()
     }
     return sig, sim_s
 
@@ -470,6 +474,7 @@ def main() -> dict:
             "median_wall_s": med,
             "rtf": sim_total / med,
             "us_per_step": med / (sim_total / dt) * 1e6,
+            "rtf_best_run": sim_total / min(walls),  # the run least disturbed by the machine's other jobs
         }
 
     doc = {
@@ -558,6 +563,7 @@ def main() -> dict:
             for o, h in zip(doc["ours"]["steady"], steady_no_droop)
         ]
         doc["speed_ratio_ours_over_hopsan"] = doc["ours"]["speed"]["rtf"] / doc["hopsan"]["speed"]["rtf"]
+        doc["speed_ratio_best_runs"] = doc["ours"]["speed"]["rtf_best_run"] / doc["hopsan"]["speed"]["rtf_best_run"]
         note = (
             f"ours at {our_dt:g} s (RTF {doc['ours']['speed']['rtf']:.0f}), "
             f"Hopsan at {h_dt:g} s (RTF {doc['hopsan']['speed']['rtf']:.0f})"
