@@ -9,7 +9,10 @@ Runs, each short enough for a check after every change:
 3. ``steady_fast``: ``run_steady_map(StudyConfig(n_p_ls=3, n_flow=3), method="fast")``, every result variable
    except the wall-clock ones;
 4. ``steady_simulated``: a one-point simulated study in this process (50 bar, 90 l/min, 1500-1600 r/min), the same
-   variables (skipped with ``--no-simulated``).
+   variables (skipped with ``--no-simulated``);
+5. with ``--extra`` (issue 22's migration goldens): ``step_dt``: the step test's fixed-step run at 1e-4, 5e-4 and
+   1e-3 s (times, states, outputs; no reference); ``anti_stall_check``: its summary figures; ``dig_dump``: the
+   dig_dump cycle under constant:1800 on the paper's machine, every trace and the summary's numbers.
 
 Each hash covers the names, dtypes, shapes and bytes of the arrays, in name order; each array also gets its own
 hash (``variables``), so that ``--compare OLD.json`` can tell a changed result from a variable that was added
@@ -107,6 +110,54 @@ def coupled_load_step(duration_s: float | None) -> str:
     return dataset_arrays(ds)
 
 
+STEP_DTS_S = (1e-4, 5e-4, 1e-3)  # the step test's fixed-step runs of --extra (the default 2.5e-4 s is run 1)
+
+
+def step_dt() -> dict:
+    from mobilecosim.hydraulics.circuit import Circuit
+    from mobilecosim.hydraulics.steptest import run_fixed, step_scenario
+
+    c = Circuit.from_sets()
+    sc = step_scenario(c)
+    out = {}
+    for dt in STEP_DTS_S:
+        t, X, A, _ = run_fixed(c, sc, dt)
+        out.update({f"dt{dt:g}:t": t, f"dt{dt:g}:X": X, f"dt{dt:g}:A": A})
+    return out
+
+
+def _paper_system():
+    import mobilecosim as mc
+
+    return mc.CoupledSystem.from_machine(mc.load_machine("paper_yanmar_casappa"))
+
+
+def _numbers(prefix: str, d: dict, out: dict) -> dict:
+    """Every number (bool, int, float) of a nested summary dict as a 0-d array named by its key path."""
+    for k, v in d.items():
+        if "wall" in k or "realtime" in k:
+            continue  # wall-clock figures: not results
+        if isinstance(v, dict):
+            _numbers(f"{prefix}{k}.", v, out)
+        elif isinstance(v, (bool, int, float)) and v is not None:
+            out[f"{prefix}{k}"] = np.asarray(float(v))
+    return out
+
+
+def anti_stall() -> dict:
+    from mobilecosim.cycles.checks import anti_stall_check
+
+    return _numbers("", anti_stall_check(_paper_system()), {})
+
+
+def dig_dump() -> dict:
+    from mobilecosim.cycles.run import run_cycle
+
+    r = run_cycle("dig_dump", "constant:1800", system=_paper_system())
+    out = dataset_arrays(r.traces)
+    return _numbers("summary:", r.summary, out)
+
+
 def steady(method: str) -> str:
     import mobilecosim as mc
 
@@ -171,6 +222,11 @@ def main(argv=None) -> dict:
     )
     ap.add_argument("--no-simulated", action="store_true", help="skip the simulated one-point study")
     ap.add_argument(
+        "--extra", action="store_true", help="also the step test at other steps, anti_stall_check, dig_dump"
+    )
+    ap.add_argument("--dump", type=Path, default=None, help="also save each run's arrays to DUMP/<run>.npz")
+    ap.add_argument("--only", default=None, help="comma-separated run names to do (default: all selected)")
+    ap.add_argument(
         "--compare",
         type=Path,
         default=None,
@@ -196,11 +252,18 @@ def _run(a) -> dict:
     }
     if not a.no_simulated:
         runs["steady_simulated"] = lambda: steady("simulated")
+    if a.extra:
+        runs.update({"step_dt": step_dt, "anti_stall_check": anti_stall, "dig_dump": dig_dump})
+    if a.only:
+        runs = {k: v for k, v in runs.items() if k in a.only.split(",")}
     hashes, variables, wall = {}, {}, {}
     for name, run in runs.items():
         t0 = time.perf_counter()
         arrays = run()
         hashes[name], variables[name] = hash_arrays(arrays), variable_hashes(arrays)
+        if a.dump is not None:
+            a.dump.mkdir(parents=True, exist_ok=True)
+            np.savez(a.dump / f"{name}.npz", **{k.replace("/", "_"): v for k, v in arrays.items()})
         wall[name] = round(time.perf_counter() - t0, 1)
         print(f"{name:20s} {hashes[name]}  ({wall[name]} s)", flush=True)
     doc = {

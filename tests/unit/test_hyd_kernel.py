@@ -93,8 +93,8 @@ def test_structured_solve_equals_dense_solve(circ):
 
 
 def test_declared_pattern_is_the_kernels(circ):
-    # every entry the blocks declare (topology.BLOCKS) is non-zero in one of the test states, and the kernel writes
-    # nothing outside the declared pattern: the declarations are the kernel's, the generated solve fits both
+    # every entry of the generated pattern (topology.JAC_PATTERN) is non-zero in one of the test states, and the
+    # kernel writes nothing outside it: the pattern is the kernel's, the generated solve fits both
     p, tab = circ.kernel_args()
     w = 1500 * RPM_RAD_S
     seen = np.zeros((K.N_X, K.N_X), dtype=bool)

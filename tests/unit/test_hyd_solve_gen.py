@@ -14,5 +14,5 @@ def test_shipped_solve_module_is_the_generators_output():
 
 
 def test_generated_for_the_declared_pattern():
-    assert solve_unrolled.PATTERN == topology.jacobian_pattern()
+    assert solve_unrolled.PATTERN == topology.JAC_PATTERN
     assert solve_unrolled.PRESSURES == topology.PRESSURE_STATES and solve_unrolled.PAIRS == topology.MECH_PAIRS

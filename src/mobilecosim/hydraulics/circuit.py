@@ -12,6 +12,7 @@ from mobilecosim.errors import InputError, SimulationError, check_range
 from mobilecosim.hydraulics import kernel as K
 from mobilecosim.hydraulics.barrel import pack_table, pact_eval
 from mobilecosim.hydraulics.fluid import orifice
+from mobilecosim.hydraulics.netlist import load_netlist, pack_netlist_params
 from mobilecosim.hydraulics.params import CircuitParams, FluidParams, PumpParams
 from mobilecosim.hydraulics.pump import pack_loss, pump_flow, pump_torque
 from mobilecosim.hydraulics.spool import N_SPOOL, SpoolParams
@@ -145,6 +146,8 @@ class Circuit:
         p[K.P_RESTEP_TOL] = c.restep_tolerance_Pa
         p[K.P_US_MARGIN] = c.underspeed_margin_rpm * RPM_RAD_S
         p[K.P_US_TAU] = c.underspeed_filter_s
+        # the netlist's own components (relief valve, ...): their parameters from the netlist, range-checked
+        p[K.P_NET0 : K.N_P] = pack_netlist_params(load_netlist(K.NETLIST), p[K.P_K_OR], p[K.P_DP_TR])
         return p
 
     def spool_params(self, which: str) -> SpoolParams:

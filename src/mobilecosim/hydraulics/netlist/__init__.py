@@ -1,0 +1,70 @@
+"""Circuit netlists: component instances and the nodes they connect (issue 22; docs/theory/hydraulics.md,
+"Netlist").
+
+A netlist (YAML, beside this file for the shipped circuit) names pressure nodes, boundaries, switches, component
+instances (a type of :mod:`.components` and, per port, a node or a boundary) and the auxiliary outputs. The
+generator (:mod:`.generate`) writes the circuit kernel's right-hand side, Jacobian, layouts and name lists from it.
+Instance names give a component's own parameters a namespace (``relief.p_crack_bar``): they are packed, range-
+checked, into the netlist parameter block of the kernel's parameter vector by :func:`pack_netlist_params`.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from mobilecosim.errors import InputError
+
+HERE = Path(__file__).resolve().parent
+SHIPPED = "ls_default"
+"""The netlist the shipped kernel is generated from."""
+
+
+def load_netlist(name_or_path: str | Path) -> dict:
+    """A netlist by shipped name (a YAML file beside this module) or YAML path, as a dict (a fresh copy)."""
+    return copy.deepcopy(_load(str(name_or_path)))
+
+
+@functools.lru_cache(maxsize=16)
+def _load(name_or_path: str) -> dict:
+    p = Path(name_or_path)
+    if not p.suffix:
+        p = HERE / f"{name_or_path}.yaml"
+    if not p.is_file():
+        shipped = sorted(f.stem for f in HERE.glob("*.yaml"))
+        raise InputError(f"netlist '{name_or_path}' not found; shipped: {', '.join(shipped)}")
+    return yaml.safe_load(p.read_text())
+
+
+def pack_netlist_params(net: dict, K: float, dp_tr_Pa: float) -> np.ndarray:
+    """The netlist parameter block (kernel P_NET0.., names kernel.NET_PARAM_NAMES) from the instances' values in
+    their user units, SI inside; each value is range-checked (InputError naming ``instance.key``, its value and the
+    allowed range). K = Cd sqrt(2/rho) and dp_tr_Pa are the circuit's orifice constants (derived slots)."""
+    from mobilecosim.hydraulics.netlist.components import TYPES
+
+    out = []
+    for inst in net["instances"]:
+        comp = TYPES[inst["type"]]
+        vals = {}
+        for prm in getattr(comp, "params", ()):
+            key = f"{inst['name']}.{prm.key}"
+            if prm.key not in inst:
+                raise InputError(f"netlist {net['name']}: {key} missing ({prm.doc}, {prm.lo:g}..{prm.hi:g} {prm.unit})")
+            v = inst[prm.key]
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or not prm.lo <= v <= prm.hi:
+                raise InputError(
+                    f"netlist {net['name']}: {key} = {v!r} {prm.unit}; allowed {prm.lo:g}..{prm.hi:g} {prm.unit}"
+                )
+            vals[prm.key] = float(v) * prm.si
+            out.append(vals[prm.key])
+        if inst["type"] == "relief_valve":
+            # area at the rated point: the orifice law Q = K A dp (dp^2 + dp_tr^2)^(-1/4) at dp = crack + override
+            dp_r = vals["p_crack_bar"] + vals["override_bar"]
+            a_r = vals["q_rated_l_min"] * (dp_r * dp_r + dp_tr_Pa * dp_tr_Pa) ** 0.25 / (K * dp_r)
+            out.append(a_r / vals["override_bar"])
+    return np.array(out, dtype=float)

@@ -1,0 +1,347 @@
+"""Component declarations of the circuit netlist: one declaration per component type.
+
+A declaration says, for one instance of the component (its name, the nodes its ports connect to, its parameter
+slots): its ports, its states (position/rate pairs of moving parts), the outputs it offers to the netlist, the
+inlined flow function (Python source lines, compiled into the generated right-hand side) and, as data, the flows
+through its ports with their partial derivatives, the displacement flows it makes in nodes (a moving spool or
+piston), a variable volume it gives a node, and its own state rows (f and Jacobian entries).
+
+The generator (:mod:`mobilecosim.hydraulics.netlist.generate`) sums the flows of every component into each node's
+continuity equation  p' = E(p)/V (sum of flows in)  and assembles the node rows of the Jacobian from the declared
+partials, in the order of the netlist (flows of each instance in order, then the displacement flows), so that the
+floating-point operations of a netlist are fixed by it.
+
+Conventions: a flow ``Flow(a, b, q, d)`` goes from port ``a`` to port ``b`` (node a loses q, node b gains q);
+``d`` maps a port name (its pressure) or a state name to the expression of dq/d(that variable). A port connected
+to a boundary (tank, case, an input pressure) has no state: its entries are dropped.
+
+Parameter slots: the components of the shipped ``ls_default`` circuit read the kernel's existing parameter layout
+(``P_*`` constants of :mod:`mobilecosim.hydraulics.kernel`, packed by ``Circuit._pack``; spools at the slice the
+netlist names); a component with its own declared parameters (:data:`PARAMS` of its type, e.g. the relief valve)
+gets a slice of the netlist parameter block at ``P_NET0`` (packed and range-checked from the netlist's values by
+:func:`mobilecosim.hydraulics.netlist.pack_netlist_params`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Flow:
+    """Flow ``q`` [m^3/s] from port ``a`` to port ``b`` (either None: from/to outside the circuit) and its partial
+    derivatives ``d``: {port name or state name: expression of dq/d(variable)}."""
+
+    a: str | None
+    b: str | None
+    q: str
+    d: dict
+
+
+@dataclass(frozen=True)
+class Param:
+    """A parameter of a component type: key (engineering unit in the name), unit, allowed range [lo, hi], SI factor
+    (SI value = factor x user value), its meaning and source."""
+
+    key: str
+    unit: str
+    lo: float
+    hi: float
+    si: float
+    doc: str
+    source: str
+
+
+@dataclass
+class Emitted:
+    """What one instance contributes to the generated right-hand side."""
+
+    code: list[str]  # flow function (source lines, in order)
+    flows: list[Flow] = field(default_factory=list)
+    disp: list[Flow] = field(default_factory=list)  # displacement flows (summed after every port flow)
+    volume: dict = field(default_factory=dict)  # port -> (inverse-volume expr, {state: d(-V)/d state expr})
+    f_rows: list[tuple[str, str]] = field(default_factory=list)  # (state, f expression)
+    j_rows: list[tuple[str, str, str]] = field(default_factory=list)  # (row state, column var, expression)
+    outputs: dict = field(default_factory=dict)  # output key -> local name
+    setup: list[str] = field(default_factory=list)  # lines that must precede every flow function (shared)
+
+
+class Ctx:
+    """What an instance's declaration sees: its name, its ports resolved to pressure expressions, its state
+    locals, its parameter slots and the bulk modulus local of a port's node."""
+
+    def __init__(self, inst: dict, port_p: dict, port_E: dict, state_local: dict, net_slot: dict):
+        self.name = inst["name"]
+        self.inst = inst
+        self.port_p = port_p  # port -> pressure expression (a state local or a boundary local)
+        self.port_E = port_E  # port -> bulk-modulus local of its node (None at a boundary)
+        self.state_local = state_local  # state -> local name
+        self.net_slot = net_slot  # own parameter key -> slot expression in w
+
+    def v(self, local: str) -> str:
+        """Instance-local variable name."""
+        return f"{self.name}_{local}"
+
+
+# ---- the load-sensing pump with its swash plate and actuator (Eq. 1-4 of the paper; docs/theory/pump.md) ----
+def ls_pump(c: Ctx) -> Emitted:
+    """Variable pump: flow out of port ``out`` (Q(p_out, alpha), pump.pump_flow_law), swash plate states
+    ``alpha``/``omega`` driven by the p_act surface and the actuator chamber at port ``act`` (variable volume
+    V = V_act0 + A d (alpha_max - alpha), displacement flow A d alpha'), end stops with the anti-stall upper stop
+    (kernel.displacement_stop). Parameters: the kernel's pump slots (L_*, P_ALPHA_MAX ... P_C_STOP_SW)."""
+    n = c.v
+    p_out, p_act = c.port_p["out"], c.port_p["act"]
+    al, om = c.state_local["alpha"], c.state_local["omega"]
+    code = [
+        f"{n('ta')} = math.tan({al})",
+        f"{n('xd')} = {n('ta')} * w[W_R + R_TAN_AMAX]",
+        f"{n('dxd')} = (1.0 + {n('ta')} * {n('ta')}) * w[W_R + R_TAN_AMAX]",
+        f"{n('emphi')} = exp_neg_strain_potential({p_out}, El, air, npol, patm, pmin)",
+        "# compression strain 1 - e, e = exp(Phi(p_in)) exp(-Phi(p_D)) (exp(Phi(p_in)) evaluated once, fill_recip)",
+        f"{n('Q')}, {n('dQ_dp')}, {n('dQ_dx')}, {n('Qth')} = pump_flow_law(",
+        "    w[W_P + L_D],",
+        "    w[W_P + L_CS],",
+        "    w[W_P + L_VR],",
+        "    w[W_R + R_MU],",
+        f"    {p_out} - w[W_P + L_PIN],",
+        f"    {n('xd')},",
+        "    omega,",
+        f"    w[W_R + R_EXP_PHI_IN] * {n('emphi')},",
+        f"    {c.port_E['out']},",
+        ")",
+        f"{n('T')}, {n('Tth')} = _pump_torque(",
+        "    w[W_P + L_D],",
+        "    w[W_P + L_CV],",
+        "    w[W_P + L_CF],",
+        "    w[W_P + L_CH],",
+        "    w[W_P + L_TC],",
+        "    w[W_P + L_MU],",
+        "    w[W_P + L_RHO],",
+        "    w[W_P + L_D53],",
+        "    w[W_P + L_PIN],",
+        f"    {n('xd')},",
+        f"    {p_out},",
+        "    omega,",
+        ")",
+        f"{n('AD')} = w[W_P + P_AD_ACT]",
+        f"{n('V_act')} = w[W_P + P_V_ACT0] + {n('AD')} * (w[W_P + P_ALPHA_MAX] - {al})",
+        f"{n('iV_act')} = 1.0 / {n('V_act')}",
+        "# swash plate (Eq. 2, 3): J a'' + c a' = p_act_fit*A*d - p_act*A*d + T_stop; p_act surface (barrel.pact_poly)",
+        f"{n('pt_dp')} = int(w[W_P + P_TAB0])",
+        f"{n('pt_da')} = int(w[W_P + P_TAB0 + 1])",
+        f"{n('pt_dn')} = int(w[W_P + P_TAB0 + 2])",
+        f"{n('pt_P')} = {p_out} * w[W_R + R_TAB_P]",
+        f"{n('pt_A')} = {al} * w[W_R + R_TAB_A]",
+        f"{n('pt_N')} = omega * w[W_R + R_TAB_N]",
+        f"if {n('pt_dp')} == 2 and {n('pt_da')} == 2 and {n('pt_dn')} == 2:  # the shipped tensor quadratic",
+        f"    {n('pb')}, {n('dpb_dp')}, {n('dpb_da')} = _pact_poly(w, {n('pt_P')}, {n('pt_A')}, {n('pt_N')}, 2, 2, 2)",
+        "else:",
+        f"    {n('pb')}, {n('dpb_dp')}, {n('dpb_da')} = _pact_poly(",
+        f"        w, {n('pt_P')}, {n('pt_A')}, {n('pt_N')}, {n('pt_dp')}, {n('pt_da')}, {n('pt_dn')}",
+        "    )",
+        f"{n('dpb_dp')} *= w[W_R + R_TAB_P]",
+        f"{n('dpb_da')} *= w[W_R + R_TAB_A]",
+        "# swash stops: the upper one is the anti-stall displacement limit (alpha_max when both functions are off)",
+        f"{n('a_hi')}, {n('da_hi_dp')} = displacement_stop(w, {p_out})",
+        f"{n('Fs')}, {n('dFs_dz')}, {n('dFs_dv')} = stop_contact(",
+        f"    {al}, {om}, 0.0, {n('a_hi')}, w[W_P + P_K_STOP_SW], w[W_P + P_C_STOP_SW]",
+        ")",
+        f"{n('dFs_dp')} = w[W_P + P_K_STOP_SW] * {n('da_hi_dp')} if {al} > {n('a_hi')} else 0.0",
+        f"{n('invJ')} = w[W_R + R_J_SW]",
+    ]
+    return Emitted(
+        code=code,
+        flows=[Flow(None, "out", n("Q"), {"out": n("dQ_dp"), "alpha": f"{n('dQ_dx')} * {n('dxd')}"})],
+        disp=[Flow(None, "act", f"{n('AD')} * {om}", {"omega": n("AD")})],
+        volume={"act": (n("iV_act"), {"alpha": n("AD")})},
+        f_rows=[
+            ("alpha", om),
+            ("omega", f"({n('AD')} * ({n('pb')} - {p_act}) + {n('Fs')} - w[W_P + P_C_SW] * {om}) * {n('invJ')}"),
+        ],
+        j_rows=[
+            ("alpha", "omega", "1.0"),
+            ("omega", "out", f"({n('AD')} * {n('dpb_dp')} + {n('dFs_dp')}) * {n('invJ')}"),
+            ("omega", "act", f"-{n('AD')} * {n('invJ')}"),
+            ("omega", "alpha", f"({n('AD')} * {n('dpb_da')} + {n('dFs_dz')}) * {n('invJ')}"),
+            ("omega", "omega", f"({n('dFs_dv')} - w[W_P + P_C_SW]) * {n('invJ')}"),
+        ],
+        outputs={
+            "Q": n("Q"),
+            "T": n("T"),
+            "T_th": n("Tth"),
+            "Q_th": n("Qth"),
+            "xd": n("xd"),
+        },
+    )
+
+
+ls_pump.ports = ("out", "act")
+ls_pump.states = (("alpha", "alpha_rad"), ("omega", "alpha_dot_rad_s"))
+ls_pump.mech_pairs = (("alpha", "omega"),)
+
+
+# ---- flow-control (load) valve with load-holding check -------------------------------------------------------
+def metering_valve_check(c: Ctx) -> Emitted:
+    """Metering orifice a -> b of area = input ``area`` times the load-holding check's opening, which ramps from 0
+    to 1 over p_a - p_b in [0, P_DP_CHK] (docs/theory/hydraulics.md)."""
+    n = c.v
+    pa, pb = c.port_p["a"], c.port_p["b"]
+    area = c.inst["area"]
+    code = [
+        f"{n('dp')} = {pa} - {pb}",
+        f"{n('chk')} = 0.0",
+        f"{n('dchk')} = 0.0",
+        f"if {n('dp')} > 0.0:",
+        f"    if {n('dp')} < w[W_P + P_DP_CHK]:",
+        f"        {n('chk')} = {n('dp')} * w[W_R + R_DP_CHK]",
+        f"        {n('dchk')} = w[W_R + R_DP_CHK]",
+        "    else:",
+        f"        {n('chk')} = 1.0",
+        f"{n('A')} = {area} * {n('chk')}",
+        f"{n('Q')} = {n('dQ')} = {n('qa')} = 0.0",
+        f"if {n('A')} > 0.0:",
+        f"    {n('Q')}, {n('dQ')}, {n('qa')} = orifice(K, {n('A')}, {n('dp')}, tr)",
+        f"{n('dQ')} = {n('dQ')} + {n('qa')} * {area} * {n('dchk')}",
+    ]
+    return Emitted(code=code, flows=[Flow("a", "b", n("Q"), {"a": n("dQ"), "b": f"-{n('dQ')}"})], outputs={"Q": n("Q")})
+
+
+metering_valve_check.ports = ("a", "b")
+metering_valve_check.states = ()
+metering_valve_check.mech_pairs = ()
+
+
+# ---- fixed or input-driven orifice ----------------------------------------------------------------------------
+def orifice_ab(c: Ctx) -> Emitted:
+    """Orifice a -> b (regularised orifice law, fluid.orifice) of area ``area`` (an expression: a parameter or an
+    input slot); with ``when`` (a switch of the netlist) the flow is zero while the switch is off."""
+    n = c.v
+    pa, pb = c.port_p["a"], c.port_p["b"]
+    area = c.inst["area"]
+    when = c.inst.get("when")
+    if when:
+        code = [
+            f"{n('Q')} = 0.0",
+            f"{n('dQ')} = 0.0",
+            f"if {when}:",
+            f"    {n('Q')}, {n('dQ')}, _ = orifice(K, {area}, {pa} - {pb}, tr)",
+        ]
+    else:
+        code = [f"{n('Q')}, {n('dQ')}, _ = orifice(K, {area}, {pa} - {pb}, tr)"]
+    return Emitted(code=code, flows=[Flow("a", "b", n("Q"), {"a": n("dQ"), "b": f"-{n('dQ')}"})], outputs={"Q": n("Q")})
+
+
+orifice_ab.ports = ("a", "b")
+orifice_ab.states = ()
+orifice_ab.mech_pairs = ()
+
+
+# ---- compensator spool (spool.spool_block) -------------------------------------------------------------------
+def compensator_spool(c: Ctx) -> Emitted:
+    """Spool valve of :func:`mobilecosim.hydraulics.spool.spool_block` (parameters at the slice ``slot``):
+    metering P -> A and A -> T, end chambers ``hi``/``lo`` (displacement flows A v out of hi, into lo), states
+    ``x``/``v``."""
+    n = c.v
+    P = c.port_p
+    x, v = c.state_local["x"], c.state_local["v"]
+    o = f"W_P + {c.inst['slot']}"
+    code = [
+        f"({n('a')}, {n('da_dx')}, {n('da_dv')}, {n('da_dp')}, {n('Qpa')}, {n('gpa')}, {n('dQpa_dx')}, {n('Qat')}, "
+        f"{n('gat')}, {n('dQat_dx')}) = spool_block(",
+        f"    w, {o}, {x}, {v}, {P['hi']}, {P['lo']}, 0.0, {P['P']}, {P['A']}, {P['T']}, K, tr",
+        ")",
+        f"{n('Ar')} = w[{o} + S_AREA]",
+    ]
+    return Emitted(
+        code=code,
+        flows=[
+            Flow("P", "A", n("Qpa"), {"P": n("gpa"), "A": f"-{n('gpa')}", "x": n("dQpa_dx")}),
+            Flow("A", "T", n("Qat"), {"A": n("gat"), "T": f"-{n('gat')}", "x": n("dQat_dx")}),
+        ],
+        disp=[Flow("hi", "lo", f"{n('Ar')} * {v}", {"v": n("Ar")})],
+        f_rows=[("x", v), ("v", n("a"))],
+        j_rows=[
+            ("x", "v", "1.0"),
+            ("v", "hi", n("da_dp")),
+            ("v", "lo", f"-{n('da_dp')}"),
+            ("v", "x", n("da_dx")),
+            ("v", "v", n("da_dv")),
+        ],
+        outputs={"Q_PA": n("Qpa"), "Q_AT": n("Qat")},
+    )
+
+
+compensator_spool.ports = ("P", "A", "T", "hi", "lo")
+compensator_spool.states = (("x", "x_{inst}_m"), ("v", "v_{inst}_m_s"))
+compensator_spool.mech_pairs = (("x", "v"),)
+
+
+# ---- pressure-relief valve (static: its poppet's dynamics not modelled) ---------------------------------------
+RELIEF_PARAMS = (
+    Param(
+        "p_crack_bar",
+        "bar",
+        20.0,
+        700.0,
+        1e5,
+        "cracking pressure (opening starts at p_a - p_b above it)",
+        "set by the user for the circuit it protects (assumed 350 bar in the shipped netlist)",
+    ),
+    Param(
+        "override_bar",
+        "bar",
+        1.0,
+        100.0,
+        1e5,
+        "override: pressure rise above cracking at which the valve passes q_rated_l_min",
+        "relief-valve data sheets give 10-30 bar at rated flow (assumed 20 bar)",
+    ),
+    Param(
+        "q_rated_l_min",
+        "l/min",
+        1.0,
+        2000.0,
+        1e-3 / 60.0,
+        "rated flow at cracking + override",
+        "at least the pump's largest flow (assumed 250 l/min for the 84 cm3/rev pump at 2500 r/min = 210 l/min)",
+    ),
+)
+
+
+def relief_valve(c: Ctx) -> Emitted:
+    """Pressure-relief valve a -> b: closed while p_a - p_b <= p_crack; above, an orifice whose area grows
+    linearly with the pressure over cracking, A = A_r (dp - p_crack) / dp_override, A_r such that the rated flow
+    passes at dp = p_crack + dp_override (an override gradient of a direct-acting valve, statically). Closed it
+    gives exactly zero flow and zero derivatives, so a circuit in which it never opens keeps its results bit for
+    bit (docs/theory/hydraulics.md, "Pressure-relief valve")."""
+    n = c.v
+    s = c.net_slot
+    pa, pb = c.port_p["a"], c.port_p["b"]
+    code = [
+        f"{n('dp')} = {pa} - {pb}",
+        f"{n('Q')} = 0.0",
+        f"{n('dQ')} = 0.0",
+        f"if {n('dp')} > {s['p_crack_bar']}:",
+        f"    {n('gA')} = {s['area_gain']}",
+        f"    {n('A')} = {n('gA')} * ({n('dp')} - {s['p_crack_bar']})",
+        f"    {n('Q')}, {n('dQ')}, {n('qa')} = orifice(K, {n('A')}, {n('dp')}, tr)",
+        f"    {n('dQ')} = {n('dQ')} + {n('qa')} * {n('gA')}",
+    ]
+    return Emitted(code=code, flows=[Flow("a", "b", n("Q"), {"a": n("dQ"), "b": f"-{n('dQ')}"})], outputs={"Q": n("Q")})
+
+
+relief_valve.ports = ("a", "b")
+relief_valve.states = ()
+relief_valve.mech_pairs = ()
+relief_valve.params = RELIEF_PARAMS
+relief_valve.derived = ("area_gain",)  # dA/d dp [m^2/Pa] = A_r / dp_override, packed from the parameters
+
+
+TYPES = {
+    "ls_pump": ls_pump,
+    "metering_valve_check": metering_valve_check,
+    "orifice": orifice_ab,
+    "compensator_spool": compensator_spool,
+    "relief_valve": relief_valve,
+}
+"""Component types a netlist may name."""
