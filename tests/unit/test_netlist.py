@@ -16,9 +16,9 @@ from mobilecosim.hydraulics.circuit import Circuit
 from mobilecosim.hydraulics.netlist import SHIPPED, generate, load_netlist, pack_netlist_params
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def net():
-    return load_netlist(SHIPPED)
+    return load_netlist(SHIPPED)  # a fresh copy: tests may change it
 
 
 def test_shipped_kernel_and_layout_are_the_generators_output(net):
@@ -57,47 +57,35 @@ def test_a_flow_enters_every_node_it_touches_with_opposite_signs(net):
     assert "S_LS = ls_orifice_Q + fc_Ar * fc_v" in src
 
 
-def test_an_added_relief_line_is_one_more_flow_out_of_its_node(net):
-    """A relief valve from D to tank is one instance line: its flow leaves the delivery node (and nothing else),
-    its partial joins the node's diagonal, and a parameter block of its own (three values + one derived) appears."""
-    net2 = load_netlist(SHIPPED)
-    net2["name"] = "with_relief"
-    net2["instances"].append(
-        {
-            "name": "relief",
-            "type": "relief_valve",
-            "a": "D",
-            "b": "tank",
-            "p_crack_bar": 350.0,
-            "override_bar": 20.0,
-            "q_rated_l_min": 250.0,
-        }
-    )
-    base, src = generate.render_rhs(net), generate.render_rhs(net2)
-    assert "- relief_Q - fc_Ar * fc_v" in src and "relief_Q" not in base
-    assert "pc_gpa - relief_dQ)" in src
-    assert generate.build(net2).pattern == generate.build(net).pattern  # no new Jacobian entry
-    assert (
-        'NET_PARAM_NAMES = ("relief.p_crack_bar", "relief.override_bar", "relief.q_rated_l_min", '
-        '"relief.area_gain",)' in generate.render_kernel_consts(net2)
-    )
+def test_the_relief_line_is_one_more_flow_out_of_its_node(net):
+    """The relief valve from D to tank is one instance line: without it the generated code has no relief flow;
+    with it its flow leaves the delivery node (and nothing else), its partial joins the node's diagonal, no new
+    Jacobian entry appears, and a parameter block of its own (three values + one derived) does."""
+    bare = load_netlist(SHIPPED)
+    bare["instances"] = [i for i in bare["instances"] if i["type"] != "relief_valve"]
+    base, src = generate.render_rhs(bare), generate.render_rhs(net)
+    assert "relief_Q" not in base and "relief_Q" in src
+    assert "- pc_Qpa - relief_Q - fc_Ar * fc_v" in src and src.count("relief_Q") == 2 + 1  # 2 in its own code, 1 in S_D
+    assert "pc_gpa - relief_dQ)" in src.replace("\n", " ").replace("  ", "")
+    assert generate.build(bare).pattern == generate.build(net).pattern
+    names = '("relief.p_crack_bar", "relief.override_bar", "relief.q_rated_l_min", "relief.area_gain",)'
+    assert f"NET_PARAM_NAMES = {names}" in generate.render_kernel_consts(net)
+    assert "NET_PARAM_NAMES = ()" in generate.render_kernel_consts(bare)
+
+
+def test_instance_names_are_unique(net):
+    net["instances"].append(dict(net["instances"][-1]))
+    with pytest.raises(ValueError, match="instance name 'relief' twice"):
+        generate.build(net)
 
 
 def test_netlist_parameters_packed_in_si_and_range_checked(net):
-    net2 = load_netlist(SHIPPED)
-    line = {
-        "name": "relief",
-        "type": "relief_valve",
-        "a": "D",
-        "b": "tank",
-        "p_crack_bar": 350.0,
-        "override_bar": 20.0,
-        "q_rated_l_min": 250.0,
-    }
-    net2["instances"].append(line)
+    (line,) = [i for i in net["instances"] if i["type"] == "relief_valve"]
+    line.update({"p_crack_bar": 350.0, "override_bar": 20.0, "q_rated_l_min": 250.0})
     c = Circuit.from_sets()
     p, _ = c.kernel_args()
-    v = pack_netlist_params(net2, p[K.P_K_OR], p[K.P_DP_TR])
+    v = pack_netlist_params(net, p[K.P_K_OR], p[K.P_DP_TR])
+    assert v.shape == (K.N_NET_P,) and np.array_equal(v, p[K.P_NET0 : K.N_P])  # what the circuit packs
     assert v[0] == 350e5 and v[1] == 20e5 and v[2] == pytest.approx(250e-3 / 60.0, rel=1e-15)
     # the derived area gain passes the rated flow at cracking + override (orifice law of fluid.orifice)
     from mobilecosim.hydraulics.fluid import orifice
@@ -106,12 +94,10 @@ def test_netlist_parameters_packed_in_si_and_range_checked(net):
     assert q == pytest.approx(v[2], rel=1e-12)
     line["p_crack_bar"] = 5000.0
     with pytest.raises(InputError, match=r"relief\.p_crack_bar = 5000.0 bar; allowed 20\.\.700 bar"):
-        pack_netlist_params(net2, p[K.P_K_OR], p[K.P_DP_TR])
+        pack_netlist_params(net, p[K.P_K_OR], p[K.P_DP_TR])
     del line["p_crack_bar"]
     with pytest.raises(InputError, match=r"relief\.p_crack_bar missing"):
-        pack_netlist_params(net2, p[K.P_K_OR], p[K.P_DP_TR])
-    assert pack_netlist_params(net, 1.0, 1.0).shape == (K.N_NET_P,)
-    assert np.all(np.isfinite(v))
+        pack_netlist_params(net, p[K.P_K_OR], p[K.P_DP_TR])
 
 
 def test_unknown_netlist_is_one_clear_error():

@@ -226,8 +226,13 @@ AUX_NAMES = (
     "q_drain_m3_s",
 )
 # netlist parameter block at P_NET0 (instance.key; packed by netlist.pack_netlist_params)
-N_NET_P = 0
-NET_PARAM_NAMES = ()
+N_NET_P = 4
+NET_PARAM_NAMES = (
+    "relief.p_crack_bar",
+    "relief.override_bar",
+    "relief.q_rated_l_min",
+    "relief.area_gain",
+)
 # ---- END GENERATED ---- [consts]
 N_P = P_NET0 + N_NET_P
 
@@ -413,8 +418,9 @@ def _spool_mode(w, o, x):
 def switch_mode(w, ox):
     """Which side of each switching surface of the right-hand side the state at w[ox:] is on, as bits: the swash
     plate beyond its lower, upper (anti-stall) stop; each spool's stops and metering edges (_spool_mode); the
-    load-holding check closed, on its opening ramp. Equal bits at both ends of a step: no non-smooth element
-    switched on the way (for a monotone passage)."""
+    load-holding check closed, on its opening ramp; then the netlist's own components (a relief valve open,
+    generated netlist_switch_bits). Equal bits at both ends of a step: no non-smooth element switched on the way
+    (for a monotone passage)."""
     p_D = w[ox + X_PD]
     al = w[ox + X_ALPHA]
     a_hi, _ = displacement_stop(w, p_D)
@@ -426,6 +432,7 @@ def switch_mode(w, ox):
         + (dpv < w[W_P + P_DP_CHK]) * 8
         + _spool_mode(w, W_P + P_FC0, w[ox + X_XFC]) * 16
         + _spool_mode(w, W_P + P_PC0, w[ox + X_XPC]) * 1024
+        + netlist_switch_bits(w, ox) * 65536
     )
 
 
@@ -580,8 +587,18 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     # ls_orifice (orifice)
     ls_orifice_Q, ls_orifice_dQ, _ = orifice(K, w[W_P + P_A_LS], p_L - p_LS, tr)
 
+    # relief (relief_valve)
+    relief_dp = p_D - pb_tank
+    relief_Q = 0.0
+    relief_dQ = 0.0
+    if relief_dp > w[W_P + P_NET0 + 0]:
+        relief_gA = w[W_P + P_NET0 + 3]
+        relief_A = relief_gA * (relief_dp - w[W_P + P_NET0 + 0])
+        relief_Q, relief_dQ, relief_qa = orifice(K, relief_A, relief_dp, tr)
+        relief_dQ = relief_dQ + relief_qa * relief_gA
+
     # node continuity: p' = E(p)/V (flows in: port flows in netlist order, then displacement flows)
-    S_D = pump_Q - valve_Q - fc_Qpa - pc_Qpa - fc_Ar * fc_v - pc_Ar * pc_v
+    S_D = pump_Q - valve_Q - fc_Qpa - pc_Qpa - relief_Q - fc_Ar * fc_v - pc_Ar * pc_v
     S_L = valve_Q - load_Q - ls_orifice_Q
     S_LS = ls_orifice_Q + fc_Ar * fc_v
     S_act = pc_Qpa - pc_Qat + pump_AD * pump_omega
@@ -618,7 +635,9 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     # only the structurally non-zero entries are written: J must start as zeros (np.zeros) and is only ever
     # written here, so the other entries stay zero
     # node D
-    w[W_J + X_PD * N_X + X_PD] = dE_D * w[W_R + R_V_D] * S_D + c_D * (pump_dQ_dp - valve_dQ - fc_gpa - pc_gpa)
+    w[W_J + X_PD * N_X + X_PD] = dE_D * w[W_R + R_V_D] * S_D + c_D * (
+        pump_dQ_dp - valve_dQ - fc_gpa - pc_gpa - relief_dQ
+    )
     w[W_J + X_PD * N_X + X_PL] = c_D * valve_dQ
     w[W_J + X_PD * N_X + X_PACT] = c_D * pc_gpa
     w[W_J + X_PD * N_X + X_ALPHA] = c_D * pump_dQ_dx * pump_dxd
@@ -670,6 +689,13 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     w[W_J + X_VPC * N_X + X_PD] = pc_da_dp
     w[W_J + X_VPC * N_X + X_XPC] = pc_da_dx
     w[W_J + X_VPC * N_X + X_VPC] = pc_da_dv
+
+
+@njit(inline="always")
+def netlist_switch_bits(w, ox):
+    """Bits of the switching surfaces of the netlist's own components at the state w[ox:] (a relief valve open:
+    1 bit each, in netlist order; 0 without such components): kernel.switch_mode adds them to its own."""
+    return (w[ox + X_PD] - w[W_P + P_P_TANK] > w[W_P + P_NET0 + 0]) * 1
 
 
 # ---- END GENERATED ---- [rhs]

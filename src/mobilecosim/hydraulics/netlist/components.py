@@ -334,6 +334,7 @@ relief_valve.ports = ("a", "b")
 relief_valve.states = ()
 relief_valve.mech_pairs = ()
 relief_valve.params = RELIEF_PARAMS
+relief_valve.switches = lambda c: [f"{c.port_p['a']} - {c.port_p['b']} > {c.net_slot['p_crack_bar']}"]  # opens
 relief_valve.derived = ("area_gain",)  # dA/d dp [m^2/Pa] = A_r / dp_override, packed from the parameters
 
 

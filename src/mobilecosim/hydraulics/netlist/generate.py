@@ -56,6 +56,11 @@ class Built:
         self.bounds = dict(net.get("boundaries", {}))
         self.switches = dict(net.get("switches", {}))
         self.insts = net["instances"]
+        seen = set()
+        for inst in self.insts:
+            if inst["name"] in seen:
+                raise ValueError(f"netlist {net['name']}: instance name '{inst['name']}' twice (names must be unique)")
+            seen.add(inst["name"])
         # state constants -> (kind, owner, key, state name)
         states = {}
         for n in net["nodes"]:
@@ -283,6 +288,29 @@ def render_rhs(net: dict) -> str:
             e(f"w[W_J + {row} * N_X + {col}] = {expr}")
             pattern[row].add(col)
     B.pattern = tuple(tuple(sorted(B.index[c] for c in pattern[r])) for r in B.order)
+    # switching surfaces the netlist's own components declare (kernel.switch_mode adds these bits to its own)
+    sw = []
+    for inst in B.insts:
+        comp = TYPES[inst["type"]]
+        if hasattr(comp, "switches"):
+            pp = {}
+            for port in comp.ports:
+                where = inst[port]
+                pp[port] = f"w[ox + {B.nodes[where]['const']}]" if where in B.nodes else B.bounds[where]
+            sw += comp.switches(Ctx(inst, pp, {}, {}, net_slot_of.get(inst["name"], {})))
+    L.append("")
+    L.append("")
+    L.append('@njit(inline="always")')
+    L.append("def netlist_switch_bits(w, ox):")
+    e('"""Bits of the switching surfaces of the netlist\'s own components at the state w[ox:] (a relief valve open:')
+    e('1 bit each, in netlist order; 0 without such components): kernel.switch_mode adds them to its own."""')
+    if sw:
+        e("return (")
+        for k, cond in enumerate(sw):
+            e(("" if k == 0 else "+ ") + f"({cond}) * {1 << k}", 2)
+        e(")")
+    else:
+        e("return 0")
     render_rhs.last = B
     return "\n".join(L) + "\n"
 

@@ -1,6 +1,7 @@
 # The shipped load-sensing circuit as a netlist (docs/theory/hydraulics.md, "Netlist"): one pump with its swash
 # plate, a DFR-type control (flow compensator and pressure compensator in series), a flow-control valve with a
-# load-holding check, an LS orifice and a load restriction. Generated into hydraulics/kernel.py and topology.py by
+# load-holding check, an LS orifice, a load restriction and a main pressure-relief valve. Generated into
+# hydraulics/kernel.py and topology.py by
 #   python -m mobilecosim.hydraulics.netlist.generate --write
 name: ls_default
 # pressure nodes (states with the bulk-modulus law): constant, state name, inverse volume (a reciprocal slot of
@@ -26,6 +27,10 @@ instances:
   - {name: pc, type: compensator_spool, slot: P_PC0, P: D, A: act, T: m, hi: D, lo: tank, states: {x: X_XPC, v: X_VPC}}
   - {name: load, type: orifice, a: L, b: load_back, area: "w[W_P + P_U0 + U_A_LOAD]", when: volume_mode}
   - {name: ls_orifice, type: orifice, a: L, b: LS, area: "w[W_P + P_A_LS]"}
+  # main pressure-relief valve, delivery line to tank (assumed setting: 350 bar, 70 bar above the PC setting of
+  # 280 bar so that it never cuts into the pump's own pressure limit; 20 bar override at 250 l/min, more than the
+  # 84 cm3/rev pump gives at 2500 r/min)
+  - {name: relief, type: relief_valve, a: D, b: tank, p_crack_bar: 350.0, override_bar: 20.0, q_rated_l_min: 250.0}
 # state order of the layout (X_PM last: the indices of the other states stay those of earlier versions)
 order: [X_PD, X_PL, X_PLS, X_PACT, X_ALPHA, X_OMEGA, X_XFC, X_VFC, X_XPC, X_VPC, X_PM]
 # auxiliary outputs of the right-hand side (AUX_*), in index order: INSTANCE.OUTPUT terms, summed
