@@ -67,6 +67,22 @@ def test_circuit_names_match_the_kernel():
     assert all(0 <= r[1] < HK.N_X for r in S.HYD_RECORD)
 
 
+def test_circuit_generated_name_lists_match_their_layouts():
+    """The circuit's name lists generated from its netlist (states, outputs, netlist parameters) have one distinct
+    name per entry of the arrays the kernel sizes with N_X, N_AUX, N_NET_P."""
+    from mobilecosim.hydraulics import topology as T
+
+    for names, size in (
+        (T.STATE_NAMES, HK.N_X),
+        (HK.AUX_NAMES, HK.N_AUX),
+        (HK.NET_PARAM_NAMES, HK.N_NET_P),
+    ):
+        assert len(names) == size and len(set(names)) == size, (names, size)
+    assert Circuit.state_names == T.STATE_NAMES
+    assert HK.N_P == HK.P_NET0 + HK.N_NET_P and len(Circuit.from_sets().kernel_args()[0]) == HK.N_P
+    assert sorted(T.PRESSURE_STATES + tuple(i for pair in T.MECH_PAIRS for i in pair)) == list(range(HK.N_X))
+
+
 def test_master_record_columns_and_ext_slots():
     cols = M.Master.columns([], S.ENGINE_ACC_NAMES, S.HYD_ACC_NAMES)
     fixed = sorted(v for v in cols.values() if v < CK.RC_FIXED)

@@ -47,7 +47,8 @@ def test_target_input_and_name_lists_follow_the_layout(circuit):
     assert len(HYD_ACC_NAMES) == K.N_ACC
     assert HYD_ACC_NAMES[K.ACC_US_CUT] == "underspeed_cut_1"
     assert HYD_ACC_NAMES[K.ACC_US_OMEGA_F] == "underspeed_speed_sensed_rad_s"
-    assert K.P_US_TAU == K.N_P - 1 and K.P_US_MARGIN == K.N_P - 2
+    # the last two hand-written slots, before the generated netlist parameter block (kernel.P_NET0)
+    assert K.P_US_TAU == K.P_NET0 - 1 and K.P_US_MARGIN == K.P_NET0 - 2
     u = circuit.inputs(p_load_Pa=1e7, flow_demand_m3_s=1e-3, governor_target_rad_s=150.0)
     assert u[K.U_TARGET_SPEED] == 150.0
     with pytest.raises(InputError, match="governor_target_rad_s=-1"):

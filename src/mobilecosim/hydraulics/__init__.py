@@ -7,8 +7,10 @@ Public API:
 * :func:`mobilecosim.hydraulics.kernel.circuit_advance` - the compiled kernel of docs/architecture.md;
 * :mod:`mobilecosim.hydraulics.pump` - flow, torque, efficiency maps, ISO 4409 loss fit;
 * :mod:`mobilecosim.hydraulics.spool` - the compensator spool block (used for the FC and the PC);
-* :mod:`mobilecosim.hydraulics.topology` - state layout and the blocks' declared dependencies (Jacobian pattern);
-  :mod:`mobilecosim.hydraulics.solve_gen` writes the structured solve :mod:`mobilecosim.hydraulics.solve_unrolled`;
+* :mod:`mobilecosim.hydraulics.netlist` - the circuit's netlist and component declarations; its ``generate``
+  writes the kernel's right-hand side and the state layout (:mod:`mobilecosim.hydraulics.topology`: states,
+  Jacobian pattern); :mod:`mobilecosim.hydraulics.solve_gen` writes the structured solve
+  :mod:`mobilecosim.hydraulics.solve_unrolled`;
 * :mod:`mobilecosim.hydraulics.barrel` - piston-level barrel model and the p_act surface fit;
 * :mod:`mobilecosim.hydraulics.steptest` - step test and the scipy Radau reference.
 
