@@ -26,6 +26,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from mobilecosim.units import BAR_PA, L_MIN_M3_S
+
 
 @dataclass(frozen=True)
 class Flow:
@@ -283,7 +285,7 @@ RELIEF_PARAMS = (
         "bar",
         20.0,
         700.0,
-        1e5,
+        BAR_PA,
         "cracking pressure (opening starts at p_a - p_b above it)",
         "set by the user for the circuit it protects (assumed 350 bar in the shipped netlist)",
     ),
@@ -292,16 +294,16 @@ RELIEF_PARAMS = (
         "bar",
         1.0,
         100.0,
-        1e5,
+        BAR_PA,
         "override: pressure rise above cracking at which the valve passes q_rated_l_min",
-        "relief-valve data sheets give 10-30 bar at rated flow (assumed 20 bar)",
+        "assumed 20 bar in the shipped netlist (the order of a direct-acting relief valve's rise at rated flow)",
     ),
     Param(
         "q_rated_l_min",
         "l/min",
         1.0,
         2000.0,
-        1e-3 / 60.0,
+        L_MIN_M3_S,
         "rated flow at cracking + override",
         "at least the pump's largest flow (assumed 250 l/min for the 84 cm3/rev pump at 2500 r/min = 210 l/min)",
     ),
