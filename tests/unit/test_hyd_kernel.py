@@ -41,6 +41,9 @@ def _states(circ):
         z[K.X_ALPHA] = circ.pump.alpha_max_rad + 1e-3
         z[K.X_PL] = z[K.X_PD] - 0.5 * circ.circuit.check_crack_dp_Pa
         out.append((z, u))
+        r = x.copy()  # the main relief valve open: 10 bar above its setting (netlist parameter block)
+        r[K.X_PD] = circ.kernel_args()[0][K.P_NET0 + K.NET_PARAM_NAMES.index("relief.p_crack_bar")] + 10e5
+        out.append((r, u))
     return out
 
 
