@@ -41,6 +41,9 @@ def _states(circ):
         z[K.X_ALPHA] = circ.pump.alpha_max_rad + 1e-3
         z[K.X_PL] = z[K.X_PD] - 0.5 * circ.circuit.check_crack_dp_Pa
         out.append((z, u))
+        r = x.copy()  # the main relief valve open: 10 bar above its setting (netlist parameter block)
+        r[K.X_PD] = circ.kernel_args()[0][K.P_NET0 + K.NET_PARAM_NAMES.index("relief.p_crack_bar")] + 10e5
+        out.append((r, u))
     return out
 
 
@@ -93,8 +96,8 @@ def test_structured_solve_equals_dense_solve(circ):
 
 
 def test_declared_pattern_is_the_kernels(circ):
-    # every entry the blocks declare (topology.BLOCKS) is non-zero in one of the test states, and the kernel writes
-    # nothing outside the declared pattern: the declarations are the kernel's, the generated solve fits both
+    # every entry of the generated pattern (topology.JAC_PATTERN) is non-zero in one of the test states, and the
+    # kernel writes nothing outside it: the pattern is the kernel's, the generated solve fits both
     p, tab = circ.kernel_args()
     w = 1500 * RPM_RAD_S
     seen = np.zeros((K.N_X, K.N_X), dtype=bool)
