@@ -22,6 +22,7 @@ LAYERS = (
     ("fmi and figures", {"fmi", "plots"}),
     ("studies", {"studies"}),
     ("cycles", {"cycles"}),
+    ("realtime", {"realtime"}),
     ("interface", {"cli", "warmup", "__main__", PKG}),
 )
 LAYER_OF = {u: i for i, (_name, units) in enumerate(LAYERS) for u in units}

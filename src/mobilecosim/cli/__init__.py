@@ -34,6 +34,9 @@ def _register() -> None:
     from mobilecosim.cli import fmi as _fmi
 
     app.add_typer(_fmi.fmu_app, name="fmu", help="FMI 2.0 co-simulation: export components as FMUs.")
+    from mobilecosim.cli import realtime as _realtime
+
+    app.command("realtime")(_realtime.realtime_cmd)
 
 
 @app.command("compile")

@@ -123,6 +123,7 @@ def run_cycle(
     anti_stall=None,
     time_cap_s: float | None = None,
     label: str | None = None,
+    wrap_blocks=None,
 ) -> CycleRun:
     """Run ``strategy`` (``NAME[:PARAMS]``, a :class:`Strategy` or a callable ``fn(StrategyInputs) -> rad/s``) on
     ``cycle`` (a shipped name, a YAML file or a :class:`Cycle`) on ``machine`` (name, file or Machine; default the
@@ -130,7 +131,9 @@ def run_cycle(
 
     The run ends when the operator has finished its last segment, when the engine stalls or over-speeds (a
     result: ``summary['completed']`` is False and ``summary['event']`` says what), or at ``time_cap_s``
-    (default: TIME_CAP_FACTOR x the nominal time)."""
+    (default: TIME_CAP_FACTOR x the nominal time). ``wrap_blocks(blocks) -> blocks``: the external blocks the master
+    drives, from the operator and the strategy block (e.g. a bus node that wraps the strategy block and paces the
+    run, :mod:`mobilecosim.realtime`); default the two as they are."""
     from mobilecosim.cosim.system import CoupledSystem
     from mobilecosim.machine import Machine
 
@@ -169,7 +172,7 @@ def run_cycle(
         },
         origin=f"cycle {cyc.origin}",
     )
-    blocks = [op, sb]
+    blocks = [op, sb] if wrap_blocks is None else list(wrap_blocks([op, sb]))
     st = system.scenario_start(sc, blocks)
     mst = system.master(st.e0, st.x0, st.u0, pump=st.pump)
     res = mst.run(
