@@ -18,6 +18,7 @@ from __future__ import annotations
 import select
 import socket
 import threading
+import time
 
 from mobilecosim.errors import InputError
 
@@ -27,6 +28,7 @@ BUS_HELP = (
 )
 SERIAL_READ_TIMEOUT_S = 0.05  # completing a frame whose first byte has arrived (a whole frame is one write)
 FRAME_START, FRAME_END = 0xAA, 0xBB  # python-can serial interface framing
+CONNECT_RETRY_S = 0.2  # between attempts to join a hub that is not listening yet
 
 
 class TcpHub:
@@ -113,9 +115,10 @@ def _whole_frames(buf: bytearray):
     return out
 
 
-def open_bus(spec: str | None, *, hub_port_out: list | None = None):
+def open_bus(spec: str | None, *, hub_port_out: list | None = None, connect_timeout_s: float = 0.0):
     """A python-can bus for ``spec`` (module docstring; None or 'none': no bus -> None). A bus that cannot be
-    opened (no such device, an address family the kernel lacks) is an InputError naming the spec."""
+    opened (no such device, an address family the kernel lacks) is an InputError naming the spec.
+    ``connect_timeout_s``: for ``tcp:``, keep trying this long while the hub is not listening yet."""
     if spec is None or str(spec).strip().lower() in ("", "none"):
         return None
     import can
@@ -143,7 +146,15 @@ def open_bus(spec: str | None, *, hub_port_out: list | None = None):
                 except ValueError:
                     raise InputError(f"--bus {s}: write tcp:HOST:PORT (e.g. tcp:127.0.0.1:29536)") from None
                 host = host or "127.0.0.1"
-            bus = can.Bus(interface="serial", channel=f"socket://{host}:{port}", timeout=SERIAL_READ_TIMEOUT_S)
+            t_end = time.monotonic() + connect_timeout_s
+            while True:
+                try:
+                    bus = can.Bus(interface="serial", channel=f"socket://{host}:{port}", timeout=SERIAL_READ_TIMEOUT_S)
+                    break
+                except (can.CanError, OSError):
+                    if hub is not None or time.monotonic() >= t_end:
+                        raise
+                    time.sleep(CONNECT_RETRY_S)
             bus._mobilecosim_select = True
         elif rest:
             bus = can.Bus(interface=kind, channel=rest)

@@ -2,8 +2,8 @@
 TSC1 speed requests to the engine (the controller side of the closed loop of docs/realtime.md).
 
 :class:`BusController` keeps the last value of each signal it needs -- the engine speed (EEC1), the operator's
-demanded flow (MC_LEVER), the LS pressure (MC_HYD) -- and, each time an EEC1 comes (every 10 ms, the end of a
-machine frame), calls the strategy (:class:`~mobilecosim.cycles.strategies.StrategyInputs` in SI, with the
+demanded flow (MC_LEVER), the LS pressure (MC_HYD) -- and, each time an EEC1 comes (every 10 ms, the last
+message of a machine frame), calls the strategy (:class:`~mobilecosim.cycles.strategies.StrategyInputs` in SI, with the
 controller's own clock as time) and sends TSC1 in speed control with the strategy's target. When it stops it sends
 one TSC1 with the override disabled (J1939: a requester that gives up control sends at least one such message).
 """
@@ -87,26 +87,34 @@ class BusController:
 
     def run(self, *, idle_end_s: float = 2.0, first_message_s: float = 60.0) -> dict:
         """Serve until the machine is silent for ``idle_end_s`` of wall time after it started (or never spoke
-        within ``first_message_s``: InputError); then release the engine (override disabled). Returns counts."""
+        within ``first_message_s``: InputError) or the bus closes; then release the engine (override disabled)
+        where the bus is still there. Returns counts."""
         t_last = time.monotonic()
         started = False
+        closed = False
         while True:
-            msg = recv_now(self.bus)
-            if msg is None:
-                wait = (idle_end_s if started else first_message_s) - (time.monotonic() - t_last)
-                if wait <= 0:
-                    break
-                msg = self.bus.recv(timeout=min(wait, 0.05))
+            try:
+                msg = recv_now(self.bus)
                 if msg is None:
-                    continue
+                    wait = (idle_end_s if started else first_message_s) - (time.monotonic() - t_last)
+                    if wait <= 0:
+                        break
+                    msg = self.bus.recv(timeout=min(wait, 0.05))
+                    if msg is None:
+                        continue
+            except can.CanOperationError:  # the bus went away (the machine closed its hub at the end)
+                closed = True
+                break
             t_last = time.monotonic()
             started = True
             if self.handle(msg):
                 self.request()
         if not started:
             raise InputError(f"no message from the machine within {first_message_s:g} s (is it on the same bus?)")
-        self.send_tsc1(J.MODE_DISABLED, None)
+        if not closed:
+            self.send_tsc1(J.MODE_DISABLED, None)
         return {
+            "ended_by": "bus closed" if closed else f"machine silent for {idle_end_s:g} s",
             "strategy": self.strategy.spec,
             "tsc1_sent": len(self.sent),
             "received": dict(self.received),

@@ -21,6 +21,7 @@ parameters the master reads at each chunk (:class:`LimitableGovernor` keeps one 
 from __future__ import annotations
 
 import math
+from array import array
 from typing import Callable, Mapping
 
 import numpy as np
@@ -144,9 +145,16 @@ class MachineNode(ExternalBlock):
         self._v_prev: float | None = None
         self._t_live = -math.inf
         self._spool: tuple[float, float] | None = None  # (time [s], opening [-]) of the last MC_CMD
-        self.sent = {m: 0 for m in ("EEC1", "EEC2", "LFE1", "MC_HYD", "MC_LEVER")}
+        # in the order sent at a frame end: EEC1 last, so that a controller that answers EEC1 has the frame's
+        # other messages already
+        self.sent = {m: 0 for m in ("MC_HYD", "MC_LEVER", "EEC2", "LFE1", "EEC1")}
         self.received: dict[str, int] = {}
         self.override_frames = 0
+        # frames in override by how many TSC1 came since the frame before: none (the last request held: the
+        # controller's answer came after the frame start), one, several (answers bunched after a delay)
+        self.tsc1_per_frame = {"none": 0, "one": 0, "several": 0}
+        self.frame_t = array("d")  # per frame: its start time [s] and 1 while a TSC1 request is in force
+        self.frame_override = array("b")
         self.max_rack_limit_applied = None
         self._every = {m: max(1, round(J.PERIOD_S[m] / self.period_s)) for m in self.sent}
 
@@ -182,9 +190,13 @@ class MachineNode(ExternalBlock):
                 self._wait_for_controller(t_s, values)
         if self.pacer is not None:
             self.pacer.wait()
+        n_before = self.tsc1.counters.accepted
         if self.bus is not None:
             self._poll(t_s)
         self.tsc1.update(t_s)
+        if self.tsc1.active:
+            n = self.tsc1.counters.accepted - n_before
+            self.tsc1_per_frame["none" if n == 0 else "one" if n == 1 else "several"] += 1
         if self.inner is not None:
             out = dict(self.inner.step(t_s, {n: values[n] for n in self._inner_inputs}))
         else:
@@ -207,6 +219,8 @@ class MachineNode(ExternalBlock):
             if self._spool is not None and t_s - self._spool[0] <= self.tsc1.timeout_s + 1e-12:
                 out["valve_opening_1"] = self._spool[1]
         out["override_1"] = 1.0 if self.tsc1.active else 0.0
+        self.frame_t.append(t_s)
+        self.frame_override.append(1 if self.tsc1.active else 0)
         out["own_target_rad_s"] = own
         out["rack_limit_1"] = lim
         if self.live is not None and t_s - self._t_live >= self.live_every_s - 1e-9:
@@ -342,5 +356,6 @@ class MachineNode(ExternalBlock):
             **{f"sent_{k}": v for k, v in self.sent.items()},
             **{f"received_{k}": v for k, v in self.received.items()},
             "override_frames": self.override_frames,
+            **{f"override_frames_new_tsc1_{k}": v for k, v in self.tsc1_per_frame.items()},
             **self.tsc1.counters.as_dict(),
         }

@@ -6,9 +6,10 @@ real-time factor, w_0 the wall-clock start; ``time.monotonic_ns``, a clock no on
 by default, and by the scheduler) and spins on the clock for the rest, so that the release is late by the spin
 loop's resolution rather than by the sleep's wake-up jitter.
 
-Per frame it records (ns): the lateness of the release (release - deadline) and the compute time (from the release
-to the end of the frame's work: the next call of :meth:`Pacer.wait`). A frame whose work ends after the next
-deadline is an overrun. What follows an overrun is the policy:
+Per frame it records (ns): the lateness of the release (release - deadline), the compute time (wall time from the
+release to the end of the frame's work: the next call of :meth:`Pacer.wait`) and the CPU time of this thread over
+the same stretch (``time.thread_time_ns``: the work itself, without the time the process was not running). A frame
+whose work ends after the next deadline is an overrun. What follows an overrun is the policy:
 
 - ``catch_up``: the deadlines stay where they were; the next frames are released at once until the run is back on
   its schedule (simulated time keeps its fixed relation to the wall clock; a burst of late frames);
@@ -51,12 +52,14 @@ class Pacer:
         self.spin_ns = int(spin_s * 1e9)
         self.lateness_ns = array("q")
         self.compute_ns = array("q")
+        self.cpu_ns = array("q")
         self.overrun_flags = array("b")
         self.n_overruns = 0
         self.skipped = 0
         self._t0: int | None = None
         self._next: int = 0  # the deadline of the frame to release next
         self._released: int | None = None  # release time of the frame running now
+        self._cpu0 = 0  # thread CPU time at that release
 
     def start(self) -> None:
         """The wall-clock start: frame 0 is released now."""
@@ -72,6 +75,7 @@ class Pacer:
         now = time.monotonic_ns()
         if self._released is not None:
             self.compute_ns.append(now - self._released)
+            self.cpu_ns.append(time.thread_time_ns() - self._cpu0)
             over = now > self._next
             self.overrun_flags.append(1 if over else 0)
             if over:
@@ -89,21 +93,11 @@ class Pacer:
             if now >= deadline:
                 break
         self._released = now
+        self._cpu0 = time.thread_time_ns()
         late = now - deadline
         self.lateness_ns.append(late)
         self._next = deadline + self.period_ns
         return late
-
-    def finish(self) -> None:
-        """End the last frame (records its compute time; no wait)."""
-        if self._released is None:
-            return
-        now = time.monotonic_ns()
-        self.compute_ns.append(now - self._released)
-        over = now > self._next
-        self.overrun_flags.append(1 if over else 0)
-        self.n_overruns += int(over)
-        self._released = None
 
     def summary(self) -> dict:
         """Timing figures of the run: frames, overruns (and skipped periods), lateness and compute quantiles and
@@ -116,6 +110,7 @@ class Pacer:
             self.frame_s,
             self.rt_factor,
             self.overrun,
+            cpu_ns=np.frombuffer(self.cpu_ns, dtype=np.int64),
         )
 
 
@@ -123,10 +118,13 @@ def _q(x: np.ndarray, q: float) -> float | None:
     return float(np.percentile(x, q)) if x.size else None
 
 
-def timing_summary(lateness_ns, compute_ns, overruns: int, skipped: int, frame_s: float, rt_factor: float, policy):
-    """The summary of frame timings in ms: lateness p50/p99/p99.9/max, compute p50/p99/p99.9/max, overruns."""
+def timing_summary(
+    lateness_ns, compute_ns, overruns: int, skipped: int, frame_s: float, rt_factor: float, policy, cpu_ns=()
+):
+    """The summary of frame timings in ms: lateness, compute (wall) and compute CPU p50/p99/p99.9/max, overruns."""
     lat = np.asarray(lateness_ns, dtype=float) * 1e-6
     comp = np.asarray(compute_ns, dtype=float) * 1e-6
+    cpu = np.asarray(cpu_ns, dtype=float) * 1e-6
     out = {
         "frames": int(lat.size),
         "frame_ms": frame_s * 1e3,
@@ -136,7 +134,7 @@ def timing_summary(lateness_ns, compute_ns, overruns: int, skipped: int, frame_s
         "overruns": int(overruns),
         "skipped_periods": int(skipped),
     }
-    for name, x in (("lateness", lat), ("compute", comp)):
+    for name, x in (("lateness", lat), ("compute", comp), ("compute_cpu", cpu)):
         for q in LATENESS_QUANTILES:
             out[f"{name}_p{q:g}_ms".replace(".", "_")] = _q(x, q)
         out[f"{name}_max_ms"] = float(x.max()) if x.size else None

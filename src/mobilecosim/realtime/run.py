@@ -209,16 +209,25 @@ def run_realtime(
         summary["timing"] = pacer.summary()
     summary["j1939"] = node.counters() if node is not None else {}
     summary["tsc1_timeout_s"] = tsc1_timeout_s
-    return RealtimeRun(_with_frames(ds, pacer, summary), summary)
+    return RealtimeRun(_with_frames(ds, pacer, node, summary), summary)
 
 
-def _with_frames(ds: xr.Dataset, pacer: Pacer | None, summary: dict) -> xr.Dataset:
-    """The record with the frame timings (lateness over ``frame``; compute and overrun over ``frame_done``, the
-    frames whose end was observed: every frame but the last) and the summary's figures as attributes."""
+def _with_frames(ds: xr.Dataset, pacer: Pacer | None, node: MachineNode | None, summary: dict) -> xr.Dataset:
+    """The record with the frames (start time, TSC1 override and lateness over ``frame``; compute and overrun over
+    ``frame_done``, the frames whose end was observed: every frame but the last) and the summary's figures as
+    attributes."""
     out = ds.copy()
+    if node is not None:
+        out["frame_time_s"] = ("frame", np.frombuffer(node.frame_t, dtype=float).copy(), {"units": "s"})
+        out["frame_override_1"] = (
+            "frame",
+            np.frombuffer(node.frame_override, dtype=np.int8).copy(),
+            {"units": "1", "long_name": "1 while a TSC1 request was in force in the frame"},
+        )
     if pacer is not None:
         lat = np.frombuffer(pacer.lateness_ns, dtype=np.int64).astype(float) * 1e-6
         comp = np.frombuffer(pacer.compute_ns, dtype=np.int64).astype(float) * 1e-6
+        cpu = np.frombuffer(pacer.cpu_ns, dtype=np.int64).astype(float) * 1e-6
         over = np.frombuffer(pacer.overrun_flags, dtype=np.int8).astype(np.int8)
         out["frame_lateness_ms"] = (
             "frame",
@@ -229,6 +238,11 @@ def _with_frames(ds: xr.Dataset, pacer: Pacer | None, summary: dict) -> xr.Datas
             "frame_done",
             comp,
             {"units": "ms", "long_name": "wall time from the frame's release to the end of its work"},
+        )
+        out["frame_compute_cpu_ms"] = (
+            "frame_done",
+            cpu,
+            {"units": "ms", "long_name": "CPU time of the run's thread over the frame's compute"},
         )
         out["frame_overrun_1"] = (
             "frame_done",
