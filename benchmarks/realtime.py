@@ -28,6 +28,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
 from _results import ROOT, write_json  # noqa: E402  (benchmarks/_results.py, beside this script)
 
 import mobilecosim as mc  # noqa: E402
@@ -54,15 +56,19 @@ FIGURES = (
 )
 
 
-def paced(solver: str, duration_s: float, repeats: int) -> dict:
-    runs = []
+def paced(duration_s: float, repeats: int) -> dict:
+    """The paced runs, the settings interleaved (adaptive, bounded, adaptive, ...) so that both see the same load of
+    the shared machine; per setting every run and the medians."""
+    runs = {s: [] for s in SOLVERS}
     for i in range(repeats):
-        r = run_realtime(CYCLE, strategy=STRATEGY, duration_s=duration_s, solver=solver, bus=f"virtual:bench_{i}")
-        t = r.summary["timing"]
-        runs.append({k: t[k] for k in ("frames", *FIGURES)})
-        print(f"  {solver} run {i + 1}: " + ", ".join(f"{k} {t[k]:.4g}" for k in FIGURES), flush=True)
-    med = {k: statistics.median(r[k] for r in runs) for k in FIGURES}
-    return {"median": med, "runs": runs}
+        for solver in SOLVERS:
+            r = run_realtime(CYCLE, strategy=STRATEGY, duration_s=duration_s, solver=solver, bus=f"virtual:b{i}")
+            t = r.summary["timing"]
+            runs[solver].append({k: t[k] for k in ("frames", *FIGURES)})
+            print(f"  {solver} run {i + 1}: " + ", ".join(f"{k} {t[k]:.4g}" for k in FIGURES), flush=True)
+    return {
+        s: {"median": {k: statistics.median(r[k] for r in runs[s]) for k in FIGURES}, "runs": runs[s]} for s in SOLVERS
+    }
 
 
 def accuracy(system) -> dict:
@@ -94,7 +100,9 @@ def _free_port() -> int:
 
 def closed_loop() -> dict:
     """The machine (core 1) and the controller (core 0) in two processes over a loopback hub, one dig cycle at
-    the wall clock's pace; the in-process run of the same strategy beside it."""
+    the wall clock's pace; the in-process run of the same strategy beside it. The machine's own strategy is the
+    same feed-forward strategy, so that both runs start alike (a cycle run starts steady at its strategy's first
+    target); the controller's TSC1 overrides it from the first frame (--wait-controller)."""
     port = _free_port()
     env = dict(os.environ)
     pin = (lambda c: ["taskset", "-c", c]) if shutil.which("taskset") else (lambda c: [])
@@ -102,7 +110,7 @@ def closed_loop() -> dict:
         nc = Path(d) / "machine.nc"
         machine = subprocess.Popen(
             [*pin("1"), sys.executable, "-m", "mobilecosim", "realtime", CYCLE, "--bus", f"hub:{port}"]
-            + ["--wait-controller", "120", "--json", "--out", str(nc)],
+            + ["--strategy", STRATEGY, "--wait-controller", "120", "--json", "--no-live", "--out", str(nc)],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -122,7 +130,14 @@ def closed_loop() -> dict:
                 f"closed loop failed: machine {machine.returncode} {m_err[-500:]}; ctl {ctl.stderr[-500:]}"
             )
         m, c = json.loads(m_out), json.loads(ctl.stdout)
-    inproc = run_cycle(CYCLE, STRATEGY).summary
+        with xr.open_dataset(nc) as ds:
+            bus_tr = {k: ds[k].values.copy() for k in ("time_s", "target_speed_rpm", "speed_rpm")}
+            frame_over = ds["frame_override_1"].values.copy()
+    cr = run_cycle(CYCLE, STRATEGY)
+    inproc = cr.summary
+    tr = cr.traces
+    n = min(tr.sizes["time_s"], bus_tr["time_s"].size)
+    d_target = bus_tr["target_speed_rpm"][:n] - tr["target_speed_rpm"].values[:n]
     return {
         "bus": f"hub:{port} (python-can serial interface on socket://127.0.0.1)",
         "two_process": {
@@ -135,6 +150,17 @@ def closed_loop() -> dict:
         "controller": c,
         "in_process": {"fuel_g_per_cycle": inproc["fuel_g_per_cycle"], "cycle_time_s": inproc["cycle_time_s"]},
         "fuel_difference_pct": 100.0 * (m["fuel_g_per_cycle"] / inproc["fuel_g_per_cycle"] - 1.0),
+        "frames_in_override": int(frame_over.sum()),
+        "frames": int(frame_over.size),
+        "target_difference_rpm": {
+            "mean": float(d_target.mean()),
+            "mean_abs": float(np.abs(d_target).mean()),
+            "max_abs": float(np.abs(d_target).max()),
+        },
+        "mean_speed_rpm": {
+            "two_process": float(bus_tr["speed_rpm"].mean()),
+            "in_process": float(tr["speed_rpm"].mean()),
+        },
     }
 
 
@@ -143,7 +169,15 @@ def main() -> dict:
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-closed-loop", action="store_true")
+    ap.add_argument("--closed-loop-only", action="store_true", help="redo the closed loop into the existing JSON")
     args = ap.parse_args()
+    if args.closed_loop_only:
+        res = json.loads(OUT.read_text())
+        res["closed_loop"] = closed_loop()
+        res["closed_loop_command"] = "taskset -c 1 python benchmarks/realtime.py --closed-loop-only"
+        print(json.dumps(res["closed_loop"], indent=1))
+        write_json(res, OUT)
+        return res
     system = mc.CoupledSystem.from_machine(mc.load_machine())
     run_cycle(CYCLE, STRATEGY, system=system)  # compile / load the kernels before any timing
     res = {
@@ -153,11 +187,9 @@ def main() -> dict:
         "cpu_affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
         "note": "shared machine (2 cores, other jobs running); medians of the repeats",
         "command": "taskset -c 1 python benchmarks/realtime.py " + " ".join(sys.argv[1:]),
-        "paced": {},
     }
-    for solver in SOLVERS:
-        print(f"paced {CYCLE}, solver {solver}:", flush=True)
-        res["paced"][solver] = paced(solver, args.duration, args.repeats)
+    print(f"paced {CYCLE}:", flush=True)
+    res["paced"] = paced(args.duration, args.repeats)
     print("accuracy:", flush=True)
     res["accuracy"] = accuracy(system)
     if not args.skip_closed_loop:

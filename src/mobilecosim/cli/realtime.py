@@ -10,12 +10,14 @@ import typer
 
 from mobilecosim.cli._common import (
     EXIT_PHYSICAL_EVENT,
-    cli_errors,
     emit_json,
+    fail,
+    in_user_words,
     machine_option,
     output_path,
     print_table,
 )
+from mobilecosim.errors import MobilecosimError
 
 
 def realtime_cmd(
@@ -41,7 +43,7 @@ def realtime_cmd(
     """Run SOURCE paced to the wall clock in frames (inputs read at the frame start, outputs published at its end)
     with the frame timing recorded; on --bus the machine sends EEC1, EEC2, LFE1 and its hydraulics messages and
     obeys TSC1. Exit code 3 when the engine stalled or over-sped."""
-    completed = cli_errors(_realtime)(
+    kw = dict(
         source=source,
         machine=machine,
         duration=duration,
@@ -59,6 +61,10 @@ def realtime_cmd(
         as_json=as_json,
         live=live,
     )
+    try:
+        completed = _realtime(**kw)
+    except MobilecosimError as exc:  # one line naming the option the user typed (--rt-factor=0.0 ...), exit 2
+        fail(str(in_user_words(exc, realtime_cmd, kw)))
     if completed is False:
         raise typer.Exit(EXIT_PHYSICAL_EVENT)
 

@@ -156,6 +156,11 @@ def open_bus(spec: str | None, *, hub_port_out: list | None = None, connect_time
                         raise
                     time.sleep(CONNECT_RETRY_S)
             bus._mobilecosim_select = True
+            # small frames go out at once: without TCP_NODELAY, Nagle's algorithm holds a frame written while the
+            # previous one is unacknowledged, and loopback's delayed acknowledgement makes that tens of ms
+            sock = getattr(getattr(bus, "_ser", None), "_socket", None)
+            if sock is not None:
+                sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         elif rest:
             bus = can.Bus(interface=kind, channel=rest)
         else:

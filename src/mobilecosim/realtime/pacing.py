@@ -44,7 +44,11 @@ class Pacer:
         if not (math.isfinite(frame_s) and frame_s > 0):
             raise InputError(f"frame_ms={frame_s * 1e3!r} ms must be a positive number of milliseconds")
         if not (math.isfinite(rt_factor) and 0.01 <= rt_factor <= 1000.0):
-            raise InputError(f"rt_factor={rt_factor!r} outside [0.01, 1000] (simulated seconds per wall second)")
+            raise InputError(
+                f"rt_factor={rt_factor!r} outside [0.01, 1000] (simulated seconds per wall second)",
+                key="rt_factor",
+                value=rt_factor,
+            )
         if overrun not in OVERRUN_POLICIES:
             raise InputError(f"overrun={overrun!r} unknown; allowed: {', '.join(OVERRUN_POLICIES)}")
         self.frame_s, self.rt_factor, self.overrun, self.spin_s = float(frame_s), float(rt_factor), overrun, spin_s

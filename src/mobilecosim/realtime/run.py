@@ -42,7 +42,7 @@ def with_solver(system, solver: str):
     """The coupled system with the hydraulic solver setting ``solver`` ('adaptive' as its machine has it,
     'bounded': no re-steps; module docstring)."""
     if solver not in SOLVERS:
-        raise InputError(f"solver={solver!r} unknown; allowed: {', '.join(SOLVERS)}")
+        raise InputError(f"solver {solver!r} unknown; allowed: {', '.join(SOLVERS)}")
     if solver == "adaptive":
         return system
     from mobilecosim.cosim.system import CoupledSystem
@@ -120,9 +120,11 @@ def run_realtime(
     from mobilecosim.realtime.bus import close_bus, open_bus
 
     if not (math.isfinite(frame_ms) and 2.0 <= frame_ms <= 1000.0):
-        raise InputError(f"frame_ms={frame_ms!r} ms outside [2, 1000] ms")
+        raise InputError(f"frame_ms={frame_ms!r} ms outside [2, 1000] ms", key="frame_ms", value=frame_ms)
     if duration_s is not None and not (math.isfinite(duration_s) and duration_s > 0):
-        raise InputError(f"duration_s={duration_s!r} s must be a positive number of seconds")
+        raise InputError(
+            f"duration_s={duration_s!r} s must be a positive number of seconds", key="duration_s", value=duration_s
+        )
     if system is None:
         m = machine if isinstance(machine, Machine) else Machine.load(machine) if machine else Machine.load()
         system = CoupledSystem.from_machine(m)
@@ -130,7 +132,11 @@ def run_realtime(
     frame_s = frame_ms * 1e-3
     ticks = frame_s / system.h
     if abs(ticks - round(ticks)) > 1e-9 * ticks:
-        raise InputError(f"frame_ms={frame_ms:g} ms must be a whole number of master steps ({system.h * 1e3:g} ms)")
+        raise InputError(
+            f"frame_ms={frame_ms:g} ms must be a whole number of master steps ({system.h * 1e3:g} ms)",
+            key="frame_ms",
+            value=frame_ms,
+        )
     pacer = Pacer(frame_s, rt_factor, overrun) if paced else None
     if pacer is None and overrun not in ("catch_up", "skip"):
         raise InputError(f"overrun={overrun!r} unknown; allowed: catch_up, skip")
