@@ -129,7 +129,7 @@ def closed_loop() -> dict:
             raise RuntimeError(
                 f"closed loop failed: machine {machine.returncode} {m_err[-500:]}; ctl {ctl.stderr[-500:]}"
             )
-        m, c = json.loads(m_out), json.loads(ctl.stdout)
+        m, c = json.loads(m_out), json.loads(ctl.stdout)["controller"]
         with xr.open_dataset(nc) as ds:
             bus_tr = {k: ds[k].values.copy() for k in ("time_s", "target_speed_rpm", "speed_rpm")}
             frame_over = ds["frame_override_1"].values.copy()

@@ -62,7 +62,7 @@ def test_controller_process_drives_the_machine_over_the_bus(tmp_path):
             machine.kill()
     assert ctl.returncode == 0, ctl.stderr[-2000:]
     assert machine.returncode == 0, err[-2000:]
-    m, c = json.loads(out), json.loads(ctl.stdout)
+    m, c = json.loads(out), json.loads(ctl.stdout)["controller"]
     assert m["completed"] and m["kind"] == "cycle"
     j = m["j1939"]
     assert j["accepted"] > 0 and j["override_frames"] > 0 and j["malformed"] == 0 and j["unknown_pgn"] == 0
