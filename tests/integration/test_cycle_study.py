@@ -92,7 +92,17 @@ def test_command_lists_and_refuses_bad_input(tmp_path):
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert {"dig_dump", "levelling", "mixed_shift"} <= {c["name"] for c in d["cycles"]}
-    assert {s["name"] for s in d["strategies"]} == {"constant", "eco", "auto_idle", "map_based", "feed_forward"}
+    assert {s["name"] for s in d["strategies"]} == {
+        "constant",
+        "eco",
+        "auto_idle",
+        "map_based",
+        "feed_forward",
+        "schedule",
+    }
+    r = _cli("study", "cycle", "--list")
+    assert r.returncode == 0, r.stderr
+    assert "schedule" in r.stdout and "r/min per s" in r.stdout  # a docstring's [..] printed, not taken as markup
     (tmp_path / "bad.yaml").write_text(
         "name: bad\nactuators: {boom: {max_flow_l_min: 100}}\nsegments:\n"
         "  - {name: lift, actuators: {boom: {flow_l_min: 50, p_bar: 100, volume_l: -2}}}\n"

@@ -295,7 +295,10 @@ def test_strategy_specs():
         parse_sweep("auto_idle:delay_s=2")
     assert isinstance(parse_strategy(lambda inp: 200.0), CallableStrategy)
     assert short_label(runs[0].spec) == "auto_idle:speed_rpm=2200,idle_rpm=1100,delay_s=2"
-    assert {d["name"] for d in strategy_listing()} == {"constant", "eco", "auto_idle", "map_based", "feed_forward"}
+    listing = {d["name"]: d for d in strategy_listing()}
+    assert set(listing) == {"constant", "eco", "auto_idle", "map_based", "feed_forward", "schedule"}
+    assert listing["schedule"]["description"].startswith("A time-indexed speed schedule ``schedule:FILE``")
+    assert "\n" not in listing["schedule"]["description"]
 
 
 def test_auto_idle_timer_and_return_rate(paper_system):

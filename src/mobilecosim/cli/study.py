@@ -261,10 +261,16 @@ def cycle(
         if as_json:
             emit_json(listing)
         else:
+            from rich.markup import escape
+
             print_table([{k: v for k, v in c.items() if k != "sources"} for c in listing["cycles"]], title="cycles")
             print_table(
                 [
-                    {"name": s["name"], "parameters": ", ".join(f"{k}={v}" for k, v in s["parameters"].items())}
+                    {
+                        "name": s["name"],
+                        "parameters": ", ".join(f"{k}={v}" for k, v in s["parameters"].items()),
+                        "description": escape(s["description"]),  # '[r/min per s]' is text, not rich markup
+                    }
                     for s in listing["strategies"]
                 ],
                 title="strategies",

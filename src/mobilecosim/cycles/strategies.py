@@ -414,11 +414,11 @@ def short_label(spec: str) -> str:
 
 
 def strategy_listing() -> list[dict]:
-    """Shipped strategies with their parameters and defaults (for ``--list``)."""
-    return [
-        {"name": n, "parameters": _params_of(c), "description": " ".join((c.__doc__ or "").split())}
-        for n, c in SHIPPED.items()
-    ]
+    """Shipped strategies with their parameters and defaults and their description (the docstring on one line),
+    then ``schedule`` (its ``file`` has no default: the CSV table to follow), for ``--list``."""
+    rows = [(n, _params_of(c), c.__doc__) for n, c in SHIPPED.items()]
+    rows.append((Schedule.name, {"file": "FILE (required: a CSV table t_s, speed_rpm)"}, Schedule.__doc__))
+    return [{"name": n, "parameters": params, "description": " ".join((doc or "").split())} for n, params, doc in rows]
 
 
 def _split_spec(spec: str) -> tuple[str, list[tuple[str | None, list[str]]]]:
@@ -452,7 +452,8 @@ def _build(spec: str, name: str, values: dict[str, float]) -> Strategy:
     cls = SHIPPED.get(name)
     if cls is None:
         raise InputError(
-            f"strategy '{name}' unknown; shipped: {', '.join(SHIPPED)} (a Python callable works through the API)"
+            f"strategy '{name}' unknown; shipped: {', '.join(SHIPPED)}, schedule:FILE "
+            "(a Python callable works through the API)"
         )
     allowed = _params_of(cls)
     for k in values:
