@@ -98,6 +98,7 @@ def test_command_lists_and_refuses_bad_input(tmp_path):
         "auto_idle",
         "map_based",
         "feed_forward",
+        "bound_rule",
         "schedule",
     }
     r = _cli("study", "cycle", "--list")

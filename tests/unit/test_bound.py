@@ -9,13 +9,14 @@ import pytest
 from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.cycles.bound import (
     bound_problem,
+    fit_speed_rule,
     front_fuel,
     optimal_speed_bound,
     parse_bound_options,
     strategy_path,
 )
 from mobilecosim.cycles.cycle import Cycle
-from mobilecosim.cycles.strategies import DEFAULT_STRATEGIES, Schedule, StrategyInputs, parse_strategy
+from mobilecosim.cycles.strategies import DEFAULT_STRATEGIES, BoundRule, Schedule, StrategyInputs, parse_strategy
 from mobilecosim.errors import InputError
 from mobilecosim.machine import Machine
 from mobilecosim.units import RPM_RAD_S
@@ -92,14 +93,23 @@ def test_never_worse_than_a_shipped_strategy_on_the_same_plant(system):
     ref = prob.path_figures([top] * (prob.fuel.shape[0] + 1))
     price = ref["fuel_g"] / ref["time_s"]
     compared = 0
-    for spec in DEFAULT_STRATEGIES:
+    for spec in (*DEFAULT_STRATEGIES, "bound_rule"):
         path = strategy_path(prob, spec, system)
         fig = prob.path_figures(path)
         assert np.isfinite(fig["fuel_g"]), spec
         opt = prob.solve(time_price_g_s=price, start_rpm=prob.speeds_rpm[path[0]], terminal="free")
         assert opt["fuel_g"] + price * opt["time_s"] <= fig["fuel_g"] + price * fig["time_s"] + 1e-9, spec
         compared += 1
-    assert compared == len(DEFAULT_STRATEGIES)
+    assert compared == len(DEFAULT_STRATEGIES) + 1
+
+
+def test_bound_rule_is_the_fit_to_the_bound(system):
+    # the shipped bound_rule's defaults are what fit_speed_rule gives on its two training cycles (a change of the
+    # bound, the plant or the machine that moves the fit fails here until the defaults are refitted)
+    fit = fit_speed_rule(["dig_dump", "levelling"], system)
+    rule = parse_strategy("bound_rule")
+    assert isinstance(rule, BoundRule)
+    assert rule.params == {k: fit[k] for k in rule.params}
 
 
 def test_schedule_strategy(tmp_path, system):

@@ -296,7 +296,7 @@ def test_strategy_specs():
     assert isinstance(parse_strategy(lambda inp: 200.0), CallableStrategy)
     assert short_label(runs[0].spec) == "auto_idle:speed_rpm=2200,idle_rpm=1100,delay_s=2"
     listing = {d["name"]: d for d in strategy_listing()}
-    assert set(listing) == {"constant", "eco", "auto_idle", "map_based", "feed_forward", "schedule"}
+    assert set(listing) == {"constant", "eco", "auto_idle", "map_based", "feed_forward", "bound_rule", "schedule"}
     assert listing["schedule"]["description"].startswith("A time-indexed speed schedule ``schedule:FILE``")
     assert "\n" not in listing["schedule"]["description"]
 

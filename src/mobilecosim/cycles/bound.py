@@ -866,3 +866,67 @@ def parse_bound_options(text: str | None) -> dict:
     if "max_time_s" in out and "time_price_g_s" in out:
         raise InputError("bound options max_time_s and time_price_g_s: give one (a constraint or a price)")
     return out
+
+
+# the causal rule distilled from the bound (docs/cycles.md, "A rule from the bound"): the fit's search grid
+RULE_FLOOR_STEP_RPM = 5.0
+RULE_RESERVE_STEP_PCT = 0.25
+RULE_RESERVE_MAX_PCT = 20.0
+RULE_RATE_PERCENTILE = 99.0  # the rule's rate limits: this percentile of the optimum's own rates
+RULE_RATE_ROUND_RPM_S = 100.0
+
+
+def rule_samples(bound: Bound, q_per_rad_m3: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per stage of ``bound``'s trajectory: the flow-limit speed of the stage's mean demanded flow
+    (Q_d / ``q_per_rad_m3`` [m^3 per rad], feed_forward's), the stage's highest pressure [Pa], the optimum's mean
+    speed over the stage [r/min] and its rate of change [r/min per s] (real time)."""
+    prob = bound.problem
+    d, m = prob.demand, prob.m
+    K = prob.fuel.shape[0]
+    q = np.array([d.q_m3_s[k * m : (k + 1) * m].mean() for k in range(K)])
+    p = np.array([d.p_Pa[k * m : (k + 1) * m].max() for k in range(K)])
+    n = bound.speed_rpm
+    n_flow = q / q_per_rad_m3 / RPM_RAD_S
+    rate = np.diff(n) / np.diff(bound.time_s_points)
+    return n_flow, p, 0.5 * (n[1:] + n[:-1]), rate
+
+
+def fit_speed_rule(cycles, system, **grid) -> dict:
+    """The causal rule n = max(``min_rpm``, (1 + ``flow_reserve_pct``/100) n_flow(Q_d)) fitted by least squares
+    (over a grid of ``RULE_FLOOR_STEP_RPM`` and ``RULE_RESERVE_STEP_PCT``) to the bound's stage speeds on
+    ``cycles`` (names or files) on ``system``; the rate limits ``up_rpm_s``, ``down_rpm_s`` are the
+    ``RULE_RATE_PERCENTILE`` percentile of the optimum's rates up and down, rounded to ``RULE_RATE_ROUND_RPM_S``.
+    Returns the parameters of ``bound_rule`` and the fit's rms speed error [r/min]."""
+    from mobilecosim.cycles.strategies import FeedForward
+
+    ff = FeedForward()
+    ff.prepare(system)
+    bounds = [optimal_speed_bound(c, system=system, **grid) for c in cycles]
+    parts = [rule_samples(b, ff._q_per_rad) for b in bounds]
+    n_flow = np.concatenate([s[0] for s in parts])
+    n_opt = np.concatenate([s[2] for s in parts])
+    rate = np.concatenate([s[3] for s in parts])
+    lo, hi = float(bounds[0].problem.speeds_rpm[0]), float(bounds[0].problem.speeds_rpm[-1])  # the bound's range
+    floors = np.arange(lo, hi + 1e-9, RULE_FLOOR_STEP_RPM)
+    reserves = np.arange(0.0, RULE_RESERVE_MAX_PCT + 1e-9, RULE_RESERVE_STEP_PCT)
+    best = (math.inf, floors[0], reserves[0])
+    for r in reserves:
+        pred = np.minimum(np.maximum(floors[:, None], (1.0 + r / 100.0) * n_flow[None, :]), hi)
+        sse = ((pred - n_opt[None, :]) ** 2).sum(axis=1)
+        i = int(np.argmin(sse))
+        if sse[i] < best[0]:
+            best = (float(sse[i]), float(floors[i]), float(r))
+    sse, floor, reserve = best
+
+    def rounded(x):
+        return float(max(RULE_RATE_ROUND_RPM_S, round(x / RULE_RATE_ROUND_RPM_S) * RULE_RATE_ROUND_RPM_S))
+
+    return {
+        "min_rpm": floor,
+        "max_rpm": float(hi),
+        "flow_reserve_pct": reserve,
+        "up_rpm_s": rounded(np.percentile(rate[rate > 0], RULE_RATE_PERCENTILE)),
+        "down_rpm_s": rounded(np.percentile(-rate[rate < 0], RULE_RATE_PERCENTILE)),
+        "rms_error_rpm": math.sqrt(sse / n_opt.size),
+        "samples": int(n_opt.size),
+    }

@@ -10,7 +10,8 @@ Shipped: ``constant`` (any speed), ``eco`` (a lower constant speed and a pump po
 speed after a delay without demand, back at a set rate when a lever moves), ``map_based`` (the speed of least fuel
 for the current demand, from the steady study's fast path on the machine: engine map + algebraic circuit, with a
 torque reserve and a rate limit), ``feed_forward`` (the speed the demanded flow needs, from the lever demand, before
-the pressure arrives).
+the pressure arrives), ``bound_rule`` (feed_forward's law with coefficients fitted to the bound's optimal
+trajectories); ``schedule:FILE`` follows a time-indexed speed table.
 
 A strategy may also ask for a pump power limit (``pump_power_limit_W``): the block writes the pump's torque limit
 P / omega when the machine's circuit has the input ``pump_torque_limit_Nm`` (the pump control's power limiter).
@@ -199,7 +200,7 @@ class FeedForward(_RateLimited):
     ):
         if not (0.0 <= flow_reserve_pct <= 100.0):
             raise InputError(
-                f"strategy feed_forward: flow_reserve_pct={flow_reserve_pct:g} % outside [0, 100] %",
+                f"strategy {self.name}: flow_reserve_pct={flow_reserve_pct:g} % outside [0, 100] %",
                 key="flow_reserve_pct",
                 value=flow_reserve_pct,
             )
@@ -222,6 +223,27 @@ class FeedForward(_RateLimited):
         need = inputs.demand_flow_m3_s * (1.0 + p["flow_reserve_pct"] / 100.0) / self._q_per_rad
         target = min(max(need, p["min_rpm"] * RPM_RAD_S), p["max_rpm"] * RPM_RAD_S)
         return self._limit(inputs.time_s, target, p["up_rpm_s"], p["down_rpm_s"])
+
+
+class BoundRule(FeedForward):
+    """The causal rule distilled from the bound: feed_forward's law n = max(``min_rpm``, (1 + ``flow_reserve_pct``
+    /100) x the flow-limit speed of the demand) with its coefficients fitted to the bound's trajectories on
+    dig_dump and levelling on the default machine (:func:`mobilecosim.cycles.bound.fit_speed_rule`; mixed_shift
+    held out); up at ``up_rpm_s``, down at ``down_rpm_s`` (the optimum's 99th percentile rates)."""
+
+    name = "bound_rule"
+
+    # fit_speed_rule(["dig_dump", "levelling"], default machine, default grid) (docs/cycles.md, "A rule from the
+    # bound"; tests/unit/test_bound.py refits them)
+    def __init__(
+        self,
+        min_rpm: float = 1205.0,
+        max_rpm: float = 2200.0,
+        flow_reserve_pct: float = 1.0,
+        up_rpm_s: float = 2200.0,
+        down_rpm_s: float = 3300.0,
+    ):
+        super().__init__(min_rpm, max_rpm, flow_reserve_pct, up_rpm_s, down_rpm_s)
 
 
 class MapBased(_RateLimited):
@@ -383,7 +405,7 @@ class CallableStrategy(Strategy):
         return float(self.fn(inputs))
 
 
-SHIPPED = {c.name: c for c in (Constant, Eco, AutoIdle, MapBased, FeedForward)}
+SHIPPED = {c.name: c for c in (Constant, Eco, AutoIdle, MapBased, FeedForward, BoundRule)}
 DEFAULT_STRATEGIES = ("constant:2200", "eco", "auto_idle", "map_based", "feed_forward")
 
 
