@@ -76,6 +76,47 @@ def test_morris_indices(study):
     assert np.all(np.isfinite(ds.morris_y.values))
 
 
+def test_a_trajectory_with_an_infeasible_run_is_replaced_and_reported(tmp_path, monkeypatch):
+    """The rejection rule (docs/theory/steady_study.md, "Infeasible joint samples"): a trajectory with a run that
+    cannot be evaluated is replaced by the next of the same design, so every requested trajectory is used, and
+    the rejected one is in the Dataset, the summary and the report. The infeasible corner is imposed here (high
+    viscous torque with the largest margin) so that the rule runs in seconds: in the default study it is the
+    calibration that finds no engine (morris:20-22 of seed 10). Before the rule: 1 of 2 trajectories used."""
+    import mobilecosim.studies.sensitivity as sens
+
+    real = sens.evaluate_case
+
+    def corner_fails(machine, cfg, params, values, ref, **kw):
+        if values.get("pump_viscous", 0.0) > 1.1e5 and values.get("ls_margin", 0.0) > 24.0:
+            return {"status": "failed", "reason": "outside the imposed feasible domain", "wall_s": 0.0}
+        return real(machine, cfg, params, values, ref, **kw)
+
+    monkeypatch.setattr(sens, "evaluate_case", corner_fails)
+    cfg = mc.StudyConfig(**CFG)
+    ds, summ = mc.run_sensitivity(cfg, tmp_path, ranges=tiny_ranges(), trajectories=2, in_process=True, figures=False)
+    k = len(KEEP)
+    m = mc.load_machine()
+    pool = sens.morris_design(sens.resolve_params(tiny_ranges(), m, cfg.for_machine(m)), 4, 4, 10)
+    traj = pool.reshape(4, k + 1, k)
+    bad = (traj[:, :, 0] > 1.1e5) & (traj[:, :, 2] > 24.0)
+    feasible = [t for t in range(4) if not bad[t].any()]
+    assert bad[:2].any() and len(feasible) >= 2  # the design holds a rejected trajectory and enough spares
+    assert ds.attrs["morris_trajectories_used"] == 2 and summ["morris_trajectories_used"] == 2
+    assert list(ds.morris_trajectory.values) == feasible[:2]
+    np.testing.assert_array_equal(ds.morris_x.values, traj[feasible[:2]].reshape(-1, k))
+    assert np.all(np.isfinite(ds.morris_y.values)) and np.all(np.isfinite(ds.morris_mu_star.values))
+    rej = [t for t in range(feasible[1]) if t not in feasible]
+    assert summ["morris_trajectories_rejected"] == len(rej)
+    np.testing.assert_array_equal(ds.morris_rejected_x.values, traj[rej].reshape(-1, k))
+    assert list(ds.morris_rejected_feasible.values) == [int(not b) for t in rej for b in bad[t]]
+    assert [(r["trajectory"], r["run"]) for r in summ["morris_rejected"]] == [
+        (t, j) for t in rej for j in range(k + 1) if bad[t, j]
+    ]
+    rep = (tmp_path / "report.md").read_text()
+    assert "## Infeasible joint samples" in rep and "outside the imposed feasible domain" in rep
+    assert f"{len(rej)} trajectories rejected" in rep
+
+
 def test_files_resume_and_stale_results(study):
     out, cfg, ds, summ = study
     nc = xr.open_dataset(out / "sensitivity.nc")

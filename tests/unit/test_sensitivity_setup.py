@@ -17,6 +17,7 @@ from mobilecosim.studies.sensitivity import (
     load_ranges,
     loss_powers,
     resolve_params,
+    select_trajectories,
     split_share,
     with_split,
 )
@@ -105,6 +106,32 @@ def test_a_value_outside_its_range_or_an_unknown_key_is_one_clear_error(machine)
     d["parameters"]["friction_B"]["key"] = "cf_bb_1"
     with pytest.raises(InputError, match="engine key 'cf_bb_1' unknown"):
         resolve_params(RangesFile.model_validate(d), machine, mc.StudyConfig())
+
+
+def test_an_end_the_parameter_set_refuses_is_a_wrong_range_not_an_infeasible_case(machine):
+    # the pump set allows T_c in [0, 50) N m: a range to 60 N m used to give 'failed' cases (rejected as if
+    # infeasible); it is the ranges file that is wrong, so it is refused before any case runs
+    d = load_ranges().model_dump()
+    d["parameters"]["pump_constant_torque"]["high"] = 60.0
+    with pytest.raises(InputError, match=r"pump_constant_torque.*high end 60 N m is refused by the machine's pump set"):
+        resolve_params(RangesFile.model_validate(d), machine, mc.StudyConfig())
+
+
+def test_the_rejection_rule_keeps_the_first_feasible_trajectories_in_design_order():
+    infeasible = {1, 3, 4}
+    asked = []
+
+    def evaluate(ts):
+        asked.append(list(ts))
+        return [[{"status": "ok"}, {"status": "failed" if t in infeasible else "ok"}] for t in ts]
+
+    used, rejected = select_trajectories(4, 8, evaluate)
+    # the requested four first, then one spare per rejected one, until four are feasible
+    assert asked == [[0, 1, 2, 3], [4, 5], [6]]
+    assert used == [0, 2, 5, 6] and rejected == [1, 3, 4]
+    # a spent pool: the feasible ones it holds, the shortfall visible to the caller
+    assert select_trajectories(4, 5, evaluate) == ([0, 2], [1, 3, 4])
+    assert select_trajectories(0, 0, evaluate) == ([], [])
 
 
 def test_ranges_file_errors_name_the_key(tmp_path):

@@ -146,6 +146,45 @@ def _fmt(v, digits: int = 2) -> str:
     return str(v)
 
 
+def _rejected_section(ds, summary: dict) -> list[str]:
+    """The infeasible joint samples: the rule, the rejected trajectories and each infeasible run's values and
+    reason (nothing when no trajectory was rejected and all requested were used)."""
+    n_req = summary.get("morris_trajectories", 0)
+    n_used = summary.get("morris_trajectories_used", 0)
+    bad = summary.get("morris_rejected", [])
+    if not n_req or (not bad and n_used >= n_req):
+        return []
+    L = [
+        "## Infeasible joint samples",
+        "",
+        f"{summary['morris_trajectories_rejected']} trajectories rejected: a run of each could not be evaluated "
+        "(the calibration finds no engine that meets the data sheet with those parameter values together, or no "
+        "point is served); each was replaced by the next trajectory of the same design (acceptance-rejection "
+        "sampling of the feasible domain, docs/theory/steady_study.md), so Morris' indices hold for the engines "
+        "consistent with the data sheet.",
+        "",
+    ]
+    if n_used < n_req:
+        L += [
+            f"**Only {n_used} of {n_req} trajectories are feasible** in the drawn design "
+            f"({ds.attrs.get('morris_spares_per_trajectory', 0)} spare per trajectory): the indices rest on fewer "
+            "trajectories than asked for.",
+            "",
+        ]
+    if bad:
+        names = list(bad[0]["values"])
+        labels = dict(zip([str(n) for n in ds.parameter.values], [str(x) for x in ds.label.values]))
+        nominal = dict(zip([str(n) for n in ds.parameter.values], ds.nominal_value.values))
+        head = " | ".join(f"traj. {b['trajectory']} run {b['run']}" for b in bad)
+        L += [f"| parameter | nominal | {head} |", "|---|---|" + "---|" * len(bad)]
+        for n in names:
+            L.append(f"| {labels[n]} | {nominal[n]:.4g} | " + " | ".join(f"{b['values'][n]:.4g}" for b in bad) + " |")
+        L += ["", "Reasons:", ""]
+        L += [f"- trajectory {b['trajectory']} run {b['run']}: {b['reason']}" for b in bad]
+        L.append("")
+    return L
+
+
 def write_sensitivity_report(
     ds: xr.Dataset, summary: dict, figs: dict[str, Path], out_dir: Path, *, machine=None
 ) -> Path:
@@ -244,6 +283,7 @@ def write_sensitivity_report(
                 f" | {float(ds.morris_sigma.sel(figure=f0)[i]):.2f} | {float(ds.morris_mu.sel(figure=f0)[i]):.2f} |"
             )
         L.append(f"\n(figure: {figure_title(f0)}; the NetCDF file holds the indices of every figure.)\n")
+    L += _rejected_section(ds, summary)
     t = summary["timing"]
     L += ["## Run", "", "| figure | value |", "|---|---|"]
     L += [f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in t.items()]

@@ -20,6 +20,14 @@ The reference duration, itself a calibrated value, is varied as a factor on the 
 operating condition (ambient temperature) changes the engine as calibrated (the data sheet holds at its reference
 conditions). Pump, circuit and study parameters do not touch the engine's calibration.
 
+Infeasible joint samples: a Morris trajectory with a run that cannot be evaluated (the calibration finds no engine
+that meets the data sheet with those sub-model values, or no point is served) lies partly outside the domain of
+engines consistent with the data sheet; it is rejected and replaced by the next trajectory of the same design
+(acceptance-rejection sampling of a non-rectangular input domain, as Kucherenko, Klymenko & Shah, Reliab. Eng.
+Syst. Saf. 2017, do for Sobol' indices), up to :data:`MORRIS_SPARE_PER_TRAJECTORY` spares per requested
+trajectory. The rejected trajectories, their failing runs and the reasons are part of the result (the infeasible
+joint region), never dropped silently.
+
 Execution: every case is a task; tasks run on a Dask cluster (:mod:`mobilecosim.studies.parallel`), each
 result saved as its own JSON file (``<out>/partial_sensitivity/``, keyed by a hash of the case's values, under a
 folder key of machine, study config and model code: :func:`~mobilecosim.studies.steady_map.prepare_partials`), so
@@ -60,8 +68,12 @@ DERIVED = {"pump": (SPLIT_KEY,), "engine": (DURATION_SCALE_KEY,)}
 
 # headline figures of every case (keys of steady_map.headline plus the share served); the first is the tornado's
 MORRIS_LEVELS_DEFAULT = 4
-MORRIS_TRAJECTORIES_DEFAULT = 10  # about half of them hold a case the calibration cannot fit (reported)
+MORRIS_TRAJECTORIES_DEFAULT = 10
 MORRIS_SEED_DEFAULT = 10
+# spare trajectories drawn per requested one, in the same design (seed): a trajectory with an infeasible run (the
+# data sheet cannot be met with its parameters, or no point is served) is replaced by the next spare (rejection
+# sampling of the feasible domain; docs/theory/steady_study.md, "Infeasible joint samples")
+MORRIS_SPARE_PER_TRAJECTORY = 1
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -208,6 +220,16 @@ def resolve_params(ranges: RangesFile, machine, cfg: StudyConfig) -> list[Param]
                 f"sensitivity parameter '{name}' ({r.component}.{r.key}): the machine's value "
                 f"{nominal:g} {unit} lies outside its range [{lo:g}, {hi:g}] {unit}"
             )
+        if r.component != "study" and r.key not in DERIVED[r.component]:
+            # an end the parameter set refuses is a wrong range, not an infeasible case: refused here
+            for end, v in (("low", lo), ("high", hi)):
+                try:
+                    ps.replace(source="sensitivity range check", **{si_key: v * fac + off})
+                except MobilecosimError as exc:
+                    raise InputError(
+                        f"sensitivity parameter '{name}' ({r.component}.{r.key}): {end} end {v:g} {unit} is "
+                        f"refused by the machine's {r.component} set: {exc}"
+                    ) from None
         out.append(
             Param(
                 name,
@@ -456,14 +478,40 @@ def morris_design(params: list[Param], trajectories: int, levels: int, seed: int
 
 def design(params: list[Param], trajectories: int, levels: int, seed: int) -> tuple[list[Case], np.ndarray]:
     """Every case: nominal, nominal re-calibrated (the check that the calibration itself moves nothing), each
-    parameter at its low and high end, and the Morris rows (none when ``trajectories`` is 0)."""
+    parameter at its low and high end, and the Morris rows of the drawn pool (none when ``trajectories`` is 0):
+    ``trajectories`` x (1 + :data:`MORRIS_SPARE_PER_TRAJECTORY`) trajectories of one SALib design, the requested
+    ones first and the spares that replace an infeasible one after them (SALib draws trajectory after trajectory,
+    so the first ``trajectories`` are the design of that size). Only the spares needed are evaluated."""
     cases = [Case("nominal", ()), Case("nominal_recalibrated", (), force_recalibration=True)]
     for p in params:
         cases += [Case(f"{p.name}:low", ((p.name, p.low),)), Case(f"{p.name}:high", ((p.name, p.high),))]
-    X = morris_design(params, trajectories, levels, seed) if trajectories > 0 else np.zeros((0, len(params)))
+    n_pool = trajectories * (1 + MORRIS_SPARE_PER_TRAJECTORY)
+    X = morris_design(params, n_pool, levels, seed) if trajectories > 0 else np.zeros((0, len(params)))
     for i, row in enumerate(X):
         cases.append(Case(f"morris:{i}", tuple((p.name, float(v)) for p, v in zip(params, row))))
     return cases, X
+
+
+def trajectory_feasible(results: list[dict]) -> bool:
+    """A trajectory can be used when every one of its runs was evaluated (status 'ok')."""
+    return all(r["status"] == "ok" for r in results)
+
+
+def select_trajectories(n_wanted: int, n_pool: int, evaluate: Callable[[list[int]], list[list[dict]]]):
+    """The rejection rule: the first ``n_wanted`` trajectories of the pool (in design order) whose every run is
+    feasible. ``evaluate(trajectory indices)`` returns the results of their runs; it is called first for the
+    requested trajectories, then for as many spares as trajectories were rejected, until ``n_wanted`` are feasible
+    or the pool is spent. Returns (used trajectory indices, rejected trajectory indices)."""
+    used, rejected = [], []
+    nxt = min(n_wanted, n_pool)
+    batch = list(range(nxt))
+    while batch:
+        for t, res in zip(batch, evaluate(batch)):
+            (used if trajectory_feasible(res) else rejected).append(t)
+        more = min(n_wanted - len(used), n_pool - nxt)
+        batch = list(range(nxt, nxt + more))
+        nxt += more
+    return used, rejected
 
 
 _CONTEXT: dict[str, tuple] = {}
@@ -502,7 +550,7 @@ def _analyse_morris(
     params: list[Param], X: np.ndarray, results: list[dict], figs: list[str], levels: int, seed: int
 ) -> dict:
     """Morris' mu, mu*, sigma and the 95 % bootstrap interval of mu* per figure (SALib ``analyze.morris``), over
-    the trajectories whose every row was evaluated."""
+    the trajectories whose every row was evaluated (after :func:`select_trajectories`, all of them)."""
     from SALib.analyze import morris as morris_analyze
 
     k = len(params)
@@ -567,46 +615,85 @@ def run_sensitivity(
     partial, study_key, done = saved_results(
         out_dir, PARTIAL, study_key_parts(METHOD, cfg, m), {c.key for c in cases}, force=force
     )
-    todo = [c for c in {c.key: c for c in cases}.values() if c.key not in done]
-    n_total = len({c.key for c in cases})
-    n_loaded = n_total - len(todo)
-    n_done = n_loaded
-    if progress:
-        progress(n_done, n_total)
+    k = len(params)
+    base = [c for c in cases if not c.name.startswith("morris:")]
+    pool = cases[len(base) :]
+    n_pool = len(pool) // (k + 1)
+    traj = lambda t: pool[t * (k + 1) : (t + 1) * (k + 1)]  # noqa: E731
+    n_total, n_loaded, n_done = 0, 0, 0
     machine_json = json.dumps(m.resolved(), sort_keys=True)
     cfg_json, ranges_json = cfg.model_dump_json(), rf.model_dump_json()
     pdir = str(partial.resolve()) if partial is not None else None
 
     def on_result(kr):
         nonlocal n_done
-        k, r = kr
+        key, r = kr
         if partial is not None:
-            save_partial(partial, k, r)
-        done[k] = r
+            save_partial(partial, key, r)
+        done[key] = r
         n_done += 1
         if progress:
             progress(n_done, n_total)
 
-    if in_process:
-        for c in todo:
-            on_result(run_case_task(machine_json, cfg_json, ranges_json, c, pdir, study_key))
-    elif todo:
-        from mobilecosim.studies.parallel import run_on_cluster
+    def run(batch: list[Case]) -> None:
+        """Evaluate the cases of ``batch`` not yet done (saved ones were loaded)."""
+        nonlocal n_total, n_loaded, n_done
+        new = {c.key: c for c in batch if c.key not in done and c.key not in counted}
+        old = {c.key for c in batch if c.key in done and c.key not in counted}
+        counted.update(new)
+        counted.update(dict.fromkeys(old))
+        n_total += len(new) + len(old)
+        n_loaded += len(old)
+        n_done += len(old)
+        if progress:
+            progress(n_done, n_total)
+        todo = list(new.values())
+        if in_process:
+            for c in todo:
+                on_result(run_case_task(machine_json, cfg_json, ranges_json, c, pdir, study_key))
+        elif todo:
+            from mobilecosim.studies.parallel import run_on_cluster
 
-        run_on_cluster(
-            run_case_task,
-            [
-                (f"sensitivity-{study_key}-{c.key}", (machine_json, cfg_json, ranges_json, c, pdir, study_key))
-                for c in todo
-            ],
-            on_result,
-            workers=workers,
-            scheduler=scheduler,
-        )
+            run_on_cluster(
+                run_case_task,
+                [
+                    (f"sensitivity-{study_key}-{c.key}", (machine_json, cfg_json, ranges_json, c, pdir, study_key))
+                    for c in todo
+                ],
+                on_result,
+                workers=workers,
+                scheduler=scheduler,
+            )
+
+    counted: dict = {}
+
+    def evaluate(ts: list[int]) -> list[list[dict]]:
+        run((base if not counted else []) + [c for t in ts for c in traj(t)])
+        return [[done[c.key] for c in traj(t)] for t in ts]
+
+    used, rejected = select_trajectories(int(trajectories), n_pool, evaluate)
+    if not counted:  # no Morris design: the base cases alone
+        run(base)
     wall = time.perf_counter() - t0
-    results = [done[c.key] for c in cases]
-    ds = assemble(params, cases, results, X, figs, cfg, m, rf, levels=int(levels), seed=int(seed))
-    timing = timing_figures(cases, results, wall, n_loaded)
+    evaluated = base + [c for t in sorted(used + rejected) for c in traj(t)]
+    results = [done[c.key] for c in evaluated]
+    rows = np.array([t * (k + 1) + j for t in used for j in range(k + 1)], dtype=int)
+    ds = assemble(
+        params,
+        base + [c for t in used for c in traj(t)],
+        [done[c.key] for c in base] + [done[c.key] for t in used for c in traj(t)],
+        X[rows] if rows.size else np.zeros((0, k)),
+        figs,
+        cfg,
+        m,
+        rf,
+        levels=int(levels),
+        seed=int(seed),
+        trajectories=int(trajectories),
+        used=used,
+        rejected=[(t, X[t * (k + 1) : (t + 1) * (k + 1)], [done[c.key] for c in traj(t)]) for t in rejected],
+    )
+    timing = timing_figures(evaluated, results, wall, n_loaded)
     ds.attrs.update({f"timing_{k}": v for k, v in timing.items()})
     summary = summarise(ds, params, figs, timing)
     if out_dir is None:
@@ -657,9 +744,14 @@ def assemble(
     *,
     levels: int,
     seed: int,
+    trajectories: int | None = None,
+    used: list[int] | None = None,
+    rejected: list[tuple[int, np.ndarray, list[dict]]] = (),
 ) -> xr.Dataset:
-    """The Dataset: nominal figures, one-at-a-time figures (figure x parameter x end), Morris design, figures and
-    indices; the machine and the ranges in the attributes."""
+    """The Dataset: nominal figures, one-at-a-time figures (figure x parameter x end), Morris design (the used
+    trajectories: ``X`` and the ``morris:`` cases), figures and indices, the rejected trajectories (pool index,
+    rows, feasibility and reason of each run: the infeasible joint region); the machine and the ranges in the
+    attributes. ``trajectories``: the number requested; ``used``: the pool index of each used trajectory."""
     from mobilecosim._version import __version__
 
     by = {c.name: r for c, r in zip(cases, results)}
@@ -711,7 +803,18 @@ def assemble(
         ds["morris_x"] = (("morris_run", "parameter"), X, {"long_name": "Morris design (unit of 'unit')"})
         ds["morris_y"] = (("figure", "morris_run"), np.array([[val(r, f) for r in mor] for f in figs]), {"units": "%"})
         an = _analyse_morris(params, X, mor, figs, levels, seed)
-        ds.attrs.update(morris_trajectories=an["trajectories"], morris_trajectories_used=an["trajectories_used"])
+        ds.attrs.update(
+            morris_trajectories=an["trajectories"] if trajectories is None else int(trajectories),
+            morris_trajectories_used=an["trajectories_used"],
+            morris_trajectories_rejected=len(rejected),
+            morris_spares_per_trajectory=MORRIS_SPARE_PER_TRAJECTORY,
+        )
+        if used is not None:
+            ds["morris_trajectory"] = (
+                "morris_used",
+                np.asarray(used, dtype=np.int64),
+                {"long_name": "index of each used trajectory in the drawn design (requested ones first, spares after)"},
+            )
         if an["trajectories_used"] >= 2:
             for m_ in ("mu", "mu_star", "sigma", "mu_star_conf"):
                 ds[f"morris_{m_}"] = (
@@ -722,6 +825,27 @@ def assemble(
                         "long_name": f"Morris {m_} (elementary effect over the whole range)",
                     },
                 )
+    if len(rejected):
+        rx = np.concatenate([x for _t, x, _r in rejected])
+        ds["morris_rejected_x"] = (
+            ("morris_rejected_run", "parameter"),
+            rx,
+            {"long_name": "runs of the rejected trajectories (unit of 'unit')"},
+        )
+        ds["morris_rejected_trajectory"] = (
+            "morris_rejected_run",
+            np.array([t for t, x, _r in rejected for _ in range(len(x))], dtype=np.int64),
+            {"long_name": "index of the rejected trajectory in the drawn design"},
+        )
+        ds["morris_rejected_feasible"] = (
+            "morris_rejected_run",
+            np.array([r["status"] == "ok" for _t, _x, rs in rejected for r in rs], dtype=np.int8),
+            {"long_name": "1: the run was evaluated; 0: infeasible (morris_rejected_reason)"},
+        )
+        ds["morris_rejected_reason"] = (
+            "morris_rejected_run",
+            np.array([r.get("reason", "") if r["status"] != "ok" else "" for _t, _x, rs in rejected for r in rs]),
+        )
     ds.attrs.update(
         {
             **machine.attrs(),
@@ -800,6 +924,31 @@ def summarise(ds: xr.Dataset, params: list[Param], figs: list[str], timing: dict
         order = np.argsort(-ds.morris_mu_star.sel(figure=f0).values)
         out["morris_top_three"] = [params[i].name for i in order[:3]]
         out["morris_trajectories_used"] = int(ds.attrs["morris_trajectories_used"])
+    if "morris_trajectories" in ds.attrs:
+        out["morris_trajectories"] = int(ds.attrs["morris_trajectories"])
+        out["morris_trajectories_rejected"] = int(ds.attrs.get("morris_trajectories_rejected", 0))
+        out["morris_rejected"] = rejected_runs(ds)
+    return out
+
+
+def rejected_runs(ds: xr.Dataset) -> list[dict]:
+    """The infeasible runs of the rejected Morris trajectories: trajectory (index in the drawn design), run within
+    it, the reason and the parameter values (unit of each key)."""
+    if "morris_rejected_x" not in ds:
+        return []
+    names = [str(n) for n in ds.parameter.values]
+    tr = ds.morris_rejected_trajectory.values
+    out = []
+    for i in np.flatnonzero(ds.morris_rejected_feasible.values == 0):
+        run = int(i - np.flatnonzero(tr == tr[i])[0])
+        out.append(
+            {
+                "trajectory": int(tr[i]),
+                "run": run,
+                "reason": str(ds.morris_rejected_reason.values[i]),
+                "values": {n: float(v) for n, v in zip(names, ds.morris_rejected_x.values[i])},
+            }
+        )
     return out
 
 
