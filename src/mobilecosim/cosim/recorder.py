@@ -6,12 +6,61 @@ from __future__ import annotations
 
 import json
 import os
+import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from mobilecosim.fileio import atomic_output
+
+
+class _DeferredDaskArrayType:
+    """Stands for xarray's record of the ``dask`` duck-array module (``xarray.namedarray.pycompat``): xarray asks it
+    for ``dask.array.Array`` at the first variable it builds and so imports ``dask.array`` (with scipy's FFT, a
+    few tenths of a second) in every process that makes a Dataset. No object is a dask array before ``dask.array``
+    has been imported, so until then the type is the empty tuple (``isinstance(x, ())`` is False, as it would be);
+    once anything has imported ``dask.array``, and for every other attribute, the real record answers."""
+
+    def __init__(self, real_cls):
+        self._cls, self._real = real_cls, None
+
+    def _get(self):
+        if self._real is None:
+            self._real = self._cls("dask")
+        return self._real
+
+    @property
+    def type(self):
+        if self._real is None and "dask.array" not in sys.modules:
+            return ()
+        return self._get().type
+
+    @property
+    def module(self):
+        return self._get().module
+
+    @property
+    def version(self):
+        return self._get().version
+
+    @property
+    def available(self):
+        return self._get().available
+
+
+def defer_dask_array_import() -> None:
+    """Install :class:`_DeferredDaskArrayType` as xarray's ``dask`` record unless xarray has one already (or keeps
+    no such record: then nothing changes)."""
+    try:
+        from xarray.namedarray import pycompat
+    except ImportError:
+        return
+    cache = getattr(pycompat, "_cached_duck_array_modules", None)
+    real_cls = getattr(pycompat, "DuckArrayModule", None)
+    if isinstance(cache, dict) and real_cls is not None and "dask" not in cache:
+        cache["dask"] = _DeferredDaskArrayType(real_cls)
 
 
 def _clean_attrs(attrs: dict) -> dict:
@@ -39,11 +88,41 @@ def sanitize(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
+@contextmanager
+def _no_scheduler_probe(ds: xr.Dataset):
+    """xarray's ``to_netcdf`` asks dask which scheduler runs (``xarray.backends.locks.get_dask_scheduler``, which
+    imports ``distributed``: about a second of a short command's start) to choose the file lock and whether to close
+    the file after each chunk; neither changes what is written. Without ``distributed`` imported no distributed
+    client can exist, and for a Dataset without chunked (dask) variables the probe's answer is then "threaded" (its
+    answer with no client): it is given that answer while ``ds`` is written. Anything else, or an xarray without
+    that probe, is left as it is."""
+    import xarray.backends.locks as locks
+    import xarray.backends.writers as writers
+
+    mods = [m for m in (locks, writers) if hasattr(m, "get_dask_scheduler")]
+    if (
+        "distributed" in sys.modules
+        or not mods
+        or any(getattr(v, "chunks", None) is not None for v in ds.variables.values())
+    ):
+        yield
+        return
+    saved = [(m, m.get_dask_scheduler) for m in mods]
+    for m in mods:
+        m.get_dask_scheduler = lambda *args, **kwargs: "threaded"
+    try:
+        yield
+    finally:
+        for m, probe in saved:
+            m.get_dask_scheduler = probe
+
+
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     """Write ``ds`` to NetCDF-4 at ``path`` atomically."""
     path = Path(path)
-    with atomic_output(path) as tmp:
-        sanitize(ds).to_netcdf(tmp, engine="h5netcdf")
+    clean = sanitize(ds)
+    with atomic_output(path) as tmp, _no_scheduler_probe(clean):
+        clean.to_netcdf(tmp, engine="h5netcdf")
     return path
 
 

@@ -20,7 +20,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator, model_validator
 
 from mobilecosim.errors import InputError, range_text
-from mobilecosim.hydraulics.circuit import P_LS_MAX_BAR, PUMP_TORQUE_LIMIT_MAX_NM
+from mobilecosim.hydraulics.limits import P_LS_MAX_BAR, PUMP_TORQUE_LIMIT_MAX_NM
 from mobilecosim.params.validation import read_yaml, validate_mapping
 from mobilecosim.units import unit_of_key
 

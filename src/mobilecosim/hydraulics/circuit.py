@@ -12,6 +12,7 @@ from mobilecosim.errors import InputError, SimulationError, check_range
 from mobilecosim.hydraulics import kernel as K
 from mobilecosim.hydraulics.barrel import pack_table, pact_eval
 from mobilecosim.hydraulics.fluid import orifice
+from mobilecosim.hydraulics.limits import P_LS_MAX_BAR, PUMP_TORQUE_LIMIT_MAX_NM
 from mobilecosim.hydraulics.params import CircuitParams, FluidParams, PumpParams
 from mobilecosim.hydraulics.pump import pack_loss, pump_flow, pump_torque
 from mobilecosim.hydraulics.spool import N_SPOOL, SpoolParams
@@ -25,8 +26,6 @@ METHODS = {
     "extrapolated": K.METHOD_EXTRAPOLATED,
 }
 EULER_PAPER_DT_S = 8.0e-8  # paper section 3: explicit Euler at about 80 ns
-P_LS_MAX_BAR = 350.0  # accepted load pressure range of a steady point [0, 350] bar
-PUMP_TORQUE_LIMIT_MAX_NM = 5000.0  # accepted torque-limiter setting (any setting above a pump's peak is 'off')
 STEADY_RUN_CHUNK_S = 0.02  # run-to-steady: chunk length [s]
 STEADY_RUN_MAX_S = 5.0  # run-to-steady: give up after this simulated time [s]
 STEADY_RUN_TOL_PA = 50.0  # run-to-steady: pressures change less than this over a chunk [Pa]

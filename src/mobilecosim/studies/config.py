@@ -6,7 +6,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
 
 from mobilecosim.errors import InputError
-from mobilecosim.hydraulics.circuit import P_LS_MAX_BAR
+from mobilecosim.hydraulics.limits import P_LS_MAX_BAR
 from mobilecosim.params.validation import read_yaml, unknown_key_text, validate_mapping, validation_text
 
 # Study defaults: paper_targets.yaml "study" (p_LS 5-250 bar, Q 15-180 l/min, speeds 1200-2200 r/min, margin 15 bar,

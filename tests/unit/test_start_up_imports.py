@@ -1,0 +1,52 @@
+"""What a short command's process imports: a scenario is checked without the kernels (numba), and a run written
+to NetCDF imports neither dask's distributed scheduler nor dask.array (xarray asks for both; neither changes what
+is written). Each check runs in a fresh interpreter, as the command does."""
+
+import subprocess
+import sys
+
+
+def _modules_after(code: str) -> set[str]:
+    r = subprocess.run(
+        [sys.executable, "-c", code + "\nimport sys\nprint(' '.join(sorted(sys.modules)))"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return set(r.stdout.split())
+
+
+def test_reading_a_scenario_does_not_import_the_kernels():
+    mods = _modules_after("from mobilecosim.cosim.scenario import Scenario, scenario_limits")
+    assert "numba" not in mods and "xarray" not in mods
+
+
+def test_writing_a_run_imports_neither_distributed_nor_dask_array(tmp_path):
+    # a Dataset built by the master's module and written as the CLI writes it; the file reads back equal
+    code = f"""
+import numpy as np, xarray as xr
+import mobilecosim.cosim.master
+from mobilecosim.cosim.recorder import write_netcdf
+ds = xr.Dataset({{"speed_rpm": ("time_s", np.linspace(1000.0, 2000.0, 7))}}, coords={{"time_s": np.arange(7.0)}})
+ds.attrs["completed"] = 1
+p = write_netcdf(ds, {str(tmp_path / "run.nc")!r})
+back = xr.load_dataset(p, engine="h5netcdf")
+xr.testing.assert_identical(back, ds)
+"""
+    mods = _modules_after(code)
+    assert "distributed" not in mods and "dask.array" not in mods
+
+
+def test_dask_arrays_are_still_dask_arrays_once_dask_array_is_imported(tmp_path):
+    # the deferred record answers for dask.array as soon as it is imported: a chunked variable stays chunked
+    # (lazy) and is written through xarray's own scheduler probe
+    code = f"""
+import mobilecosim.cosim.master
+import dask.array as da, numpy as np, xarray as xr
+from mobilecosim.cosim.recorder import write_netcdf
+ds = xr.Dataset({{"x": ("t", da.arange(6.0, chunks=3))}})
+assert ds.x.chunks == ((3, 3),), ds.x.chunks
+back = xr.load_dataset(write_netcdf(ds, {str(tmp_path / "c.nc")!r}), engine="h5netcdf")
+assert np.array_equal(back.x.values, np.arange(6.0))
+"""
+    assert "dask.array" in _modules_after(code)
