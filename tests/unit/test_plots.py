@@ -85,6 +85,23 @@ def test_served_map_and_not_served_region_leave_no_blank_gap():
     assert white.mean() < 1e-3, f"{white.mean():.2%} of the axes is blank"
 
 
+def test_served_map_with_one_value_on_an_axis_draws_its_nodes():
+    """A study grid with one flow (or one p_LS) has no area to contour: it used to raise in contourf ("Input z
+    must be at least a (2, 2) shaped array"); its nodes are drawn as markers, served ones coloured."""
+    P = np.array([50.0, 100.0, 150.0])
+    Q = np.array([90.0])
+    z = np.array([[20.0], [25.0], [np.nan]])
+    infeas = np.array([[False], [False], [True]])
+    for q, p, zz, inf in ((Q, P, z, infeas), (P, Q, z.T, infeas.T)):
+        fig, ax = plt.subplots()
+        cf = draw_served_map(ax, q, p, zz, inf, levels=np.linspace(0.0, 30.0, 7))
+        assert cf is not None and len(cf.get_offsets()) == 2
+        np.testing.assert_array_equal(cf.get_array(), [20.0, 25.0])
+        assert len(ax.collections) == 2  # the served markers and the not-served crosses
+        fig.colorbar(cf, ax=ax)
+        plt.close(fig)
+
+
 def test_pump_map_levels_resolve_the_peak():
     from mobilecosim.hydraulics.circuit import Circuit
     from mobilecosim.hydraulics.pump import efficiency_maps, pack_loss

@@ -56,8 +56,29 @@ def draw_served_map(
     """Filled contours of ``z`` (p_LS x Q) over the served points and the not-served region hatched, the two
     meeting at the boundary where feasibility changes (the 0.5 level of the served/not-served indicator, midway
     between a served and a not-served node) with no gap between them. Returns the filled contour set (None if
-    fewer than 4 values)."""
+    fewer than 4 values). A grid with one value on an axis has no area to fill: its nodes are drawn as markers
+    (served: coloured by ``z``; not served: grey crosses) and the markers are returned (None if none served)."""
     cf = None
+    if np.size(Q) < 2 or np.size(P) < 2:
+        qq, pp = np.meshgrid(np.atleast_1d(Q), np.atleast_1d(P))
+        ok = ~infeas & np.isfinite(z)
+        if ok.any():
+            lv = np.asarray(levels) if levels is not None else None
+            cf = ax.scatter(
+                qq[ok],
+                pp[ok],
+                c=z[ok],
+                cmap=cmap,
+                vmin=None if lv is None else lv[0],
+                vmax=None if lv is None else lv[-1],
+                s=60,
+                edgecolors="k",
+                linewidths=0.5,
+                zorder=3,
+            )
+        if infeas.any():
+            ax.scatter(qq[infeas], pp[infeas], marker="x", color="0.35", s=40, zorder=3)
+        return cf
     if np.isfinite(z).sum() >= 4:
         zm = np.ma.masked_invalid(extend_into(z, infeas))
         cf = ax.contourf(
