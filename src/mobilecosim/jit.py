@@ -146,7 +146,10 @@ _register_locator()
 def prune_cache(max_age_days: float = CACHE_MAX_AGE_DAYS, *, now: float | None = None) -> list[Path]:
     """Remove the cache folders under :func:`cache_root` not used for ``max_age_days`` days (last use: the
     :data:`USED_STAMP` file's time, else the folder's), never this process's own :func:`cache_dir`; returns those
-    removed. Other checkouts and versions in use on the machine keep their folders."""
+    removed. Other checkouts and versions in use on the machine keep their folders. Only folders named as
+    :func:`cache_dir` names them (``<version>-<16 hex>-<cpu>``) are the package's: anything else under the root is
+    left alone (numba's own ``<folder>_<40 hex>`` sub-folders when ``NUMBA_CACHE_DIR`` is the same folder)."""
+    import re
     import shutil
     import time
 
@@ -157,7 +160,7 @@ def prune_cache(max_age_days: float = CACHE_MAX_AGE_DAYS, *, now: float | None =
     current = cache_dir().resolve()
     gone = []
     for d in root.iterdir():
-        if not d.is_dir() or d.resolve() == current:
+        if not d.is_dir() or d.resolve() == current or not re.fullmatch(r".+-[0-9a-f]{16}-.+", d.name):
             continue
         stamp = d / USED_STAMP
         try:

@@ -135,6 +135,11 @@ def test_user_numba_cache_dir_wins(tmp_path):
 
 
 # ---- pruning -------------------------------------------------------------------------------------------------
+def _pkg(tag: str) -> str:
+    """A folder name of the package's own pattern (jit.cache_dir: version-<16 hex>-cpu), ``tag`` as the version."""
+    return f"{tag}-{'ab' * 8}-x86_64-host"
+
+
 def _folder(root: Path, name: str, used_s: float, stamp: bool = True) -> Path:
     d = root / name
     d.mkdir(parents=True)
@@ -151,9 +156,9 @@ def test_prune_keeps_every_recently_used_folder(monkeypatch, tmp_path):
     monkeypatch.setenv(jit.CACHE_ENV, str(root))
     now = time.time()
     for i in range(5):
-        _folder(root, f"v{i}", now - i * 3600.0)
+        _folder(root, _pkg(f"v{i}"), now - i * 3600.0)
     assert jit.prune_cache() == []
-    assert sorted(p.name for p in root.iterdir()) == [f"v{i}" for i in range(5)]
+    assert sorted(p.name for p in root.iterdir()) == [_pkg(f"v{i}") for i in range(5)]
 
 
 def test_prune_removes_folders_unused_for_the_age_limit_never_the_current_one(monkeypatch, tmp_path):
@@ -161,15 +166,28 @@ def test_prune_removes_folders_unused_for_the_age_limit_never_the_current_one(mo
     monkeypatch.setenv(jit.CACHE_ENV, str(root))
     now = time.time()
     old = now - (jit.CACHE_MAX_AGE_DAYS + 1.0) * DAY_S
-    _folder(root, "old_stamp", old)
-    _folder(root, "old_no_stamp", old, stamp=False)  # a folder without a stamp: its own time
-    fresh_stamp = _folder(root, "used_yesterday", old)  # folder old, but a process used it yesterday
+    _folder(root, _pkg("old_stamp"), old)
+    _folder(root, _pkg("old_no_stamp"), old, stamp=False)  # a folder without a stamp: its own time
+    fresh_stamp = _folder(root, _pkg("used_yesterday"), old)  # folder old, but a process used it yesterday
     os.utime(fresh_stamp / jit.USED_STAMP, (now - DAY_S, now - DAY_S))
-    _folder(root, "recent", now - DAY_S)
+    _folder(root, _pkg("recent"), now - DAY_S)
     current = jit.cache_dir()
     _folder(root, current.name, old)  # this process's own folder, however old
     gone = jit.prune_cache()
-    assert sorted(p.name for p in gone) == ["old_no_stamp", "old_stamp"]
-    assert sorted(p.name for p in root.iterdir()) == sorted(["used_yesterday", "recent", current.name])
-    assert jit.prune_cache(max_age_days=0.5) == [root / "recent", root / "used_yesterday"]
+    assert sorted(p.name for p in gone) == [_pkg("old_no_stamp"), _pkg("old_stamp")]
+    assert sorted(p.name for p in root.iterdir()) == sorted([_pkg("used_yesterday"), _pkg("recent"), current.name])
+    assert jit.prune_cache(max_age_days=0.5) == [root / _pkg("recent"), root / _pkg("used_yesterday")]
     assert [p.name for p in root.iterdir()] == [current.name]
+
+
+def test_prune_leaves_numbas_own_folders_when_both_caches_share_a_root(monkeypatch, tmp_path):
+    # MOBILECOSIM_NUMBA_CACHE equal to NUMBA_CACHE_DIR (or anything else placed there): numba's own sub-folders
+    # (<source folder>_<40 hex>) and foreign files are not the package's; only its own pattern is pruned
+    root = tmp_path / "root"
+    monkeypatch.setenv(jit.CACHE_ENV, str(root))
+    old = time.time() - (jit.CACHE_MAX_AGE_DAYS + 1.0) * DAY_S
+    numba_own = _folder(root, "cosim_" + "a1" * 20, old, stamp=False)
+    other = _folder(root, "notes", old, stamp=False)
+    ours = _folder(root, _pkg("0.0.9"), old)
+    assert jit.prune_cache() == [ours]
+    assert numba_own.is_dir() and other.is_dir() and not ours.exists()
