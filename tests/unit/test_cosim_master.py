@@ -213,3 +213,21 @@ def test_numerical_failure_still_raises_with_time_component_and_state():
     m = Master(eng, None, _gov(0.0, 0.0), 1.0, (100.0, 4000.0))
     with pytest.raises(SimulationError, match=r"t=0\.0000 s: component 'engine' failed"):
         m.run(1.0, 200.0, [], rack0=0.5)
+
+
+def test_the_target_profile_reaches_the_circuits_target_input_one_path():
+    """Master.run sends each target-speed profile to the circuit's target input too (the copy right after it, so
+    the packed profiles are those the scenario used to build by hand); a profile aimed at that input is refused."""
+    from mobilecosim.cosim.master import with_target_mirror
+    from mobilecosim.errors import InputError
+
+    CK = K
+
+    t, v = np.array([0.0, 1.0]), np.array([150.0, 200.0])
+    dest = CK.DEST_HYD_U0 + 6
+    torque = Profile(t, v * 0.0, CK.DEST_EXT_TORQUE)
+    out = with_target_mirror([Profile(t, v, CK.DEST_TARGET_SPEED), torque], dest, "governor_target_rad_s")
+    assert [p.dest for p in out] == [CK.DEST_TARGET_SPEED, dest, CK.DEST_EXT_TORQUE]
+    assert out[1].t is t and out[1].v is v
+    with pytest.raises(InputError, match="profile writes the circuit input governor_target_rad_s"):
+        with_target_mirror([Profile(t, v, dest)], dest, "governor_target_rad_s")

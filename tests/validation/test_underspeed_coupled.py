@@ -10,13 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mobilecosim.cosim.external import ConstantBlock
+from mobilecosim.cosim.external import ConstantBlock, FunctionBlock
 from mobilecosim.cosim.scenario import Scenario
 from mobilecosim.cosim.system import CoupledSystem
 from mobilecosim.cycles import run_cycle
 from mobilecosim.cycles.cycle import Cycle
 from mobilecosim.errors import InputError
 from mobilecosim.studies.summary import run_summary
+from mobilecosim.units import RPM_RAD_S
 
 ENGINE_CYCLE_S = 0.12  # one four-stroke cycle at 1000 r/min: the window of the firing ripple at the step's speed
 # the filtered ripple is not a pure sine at the firing frequency (its harmonics are attenuated more, the fundamental
@@ -146,9 +147,10 @@ def test_cycle_summary_reports_the_delivery_pressure(heavy_runs):
         )
 
 
-def test_a_block_that_sets_the_target_must_pass_it_to_the_pump_control(system):
-    """With the under-speed function on, an external block writing target_speed_rad_s alone would leave the
-    threshold on the scenario's target profile: refused with one line naming the input to write."""
+def test_the_master_passes_a_blocks_target_to_the_pump_control(system):
+    """One path for the governor's target: a block that writes target_speed_rad_s sets the circuit's
+    governor_target_rad_s too (the master writes it; with the under-speed function on such a block was refused
+    before, unless it wrote both); a block that writes governor_target_rad_s itself is refused with one line."""
     sc = Scenario.from_dict(
         {
             "name": "ext_target",
@@ -159,8 +161,21 @@ def test_a_block_that_sets_the_target_must_pass_it_to_the_pump_control(system):
             "underspeed_cut_on_1": 1,
         }
     )
+    seen = []
     blk = ConstantBlock({"target_speed_rad_s": 150.0}, period_s=system.h, name="speed")
-    with pytest.raises(InputError, match="must write governor_target_rad_s too"):
-        system.simulate(sc, external=[blk])
-    ok = ConstantBlock({"target_speed_rad_s": 150.0, "governor_target_rad_s": 150.0}, period_s=system.h, name="speed")
-    assert system.simulate(sc, external=[ok]).attrs["completed"] == 1
+    probe = FunctionBlock(
+        lambda t, v: seen.append(v["governor_target_rad_s"]) or {},
+        period_s=system.h,
+        inputs=("governor_target_rad_s",),
+        outputs=(),
+        name="probe",
+    )
+    ds = system.simulate(sc, external=[blk, probe])
+    assert ds.attrs["completed"] == 1
+    np.testing.assert_array_equal(ds.target_speed_rpm.values * RPM_RAD_S, 150.0 * np.ones(ds.time_s.size))
+    # the circuit input the under-speed threshold follows, as another block reads it (at tick 0 the blocks' inputs
+    # are read before any block has stepped, so the held value is not there yet; the loop's tick 0 has it)
+    assert len(seen) > 10 and all(v == 150.0 for v in seen[1:])
+    both = ConstantBlock({"target_speed_rad_s": 150.0, "governor_target_rad_s": 150.0}, period_s=system.h, name="s")
+    with pytest.raises(InputError, match="writes governor_target_rad_s: the master sets that circuit input"):
+        system.simulate(sc, external=[both])

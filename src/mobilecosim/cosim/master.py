@@ -74,6 +74,10 @@ class CircuitBlock:
     # other names an external block may write an input under: alias -> (input name, factor to the input's unit)
     input_alias: dict[str, tuple[str, float]] = field(default_factory=dict)
     native: bool = True  # False: a stand-in (null kernel) whose pump torque an external block provides
+    # the input that carries the governor's effective target speed [rad/s] to the circuit (the under-speed
+    # threshold follows it): the master writes it, from the target-speed profile or the block that writes
+    # target_speed_rad_s; nothing else may (Master.run refuses a profile or a block that writes it)
+    target_input: str | None = None
 
 
 @dataclass
@@ -99,6 +103,23 @@ def pack_profiles(profiles: list[Profile]):
         pt[i, :m], pv[i, :m], pn[i], pd[i] = p.t, p.v, m, p.dest
         pt[i, m:], pv[i, m:] = p.t[-1], p.v[-1]
     return pt, pv, pn, pd
+
+
+def with_target_mirror(profiles: list[Profile], dest: int, name: str) -> list[Profile]:
+    """``profiles`` with a copy of each target-speed profile (``DEST_TARGET_SPEED``) right after it, sent to the
+    circuit input destination ``dest`` (the circuit's ``target_input``, named ``name``): the circuit sees the
+    governor's target, one path. A profile that writes ``dest`` itself is refused (InputError)."""
+    out: list[Profile] = []
+    for p in profiles:
+        if p.dest == dest:
+            raise InputError(
+                f"a profile writes the circuit input {name}: the master sets it from the target-speed profile "
+                f"(give target_speed_rpm)"
+            )
+        out.append(p)
+        if p.dest == K.DEST_TARGET_SPEED:
+            out.append(Profile(p.t, p.v, dest))
+    return out
 
 
 @dataclass(frozen=True)
@@ -173,6 +194,7 @@ class ExternalWiring:
         e_state_names: list[str],
         native_circuit: bool,
         h_acc_names: Sequence[str] = (),
+        target_input: str | None = None,
     ):
         self.blocks = list(blocks)
         self.h = master.h
@@ -214,6 +236,11 @@ class ExternalWiring:
         for b in self.blocks:
             check_names(b, "input signal", b.inputs, allowed_in)
             check_names(b, "output destination", b.outputs, dest)
+            if target_input is not None and target_input in b.outputs:
+                raise InputError(
+                    f"external block '{b.name}' writes {target_input}: the master sets that circuit input from "
+                    f"the governor's target speed; write target_speed_rad_s"
+                )
             w = []
             for o in b.outputs:
                 slot, factor = dest[o]
@@ -229,6 +256,12 @@ class ExternalWiring:
                 owner[slot] = b.name
                 self.ext_on[slot] = 1
                 w.append((o, slot, factor))
+                if o == "target_speed_rad_s" and target_input is not None:
+                    # the circuit sees the same target as the governor (one path, see CircuitBlock.target_input)
+                    mirror = K.EXT_HYD_U0 + h_u_names[target_input]
+                    owner[mirror] = b.name
+                    self.ext_on[mirror] = 1
+                    w.append((o, mirror, 1.0))
             self.writes.append(w)
             self.rec_names += [f"ext_{b.name}_{n}" for n in (*b.outputs, *getattr(b, "record", ()))]
             units = getattr(b, "record_units", None) or {}
@@ -251,7 +284,7 @@ class ExternalWiring:
             self._rec_col.append(c)
             # (index in names, slot, factor, clip to the rack limits, held-signal name)
             self._held_writes.append(
-                [(j, slot, factor, slot == K.EXT_RACK, f"{b.name}.{o}") for j, (o, slot, factor) in enumerate(w)]
+                [(names.index(o), slot, factor, slot == K.EXT_RACK, f"{b.name}.{o}") for o, slot, factor in w]
             )
             c += len(names)
         self._readers: list[list[Callable[[int, float], float]]] | None = None
@@ -531,6 +564,9 @@ class Master:
         st = state or {}
         e_state = np.array(st.get("engine", eng.state), dtype=float)
         e_acc = np.zeros(len(eng.acc_names))
+        target_j = cir.input_index.get(cir.target_input) if cir is not None and cir.target_input else None
+        if target_j is not None:
+            profiles = with_target_mirror(profiles, K.DEST_HYD_U0 + target_j, cir.target_input)
         pt, pv, pn, pd = pack_profiles(profiles)
         if cir is None:
             # profiles may still address hydraulic inputs: u must hold every entry they write
@@ -579,6 +615,7 @@ class Master:
             eng.state_names,
             cir is not None and cir.native,
             cir.acc_names if cir else (),
+            target_input=cir.target_input if cir is not None and target_j is not None else None,
         )
         n_ext = len(wiring.rec_names)
         for j, name in enumerate(wiring.rec_names):

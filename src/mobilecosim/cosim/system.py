@@ -93,8 +93,9 @@ HYD_INPUTS = {
     "governor_target_rad_s": HK.U_TARGET_SPEED,
 }
 # the governor's target speed reaches the pump control as the circuit input governor_target_rad_s (the under-speed
-# threshold is set from it): a scenario's target-speed profile drives both; an external block that sets the target
-# (target_speed_rad_s) writes that input too (cycles.strategies.StrategyBlock does)
+# threshold is set from it): the master writes it from the governor's effective target (the target-speed profile,
+# or the block that writes target_speed_rad_s), one path (CircuitBlock.target_input)
+GOVERNOR_TARGET_INPUT = "governor_target_rad_s"
 # scenario profile keys of the anti-stall inputs (same units as the inputs)
 ANTI_STALL_KEYS = ("pump_torque_limit_Nm", "underspeed_cut_on_1")
 # recorded circuit states: raw record column (SI), state index, Dataset variable, scale raw -> Dataset, unit
@@ -286,6 +287,7 @@ class CoupledSystem:
             n_sub=self.n_sub,
             state_names=list(self.circuit.state_names),
             input_alias=alias,
+            target_input=GOVERNOR_TARGET_INPUT,
         )
 
     def master(self, e_state, x, u, pump: bool = True, external_circuit: bool = False) -> Master:
@@ -370,7 +372,6 @@ class CoupledSystem:
         prof = []
         ts = sc.profile("target_speed_rpm")
         prof.append(Profile(ts[:, 0], ts[:, 1] * RPM_RAD_S, CK.DEST_TARGET_SPEED))
-        prof.append(Profile(ts[:, 0], ts[:, 1] * RPM_RAD_S, CK.DEST_HYD_U0 + HK.U_TARGET_SPEED))
         te = sc.profile("external_torque_Nm")
         prof.append(Profile(te[:, 0], te[:, 1], CK.DEST_EXT_TORQUE))
         pl = sc.profile("load_pressure_bar")
@@ -475,13 +476,9 @@ class CoupledSystem:
             and float(np.max(sc.profile("underspeed_cut_on_1")[:, 1])) > 0.5
             or any("underspeed_cut_on_1" in b.outputs for b in blocks)
         )
-        for b in blocks:
-            if us_on and "target_speed_rad_s" in b.outputs and "governor_target_rad_s" not in b.outputs:
-                raise InputError(
-                    f"external block '{b.name}' sets target_speed_rad_s with the under-speed function on "
-                    f"(underspeed_cut_on_1): its threshold follows the circuit input governor_target_rad_s,"
-                    f" so the block must write governor_target_rad_s too"
-                )
+        # a block that sets the target with the under-speed function on is started with the load writers: its start
+        # target is the circuit's at the steady start (the threshold follows it)
+        early = [b for b in blocks if _writes_load(b) or (us_on and "target_speed_rad_s" in b.outputs)]
         prof, n0, pl0_bar, v0 = self._profiles(sc)
         n_init = sc.initial_speed_rpm or n0
         lo, hi = self.engine_speed_range_rpm
@@ -495,7 +492,7 @@ class CoupledSystem:
                 )
         omega0 = n_init * RPM_RAD_S
         anti = {k: float(sc.profile(k)[0, 1]) for k in ANTI_STALL_KEYS if getattr(sc, k) is not None}
-        anti["governor_target_rad_s"] = float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S
+        anti[GOVERNOR_TARGET_INPUT] = float(sc.profile("target_speed_rpm")[0, 1]) * RPM_RAD_S
         if sc.valve_opening_1 is None:
             u0 = self.circuit.inputs(p_load_Pa=pl0_bar * BAR_PA, flow_demand_m3_s=v0 * L_MIN_M3_S, **anti)
         else:
@@ -506,7 +503,7 @@ class CoupledSystem:
         t_ext0 = float(sc.profile("external_torque_Nm")[0, 1])
         held: dict[str, float] = {}
         if blocks:
-            x0, u0, t_ext0, held = self._start_blocks(blocks, sc, x0, u0, omega0, t_ext0)
+            x0, u0, t_ext0, held = self._start_blocks(early, sc, x0, u0, omega0, t_ext0)
         # pump torque on the engine shaft (ratio * the torque at the pump shaft)
         t_pump0 = ratio * (
             self.circuit.outputs(x0, ratio * omega0, u0)[HK.AUX_TORQUE] if pump else held.get("pump_torque_Nm", 0.0)
@@ -528,7 +525,7 @@ class CoupledSystem:
                 **self._start_signals(sc, x0, u0, omega0, t_ext0),
             }
             for b in blocks:
-                if not _writes_load(b):
+                if b not in early:
                     b.start(0.0, {n: sig[n] for n in b.inputs if n in sig})
         return ScenarioStart(prof, e0, x0, u0, rack0, omega0, omega_start, pump, sc.pump and not pump)
 
@@ -545,18 +542,21 @@ class CoupledSystem:
         return sig
 
     def _start_blocks(self, blocks, sc, x0, u0, omega0, t_ext0):
-        """Start the blocks that write the load or the pump torque; the circuit's steady start follows their start
-        outputs. Returns (x0, u0, external torque at the start, start outputs by destination)."""
+        """Start ``blocks`` (those that write the load or the pump torque, and a target writer when the under-speed
+        function is on); the circuit's steady start follows their start outputs (a start target reaches the
+        circuit's target input, as the master passes it on). Returns (x0, u0, external torque at the start, start
+        outputs by destination)."""
         sig = {"time_s": 0.0, "speed_rad_s": omega0, **self._start_signals(sc, x0, u0, omega0, t_ext0)}
         held: dict[str, float] = {}
         for b in blocks:
-            if _writes_load(b):
-                out = b.start(0.0, {n: sig[n] for n in b.inputs if n in sig})
-                held.update({k: float(v) for k, v in out.items() if k in b.outputs})
+            out = b.start(0.0, {n: sig[n] for n in b.inputs if n in sig})
+            held.update({k: float(v) for k, v in out.items() if k in b.outputs})
         alias = self._circuit_block(x0, u0).input_alias
         u = np.array(u0, dtype=float)
         for name, v in held.items():
-            if name in HYD_INPUTS:
+            if name == "target_speed_rad_s":
+                u[HYD_INPUTS[GOVERNOR_TARGET_INPUT]] = v
+            elif name in HYD_INPUTS:
                 u[HYD_INPUTS[name]] = v
             elif name in alias:
                 u[HK.U_VALVE_AREA] = v * alias[name][1]

@@ -33,7 +33,6 @@ from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
 ECU_PERIOD_S = 0.01  # ECU-like rate, 10-20 ms
 TORQUE_LIMIT_INPUT = "pump_torque_limit_Nm"  # the pump control's limiter (<= 0: off)
 UNDERSPEED_INPUT = "underspeed_cut_on_1"  # the engine-speed-sensing displacement cut (1 on / 0 off)
-TARGET_INPUT = "governor_target_rad_s"  # the governor's target as the pump control sees it (the cut's threshold)
 
 
 @dataclass(frozen=True)
@@ -441,9 +440,9 @@ def parse_sweep(spec: str) -> tuple[str, list[Strategy]]:
 
 class StrategyBlock(ExternalBlock):
     """A strategy as an external block of the master: reads time, speed, the operator's demand and the LS
-    pressure; writes the target speed and, where the machine's circuit has them, the same target to the pump
-    control (the under-speed threshold follows it), the pump's torque limit (the strategy's power limit and the
-    run's anti-stall limiter, the lower of them) and the under-speed cut switch."""
+    pressure; writes the target speed (the master passes it on to the pump control, whose under-speed threshold
+    follows it) and, where the machine's circuit has them, the pump's torque limit (the strategy's power limit and
+    the run's anti-stall limiter, the lower of them) and the under-speed cut switch."""
 
     name = "strategy"
 
@@ -465,15 +464,12 @@ class StrategyBlock(ExternalBlock):
         self.has_underspeed = UNDERSPEED_INPUT in circuit_inputs
         self.underspeed = underspeed
         outs = ["target_speed_rad_s"]
-        if TARGET_INPUT in circuit_inputs:
-            outs.append(TARGET_INPUT)
         if self.has_limit and (self.power_W or self.torque_Nm is not None):
             outs.append(TORQUE_LIMIT_INPUT)
         if self.has_underspeed and underspeed is not None:
             outs.append(UNDERSPEED_INPUT)
         self.outputs = tuple(outs)
         # what _out writes at every ECU step, fixed for the run
-        self._write_target = TARGET_INPUT in self.outputs
         self._write_limit = TORQUE_LIMIT_INPUT in self.outputs
         self._write_underspeed = UNDERSPEED_INPUT in self.outputs
         self._underspeed_1 = 1.0 if underspeed else 0.0
@@ -506,8 +502,6 @@ class StrategyBlock(ExternalBlock):
 
     def _out(self, target: float, omega: float) -> dict[str, float]:
         out = {"target_speed_rad_s": float(target)}
-        if self._write_target:
-            out[TARGET_INPUT] = float(target)
         if self._write_limit:
             out[TORQUE_LIMIT_INPUT] = self._torque_limit(omega)
         if self._write_underspeed:
@@ -528,7 +522,7 @@ class StrategyBlock(ExternalBlock):
         order of ``inputs`` (time, speed, demand, p_LS); returns the values of ``outputs`` in their order."""
         inp = StrategyInputs(float(t_s), float(values[2]), float(values[1]), float(values[3]))
         target = float(self._target(inp, t_s))
-        out = [target, target] if self._write_target else [target]
+        out = [target]
         if self._write_limit:
             out.append(self._torque_limit(inp.speed_rad_s))
         if self._write_underspeed:
