@@ -14,7 +14,7 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 :func:`load_set`,
 :func:`load_cycle`, :func:`available_cycles`, :func:`run_cycle`, :func:`run_cycle_study`, :class:`AntiStall`,
 :class:`StrategyInputs`,
-:class:`DataSheet`, :class:`MeasuredMap`, :func:`load_measured_map`, :func:`compare_map`; errors :class:`MobilecosimError`, :class:`ParameterError`, :class:`InputError`,
+:class:`DataSheet`, :class:`MeasuredMap`, :func:`load_measured_map`, :func:`compare_map`, :func:`identify_map`; errors :class:`MobilecosimError`, :class:`ParameterError`, :class:`InputError`,
 :class:`SimulationError`.
 """
 
@@ -33,6 +33,7 @@ _LAZY = {
     "MeasuredMap": "mobilecosim.engine.measured_map",
     "load_measured_map": "mobilecosim.engine.measured_map",
     "compare_map": "mobilecosim.studies.compare_map",
+    "identify_map": "mobilecosim.studies.identify",
     "Circuit": "mobilecosim.hydraulics.circuit",
     "CoupledSystem": "mobilecosim.cosim.system",
     "Scenario": "mobilecosim.cosim.scenario",

@@ -310,3 +310,111 @@ def compare_map(
     else:
         typer.echo(res.report_text(), nl=False)
         typer.echo("written: " + ", ".join(str(f) for f in files), err=True)
+
+
+# ---- identify: engine parameters from a measured BSFC map -------------------------------------------------------
+
+
+@app.command("identify")
+@cli_errors
+def identify(
+    map_file: Path = typer.Option(..., "--map", help="measured map file (CSV with header, docs: measured maps)"),
+    out: Path = typer.Option(..., "--out", help="write the identified, calibrated engine set here (YAML)"),
+    machine: str = machine_option(),
+    params: Optional[str] = typer.Option(
+        None, "--params", help="comma-separated candidate parameters (default: all of engine.identify.CANDIDATES)"
+    ),
+    table_step: float = typer.Option(100.0, "--table-step", help="speed step of the written set's tables [r/min]"),
+    name: Optional[str] = typer.Option(None, "--name", help="name of the written set (default: the engine's)"),
+    json_out: bool = typer.Option(False, "--json", help="print the whole result as JSON"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress lines"),
+) -> None:
+    """Identify uncertain engine parameters (smoke-limit loss, friction, burn-duration exponents, Woschni scale)
+    from a measured BSFC map by weighted least squares, the engine calibrated to the machine's data sheet at every
+    iterate; print the choice, the values with 95 % intervals, the correlations and the residual map; write the
+    identified set to OUT (nothing else is written)."""
+    from mobilecosim.errors import InputError, check_range
+    from mobilecosim.studies import identify as ident
+
+    target = output_path(out, kind="file")
+    check_range("table_step_rpm", table_step, 10.0, 1000.0, unit="r/min")
+    keys = tuple(ident.CANDIDATES) if params is None else tuple(k.strip() for k in params.split(",") if k.strip())
+    for k in keys:
+        if k not in ident.CANDIDATES:
+            raise InputError(f"--params: unknown parameter '{k}'; allowed: {', '.join(ident.CANDIDATES)}")
+    m, eng = _engine(machine, None, calibrated=False)
+    if m.datasheet is None:
+        raise InputError(f"--machine {machine}: the machine has no data sheet (identify calibrates to it)")
+    data = ident.load_map_data(map_file)
+    log = None if (quiet or json_out) else (lambda s: typer.echo(s, err=True))
+    res = ident.identify(eng.params, m.datasheet, data, candidates=keys, log=log)
+    new = ident.identified_params(eng.params, m.datasheet, res, table_step_rpm=table_step, name=name)
+    new.to_yaml(target)
+    if json_out:
+        emit_json({"written": str(target), **res.to_dict()})
+        return
+    idn = res.identifiability
+    print_table(
+        [
+            {
+                "parameter": k,
+                "source value": res.source_values[k],
+                "sensitivity sigma/scale": idn.sensitivity[k],
+                "identified": "yes" if k in res.identified else "held: " + res.held.get(k, ""),
+            }
+            for k in idn.keys
+        ],
+        title="candidates (Jacobian at the source values; singular values "
+        + ", ".join(f"{s:.3g}" for s in idn.singular_values)
+        + ")",
+    )
+    print_table(
+        [
+            {
+                "parameter": k,
+                "value": res.values[k],
+                "95% (Jacobian)": "{:.4g} .. {:.4g}".format(*res.jacobian_interval[k]),
+                "95% (bootstrap)": "{:.4g} .. {:.4g}".format(*res.bootstrap_interval[k]),
+            }
+            for k in res.identified
+        ],
+        title=f"identified from '{res.map_name}': BSFC RMS {res.rms_before_pct:.2f} % -> {res.rms_after_pct:.2f} %, "
+        f"max {res.max_before_pct:.1f} % -> {res.max_after_pct:.1f} %",
+    )
+    print_table(
+        [
+            {"": a, **{b: f"{res.correlation[i][j]:+.2f}" for j, b in enumerate(res.identified)}}
+            for i, a in enumerate(res.identified)
+        ],
+        title="correlation of the estimates",
+    )
+    print_table(res.residuals, title="residual map (measured points inside full load)")
+    typer.echo(f"identified set written to {target}")
+
+
+@app.command("predict-map")
+@cli_errors
+def predict_map(
+    map_file: Path = typer.Option(..., "--map", help="measured map of THIS machine's engine (name or CSV path)"),
+    from_set: str = typer.Option(
+        ..., "--from", help="engine set whose transferable (dimensionless) values are carried (e.g. from identify)"
+    ),
+    machine: str = machine_option(),
+    json_out: bool = typer.Option(False, "--json", help="print the whole result as JSON"),
+) -> None:
+    """Cross-prediction: carry the transferable dimensionless parameters (smoke-limit loss, Chen-Flynn B, burn
+    duration exponents, Woschni scale) of another engine's set to this machine's engine, calibrate it to its own
+    data sheet and compare with its measured map (RMS, max, per-speed minimum and rise, model beside measured)."""
+    from mobilecosim.studies import identify as ident
+
+    vals = ident.transferred_values(from_set)
+    res = ident.predict_map(load_machine(machine), map_file, vals)
+    if json_out:
+        emit_json(res)
+        return
+    print_table([{"parameter": k, "value": v} for k, v in vals.items()], title=f"carried from '{from_set}'")
+    print_table(
+        res["per_speed"],
+        title=f"predicted '{res['map']}': BSFC RMS {res['rms_pct']:.2f} % (data sheet only "
+        f"{res['rms_data_sheet_only_pct']:.2f} %), max {res['max_signed_pct']:+.1f} %",
+    )
