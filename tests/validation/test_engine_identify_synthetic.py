@@ -9,8 +9,10 @@ from the source values, calibrates to the data sheet at every iterate, as `engin
 Bounds and their reasons:
 - the known value lies inside the Jacobian and the bootstrap 95 % intervals (what the intervals claim; with this
   seeded noise the check is deterministic);
-- each interval is narrower than the candidate's scale (engine.identify.CANDIDATES), so the check above cannot pass
-  by an interval that says nothing;
+- the source value (where the identification starts) lies outside each interval: the map tells the known value from
+  the source one, so the check above cannot pass by an interval that says nothing (the known values are chosen
+  inside the ranges the docs explore: smoke-limit loss 0.3 of "Combustion efficiency near the smoke limit", a
+  Woschni scale of 1.15 and Chen-Flynn C 7000 Pa s/m, within 25 % of their sources);
 - the fitted RMS is at most the RMS of the noise itself plus 5 %: the known values reach exactly the noise, a
   converged least-squares fit cannot be worse except by the optimiser's tolerances (ftol 1e-4, xtol 1e-3).
 
@@ -25,7 +27,7 @@ from mobilecosim.studies import identify as ident
 
 pytestmark = pytest.mark.slow
 
-KNOWN = {"smoke_loss_scale_1": 0.15, "woschni_scale_1": 1.15, "cf_c_Pa_s_m": 7000.0}
+KNOWN = {"smoke_loss_scale_1": 0.3, "woschni_scale_1": 1.15, "cf_c_Pa_s_m": 7000.0}
 SPEEDS_RPM = (1200.0, 1700.0, 2200.0)
 LOAD_FRACTIONS = (0.3, 0.45, 0.6, 0.75, 0.85, 0.95)
 NOISE_G_KWH = 1.5
@@ -61,7 +63,7 @@ def test_known_value_inside_the_intervals(identified, key):
     res, _, _ = identified
     for lo, hi in (res.jacobian_interval[key], res.bootstrap_interval[key]):
         assert lo <= KNOWN[key] <= hi, (key, res.values[key], lo, hi)
-        assert hi - lo < 2.0 * ident.CANDIDATES[key], (key, lo, hi)
+        assert not (lo <= res.source_values[key] <= hi), (key, res.source_values[key], lo, hi)
 
 
 def test_fit_reaches_the_noise(identified):

@@ -379,7 +379,8 @@ def identify(
             for k in res.identified
         ],
         title=f"identified from '{res.map_name}': BSFC RMS {res.rms_before_pct:.2f} % -> {res.rms_after_pct:.2f} %, "
-        f"max {res.max_before_pct:.1f} % -> {res.max_after_pct:.1f} %",
+        f"max {res.max_before_pct:.1f} % -> {res.max_after_pct:.1f} %; rated BSFC "
+        f"{res.rated_bsfc_deviation_pct:+.3f} % off the data sheet",
     )
     print_table(
         [

@@ -275,14 +275,20 @@ def _bmep_bar(engine: Engine, torque_Nm: float) -> float:
     return bmep_bar(torque_Nm, engine.displacement_m3)
 
 
-def set_friction_offset(engine: Engine, rated: RatedTargets, log, state=None) -> float:
-    """Step 1b: the Chen-Flynn constant A [Pa] that makes the torque at the rated point the rated torque."""
+def set_friction_offset(engine: Engine, rated: RatedTargets, log, state=None, clamp: bool = False) -> float:
+    """Step 1b: the Chen-Flynn constant A [Pa] that makes the torque at the rated point the rated torque.
+
+    ``clamp``: where that A would be negative, return 0 instead of raising (the rated torque is then reached with
+    more than the data-sheet fuel in step 2: `engine identify` holds the data sheet as a constraint there)."""
     r = engine.run_point(rated.speed_rpm, rated.fuel_mg, rated.soi_deg_btdc, state=state, rel_tol=CAL_CONV_REL_TOL)
     cf_a = engine.params.cf_a_Pa + (r.torque_Nm - rated.torque_Nm) * FOUR_PI / engine.displacement_m3
     log(
         f"  torque {r.torque_Nm:.3f} N m vs rated {rated.torque_Nm:.3f}: Chen-Flynn A "
         f"{engine.params.cf_a_Pa:.0f} -> {cf_a:.0f} Pa"
     )
+    if cf_a < 0 and clamp:
+        log(f"  Chen-Flynn A clamped to 0 (would be {cf_a:.0f} Pa)")
+        return 0.0
     if cf_a < 0:
         raise SimulationError(
             f"calibration: the model gives {r.torque_Nm:.1f} N m at the rated point, less than "
@@ -371,6 +377,7 @@ def calibrate(
     *,
     table_step_rpm: float = DEFAULT_TABLE_STEP_RPM,
     duration_scale: float = 1.0,
+    clamp_friction_offset: bool = False,
     log=print,
 ) -> tuple[Engine, CalibrationResult]:
     """Run the calibration against ``datasheet``; returns the calibrated engine and the values (nothing written).
@@ -379,7 +386,8 @@ def calibrate(
     nodes). ``duration_scale``: the Watson reference duration used is this factor times the one that puts MBT at
     the data-sheet timing (1: the paper's procedure); with another factor the burn is slower or faster than the
     data-sheet timing implies and the friction constant and the full-load tables are fitted to that burn (the
-    sensitivity study's case of an uncertain reference duration)."""
+    sensitivity study's case of an uncertain reference duration). ``clamp_friction_offset``: see
+    :func:`set_friction_offset` (False: the paper's procedure, which refuses a negative A)."""
     log = log or (lambda *_: None)
     ds = datasheet
     if (
@@ -407,7 +415,7 @@ def calibrate(
     if duration_scale != 1.0:
         dur, st = dur * duration_scale, None  # the MBT search's warm state belongs to the tuned duration
     e1 = Engine(base.replace(watson_duration_deg=dur))
-    cf_a = set_friction_offset(e1, rated, log, state=st)
+    cf_a = set_friction_offset(e1, rated, log, state=st, clamp=clamp_friction_offset)
     e2 = Engine(base.replace(watson_duration_deg=dur, cf_a_Pa=cf_a))
     rows = full_load_tables(e2, ds, speeds, rated, log, state=st)
     res = CalibrationResult(

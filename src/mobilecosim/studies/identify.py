@@ -74,6 +74,9 @@ BOOTSTRAP_SEED = 20261222
 DEFAULT_TABLE_STEP_RPM = 500.0  # calibration table step inside the fit (the maps' speed step: every measured speed
 # is a table node, so the part-load timing there is the calibrated one, not an interpolation)
 MAX_NFEV = 20  # least_squares: residual evaluations (each one a calibration + the map)
+DATASHEET_SIGMA_REL = 2.0e-4  # the rated BSFC as a constraint: the calibration's own torque tolerance (TORQUE_RTOL);
+# nonzero only where the Chen-Flynn A is clamped at 0 (the data want less constant friction than the rated point
+# leaves), which keeps the problem continuous across that bound instead of refusing the iterate
 PENALTY = 1.0e3  # residual [sigma] of every point at an iterate where the data sheet cannot be met (far above any
 # real residual: the step is rejected)
 START_OFFSET = 0.5  # a source value on a bound (the smoke-limit loss scale's 0) starts this far inside it, in x:
@@ -142,18 +145,31 @@ class MapModel:
             t = time.perf_counter()
             try:
                 e0 = Engine(self.base.replace(**{k: float(v) for k, v in theta.items()}))
-                eng, _ = calibrate(e0, self.ds, table_step_rpm=self.table_step, log=None)
+                eng, cal = calibrate(e0, self.ds, table_step_rpm=self.table_step, clamp_friction_offset=True, log=None)
                 b = model_bsfc(eng, self.data)
-                self._cache[key] = (b, eng)
+                self._cache[key] = (b, eng, rated_fuel_deviation(cal, self.ds))
             except (SimulationError, InputError, _Infeasible) as exc:
-                self._cache[key] = (None, str(exc))
+                self._cache[key] = (None, str(exc), None)
             finally:
                 self.seconds += time.perf_counter() - t
             self.evaluations += 1
-        b, eng = self._cache[key]
+        b, eng, dev = self._cache[key]
         if b is None:
             raise _Infeasible(eng)
         return b, eng
+
+    def rated_deviation(self, theta: dict) -> float:
+        """Relative deviation of the rated-point fuel (= BSFC at rated) from the data sheet's [-]: 0 unless the
+        Chen-Flynn A had to be clamped at 0."""
+        self._eval(theta)
+        key = tuple(sorted((k, float(v)) for k, v in theta.items()))
+        return self._cache[key][2]
+
+
+def rated_fuel_deviation(cal, ds) -> float:
+    """(calibrated full-load fuel at the rated speed) / (data-sheet fuel) - 1 of a calibration result [-]."""
+    i = int(np.argmin(np.abs(np.asarray(cal.speeds_rpm) - ds.rated_speed_rpm)))
+    return float(cal.fuel_mg[i] / ds.rated_fuel_mg_per_cycle() - 1.0)
 
 
 def _bounds(key: str) -> tuple[float, float]:
@@ -279,6 +295,7 @@ class IdentifyResult:
     seconds_per_evaluation: float
     engine: Engine = field(repr=False)
     status: str = ""
+    rated_bsfc_deviation_pct: float = 0.0  # model - data sheet at the rated point (0 unless A is at its bound 0)
 
     def to_dict(self) -> dict:
         d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k not in ("engine", "identifiability")}
@@ -324,8 +341,9 @@ def identify(
     def theta_of(x, ks):
         return {k: src[k] + xi * CANDIDATES[k] for k, xi in zip(ks, x)}
 
-    def resid(x, ks):
-        return (model.bsfc(theta_of(x, ks)) - meas) / sigma
+    def resid(x, ks):  # the map's cells, then the data sheet's rated BSFC as a constraint row
+        th = theta_of(x, ks)
+        return np.append((model.bsfc(th) - meas) / sigma, model.rated_deviation(th) / DATASHEET_SIGMA_REL)
 
     x0 = np.zeros(len(keys))
     try:
@@ -355,7 +373,7 @@ def identify(
             return resid(x, ks)
         except _Infeasible as exc:
             log(f"  iterate {theta_of(x, ks)} rejected: {exc}")
-            return np.full(len(meas), PENALTY)
+            return np.full(len(meas) + 1, PENALTY)
 
     def fj(x):
         return resid(x, ks)
@@ -379,9 +397,9 @@ def identify(
     log(f"  {status}; {model.evaluations} evaluations, {model.seconds:.0f} s")
     r = fj(x)
     J = jac(x)
-    m, p = len(r), len(ks)
+    m, p = len(meas), len(ks)
     dof = max(m - p, 1)
-    s2 = float(r @ r) / dof
+    s2 = float(r[:m] @ r[:m]) / dof  # the map cells' residual variance (the constraint row is no measurement)
     try:
         cov = s2 * np.linalg.inv(J.T @ J)
     except np.linalg.LinAlgError:
@@ -395,13 +413,20 @@ def identify(
     rng = np.random.default_rng(BOOTSTRAP_SEED)
     xb = np.empty((N_BOOTSTRAP, p))
     for b in range(N_BOOTSTRAP):
-        idx = rng.integers(0, m, m)
+        idx = np.append(rng.integers(0, m, m), m)  # the data-sheet row is always in
         step, *_ = np.linalg.lstsq(J[idx], -r[idx], rcond=None)
         xb[b] = np.clip(x + step, lo, hi)
     qlo, qhi = np.percentile(xb, [100 * (1 - CONFIDENCE) / 2, 100 * (1 + CONFIDENCE) / 2], axis=0)
     theta = theta_of(x, ks)
     values = {k: theta.get(k, src[k]) for k in keys}
-    ji = {k: (theta[k] - half[i] * CANDIDATES[k], theta[k] + half[i] * CANDIDATES[k]) for i, k in enumerate(ks)}
+    # intervals end at the parameter's allowed range (a loss scale below 0 is no value of the model)
+    ji = {
+        k: (
+            max(theta[k] - half[i] * CANDIDATES[k], _bounds(k)[0]),
+            min(theta[k] + half[i] * CANDIDATES[k], _bounds(k)[1]),
+        )
+        for i, k in enumerate(ks)
+    }
     bi = {k: (src[k] + qlo[i] * CANDIDATES[k], src[k] + qhi[i] * CANDIDATES[k]) for i, k in enumerate(ks)}
     b1 = model.bsfc(theta)
     rows = []
@@ -437,6 +462,7 @@ def identify(
         seconds_per_evaluation=model.seconds / max(model.evaluations, 1),
         engine=model.engine(theta),
         status=status,
+        rated_bsfc_deviation_pct=100.0 * model.rated_deviation(theta),
     )
 
 
@@ -447,7 +473,7 @@ def identified_params(base_params, datasheet, res: IdentifyResult, *, table_step
 
     theta = {k: res.values[k] for k in res.identified}
     e0 = Engine(base_params.replace(**theta))
-    _, cal = calibrate(e0, datasheet, table_step_rpm=table_step_rpm, log=None)
+    _, cal = calibrate(e0, datasheet, table_step_rpm=table_step_rpm, clamp_friction_offset=True, log=None)
     new = calibrated_params(e0.params, cal, name=name)
     srcs = new.sources
     day = _dt.date.today().isoformat()
@@ -461,6 +487,12 @@ def identified_params(base_params, datasheet, res: IdentifyResult, *, table_step
         )
     for k, why in res.held.items():
         srcs[k] = f"{srcs.get(k, '')} (held at this value by `engine identify`: {why})"
+    if cal.cf_a_Pa == 0.0:
+        srcs["cf_a_Pa"] = (
+            f"{srcs.get('cf_a_Pa', '')}; at its bound 0 (`engine identify`: the map wants less constant friction "
+            f"than the rated point leaves; rated BSFC {rated_fuel_deviation(cal, datasheet) * 100:+.3f} % off the "
+            f"data sheet)"
+        )
     return type(new).from_values(
         new.model_dump(), sources=srcs, name=name or new.name, origin="<identify>", description=base_params._description
     )
