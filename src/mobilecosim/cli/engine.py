@@ -326,6 +326,9 @@ def identify(
     ),
     table_step: float = typer.Option(100.0, "--table-step", help="speed step of the written set's tables [r/min]"),
     name: Optional[str] = typer.Option(None, "--name", help="name of the written set (default: the engine's)"),
+    max_minutes: Optional[float] = typer.Option(
+        None, "--max-minutes", help="stop at the best iterate so far after this much model time [min]"
+    ),
     json_out: bool = typer.Option(False, "--json", help="print the whole result as JSON"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress lines"),
 ) -> None:
@@ -347,7 +350,16 @@ def identify(
         raise InputError(f"--machine {machine}: the machine has no data sheet (identify calibrates to it)")
     data = ident.load_map_data(map_file)
     log = None if (quiet or json_out) else (lambda s: typer.echo(s, err=True))
-    res = ident.identify(eng.params, m.datasheet, data, candidates=keys, log=log)
+    if max_minutes is not None:
+        check_range("max_minutes", max_minutes, 0.1, 10000.0, unit="min")
+    res = ident.identify(
+        eng.params,
+        m.datasheet,
+        data,
+        candidates=keys,
+        max_seconds=None if max_minutes is None else 60.0 * max_minutes,
+        log=log,
+    )
     new = ident.identified_params(eng.params, m.datasheet, res, table_step_rpm=table_step, name=name)
     new.to_yaml(target)
     if json_out:

@@ -124,6 +124,10 @@ class _Infeasible(Exception):
     """The calibration or a map point fails at these parameter values (the data sheet cannot be met there)."""
 
 
+class _Budget(Exception):
+    """The identification's time budget is spent."""
+
+
 class MapModel:
     """theta (a dict of candidate values) -> calibrated engine -> model BSFC at the map points, cached."""
 
@@ -317,11 +321,13 @@ def identify(
     fixed: dict | None = None,
     table_step_rpm: float = DEFAULT_TABLE_STEP_RPM,
     max_nfev: int = MAX_NFEV,
+    max_seconds: float | None = None,
     log=None,
 ) -> IdentifyResult:
     """Identify the determinable ones of ``candidates`` from the measured map ``data``, the engine calibrated to
     ``datasheet`` at every iterate. ``base_params``: the (uncalibrated or calibrated) engine set the candidates
-    start from (their source values); ``fixed``: values set before anything (e.g. transferred ones)."""
+    start from (their source values); ``fixed``: values set before anything (e.g. transferred ones);
+    ``max_seconds``: stop at the best iterate so far once the evaluations have cost this long (the status says so)."""
     from scipy.optimize import least_squares
     from scipy.stats import t as student_t
 
@@ -367,10 +373,18 @@ def identify(
     log(f"identifying {', '.join(ks)}")
 
     jac_cache: dict[tuple, np.ndarray] = {}
+    best = {"x": None, "cost": math.inf}
 
     def f(x):  # an iterate where the data sheet cannot be met costs PENALTY: the trust region shrinks away from it
+        if max_seconds is not None and model.seconds > max_seconds and best["x"] is not None:
+            raise _Budget()
         try:
-            return resid(x, ks)
+            r = resid(x, ks)
+            if float(r @ r) < best["cost"]:
+                best.update(x=np.array(x, float), cost=float(r @ r))
+            rms = 100.0 * float(np.sqrt(np.mean((SIGMA_REL * r[:-1]) ** 2)))
+            log(f"  iterate: map RMS {rms:.3f} %, {model.evaluations} evaluations")
+            return r
         except _Infeasible as exc:
             log(f"  iterate {theta_of(x, ks)} rejected: {exc}")
             return np.full(len(meas) + 1, PENALTY)
@@ -392,6 +406,9 @@ def identify(
         )
         x = sol.x
         status = sol.message
+    except _Budget:
+        x = best["x"]
+        status = f"stopped at the time budget of {max_seconds:g} s: the best iterate so far (not converged)"
     except _Infeasible as exc:
         raise SimulationError(f"identify: the data sheet cannot be met at the start values ({exc})") from None
     log(f"  {status}; {model.evaluations} evaluations, {model.seconds:.0f} s")
@@ -493,8 +510,13 @@ def identified_params(base_params, datasheet, res: IdentifyResult, *, table_step
             f"than the rated point leaves; rated BSFC {rated_fuel_deviation(cal, datasheet) * 100:+.3f} % off the "
             f"data sheet)"
         )
+    desc = (
+        f"{(base_params._description or '').strip()} Identified from the measured map '{res.map_name}' by `mobilecosim "
+        f"engine identify`: {', '.join(res.identified)} (values and 95 % intervals in their sources; the rest from the "
+        f"data sheet by the usual calibration)."
+    ).strip()
     return type(new).from_values(
-        new.model_dump(), sources=srcs, name=name or new.name, origin="<identify>", description=base_params._description
+        new.model_dump(), sources=srcs, name=name or new.name, origin="<identify>", description=desc
     )
 
 
