@@ -416,7 +416,7 @@ def predict_map(
     json_out: bool = typer.Option(False, "--json", help="print the whole result as JSON"),
 ) -> None:
     """Cross-prediction: carry the transferable dimensionless parameters (smoke-limit loss, Chen-Flynn B, burn
-    duration exponents, Woschni scale) of another engine's set to this machine's engine, calibrate it to its own
+    duration exponents) of another engine's set to this machine's engine, calibrate it to its own
     data sheet and compare with its measured map (RMS, max, per-speed minimum and rise, model beside measured)."""
     from mobilecosim.studies import identify as ident
 

@@ -50,15 +50,15 @@ CANDIDATES: dict[str, float] = {
     "watson_duration_speed_exp_1": 0.25,  # Woschni & Anisits 1974: 0.5
     "woschni_scale_1": 0.2,  # Woschni 1967: 1 (no scaling)
 }
-# dimensionless parameters that describe the combustion and heat-transfer laws, not one engine's size: the ones a
-# cross-prediction carries from one engine to another (the Chen-Flynn C, D are MEP per piston speed of one engine's
-# mechanism and stay at the target engine's source values)
+# dimensionless parameters of the combustion laws, not of one engine's build: the ones a cross-prediction carries
+# from one engine to another. Not carried: the Chen-Flynn C, D (MEP per piston speed of one engine's mechanism) and
+# the Woschni scale (it absorbs the chamber, swirl and cooling of one engine: carried from the high-swirl CI37 to the
+# air-cooled CI119 it makes CI119's data sheet unreachable, rated BSFC 14 % off; docs/theory/engine.md)
 TRANSFERABLE = (
     "smoke_loss_scale_1",
     "cf_b_1",
     "watson_duration_phi_exp_1",
     "watson_duration_speed_exp_1",
-    "woschni_scale_1",
 )
 SIGMA_REL = 0.015  # stated accuracy of a digitised map cell: ±1-2 % (ADVISOR/Heywood maps), the middle
 FD_STEP = 0.1  # forward-difference step in x (a tenth of the scale): BSFC changes of 0.1-1 %, far above the
@@ -586,7 +586,9 @@ def predict(base_params, datasheet, data: MapData, values: dict, *, table_step_r
         b, eng = m._eval(values)
     except _Infeasible as exc:
         raise SimulationError(f"predict: the engine cannot be calibrated with {values} ({exc})") from None
-    return eng, b, compare_shape(data, b)
+    shape = compare_shape(data, b)
+    shape["rated_bsfc_deviation_pct"] = 100.0 * m.rated_deviation(values)  # 0 unless Chen-Flynn A is at 0
+    return eng, b, shape
 
 
 def load_map_data(name_or_path) -> MapData:
