@@ -8,7 +8,9 @@ The problem (docs/theory/engine.md, "Identification from a measured map")::
 two exponents of the Woschni-Anisits burn duration, the Woschni scale). For every ``theta`` the engine is first
 calibrated to its data sheet (:func:`mobilecosim.engine.calibration.calibrate`: Watson reference duration for MBT at
 the data-sheet timing, Chen-Flynn A for the rated torque, the full-load fuel and MBT tables), so the data sheet is
-met at every iterate: the calibration is nested inside the residual. ``b_model,i`` is the model's BSFC at the measured
+met at every iterate: the calibration is nested inside the residual. Where the calibration would need a negative
+Chen-Flynn A, A stays at its bound 0 and the data sheet's rated BSFC becomes one more residual row (a stiff constraint,
+:data:`DATASHEET_SIGMA_REL`). ``b_model,i`` is the model's BSFC at the measured
 speed and brake torque, with the calibrated (static) injection timing of that speed, as the engine runs at part load
 (:mod:`mobilecosim.engine.part_load`): the fuel is found by a secant search on the torque.
 
