@@ -429,5 +429,6 @@ def predict_map(
     print_table(
         res["per_speed"],
         title=f"predicted '{res['map']}': BSFC RMS {res['rms_pct']:.2f} % (data sheet only "
-        f"{res['rms_data_sheet_only_pct']:.2f} %), max {res['max_signed_pct']:+.1f} %",
+        f"{res['rms_data_sheet_only_pct']:.2f} %), max {res['max_signed_pct']:+.1f} %; rated BSFC "
+        f"{res['rated_bsfc_deviation_pct']:+.3f} % off the data sheet",
     )
