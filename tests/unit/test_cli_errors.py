@@ -19,6 +19,7 @@ OUTPUT_COMMANDS = [
     (["engine", "part-load"], "--plot", "folder"),
     (["engine", "map"], "--out", "folder"),
     (["engine", "compare-map", "--map", "advisor_fc_ci37"], "--out", "folder"),
+    (["engine", "identify", "--map", "advisor_fc_ci37"], "--out", "file"),
     (["governor", "tune"], "--out", "file"),
     (["governor", "check"], "--plot", "folder"),
     (["study", "steady-map"], "--out", "folder"),
