@@ -16,7 +16,7 @@ Bounds and their reasons:
 - the fitted RMS is at most the RMS of the noise itself plus 5 %: the known values reach exactly the noise, a
   converged least-squares fit cannot be worse except by the optimiser's tolerances (ftol 1e-4, xtol 1e-3).
 
-Cost: 156 s wall on the shared 2-core machine (about 25 evaluations of calibration + 18 map points): marked slow.
+Cost: 63-156 s wall on the shared 2-core machine (about 25 evaluations of calibration + 18 map points): marked slow.
 """
 
 import numpy as np
