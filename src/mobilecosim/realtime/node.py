@@ -37,7 +37,6 @@ from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 # density of the Diesel fuel for the volumetric fuel rate of LFE1 (EN 590: 820-845 kg/m^3 at 15 degC; the middle)
 FUEL_DENSITY_KG_M3 = 832.5
 N_LEVERS = 4  # lever signals of MC_LEVER (the cycle's first four sections)
-TARGET_INPUT = "governor_target_rad_s"
 
 
 class LimitableGovernor(Governor):
@@ -82,7 +81,6 @@ class MachineNode(ExternalBlock):
         bus=None,
         inner: ExternalBlock | None = None,
         operator=None,
-        circuit_inputs=(),
         tsc1_timeout_s: float = J.TSC1_TIMEOUT_S,
         spool_commands: bool = False,
         live: Callable[[dict], None] | None = None,
@@ -127,10 +125,8 @@ class MachineNode(ExternalBlock):
                 )
         else:
             own.append("target_speed_rad_s")
+            # the master copies target_speed_rad_s into the pump control's governor_target_rad_s (one path)
             outs = ["target_speed_rad_s"]
-            if TARGET_INPUT in circuit_inputs:
-                own.append(TARGET_INPUT)
-                outs.append(TARGET_INPUT)
             if spool_commands:
                 own.append("valve_opening_1")
                 outs.append("valve_opening_1")
@@ -208,8 +204,6 @@ class MachineNode(ExternalBlock):
             target = min(max(rpm, self.speed_lo_rpm), self.speed_hi_rpm) * RPM_RAD_S
             self.override_frames += 1
         out["target_speed_rad_s"] = target
-        if TARGET_INPUT in out:
-            out[TARGET_INPUT] = target
         lim = self._rack_max
         if self.tsc1.active and self.tsc1.torque_limit_pct is not None:
             lim = self.rack_limit(self.tsc1.torque_limit_pct, float(values["speed_rad_s"]) / RPM_RAD_S)

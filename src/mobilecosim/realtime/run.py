@@ -115,7 +115,6 @@ def run_realtime(
     bus); ``wait_controller_s``: hold the start (the machine publishing its start state) until a first TSC1
     arrives, at most this long (InputError after it)."""
     from mobilecosim.cosim.system import CoupledSystem
-    from mobilecosim.cycles.run import circuit_input_names
     from mobilecosim.machine import Machine
     from mobilecosim.realtime.bus import close_bus, open_bus
 
@@ -150,7 +149,6 @@ def run_realtime(
         bus=can_bus,
         tsc1_timeout_s=tsc1_timeout_s,
         live=live,
-        circuit_inputs=circuit_input_names(system),
         wait_controller_s=wait_controller_s,
     )
     try:
