@@ -60,12 +60,23 @@ def test_a_flow_enters_every_node_it_touches_with_opposite_signs(net):
 def test_the_relief_line_is_one_more_flow_out_of_its_node(net):
     """The relief valve from D to tank is one instance line: without it the generated code has no relief flow;
     with it its flow leaves the delivery node (and nothing else), its partial joins the node's diagonal, no new
-    Jacobian entry appears, and a parameter block of its own (three values + one derived) does."""
+    Jacobian entry appears, and a parameter block of its own (three values + one derived) does, and so does its
+    loss energy, an accumulator of the netlist (its integrand after the outputs)."""
     bare = load_netlist(SHIPPED)
     bare["instances"] = [i for i in bare["instances"] if i["type"] != "relief_valve"]
+    bare["accumulators"] = [a for a in bare["accumulators"] if not a["integrand"].startswith("relief.")]
     base, src = generate.render_rhs(bare), generate.render_rhs(net)
     assert "relief_Q" not in base and "relief_Q" in src
-    assert "- pc_Qpa - relief_Q - fc_Ar * fc_v" in src and src.count("relief_Q") == 2 + 1  # 2 in its own code, 1 in S_D
+    # 2 in its own code (its flow, its loss power), 1 in S_D
+    assert "- pc_Qpa - relief_Q - fc_Ar * fc_v" in src and src.count("relief_Q") == 2 + 1
+    assert "w[W_AUX + N_AUX + 0] = relief_P" in src and "acc[ACC_W_RELIEF] += wq * w[oa + N_AUX + 0]" in src
+    assert "acc[" not in base.split("def accumulate_netlist")[1]
+    assert 'ACC_NET_NAMES = ("relief_loss_J",)' in generate.render_kernel_consts(net)
+    assert "ACC_NET_NAMES = ()" in generate.render_kernel_consts(bare)
+    bad = load_netlist(SHIPPED)
+    bad["accumulators"][0]["integrand"] = "relief.Z"
+    with pytest.raises(ValueError, match="accumulator ACC_W_RELIEF integrates 'relief.Z', no output"):
+        generate.render_rhs(bad)
     assert "pc_gpa - relief_dQ)" in src.replace("\n", " ").replace("  ", "")
     assert generate.build(bare).pattern == generate.build(net).pattern
     names = '("relief.p_crack_bar", "relief.override_bar", "relief.q_rated_l_min", "relief.area_gain",)'

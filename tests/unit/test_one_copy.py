@@ -145,3 +145,37 @@ def test_atomic_output_leaves_the_target_on_error(tmp_path):
         assert tmp.parent == tmp_path and tmp.name.endswith(".txt")
         tmp.write_text("new")
     assert target.read_text() == "new"
+
+
+def test_one_relief_law_for_the_netlist_and_the_component_library():
+    """The netlist's static relief valve and the component library's relief valve share one law
+    (components/relief.py): the generated kernel calls relief_static_flow, the netlist declaration writes no
+    orifice of its own, the netlist packer's area gain is relief_rated_area_m2 / override to the bit, and the
+    dynamic valve's flow at its steady opening y = s(dp) (no lift limit reached, no leakage, no make-up) is the
+    static valve's flow (A_r s against (A_r/dp_ov)(dp - p_cr): the same product rounded in another order)."""
+    import inspect
+
+    from mobilecosim.hydraulics import kernel as K
+    from mobilecosim.hydraulics.components import relief as R
+    from mobilecosim.hydraulics.netlist import SHIPPED, components, load_netlist, pack_netlist_params
+
+    decl = inspect.getsource(components.relief_valve)
+    assert "relief_static_flow(" in decl and "orifice(" not in decl
+    assert "relief_Q, relief_dQ = relief_static_flow(" in inspect.getsource(K.rhs_jac_flat.py_func)
+    Kor, tr = 0.0297, 2e5  # orifice constant Cd sqrt(2/rho) [m^1.5/kg^0.5] and laminar width [Pa] of the order used
+    net = load_netlist(SHIPPED)
+    (line,) = [i for i in net["instances"] if i["type"] == "relief_valve"]
+    crack, ov, q_r = line["p_crack_bar"] * units.BAR_PA, line["override_bar"] * units.BAR_PA, line["q_rated_l_min"]
+    gain = pack_netlist_params(net, Kor, tr)[K.NET_PARAM_NAMES.index("relief.area_gain")]
+    a_r = R.relief_rated_area_m2(Kor, tr, crack, ov, q_r * units.L_MIN_M3_S)
+    assert gain == a_r / ov
+    w = np.zeros(R.N_RV)
+    w[R.RV_P_CRACK], w[R.RV_INV_DP_OV], w[R.RV_A_RATED], w[R.RV_Y_MAX] = crack, 1.0 / ov, a_r, 20.0
+    for dp in np.linspace(crack - 5e5, crack + 3.0 * ov, 41):
+        q_s, dq_s = R.relief_static_flow(Kor, gain, crack, dp, tr)
+        y = max(R.relief_opening(dp, crack, 1.0 / ov), 0.0)
+        q_d = R.relief_q(w, 0, dp, 0.0, y, Kor, tr)[0]
+        assert q_d == pytest.approx(q_s, rel=1e-14, abs=0.0)
+        assert (q_s == 0.0 and dq_s == 0.0) == (dp <= crack)
+    # at the rated point the valve passes the rated flow
+    assert R.relief_static_flow(Kor, gain, crack, crack + ov, tr)[0] == pytest.approx(q_r * units.L_MIN_M3_S, rel=1e-14)

@@ -142,9 +142,11 @@ def test_underspeed_cut_reduces_displacement_below_threshold(circuit):
     above = 1.05 * cp.underspeed_threshold_rpm
     x1, _, acc1 = _saturated_run(circuit, above, True)
     x2, _, acc2 = _saturated_run(circuit, above, False)
-    # the accumulators alike but the last, the function's sensed speed (issue 19: kept while it is on)
-    assert np.array_equal(x1, x2) and np.array_equal(acc1[: K.ACC_US_OMEGA_F], acc2[: K.ACC_US_OMEGA_F])
-    assert acc1[K.ACC_US_CUT] == 0.0 and K.ACC_US_OMEGA_F == K.N_ACC - 1
+    # the accumulators alike but the function's sensed speed (issue 19: kept while it is on)
+    assert np.array_equal(x1, x2) and np.array_equal(
+        np.delete(acc1, K.ACC_US_OMEGA_F), np.delete(acc2, K.ACC_US_OMEGA_F)
+    )
+    assert acc1[K.ACC_US_CUT] == 0.0 and acc1[K.ACC_US_OMEGA_F] != acc2[K.ACC_US_OMEGA_F]
 
 
 def test_bad_anti_stall_values_are_one_line_errors(circuit):

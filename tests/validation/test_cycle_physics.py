@@ -5,6 +5,7 @@ import pytest
 import mobilecosim as mc
 from mobilecosim.cycles import checks, run_cycle
 from mobilecosim.cycles.strategies import DEFAULT_STRATEGIES
+from mobilecosim.hydraulics import kernel as HK
 
 # What the construction guarantees (issue 20; the account's closure used to be held to issue 9's 1 % of the fuel
 # energy, measured 1.4e-4 to 1.9e-3 %): the coupled model's links are exact but for round-off (engine, brake,
@@ -21,7 +22,8 @@ def _closes_to_the_hydraulic_residual(a: dict) -> None:
     """The account of a cycle run closes to its hydraulic link's residual (see above); ``a``: CycleRun.account."""
     fuel = a["fuel"]
     split = sum(v for k, v in a.items() if k.startswith(("load_", "compensator_")))
-    w_hyd = split + a["margin_loss"] + a["pilot"] + a["oil_storage"]  # the hydraulic work to its link residual
+    net = sum(a[n.removesuffix("_J")] for n in HK.ACC_NET_NAMES)  # the netlist's own sinks (relief loss)
+    w_hyd = split + a["margin_loss"] + a["pilot"] + a["oil_storage"] + net  # the hydraulic work to its link residual
     assert a["engine_link_error_pct"] / 100.0 < ROUND_OFF_REL, a
     assert a["hydraulic_link_error_pct"] / 100.0 < HYD_LINK_REL, a
     resid_hyd_J = a["hydraulic_link_error_pct"] / 100.0 * w_hyd

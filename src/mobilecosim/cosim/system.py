@@ -78,6 +78,8 @@ HYD_ACC_NAMES = list(
             HK.ACC_FAIL_INDEX: "fail_index",
             HK.ACC_US_CUT: "underspeed_cut_1",
             HK.ACC_US_OMEGA_F: "underspeed_speed_sensed_rad_s",
+            # the netlist's own accumulators (generated: the relief valve's loss energy relief_loss_J, ...)
+            **{HK.ACC_NET0 + i: name for i, name in enumerate(HK.ACC_NET_NAMES)},
         },
         # the last two: held states of the under-speed function (kernel.ACC_US_CUT, ACC_US_OMEGA_F)
         HK.N_ACC,
@@ -692,9 +694,15 @@ class CoupledSystem:
                     "energy_oil_storage_J": de_oil,
                 }
             )
-            sinks += w_load + w_valve + w_pilot + w_ploss + de_oil
+            # the netlist's own sinks (the relief valve's loss, ...): each accumulator an energy [J]; added last,
+            # so that a run in which they stay 0 keeps the bits of the sums without them
+            w_net = 0.0
+            for name in HK.ACC_NET_NAMES:
+                out[f"energy_{name}"] = last[f"hyd_acc_{name}"]
+                w_net += last[f"hyd_acc_{name}"]
+            sinks += w_load + w_valve + w_pilot + w_ploss + de_oil + w_net
             out["hydraulic_link_error_pct"] = (
-                100.0 * abs(w_hyd - (w_load + w_valve + w_pilot + de_oil)) / max(abs(w_hyd), 1.0)
+                100.0 * abs(w_hyd - (w_load + w_valve + w_pilot + de_oil + w_net)) / max(abs(w_hyd), 1.0)
             )
             out["pump_shaft_link_error_pct"] = (
                 100.0 * abs(w_shaft_pump - last["hyd_acc_shaft_work_J"]) / max(abs(w_shaft_pump), 1.0)

@@ -306,13 +306,16 @@ ACCOUNT_TERMS = (
     ("pilot flow", "pilot"),
     ("oil storage change", "oil_storage"),
     ("margin loss", "margin_loss"),
+    # the netlist's own sinks (kernel.ACC_NET_NAMES: the main relief valve's loss relief_loss_J -> relief_loss)
+    *((n.removesuffix("_J").replace("_", " "), n.removesuffix("_J")) for n in HK.ACC_NET_NAMES),
 )
 
 
 def account_from(bal: dict, sec: dict) -> dict:
     """The energy account [J] from fuel to load work: engine losses by kind, shaft, pump, oil, margin loss (the
-    circuit's valve loss), compensator throttling and load work per section; ``closure_error_pct`` is the
-    coupled system's energy balance (fuel minus every sink, in percent of the fuel energy)."""
+    circuit's valve loss), the netlist's own sinks (relief_loss: the main relief valve's), compensator throttling
+    and load work per section; ``closure_error_pct`` is the coupled system's energy balance (fuel minus every sink,
+    in percent of the fuel energy)."""
     acc = {
         "fuel": bal["energy_fuel_J"],
         "wall_heat": bal["energy_wall_heat_J"],
@@ -326,6 +329,8 @@ def account_from(bal: dict, sec: dict) -> dict:
         "oil_storage": bal["energy_oil_storage_J"],
         "margin_loss": bal["energy_valve_loss_J"],
     }
+    for n in HK.ACC_NET_NAMES:  # the netlist's own sinks (the relief valve's loss, ...)
+        acc[n.removesuffix("_J")] = bal[f"energy_{n}"]
     for a, s in sec["sections"].items():
         acc[f"compensator_{a}"] = s["compensator_loss_J"]
         acc[f"load_{a}"] = s["load_work_J"]

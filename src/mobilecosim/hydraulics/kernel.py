@@ -28,7 +28,9 @@ Accumulators ``acc`` (ACC_*, added to, never reset here): energies [J] (shaft wo
     ACC_STATUS = 0 ok, 1 non-finite state, 2 state out of its physical range; then ACC_FAIL_STEP (step index in
     this call) and ACC_FAIL_INDEX (state index) say where; ACC_US_CUT holds the under-speed cut and ACC_US_OMEGA_F
     the under-speed function's filtered shaft speed [rad/s] (held states, updated once per call; 0 = not
-    started). The kernel never raises.
+    started); then, from ACC_NET0 (generated, names ACC_NET_NAMES), the netlist's own accumulators: ACC_W_RELIEF
+    the main relief valve's loss energy [J] (its loss power (p_D - p_tank) Q_relief, written by the right-hand
+    side after the outputs, integrated by the same trapezoidal rule). The kernel never raises.
 Solvers (P_METHOD): METHOD_EXTRAPOLATED (default: Richardson-extrapolated linearly implicit Euler, 2nd order,
     L-stable: x = 2 LIE(h/2)∘LIE(h/2) - LIE(h), exact Jacobian; a step is redone from its start in
     P_SWITCH_SUBSTEPS sub-steps when a non-smooth element switched on the way (switch_mode: stop contacts,
@@ -61,6 +63,7 @@ from numba import njit
 
 from mobilecosim.hydraulics import fluid as _fluid
 from mobilecosim.hydraulics.barrel import TAB_C0, pact_poly
+from mobilecosim.hydraulics.components.relief import relief_static_flow
 from mobilecosim.hydraulics.pump import (
     L_AIR,
     L_CF,
@@ -189,7 +192,7 @@ ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)  # Verwer, Spee, Blom, Hundsdorfer (1999
     ACC_US_CUT,
     ACC_US_OMEGA_F,
 ) = range(14)
-N_ACC = 14
+N_ACC_KERNEL = 14  # the kernel's own; the netlist's accumulators follow (ACC_NET0, N_ACC: generated below)
 # ACC_US_CUT is not an accumulator but the held state of the discrete under-speed function (its displacement cut
 # c in [0, cut_max], updated once per circuit_advance call; 0 = no cut): it lives with the accumulators so that
 # the master keeps and records it like them without a new argument; ACC_US_OMEGA_F likewise holds the filtered
@@ -233,6 +236,14 @@ NET_PARAM_NAMES = (
     "relief.q_rated_l_min",
     "relief.area_gain",
 )
+# accumulators of the netlist (netlist 'accumulators'), after the kernel's own N_ACC_KERNEL: trapezoidal
+# integrals of instance outputs (their integrands) over the steps, added by accumulate_netlist
+ACC_NET0 = N_ACC_KERNEL
+(ACC_W_RELIEF,) = range(ACC_NET0, ACC_NET0 + 1)
+N_ACC = ACC_NET0 + 1
+ACC_NET_NAMES = ("relief_loss_J",)
+# outputs of the right-hand side in the work space: AUX_*, then the accumulators' integrands (in their order)
+N_AUX_W = N_AUX + 1
 # ---- END GENERATED ---- [consts]
 N_P = P_NET0 + N_NET_P
 
@@ -250,12 +261,12 @@ P_U0 = N_P  # inputs u start here in the packed parameter vector
 P_TAB0 = N_P + N_U  # the p_act surface table starts here
 # work array: W_X state being stepped, W_F right-hand side, W_J Jacobian row-major N_X x N_X (topology.py), then
 W_AUX = W_J + N_X * N_X  # auxiliary outputs
-W_XS = W_AUX + N_AUX  # stage / full-step states and increments
+W_XS = W_AUX + N_AUX_W  # (outputs, then the netlist accumulators' integrands) stage / full-step states and increments
 W_XE = W_XS + N_X
 W_K1 = W_XE + N_X
 W_K2 = W_K1 + N_X
 W_AUX0 = W_K2 + N_X  # outputs at the start of the step (for the accumulators)
-W_R = W_AUX0 + N_AUX  # reciprocals of parameters (fill_recip), so that the right-hand side multiplies
+W_R = W_AUX0 + N_AUX_W  # reciprocals of parameters (fill_recip), so that the right-hand side multiplies
 (R_MU, R_TAN_AMAX, R_DP_CHK, R_V_D, R_V_L, R_V_LS, R_TAB_P, R_TAB_N, R_TAB_A, R_J_SW, R_V_M, R_EXP_PHI_IN, R_X_US) = (
     range(13)
 )
@@ -589,13 +600,8 @@ def rhs_jac_flat(w, ox, omega, want_jac):
 
     # relief (relief_valve)
     relief_dp = p_D - pb_tank
-    relief_Q = 0.0
-    relief_dQ = 0.0
-    if relief_dp > w[W_P + P_NET0 + 0]:
-        relief_gA = w[W_P + P_NET0 + 3]
-        relief_A = relief_gA * (relief_dp - w[W_P + P_NET0 + 0])
-        relief_Q, relief_dQ, relief_qa = orifice(K, relief_A, relief_dp, tr)
-        relief_dQ = relief_dQ + relief_qa * relief_gA
+    relief_Q, relief_dQ = relief_static_flow(K, w[W_P + P_NET0 + 3], w[W_P + P_NET0 + 0], relief_dp, tr)
+    relief_P = relief_dp * relief_Q  # loss power [W]: the pressure energy of its flow, dissipated
 
     # node continuity: p' = E(p)/V (flows in: port flows in netlist order, then displacement flows)
     S_D = pump_Q - valve_Q - fc_Qpa - pc_Qpa - relief_Q - fc_Ar * fc_v - pc_Ar * pc_v
@@ -629,6 +635,7 @@ def rhs_jac_flat(w, ox, omega, want_jac):
     w[W_AUX + AUX_Q_TH] = pump_Qth
     w[W_AUX + AUX_XD] = pump_xd
     w[W_AUX + AUX_Q_DRAIN] = fc_Qat
+    w[W_AUX + N_AUX + 0] = relief_P  # integrand of ACC_W_RELIEF
 
     if not want_jac:
         return
@@ -696,6 +703,15 @@ def netlist_switch_bits(w, ox):
     """Bits of the switching surfaces of the netlist's own components at the state w[ox:] (a relief valve open:
     1 bit each, in netlist order; 0 without such components): kernel.switch_mode adds them to its own."""
     return (w[ox + X_PD] - w[W_P + P_P_TANK] > w[W_P + P_NET0 + 0]) * 1
+
+
+@njit(inline="always")
+def accumulate_netlist(acc, wq, w, oa):
+    """Add one trapezoidal weight wq [s] of the integrands at w[oa + N_AUX:] (outputs at w[oa:]) to the
+    netlist's accumulators (ACC_NET0..: the time integral of each integrand, e.g. a loss power [W] to an energy
+    [J])."""
+    acc[ACC_W_RELIEF] += wq * w[oa + N_AUX + 0]
+    return 0
 
 
 # ---- END GENERATED ---- [rhs]
@@ -914,13 +930,13 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         ok = True
         if method == METHOD_EULER:
             rhs_jac_flat(w, W_X, omega, False)
-            for i in range(N_AUX):
+            for i in range(N_AUX_W):
                 w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
                 w[W_X + i] += h * w[W_F + i]
         elif method == METHOD_ROSENBROCK_EULER:
             rhs_jac_flat(w, W_X, omega, True)
-            for i in range(N_AUX):
+            for i in range(N_AUX_W):
                 w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
                 w[W_K1 + i] = h * w[W_F + i]
@@ -948,7 +964,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
                     _rhs_jac_inl(w, ox, omega, True)
                     if stage == 0:
                         if j == 0:
-                            for i in range(N_AUX):
+                            for i in range(N_AUX_W):
                                 w[W_AUX0 + i] = w[W_AUX + i]
                             if nsub == 1:
                                 lam = _positive_pressure_rate(w)
@@ -996,7 +1012,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
         else:  # ROS2
             g = ROS2_GAMMA * h
             rhs_jac_flat(w, W_X, omega, True)
-            for i in range(N_AUX):
+            for i in range(N_AUX_W):
                 w[W_AUX0 + i] = w[W_AUX + i]
             for i in range(N_X):
                 w[W_K1 + i] = w[W_F + i]
@@ -1031,6 +1047,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
             p_L0,
             p_in,
         )
+        accumulate_netlist(acc, wq, w, W_AUX0)
         acc[ACC_STEPS] += 1.0
         done = k + 1
         # state check (as _check_state, written out: no call with array arguments in the hot loop)
@@ -1075,6 +1092,7 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
             w[W_X + X_PL],
             p_in,
         )
+        accumulate_netlist(acc, 0.5 * h, w, W_AUX)
         return torque_sum / (done * h)
     # stopped by a status (or no step): the mean over the steps done (weights h/2, h, ..., h)
     return torque_sum / ((done - 0.5) * h) if done > 0 else 0.0

@@ -20,6 +20,11 @@ backwards, out -> in, through A_mk check_ramp(p_out - p_in, dp_mk) when the port
 
 Flow functions (inlined; parameters at w[o:o+N_RV], layout RV_*):
     :func:`relief_flow_1` (order 1, state y) and :func:`relief_flow_2` (order 2, states y, v = y').
+
+One copy of the law: the linear opening over cracking (:func:`relief_opening`) and the rated area
+(:func:`relief_rated_area_m2`) are used both here and by the static relief valve of the circuit netlist
+(:func:`relief_static_flow`, the valve without dynamics: y = s, no upper lift limit, no leakage; netlist type
+``relief_valve`` of :mod:`mobilecosim.hydraulics.netlist.components`).
 """
 
 from __future__ import annotations
@@ -50,6 +55,37 @@ from mobilecosim.params.schema import P, ParameterSet
 N_RV = 13
 PORTS = ("in", "out")  # q leaves "in" and enters "out"
 INPUTS: tuple[str, ...] = ()
+
+
+def relief_rated_area_m2(orifice_K, dp_laminar_Pa, p_crack_Pa, dp_override_Pa, q_rated_m3_s):
+    """Area A_r [m^2] that passes the rated flow q_rated_m3_s [m^3/s] at the pressure difference p_crack_Pa +
+    dp_override_Pa [Pa] under the circuit's orifice law (orifice constant K = Cd sqrt(2/rho), laminar width
+    dp_laminar_Pa [Pa]): the orifice law Q = K A dp (dp^2 + dp_tr^2)^(-1/4) solved for A at the rated point,
+    A_r = Q_r (dp_r^2 + dp_tr^2)^(1/4) / (K dp_r), dp_r = p_crack + dp_override."""
+    dp_r = p_crack_Pa + dp_override_Pa
+    return q_rated_m3_s * (dp_r * dp_r + dp_laminar_Pa * dp_laminar_Pa) ** 0.25 / (orifice_K * dp_r)
+
+
+@njit(inline="always")
+def relief_opening(dp, p_crack, gain):
+    """Opening of the steady characteristic, linear in the pressure over cracking: gain (dp - p_crack). With
+    gain = 1/dp_ov [1/Pa] it is s(dp) [-] (1 at the rated point); with gain = A_r/dp_ov [m^2/Pa] the area [m^2].
+    Negative below cracking (the caller clips it, or drives the poppet towards its seat with it)."""
+    return gain * (dp - p_crack)
+
+
+@njit(inline="always")
+def relief_static_flow(K, area_gain, p_crack, dp, dp_tr):
+    """Static relief valve (no dynamics, no lift limit, no leakage): flow q [m^3/s] in -> out at the pressure
+    difference dp [Pa] and dq/d dp [m^3/(s Pa)]. Closed (q = dq = 0 exactly) while dp <= p_crack [Pa]; above,
+    the orifice of area relief_opening(dp, p_crack, area_gain) (area_gain = A_r / dp_ov [m^2/Pa]), whose
+    derivative includes the area's growth with dp."""
+    q = 0.0
+    dq = 0.0
+    if dp > p_crack:
+        q, dq, qa = orifice(K, relief_opening(dp, p_crack, area_gain), dp, dp_tr)
+        dq = dq + qa * area_gain
+    return q, dq
 
 
 class ReliefValveParams(ParameterSet):
@@ -92,9 +128,9 @@ class ReliefValveParams(ParameterSet):
     def rated_area_m2(self, orifice_K: float, dp_laminar_Pa: float) -> float:
         """Area A_r [m^2] that passes the rated flow at cracking + override pressure under the circuit's orifice
         law (orifice constant K = Cd sqrt(2/rho), laminar width dp_laminar_Pa)."""
-        dp_r = self.cracking_pressure_Pa + self.override_pressure_Pa
-        _, _, q_a = orifice(orifice_K, 1.0, dp_r, dp_laminar_Pa)
-        return self.rated_flow_m3_s / q_a
+        return relief_rated_area_m2(
+            orifice_K, dp_laminar_Pa, self.cracking_pressure_Pa, self.override_pressure_Pa, self.rated_flow_m3_s
+        )
 
     def pack(self, orifice_K: float, dp_laminar_Pa: float) -> np.ndarray:
         """Slice of the circuit's packed parameter vector (layout RV_*), for the circuit's orifice constant
@@ -152,7 +188,7 @@ def relief_flow_1(w, o, p_in, p_out, y, K, dp_tr):
     and enters the outlet node (flows into the ports: -q, +q); y' [1/s]."""
     q, q_pi, q_po, q_y = relief_q(w, o, p_in, p_out, y, K, dp_tr)
     it = w[o + RV_INV_TAU]
-    s = (p_in - p_out - w[o + RV_P_CRACK]) * w[o + RV_INV_DP_OV]
+    s = relief_opening(p_in - p_out, w[o + RV_P_CRACK], w[o + RV_INV_DP_OV])
     s_c, ds = clip_edge(s, w[o + RV_Y_MAX])
     d_dp = ds * w[o + RV_INV_DP_OV] * it
     return q, q_pi, q_po, q_y, (s_c - y) * it, -it, d_dp, -d_dp
@@ -168,7 +204,7 @@ def relief_flow_2(w, o, p_in, p_out, y, v, K, dp_tr):
     w2 = w[o + RV_W2]
     c = w[o + RV_2ZW]
     F, dF_dy, dF_dv = stop_contact(y, v, 0.0, w[o + RV_Y_MAX], w[o + RV_K_STOP], w[o + RV_C_STOP])
-    s = (p_in - p_out - w[o + RV_P_CRACK]) * w[o + RV_INV_DP_OV]
+    s = relief_opening(p_in - p_out, w[o + RV_P_CRACK], w[o + RV_INV_DP_OV])
     a = w2 * (s - y) - c * v + F
     d_dp = w2 * w[o + RV_INV_DP_OV]
     return q, q_pi, q_po, q_y, a, dF_dy - w2, dF_dv - c, d_dp, -d_dp

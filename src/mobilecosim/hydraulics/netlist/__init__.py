@@ -63,8 +63,9 @@ def pack_netlist_params(net: dict, K: float, dp_tr_Pa: float) -> np.ndarray:
             vals[prm.key] = float(v) * prm.si
             out.append(vals[prm.key])
         if inst["type"] == "relief_valve":
-            # area at the rated point: the orifice law Q = K A dp (dp^2 + dp_tr^2)^(-1/4) at dp = crack + override
-            dp_r = vals["p_crack_bar"] + vals["override_bar"]
-            a_r = vals["q_rated_l_min"] * (dp_r * dp_r + dp_tr_Pa * dp_tr_Pa) ** 0.25 / (K * dp_r)
+            # area gain A_r / dp_override, A_r the area at the rated point (the component library's one law)
+            from mobilecosim.hydraulics.components.relief import relief_rated_area_m2
+
+            a_r = relief_rated_area_m2(K, dp_tr_Pa, vals["p_crack_bar"], vals["override_bar"], vals["q_rated_l_min"])
             out.append(a_r / vals["override_bar"])
     return np.array(out, dtype=float)

@@ -313,23 +313,25 @@ RELIEF_PARAMS = (
 def relief_valve(c: Ctx) -> Emitted:
     """Pressure-relief valve a -> b: closed while p_a - p_b <= p_crack; above, an orifice whose area grows
     linearly with the pressure over cracking, A = A_r (dp - p_crack) / dp_override, A_r such that the rated flow
-    passes at dp = p_crack + dp_override (an override gradient of a direct-acting valve, statically). Closed it
-    gives exactly zero flow and zero derivatives, so a circuit in which it never opens keeps its results bit for
-    bit (docs/theory/hydraulics.md, "Pressure-relief valve")."""
+    passes at dp = p_crack + dp_override (an override gradient of a direct-acting valve, statically). The law is
+    the one of the component library (:func:`mobilecosim.hydraulics.components.relief.relief_static_flow`, area
+    :func:`~mobilecosim.hydraulics.components.relief.relief_rated_area_m2`): the dynamic relief valve's steady
+    characteristic without its lift limit and leakage. Closed it gives exactly zero flow and zero derivatives, so
+    a circuit in which it never opens keeps its results bit for bit (docs/theory/hydraulics.md, "Pressure-relief
+    valve")."""
     n = c.v
     s = c.net_slot
     pa, pb = c.port_p["a"], c.port_p["b"]
     code = [
         f"{n('dp')} = {pa} - {pb}",
-        f"{n('Q')} = 0.0",
-        f"{n('dQ')} = 0.0",
-        f"if {n('dp')} > {s['p_crack_bar']}:",
-        f"    {n('gA')} = {s['area_gain']}",
-        f"    {n('A')} = {n('gA')} * ({n('dp')} - {s['p_crack_bar']})",
-        f"    {n('Q')}, {n('dQ')}, {n('qa')} = orifice(K, {n('A')}, {n('dp')}, tr)",
-        f"    {n('dQ')} = {n('dQ')} + {n('qa')} * {n('gA')}",
+        f"{n('Q')}, {n('dQ')} = relief_static_flow(K, {s['area_gain']}, {s['p_crack_bar']}, {n('dp')}, tr)",
+        f"{n('P')} = {n('dp')} * {n('Q')}  # loss power [W]: the pressure energy of its flow, dissipated",
     ]
-    return Emitted(code=code, flows=[Flow("a", "b", n("Q"), {"a": n("dQ"), "b": f"-{n('dQ')}"})], outputs={"Q": n("Q")})
+    return Emitted(
+        code=code,
+        flows=[Flow("a", "b", n("Q"), {"a": n("dQ"), "b": f"-{n('dQ')}"})],
+        outputs={"Q": n("Q"), "P": n("P")},
+    )
 
 
 relief_valve.ports = ("a", "b")

@@ -12,8 +12,10 @@ markers:
   mechanical pairs and the Jacobian sparsity pattern (``JAC_PATTERN``: exactly the entries the generated code
   writes, from which hydraulics/solve_gen.py unrolls the structured solve);
 - in ``hydraulics/kernel.py``: the auxiliary outputs (``AUX_*``, ``N_AUX``, ``AUX_NAMES``), the size of the netlist
-  parameter block (``N_NET_P``, its names ``NET_PARAM_NAMES``) and ``rhs_jac_flat``, the right-hand side, exact
-  Jacobian and outputs.
+  parameter block (``N_NET_P``, its names ``NET_PARAM_NAMES``), the netlist's accumulators (``ACC_NET0``, their
+  ``ACC_*``, ``N_ACC``, ``ACC_NET_NAMES``: time integrals of instance outputs, e.g. the relief valve's loss
+  energy; their integrands follow the outputs in the work space, ``N_AUX_W``), ``rhs_jac_flat``, the right-hand
+  side, exact Jacobian and outputs, and ``accumulate_netlist``, the trapezoidal update of those accumulators.
 
 The generated code lives in the kernel's own file (not a module of its own) so that the right-hand side, the
 integrator that inlines it and numba's cache of both stay one compilation unit, as they were hand-written.
@@ -243,6 +245,13 @@ def render_rhs(net: dict) -> str:
             iname, key = t.split(".")
             terms.append((1, emitted[iname][1].outputs[key]))
         e(f"w[W_AUX + {o['const']}] = {_sum(terms)}")
+    for k, a in enumerate(net.get("accumulators", [])):
+        iname, _, key = a["integrand"].partition(".")
+        if iname not in emitted or key not in emitted[iname][1].outputs:
+            raise ValueError(
+                f"netlist {net['name']}: accumulator {a['const']} integrates '{a['integrand']}', no output"
+            )
+        e(f"w[W_AUX + N_AUX + {k}] = {emitted[iname][1].outputs[key]}  # integrand of {a['const']}")
     e("")
     e("if not want_jac:")
     e("return", 2)
@@ -311,6 +320,17 @@ def render_rhs(net: dict) -> str:
         e(")")
     else:
         e("return 0")
+    # accumulators of the netlist: the trapezoidal weight of their integrands at one point (the integrator's rule)
+    L.append("")
+    L.append("")
+    L.append('@njit(inline="always")')
+    L.append("def accumulate_netlist(acc, wq, w, oa):")
+    e('"""Add one trapezoidal weight wq [s] of the integrands at w[oa + N_AUX:] (outputs at w[oa:]) to the')
+    e("netlist's accumulators (ACC_NET0..: the time integral of each integrand, e.g. a loss power [W] to an energy")
+    e('[J])."""')
+    for k, a in enumerate(net.get("accumulators", [])):
+        e(f"acc[{a['const']}] += wq * w[oa + N_AUX + {k}]")
+    e("return 0")
     render_rhs.last = B
     return "\n".join(L) + "\n"
 
@@ -356,6 +376,18 @@ def render_kernel_consts(net: dict) -> str:
         + "".join(f'"{i}.{k}", ' for i, k in B.net_params).rstrip(", ")
         + ("," if B.net_params else "")
         + ")",
+        "# accumulators of the netlist (netlist 'accumulators'), after the kernel's own N_ACC_KERNEL: trapezoidal",
+        "# integrals of instance outputs (their integrands) over the steps, added by accumulate_netlist",
+        "ACC_NET0 = N_ACC_KERNEL",
+    ]
+    accs = net.get("accumulators", [])
+    if accs:
+        L.append(f"({', '.join(a['const'] for a in accs)},) = range(ACC_NET0, ACC_NET0 + {len(accs)})")
+    L += [
+        f"N_ACC = ACC_NET0 + {len(accs)}",
+        "ACC_NET_NAMES = (" + "".join(f'"{a["name"]}", ' for a in accs).rstrip(", ") + ("," if accs else "") + ")",
+        "# outputs of the right-hand side in the work space: AUX_*, then the accumulators' integrands (in their order)",
+        f"N_AUX_W = N_AUX + {len(accs)}",
     ]
     return "\n".join(L) + "\n"
 

@@ -44,3 +44,7 @@ outputs:
   - {const: AUX_Q_TH, name: q_th_m3_s, sum: [pump.Q_th]}
   - {const: AUX_XD, name: x_d_1, sum: [pump.xd]}
   - {const: AUX_Q_DRAIN, name: q_drain_m3_s, sum: [fc.Q_AT]}
+# accumulators (ACC_*, after the kernel's own): the time integral, by the integrator's trapezoidal rule over its
+# steps, of an INSTANCE.OUTPUT (an integrand the right-hand side writes after the outputs AUX_*, not one of them)
+accumulators:
+  - {const: ACC_W_RELIEF, name: relief_loss_J, integrand: relief.P}
