@@ -81,7 +81,7 @@ HYD_ACC_NAMES = list(
             # the netlist's own accumulators (generated: the relief valve's loss energy relief_loss_J, ...)
             **{HK.ACC_NET0 + i: name for i, name in enumerate(HK.ACC_NET_NAMES)},
         },
-        # the last two: held states of the under-speed function (kernel.ACC_US_CUT, ACC_US_OMEGA_F)
+        # ACC_US_CUT, ACC_US_OMEGA_F: held states of the under-speed function, not accumulators
         HK.N_ACC,
         "the circuit accumulators",
     )
