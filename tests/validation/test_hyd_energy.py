@@ -69,7 +69,8 @@ RELIEF_SCENARIO = {
 def test_relief_loss_is_the_integral_of_its_flow_work():
     """A sudden valve closure opens the relief valve (test_relief_valve.py): its accumulator is the trapezoidal
     integral of (p_D - p_tank) Q_relief, Q_relief recomputed from the recorded p_D with the one relief law
-    (components.relief.relief_static_flow), to the rounding of a resummation."""
+    (components.relief.relief_static_flow), to the rounding of a resummation. Measured: 1907.4 J, 83 % of the
+    pump's hydraulic work over the 50 ms, resummed to 4.8e-16 relative."""
     from mobilecosim.hydraulics.components.relief import relief_static_flow
     from mobilecosim.units import BAR_PA, L_MIN_M3_S, RPM_RAD_S
 
@@ -94,7 +95,8 @@ def test_relief_loss_is_the_integral_of_its_flow_work():
 def test_account_closes_with_the_relief_valve_open():
     """The coupled account with the relief valve open: its loss is one of the sinks (energy_relief_loss_J), the
     hydraulic link closes within the bound it has without the valve, and the whole chain to that link's residual;
-    the same account without the relief's term would miss its share (measured 3.8 %) by far more than the bound."""
+    the same account without the relief's term would miss its share (measured 3.8 %) by far more than the bound.
+    Measured: relief 1089.5 J of 28695.5 J, link 4.3e-6 relative (before the relief term: 3.8e-2, the test failed)."""
     from mobilecosim.cosim.scenario import Scenario
     from mobilecosim.cosim.system import CoupledSystem
 
