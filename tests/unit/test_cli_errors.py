@@ -13,6 +13,7 @@ from mobilecosim.cli import app
 # (argv up to the output option, option, kind of output)
 OUTPUT_COMMANDS = [
     (["simulate", "SCENARIO"], "--out", "folder"),
+    (["realtime", "SCENARIO", "--no-pace"], "--out", "file"),
     (["engine", "full-load"], "--plot", "folder"),
     (["engine", "calibrate"], "--out", "file"),
     (["engine", "report"], "--out", "folder"),
@@ -48,7 +49,8 @@ def _cli():
 
 def test_every_command_with_an_output_option_is_checked_here():
     """The list above is every command with --out or --plot (a new command must join it)."""
-    have = {(("simulate",) if argv[0] == "simulate" else tuple(argv[:2]), opt) for argv, opt, _ in OUTPUT_COMMANDS}
+    top = ("simulate", "realtime")  # commands without a group
+    have = {((argv[0],) if argv[0] in top else tuple(argv[:2]), opt) for argv, opt, _ in OUTPUT_COMMANDS}
     want = set()
     for path, cmd in _commands(_cli()):
         for p in cmd.params:

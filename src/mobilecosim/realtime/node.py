@@ -28,6 +28,7 @@ import numpy as np
 
 from mobilecosim.control.governor import GP_UMAX, GP_UMIN, Governor
 from mobilecosim.cosim.external import ExternalBlock
+from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError
 from mobilecosim.realtime import j1939 as J
 from mobilecosim.realtime.bus import recv_now
@@ -246,7 +247,7 @@ class MachineNode(ExternalBlock):
         t_full = self.full_load_torque_Nm(n)
         rack = float(values["rack_1"])
         pct = (lambda t: 100.0 * t / t_ref) if t_ref else (lambda t: None)
-        fuel_kg_s = float(values["fuel_kg_per_cyl_cycle"]) * self.n_cyl * float(values["speed_rad_s"]) / (4 * math.pi)
+        fuel_kg_s = float(values["fuel_kg_per_cyl_cycle"]) * self.n_cyl * float(values["speed_rad_s"]) / FOUR_PI
         v = float(values["circuit_acc.valve_volume_m3"])
         q = 0.0 if self._v_prev is None else (v - self._v_prev) / self.period_s
         self._v_prev = v
