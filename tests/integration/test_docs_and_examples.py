@@ -13,6 +13,9 @@ ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
 PY_BLOCKS = re.findall(r"```python\n(.*?)```", README, flags=re.S)
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+# options an example is run with here: the bus controller's machine paced at 8x the wall clock (its default 1x makes
+# the test last the cycle's 17 s; the two-process test in tests/realtime checks the loop itself)
+EXAMPLE_OPTIONS = {"bus_controller.py": ["--rt-factor", "8"]}
 
 
 def test_readme_has_python_blocks_and_examples_exist():
@@ -30,7 +33,11 @@ def test_readme_python_block_runs(i, tmp_path):
 @pytest.mark.parametrize("script", EXAMPLES, ids=[p.name for p in EXAMPLES])
 def test_example_runs(script, tmp_path):
     r = subprocess.run(
-        [sys.executable, str(script), str(tmp_path / "out")], cwd=tmp_path, capture_output=True, text=True, timeout=600
+        [sys.executable, str(script), str(tmp_path / "out"), *EXAMPLE_OPTIONS.get(script.name, [])],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip()
