@@ -16,6 +16,9 @@ FIRST = (
     "integration/test_study_provenance.py",
     "unit/test_hyd_kernel.py",
     "integration/test_sensitivity_study.py",
+    "validation/test_engine_identify_synthetic.py",
+    "validation/test_engine_map_crossval.py",
+    "realtime/test_two_process.py",
 )
 
 
