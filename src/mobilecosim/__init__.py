@@ -14,8 +14,9 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 :func:`load_set`,
 :func:`load_cycle`, :func:`available_cycles`, :func:`run_cycle`, :func:`run_cycle_study`, :class:`AntiStall`,
 :class:`StrategyInputs`,
-:class:`DataSheet`, :class:`MeasuredMap`, :func:`load_measured_map`, :func:`compare_map`, :func:`identify_map`; errors :class:`MobilecosimError`, :class:`ParameterError`, :class:`InputError`,
-:class:`SimulationError`.
+:class:`DataSheet`, :class:`MeasuredMap`, :func:`load_measured_map`, :func:`compare_map`, :func:`identify_map`,
+:func:`optimal_speed_bound`, :func:`run_realtime`; errors :class:`MobilecosimError`, :class:`ParameterError`,
+:class:`InputError`, :class:`SimulationError`.
 """
 
 from importlib import import_module
@@ -46,6 +47,7 @@ _LAZY = {
     "run_cycle": "mobilecosim.cycles",
     "run_cycle_study": "mobilecosim.cycles.study",
     "optimal_speed_bound": "mobilecosim.cycles.bound",
+    "run_realtime": "mobilecosim.realtime.run",
     "AntiStall": "mobilecosim.cycles",
     "StrategyInputs": "mobilecosim.cycles",
 }
