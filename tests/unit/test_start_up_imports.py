@@ -50,3 +50,41 @@ back = xr.load_dataset(write_netcdf(ds, {str(tmp_path / "c.nc")!r}), engine="h5n
 assert np.array_equal(back.x.values, np.arange(6.0))
 """
     assert "dask.array" in _modules_after(code)
+
+
+def _run(code: str) -> str:
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def test_startup_heap_holds_the_collector_off_then_freezes_what_lives_and_restores_it():
+    code = """
+import gc
+from mobilecosim.cli._common import startup_heap
+assert gc.isenabled()
+n0 = gc.get_freeze_count()
+with startup_heap():
+    assert not gc.isenabled()
+    keep = [[i] for i in range(1000)]  # 1001 container objects made during the start-up
+assert gc.isenabled()
+assert gc.get_freeze_count() >= n0 + 1001, (n0, gc.get_freeze_count())
+try:
+    with startup_heap():
+        raise KeyError("start-up failed")
+except KeyError:
+    pass
+assert gc.isenabled()  # on again after a failed start-up
+gc.disable()
+with startup_heap():
+    pass
+assert not gc.isenabled()  # a caller's own choice is kept
+print("ok")
+"""
+    assert _run(code).strip() == "ok"
+
+
+def test_the_cli_leaves_the_collector_on_after_its_imports():
+    # every command runs with the collector on (objects made after the start-up are collected as usual)
+    code = "import gc, mobilecosim.cli\nprint(gc.isenabled(), gc.get_freeze_count() > 0)"
+    assert _run(code).split() == ["True", "True"]

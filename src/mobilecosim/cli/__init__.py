@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import typer
 
+from mobilecosim.cli._common import startup_heap
+
 app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
@@ -58,7 +60,9 @@ def version() -> None:
     typer.echo(__version__)
 
 
-_register()
+# the start-up imports of every command, with the garbage collector held off (see startup_heap)
+with startup_heap():
+    _register()
 
 
 def main() -> None:  # console entry point

@@ -8,7 +8,9 @@ one line on stderr); 3 a run that did not complete because of a physical event (
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 import math
 import sys
 from typing import Any, Callable
@@ -44,6 +46,24 @@ def load_system(name_or_path: str):
     from mobilecosim.cosim.system import CoupledSystem
 
     return CoupledSystem.from_machine(load_machine(name_or_path))
+
+
+@contextlib.contextmanager
+def startup_heap():
+    """Hold the garbage collector off while a command imports its modules and loads its kernels and machine, then
+    move every object alive into the collector's permanent generation and switch it on again (also when the start-up
+    fails): the start-up makes many long-lived objects that every collection would otherwise scan again, during the
+    start-up and during the run and figure after it (about 0.3 s of a short ``simulate``, measured by
+    benchmarks/startup.py). These objects live as long as the process anyway; objects made later are collected as
+    usual."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        if was_enabled:
+            gc.enable()
 
 
 def output_path(path, what: str = "--out", kind: str = "folder"):

@@ -17,6 +17,7 @@ from mobilecosim.cli._common import (
     machine_option,
     output_path,
     print_table,
+    startup_heap,
 )
 
 gov_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None)
@@ -71,15 +72,16 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     from mobilecosim.cosim.scenario import Scenario
 
     sc = Scenario.from_yaml(scenario)  # a bad scenario is reported before the heavy imports
-    from rich.progress import Progress
+    with startup_heap():
+        from rich.progress import Progress
 
-    from mobilecosim.cosim.recorder import write_csv, write_netcdf
-    from mobilecosim.fileio import atomic_write_text
-    from mobilecosim.plots.cosim import run_figure
-    from mobilecosim.studies.summary import run_summary
-    from mobilecosim.textio import to_json_text
+        from mobilecosim.cosim.recorder import write_csv, write_netcdf
+        from mobilecosim.fileio import atomic_write_text
+        from mobilecosim.plots.cosim import run_figure
+        from mobilecosim.studies.summary import run_summary
+        from mobilecosim.textio import to_json_text
 
-    system = load_system(machine)
+        system = load_system(machine)
     t0 = time.perf_counter()
     with Progress(transient=True, disable=as_json) as prog, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
