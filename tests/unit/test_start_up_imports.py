@@ -88,3 +88,25 @@ def test_the_cli_leaves_the_collector_on_after_its_imports():
     # every command runs with the collector on (objects made after the start-up are collected as usual)
     code = "import gc, mobilecosim.cli\nprint(gc.isenabled(), gc.get_freeze_count() > 0)"
     assert _run(code).split() == ["True", "True"]
+
+
+def test_main_freezes_what_lives_when_the_command_has_ended():
+    # the interpreter's last collection at exit then skips the objects of the whole command
+    code = """
+import gc, sys
+from mobilecosim.cli import app, main
+@app.command("probe-only")
+def _probe():
+    global n_during
+    n_during = gc.get_freeze_count()
+    keep.extend([i] for i in range(500))
+keep = []
+sys.argv = ["mobilecosim", "probe-only"]
+try:
+    main()
+except SystemExit as e:
+    assert not e.code, e.code
+assert gc.get_freeze_count() >= n_during + 500, (n_during, gc.get_freeze_count())
+print("ok")
+"""
+    assert _run(code).strip() == "ok"

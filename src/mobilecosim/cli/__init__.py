@@ -66,4 +66,12 @@ with startup_heap():
 
 
 def main() -> None:  # console entry point
-    app()
+    """Run the command line; when the command has ended (its outputs written and closed), every object still alive is
+    frozen so that the interpreter's last garbage collection at exit does not scan them all (0.5 s of a short
+    ``simulate`` before, measured by benchmarks/startup.py ``shutdown_s``)."""
+    import gc
+
+    try:
+        app()
+    finally:
+        gc.freeze()
