@@ -110,3 +110,29 @@ assert gc.get_freeze_count() >= n_during + 500, (n_during, gc.get_freeze_count()
 print("ok")
 """
     assert _run(code).strip() == "ok"
+
+
+def test_repeated_start_ups_in_one_process_do_not_freeze_garbage():
+    # a test runner calls the CLI command after command in one process: from the third start-up on, garbage left
+    # by earlier commands is collected before the freeze (a cycle that is garbage is not kept alive for ever)
+    code = """
+import gc, weakref
+from mobilecosim.cli._common import startup_heap
+class Node:
+    pass
+def cycle():
+    a, b = Node(), Node()
+    a.b, b.a = b, a
+    return weakref.ref(a)
+for _ in range(3):  # the CLI's own start-up has run at import; two commands after it
+    with startup_heap():
+        pass
+gc.disable()  # no automatic collection from here on: only the start-up may collect the cycle
+r = cycle()  # garbage once made (no reference left), not yet collected
+assert r() is not None
+with startup_heap():
+    pass
+assert r() is None, "garbage cycle was frozen"
+print("ok")
+"""
+    assert _run(code).strip() == "ok"

@@ -48,6 +48,9 @@ def load_system(name_or_path: str):
     return CoupledSystem.from_machine(load_machine(name_or_path))
 
 
+_startups = 0  # start-ups frozen in this process (the CLI's own, then a command's)
+
+
 @contextlib.contextmanager
 def startup_heap():
     """Hold the garbage collector off while a command imports its modules and loads its kernels and machine, then
@@ -56,12 +59,18 @@ def startup_heap():
     start-up and during the run and figure after it (about 0.3 s of a short ``simulate``, measured by
     benchmarks/startup.py). These objects live as long as the process anyway; objects made later are collected as
     usual."""
+    global _startups
     was_enabled = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
+        if _startups >= 2:
+            # a process that runs command after command (a test calling the CLI in-process): collect what the
+            # earlier commands left before freezing, so that frozen garbage does not pile up
+            gc.collect()
         gc.freeze()
+        _startups += 1
         if was_enabled:
             gc.enable()
 
