@@ -50,3 +50,89 @@ back = xr.load_dataset(write_netcdf(ds, {str(tmp_path / "c.nc")!r}), engine="h5n
 assert np.array_equal(back.x.values, np.arange(6.0))
 """
     assert "dask.array" in _modules_after(code)
+
+
+def _run(code: str) -> str:
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def test_startup_heap_holds_the_collector_off_then_freezes_what_lives_and_restores_it():
+    code = """
+import gc
+from mobilecosim.cli._common import startup_heap
+assert gc.isenabled()
+n0 = gc.get_freeze_count()
+with startup_heap():
+    assert not gc.isenabled()
+    keep = [[i] for i in range(1000)]  # 1001 container objects made during the start-up
+assert gc.isenabled()
+assert gc.get_freeze_count() >= n0 + 1001, (n0, gc.get_freeze_count())
+try:
+    with startup_heap():
+        raise KeyError("start-up failed")
+except KeyError:
+    pass
+assert gc.isenabled()  # on again after a failed start-up
+gc.disable()
+with startup_heap():
+    pass
+assert not gc.isenabled()  # a caller's own choice is kept
+print("ok")
+"""
+    assert _run(code).strip() == "ok"
+
+
+def test_the_cli_leaves_the_collector_on_after_its_imports():
+    # every command runs with the collector on (objects made after the start-up are collected as usual)
+    code = "import gc, mobilecosim.cli\nprint(gc.isenabled(), gc.get_freeze_count() > 0)"
+    assert _run(code).split() == ["True", "True"]
+
+
+def test_main_freezes_what_lives_when_the_command_has_ended():
+    # the interpreter's last collection at exit then skips the objects of the whole command
+    code = """
+import gc, sys
+from mobilecosim.cli import app, main
+@app.command("probe-only")
+def _probe():
+    global n_during
+    n_during = gc.get_freeze_count()
+    keep.extend([i] for i in range(500))
+keep = []
+sys.argv = ["mobilecosim", "probe-only"]
+try:
+    main()
+except SystemExit as e:
+    assert not e.code, e.code
+assert gc.get_freeze_count() >= n_during + 500, (n_during, gc.get_freeze_count())
+print("ok")
+"""
+    assert _run(code).strip() == "ok"
+
+
+def test_repeated_start_ups_in_one_process_do_not_freeze_garbage():
+    # a test runner calls the CLI command after command in one process: from the third start-up on, garbage left
+    # by earlier commands is collected before the freeze (a cycle that is garbage is not kept alive for ever)
+    code = """
+import gc, weakref
+from mobilecosim.cli._common import startup_heap
+class Node:
+    pass
+def cycle():
+    a, b = Node(), Node()
+    a.b, b.a = b, a
+    return weakref.ref(a)
+for _ in range(3):  # the CLI's own start-up has run at import; two commands after it
+    with startup_heap():
+        pass
+gc.disable()  # no automatic collection from here on: only the start-up may collect the cycle
+r = cycle()  # garbage once made (no reference left), not yet collected
+assert r() is not None
+with startup_heap():
+    pass
+assert r() is None, "garbage cycle was frozen"
+print("ok")
+"""
+    assert _run(code).strip() == "ok"

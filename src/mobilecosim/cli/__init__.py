@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import typer
 
+from mobilecosim.cli._common import startup_heap
+
 app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
@@ -58,8 +60,18 @@ def version() -> None:
     typer.echo(__version__)
 
 
-_register()
+# the start-up imports of every command, with the garbage collector held off (see startup_heap)
+with startup_heap():
+    _register()
 
 
 def main() -> None:  # console entry point
-    app()
+    """Run the command line; when the command has ended (its outputs written and closed), every object still alive is
+    frozen so that the interpreter's last garbage collection at exit does not scan them all (0.5 s of a short
+    ``simulate`` before, measured by benchmarks/startup.py ``shutdown_s``)."""
+    import gc
+
+    try:
+        app()
+    finally:
+        gc.freeze()
