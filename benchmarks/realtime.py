@@ -170,6 +170,7 @@ def main() -> dict:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-closed-loop", action="store_true")
     ap.add_argument("--closed-loop-only", action="store_true", help="redo the closed loop into the existing JSON")
+    ap.add_argument("--note", default="machine load not stated", help="what else ran on the machine (kept in the JSON)")
     args = ap.parse_args()
     if args.closed_loop_only:
         res = json.loads(OUT.read_text())
@@ -185,7 +186,7 @@ def main() -> dict:
         "machine": system.machine.name,
         "python": platform.python_version(),
         "cpu_affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
-        "note": "shared machine (2 cores, other jobs running); medians of the repeats",
+        "note": f"{args.note}; medians of the repeats",
         "command": "taskset -c 1 python benchmarks/realtime.py " + " ".join(sys.argv[1:]),
     }
     print(f"paced {CYCLE}:", flush=True)
