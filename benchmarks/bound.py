@@ -158,7 +158,7 @@ def main() -> dict:
                     f"{r['vs_finest_pct']:+.3f} % | {r['wall_s']:.1f} s |"
                 )
     res["load_average_at_end"] = os.getloadavg() if hasattr(os, "getloadavg") else None
-    print(f"load average at start {load}, at end {res['load_average_at_end']} (the 2-core machine shared)")
+    print(f"load average at start {load}, at end {res['load_average_at_end']} (2 cores)")
     write_json(res, OUT)
     return res
 
