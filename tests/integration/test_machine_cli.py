@@ -8,6 +8,7 @@ import pytest
 from cli_helpers import cli as _cli
 
 import mobilecosim
+from mobilecosim.machine import load_machine
 
 COMMANDS = [
     ("simulate",),
@@ -49,7 +50,9 @@ def test_second_machine_through_the_component_commands(tmp_path):
     r = _cli("engine", "point", "--machine", "perkins_ad3152_ls45", "--speed", "1300", "--fuel", "45", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert d["torque_Nm"] == pytest.approx(165.0, rel=0.02)  # near its data-sheet maximum torque
+    # the command runs the second machine's own engine: its torque is the API's for that machine, to the bit
+    api = load_machine("perkins_ad3152_ls45").engine().run_point(1300.0, 45.0)
+    assert d["torque_Nm"] == api.torque_Nm
     r = _cli("pump", "max-flow", "--machine", "perkins_ad3152_ls45", "--speed", "2000", "--json")
     assert r.returncode == 0, r.stderr
     assert 80.0 < json.loads(r.stdout)["max_flow_l_min"] < 90.0  # 45 cm3/rev x 2000 r/min = 90 l/min geometric

@@ -84,9 +84,11 @@ def test_makeup_check_feeds_the_port_from_tank():
     w = rv.pack(K, DP_TR)
     dp = -3e5  # port 3 bar below tank: the check is fully open (0.5 bar)
     q = _f1(w, 0.0, -dp, 0.0)[0]
-    q_closed = -CD * rv.makeup_area_m2 * math.sqrt(2.0 * -dp / RHO) + rv.leak_conductance_m3_s_Pa * dp
-    # the regularised law is below the sqrt law by the factor (1 + (dp_tr/dp)^2)^(-1/4) ~ 1 - (dp_tr/dp)^2/4
-    assert q == pytest.approx(q_closed, rel=0.3 * (DP_TR / dp) ** 2)
+    # the regularised orifice law in closed form, K A dp (dp^2 + dp_tr^2)^(-1/4) (hydraulics.fluid.orifice), plus the
+    # seat leakage: the same expression evaluated in another order, so equal to rounding
+    q_closed = CD * math.sqrt(2.0 / RHO) * rv.makeup_area_m2 * dp / (dp * dp + DP_TR * DP_TR) ** 0.25
+    q_closed += rv.leak_conductance_m3_s_Pa * dp
+    assert q == pytest.approx(q_closed, rel=1e-12)
     main = load_set(ReliefValveParams, "main_relief_300bar")  # no make-up check: only the seat leaks backwards
     assert _f1(main.pack(K, DP_TR), 0.0, -dp, 0.0)[0] == pytest.approx(main.leak_conductance_m3_s_Pa * dp, rel=1e-12)
 
