@@ -658,75 +658,15 @@ class Master:
                         ended = True
                         break
                 n = min(k_report, k_next) - k
-                if fixed:
-                    status, row = native.run_ticks_native(
-                        e_state,
-                        eng.p,
-                        eng.tables,
-                        e_acc,
-                        eng.status_index,
-                        h_x,
-                        h_p,
-                        h_tab,
-                        h_u,
-                        h_acc,
-                        h_stat,
-                        gov_s,
-                        self.gov_p,
-                        shaft,
-                        self.shaft_p,
-                        pt,
-                        pv,
-                        pn,
-                        pd,
-                        t0_s,
-                        k,
-                        n,
-                        self.h,
-                        n_sub,
-                        eng.ca_step_rad,
-                        rec_idx,
-                        rec[k : k + n],
-                        m_acc,
-                        wiring.ext_v,
-                        wiring.ext_on,
-                    )
+                eng_args = (e_state, eng.p, eng.tables, e_acc, eng.status_index)
+                hyd_args = (h_x, h_p, h_tab, h_u, h_acc, h_stat)
+                tail = (gov_s, self.gov_p, shaft, self.shaft_p, pt, pv, pn, pd, t0_s, k, n, self.h, n_sub)
+                tail += (eng.ca_step_rad, rec_idx, rec[k : k + n], m_acc, wiring.ext_v, wiring.ext_on)
+                if fixed:  # the built-in kernels, inlined into one compiled loop
+                    status, row = native.run_ticks_native(*eng_args, *hyd_args, *tail)
                 else:
                     status, row = K.run_ticks(
-                        eng.fn,
-                        e_state,
-                        eng.p,
-                        eng.tables,
-                        e_acc,
-                        eng.status_index,
-                        h_fn,
-                        h_x,
-                        h_p,
-                        h_tab,
-                        h_u,
-                        h_acc,
-                        h_stat,
-                        eng.full_load_fuel_fn,
-                        eng.soi_fn,
-                        gov_s,
-                        self.gov_p,
-                        shaft,
-                        self.shaft_p,
-                        pt,
-                        pv,
-                        pn,
-                        pd,
-                        t0_s,
-                        k,
-                        n,
-                        self.h,
-                        n_sub,
-                        eng.ca_step_rad,
-                        rec_idx,
-                        rec[k : k + n],
-                        m_acc,
-                        wiring.ext_v,
-                        wiring.ext_on,
+                        eng.fn, *eng_args, h_fn, *hyd_args, eng.full_load_fuel_fn, eng.soi_fn, *tail
                     )
                 if status != K.ST_OK:
                     k += row + 1
