@@ -230,13 +230,7 @@ def _locate(x, v):
         return 0, 0.0
     if v >= x[n - 1]:
         return n - 2, 1.0
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if x[mid] <= v:
-            lo = mid
-        else:
-            hi = mid
+    lo = np.searchsorted(x, v, side="right") - 1  # the last node at or below v
     return lo, (v - x[lo]) / (x[lo + 1] - x[lo])
 
 
