@@ -318,6 +318,15 @@ class MapBased(_RateLimited):
         return self._limit(inputs.time_s, n * RPM_RAD_S, p["up_rpm_s"], p["down_rpm_s"])
 
 
+def _check_points(t: np.ndarray, n: np.ndarray, label: str) -> None:
+    """The one check of a schedule's points, from a file or from arrays (InputError naming ``schedule:label``)."""
+    if t.size == 0 or t.shape != n.shape or not (np.all(np.isfinite(t)) and np.all(np.isfinite(n))):
+        msg = f"strategy schedule:{label}: t_s and speed_rpm must be finite arrays of one length"
+        raise InputError(msg, key="file")
+    if np.any(np.diff(t) <= 0) or t[0] < 0:
+        raise InputError(f"strategy schedule:{label}: t_s must be >= 0 and increasing", key="file")
+
+
 class Schedule(Strategy):
     """A time-indexed speed schedule ``schedule:FILE``: a CSV table with columns ``t_s`` and ``speed_rpm``
     (times from the start of the run, increasing), linearly interpolated, held after its last point; e.g. the
@@ -342,10 +351,7 @@ class Schedule(Strategy):
             n = np.array([float(r["speed_rpm"]) for r in rows])
         except (TypeError, ValueError):
             raise InputError(f"strategy schedule:{file}: t_s and speed_rpm must be numbers", key="file") from None
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(n))) or np.any(np.diff(t) <= 0) or t[0] < 0:
-            raise InputError(
-                f"strategy schedule:{file}: t_s must be finite, >= 0 and increasing, speed_rpm finite", key="file"
-            )
+        _check_points(t, n, str(file))
         super().__init__(file=str(file))
         self._t, self._n = t, n
 
@@ -353,10 +359,7 @@ class Schedule(Strategy):
     def from_points(cls, t_s, speed_rpm, label: str) -> "Schedule":
         """A schedule from arrays of time [s] and speed [r/min] (checked as a file's), named ``schedule:label``."""
         t, n = np.asarray(t_s, dtype=float), np.asarray(speed_rpm, dtype=float)
-        if t.size == 0 or t.shape != n.shape or not (np.all(np.isfinite(t)) and np.all(np.isfinite(n))):
-            raise InputError(f"strategy schedule:{label}: t_s and speed_rpm must be finite arrays of one length")
-        if np.any(np.diff(t) <= 0) or t[0] < 0:
-            raise InputError(f"strategy schedule:{label}: t_s must be >= 0 and increasing")
+        _check_points(t, n, label)
         obj = cls.__new__(cls)
         Strategy.__init__(obj, file=str(label))
         obj._t, obj._n = t.copy(), n.copy()
