@@ -254,11 +254,10 @@ class MachineNode(ExternalBlock):
         levers: list[float | None] = [None] * N_LEVERS
         op = self.operator
         if op is not None:
-            cmd = getattr(op, "_cmd", None)  # the operator's section demands [m^3/s] of this exchange
-            if cmd is not None:
-                for i, a in enumerate(op.acts[:N_LEVERS]):
-                    q_max = op.cycle.actuators[a].max_flow_l_min * L_MIN_M3_S
-                    levers[i] = 100.0 * min(max(cmd[i] / q_max, 0.0), 1.0)
+            cmd = op.cmd  # the operator's commanded section flows [m^3/s] of this exchange, by actuator
+            for i, a in enumerate(op.acts[:N_LEVERS]):
+                q_max = op.cycle.actuators[a].max_flow_l_min * L_MIN_M3_S
+                levers[i] = 100.0 * min(max(cmd[a] / q_max, 0.0), 1.0)
         demand = max(float(values["flow_demand_m3_s"]), 0.0)
         return {
             "EEC1": {
