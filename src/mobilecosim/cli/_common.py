@@ -186,16 +186,18 @@ def finite_or_fail(name: str, value: float) -> float:
 
 
 def print_table(rows: list[dict[str, Any]], title: str | None = None) -> None:
-    """Print a list of dicts as a rich table (human output)."""
+    """Print a list of dicts as a rich table (human output). Cells, headers and the title are printed as written:
+    rich markup in them (a unit such as ``[r/min]``, a path with brackets) is escaped, not interpreted."""
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     if not rows:
         return
-    t = Table(title=title)
+    t = Table(title=None if title is None else escape(title))
     for k in rows[0]:
-        t.add_column(k, justify="right")
+        t.add_column(escape(str(k)), justify="right")
     for r in rows:
-        t.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in r.values()])
+        t.add_row(*[f"{v:.4g}" if isinstance(v, float) else escape(str(v)) for v in r.values()])
     # in a terminal rich uses its width; redirected output gets room for wide tables instead of 80 columns
     Console(file=sys.stdout, width=None if sys.stdout.isatty() else 160).print(t)
