@@ -1,6 +1,6 @@
 """What a short command's process imports: a scenario is checked without the kernels (numba), and a run written
-to NetCDF imports neither dask's distributed scheduler nor dask.array (xarray asks for both; neither changes what
-is written). Each check runs in a fresh interpreter, as the command does."""
+to NetCDF imports no dask at all (xarray asks dask about every array and for its scheduler; no answer changes
+what is written). Each check runs in a fresh interpreter, as the command does."""
 
 import subprocess
 import sys
@@ -21,8 +21,10 @@ def test_reading_a_scenario_does_not_import_the_kernels():
     assert "numba" not in mods and "xarray" not in mods
 
 
-def test_writing_a_run_imports_neither_distributed_nor_dask_array(tmp_path):
-    # a Dataset built by the master's module and written as the CLI writes it; the file reads back equal
+def test_writing_a_run_imports_no_dask_at_all(tmp_path):
+    # a Dataset built by the master's module and written as the CLI writes it; the file reads back equal. dask is
+    # installed (the studies use it) and xarray asks it about every array: not even dask.base is imported (with
+    # dask.delayed and jinja2 it cost a few tenths of a second of a short simulate)
     code = f"""
 import numpy as np, xarray as xr
 import mobilecosim.cosim.master
@@ -34,7 +36,8 @@ back = xr.load_dataset(p, engine="h5netcdf")
 xr.testing.assert_identical(back, ds)
 """
     mods = _modules_after(code)
-    assert "distributed" not in mods and "dask.array" not in mods
+    assert "dask" in _modules_after("import dask") and "dask.base" in _modules_after("import dask.base")
+    assert not {m for m in mods if m == "dask" or m.startswith("dask.") or m == "distributed"}, mods
 
 
 def test_dask_arrays_are_still_dask_arrays_once_dask_array_is_imported(tmp_path):

@@ -30,11 +30,11 @@ import xarray as xr
 from mobilecosim.control.governor import GP_UMAX, GP_UMIN, GS_I, Governor
 from mobilecosim.cosim import kernel as K
 from mobilecosim.cosim.external import BlockStopped, ExternalBlock, check_names, period_ticks, sequence_form
-from mobilecosim.cosim.recorder import defer_dask_array_import
+from mobilecosim.cosim.recorder import defer_dask_imports
 from mobilecosim.errors import InputError, SimulationError
 from mobilecosim.units import RPM_RAD_S
 
-defer_dask_array_import()  # the run's Dataset does not need dask.array imported (recorder.py)
+defer_dask_imports()  # the run's Dataset of NumPy arrays needs no dask (recorder.py)
 
 
 @dataclass

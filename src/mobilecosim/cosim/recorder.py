@@ -50,17 +50,41 @@ class _DeferredDaskArrayType:
         return self._get().available
 
 
-def defer_dask_array_import() -> None:
-    """Install :class:`_DeferredDaskArrayType` as xarray's ``dask`` record unless xarray has one already (or keeps
-    no such record: then nothing changes)."""
+def _without_dask_import(is_dask_collection):
+    """xarray's ``is_dask_collection`` (``xarray.namedarray.utils``) with dask's own first test done before dask is
+    imported: xarray calls it on every array it wraps and it imports ``dask.base`` (with ``dask.delayed`` and jinja2,
+    a few tenths of a second) whenever dask is installed. ``dask.base.is_dask_collection`` answers False at once for
+    a class and for an object without a callable ``__dask_graph__`` (a NumPy array, a Python number), so that answer
+    is given here without the import; any other object goes to the original function, which imports dask."""
+    if getattr(is_dask_collection, "_mobilecosim_precheck", False):
+        return is_dask_collection
+
+    def precheck(x):
+        if isinstance(x, type) or not callable(getattr(x, "__dask_graph__", None)):
+            return False
+        return is_dask_collection(x)
+
+    precheck._mobilecosim_precheck = True
+    precheck.__doc__ = is_dask_collection.__doc__
+    return precheck
+
+
+def defer_dask_imports() -> None:
+    """Keep xarray from importing dask for a Dataset of NumPy arrays: install :class:`_DeferredDaskArrayType` as
+    xarray's ``dask`` record unless xarray has one already, and :func:`_without_dask_import` in front of its
+    ``is_dask_collection`` (an xarray without either keeps its own; then nothing changes). What xarray computes is
+    unchanged: both only answer, without the import, questions whose answer cannot depend on dask."""
     try:
         from xarray.namedarray import pycompat
+        from xarray.namedarray import utils as na_utils
     except ImportError:
         return
     cache = getattr(pycompat, "_cached_duck_array_modules", None)
     real_cls = getattr(pycompat, "DuckArrayModule", None)
     if isinstance(cache, dict) and real_cls is not None and "dask" not in cache:
         cache["dask"] = _DeferredDaskArrayType(real_cls)
+    if callable(getattr(na_utils, "is_dask_collection", None)):
+        na_utils.is_dask_collection = _without_dask_import(na_utils.is_dask_collection)
 
 
 def _clean_attrs(attrs: dict) -> dict:
