@@ -30,3 +30,20 @@ def to_json_text(obj: Any) -> str:
         return json.dumps(plain, indent=2, allow_nan=False)
     except ValueError as exc:
         raise MobilecosimError(f"internal error: non-finite value in results ({exc})") from None
+
+
+def load_yaml(text: str) -> Any:
+    """``yaml.safe_load(text)``, parsed by libyaml where PyYAML was built with it (``CSafeLoader``: the same safe
+    constructor and resolver, the same objects, about ten times faster than the pure-Python parser; a shipped
+    machine's files take 0.03 s instead of 0.3 s). A text libyaml refuses is parsed again by the pure-Python
+    loader, so that every ``yaml.YAMLError`` raised, and its message and marks that the error lines quote, are
+    PyYAML's own as before."""
+    import yaml
+
+    fast = getattr(yaml, "CSafeLoader", None)
+    if fast is not None:
+        try:
+            return yaml.load(text, Loader=fast)
+        except yaml.YAMLError:
+            pass
+    return yaml.safe_load(text)

@@ -39,6 +39,7 @@ import yaml
 from mobilecosim.engine.kinematics import FOUR_PI
 from mobilecosim.errors import InputError
 from mobilecosim.params.schema import sets_dir
+from mobilecosim.textio import load_yaml
 from mobilecosim.units import BAR_PA, G_KWH_PER_KG_J, KPA_PA, RPM_RAD_S
 
 KIND = "measured_engine_map"
@@ -306,7 +307,7 @@ def parse_measured_map(text: str, where: str = "<text>") -> MeasuredMap:
     """Parse the content of a measured-map file (``where`` names it in errors); see the module docstring."""
     htext, table = _split_header(text, where)
     try:
-        header = yaml.safe_load(htext) if htext.strip() else None
+        header = load_yaml(htext) if htext.strip() else None
     except yaml.YAMLError as exc:
         from mobilecosim.params.validation import yaml_error_text
 

@@ -25,14 +25,13 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import yaml
-
 from mobilecosim.engine.datasheet import DEFAULT_TABLE_STEP_RPM, DataSheet
 from mobilecosim.engine.gas import AIR_MOLE_FRACTIONS, MOLAR_MASS_KG_KMOL, R_UNIVERSAL_J_KMOL_K
 from mobilecosim.engine.params import EngineParams
 from mobilecosim.errors import ParameterError
 from mobilecosim.params.schema import sets_dir
 from mobilecosim.resolve import resolve_name_or_path
+from mobilecosim.textio import load_yaml
 
 DEFAULTS_KIND = "engine_defaults"
 DEFAULT_DEFAULTS = "na_di_diesel"
@@ -60,7 +59,7 @@ def load_defaults(name_or_path: str | Path = DEFAULT_DEFAULTS) -> tuple[dict, di
     folder = sets_dir() / DEFAULTS_KIND
     p = resolve_name_or_path(name_or_path, folder) or folder / f"{name_or_path}.yaml"  # unknown: "not found" below
     try:
-        doc = yaml.safe_load(p.read_text())
+        doc = load_yaml(p.read_text())
     except FileNotFoundError:
         raise ParameterError(f"engine defaults file not found: {p}") from None
     if not isinstance(doc, dict) or doc.get("kind") != DEFAULTS_KIND or not isinstance(doc.get("parameters"), dict):

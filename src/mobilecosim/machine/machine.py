@@ -41,6 +41,7 @@ from mobilecosim.params.schema import ParameterSet, resolve_set_path, sets_dir
 from mobilecosim.params.user_units import to_si_key
 from mobilecosim.params.validation import validate_mapping, yaml_error_text
 from mobilecosim.resolve import did_you_mean, resolve_name_or_path, shipped_names
+from mobilecosim.textio import load_yaml
 
 DEFAULT_MACHINE = "paper_yanmar_casappa"
 
@@ -188,7 +189,7 @@ class Machine:
         """A shipped machine by name, or a machine YAML file (validated; ParameterError naming key and value)."""
         path = resolve_machine_path(name_or_path)
         try:
-            doc = yaml.safe_load(path.read_text())
+            doc = load_yaml(path.read_text())
         except yaml.YAMLError as exc:
             raise ParameterError(yaml_error_text("machine file", path, exc)) from None
         return cls.from_dict(doc, origin=str(path), base_dir=path.parent)

@@ -31,6 +31,7 @@ from mobilecosim.fileio import atomic_write_text, default_file_mode, temp_file_b
 from mobilecosim.params.user_units import UserKey, to_si_key, user_form_candidates
 from mobilecosim.params.validation import RANGE_ERRORS, error_text, yaml_error_text
 from mobilecosim.resolve import did_you_mean, resolve_name_or_path, shipped_names
+from mobilecosim.textio import load_yaml
 
 _SETS_DIR = Path(__file__).with_name("sets")
 
@@ -198,7 +199,7 @@ class ParameterSet(BaseModel):
         """Load and validate a parameter-set YAML file (format in the module docstring)."""
         path = Path(path)
         try:
-            doc = yaml.safe_load(path.read_text())
+            doc = load_yaml(path.read_text())
         except FileNotFoundError:
             raise ParameterError(f"parameter file not found: {path}") from None
         except yaml.YAMLError as exc:

@@ -13,6 +13,7 @@ from pydantic import BaseModel, ValidationError
 from pydantic.fields import FieldInfo
 
 from mobilecosim.errors import InputError, range_text
+from mobilecosim.textio import load_yaml
 from mobilecosim.units import unit_of_key
 
 M = TypeVar("M", bound=BaseModel)
@@ -34,7 +35,7 @@ def read_yaml(path: str | Path, what: str) -> Any:
     """Parsed YAML of ``path``; InputError naming ``what`` when missing or malformed."""
     path = Path(path)
     try:
-        return yaml.safe_load(path.read_text())
+        return load_yaml(path.read_text())
     except FileNotFoundError:
         raise InputError(f"{what} not found: {path}") from None
     except yaml.YAMLError as exc:

@@ -16,9 +16,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from mobilecosim.errors import InputError
+from mobilecosim.textio import load_yaml
 
 HERE = Path(__file__).resolve().parent
 SHIPPED = "ls_default"
@@ -38,7 +38,7 @@ def _load(name_or_path: str) -> dict:
     if not p.is_file():
         shipped = sorted(f.stem for f in HERE.glob("*.yaml"))
         raise InputError(f"netlist '{name_or_path}' not found; shipped: {', '.join(shipped)}")
-    return yaml.safe_load(p.read_text())
+    return load_yaml(p.read_text())
 
 
 def pack_netlist_params(net: dict, K: float, dp_tr_Pa: float) -> np.ndarray:
