@@ -149,3 +149,57 @@ def test_tradeoff_labels_runs_on_the_same_point_once(tmp_path, monkeypatch):
     P.tradeoff_figure({"table": rows, "machine": "m", "cycle": "c", "anti_stall": "off"}, tmp_path / "t.png")
     assert len(texts) == 2
     assert any(" = " in t and "constant" in t and "auto_idle" in t for t in texts)
+
+
+_RUN_FIGURE = """
+import sys
+import numpy as np, xarray as xr
+from PIL import Image
+from mobilecosim.plots.cosim import run_figure
+t = np.arange(0.0, 0.5, 2e-3)
+v = {k: ("time_s", np.linspace(1.0, 2.0, t.size)) for k in (
+    "target_speed_rpm", "engine_torque_Nm", "pump_torque_Nm", "fuel_rate_g_s", "rack_1", "p_delivery_bar",
+    "p_load_bar", "flow_l_min", "pump_flow_l_min", "swash_fraction_1")}
+v["speed_rpm"] = ("time_s", np.full(t.size, 2000.0))
+v["external_torque_Nm"] = ("time_s", np.zeros(t.size))
+ds = xr.Dataset(v, coords={"time_s": t}, attrs={"machine": "m"})
+p = run_figure(ds, sys.argv[1], title="load_step: " + "a long description of the run " * 8)
+im = np.asarray(Image.open(p).convert("L"))
+band = im[: int(0.08 * im.shape[0])]  # the title's rows, above the axes
+at_edge = (band[:, :6] < 250).any() or (band[:, -6:] < 250).any()
+print(Image.open(p).size, "matplotlib.pyplot" in sys.modules, (band < 128).any(), at_edge)
+"""
+
+
+def test_the_run_figure_is_drawn_without_pyplot_at_the_figure_s_own_size(tmp_path):
+    # simulate's one figure (a short command): no pyplot import, one layout pass, no bbox_inches="tight" pass; the
+    # image is the figure's size at 110 dpi (11 in x 8.5 in), a long title wrapped inside it
+    import subprocess
+    import sys
+
+    r = subprocess.run(
+        [sys.executable, "-c", _RUN_FIGURE, str(tmp_path / "run.png")], capture_output=True, text=True, check=True
+    )
+    size_w, size_h, pyplot, title_drawn, title_at_edge = r.stdout.split()
+    assert (size_w, size_h) == ("(1210,", "935)"), r.stdout
+    assert pyplot == "False"
+    assert title_drawn == "True" and title_at_edge == "False", r.stdout  # the long title wrapped, not cut off
+
+
+@pytest.mark.parametrize("word", ["a", "m", "W", "0"])
+def test_a_long_title_is_wrapped_inside_the_figure(word):
+    # a figure written at its own size is not enlarged to its title: each line must fit the figure's width, whatever
+    # its letters (measured on the canvas), and no word is lost
+    from mobilecosim.plots._common import fit_suptitle, new_figure
+
+    fig = new_figure((11, 8.5), dpi=110)
+    text = "Coupled run: " + " ".join([word * 7] * 40) + "\nmachine 'm'"
+    title = fit_suptitle(fig, text, fontsize=9.5)
+    renderer = fig.canvas.get_renderer()
+    assert title.get_text().split() == text.split()
+    assert len(title.get_text().split("\n")) > 2  # wrapped
+    for line in title.get_text().split("\n"):
+        t = fig.text(0, 0, line, fontsize=9.5)
+        assert t.get_window_extent(renderer).width <= (11.0 - 0.2) * fig.dpi, line
+    short = fit_suptitle(new_figure((11, 8.5), dpi=110), "Coupled run: x\nmachine 'm'", fontsize=9.5)
+    assert short.get_text() == "Coupled run: x\nmachine 'm'"  # a title that fits is left as it is

@@ -1,20 +1,26 @@
-"""Time-history figures of a coupled run."""
+"""Time-history figures of a coupled run.
+
+Drawn on matplotlib's Agg canvas directly (:func:`~mobilecosim.plots._common.new_figure`, no pyplot). The run figure
+is the one figure of ``simulate``, a short command: it is laid out once (``tight_layout``) and written at the
+figure's own size (no second layout pass of ``bbox_inches="tight"``), its title wrapped to the figure's width, and
+its PNG compressed at zlib level 1 (lossless, about 20 % larger, half the encoding time). Each trace is drawn with
+every tick (a 0.85 s run has 425 ticks, a 10 s run 5000: the drawing is set by the texts, not the lines).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import xarray as xr
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
+from mobilecosim.control.tuning import angle_window_mean
+from mobilecosim.engine.kinematics import FOUR_PI
+from mobilecosim.plots._common import fit_suptitle, new_figure, save_png, source_line
+from mobilecosim.units import RPM_RAD_S
 
-from mobilecosim.control.tuning import angle_window_mean  # noqa: E402
-from mobilecosim.engine.kinematics import FOUR_PI  # noqa: E402
-from mobilecosim.plots._common import save_png, source_line  # noqa: E402
-from mobilecosim.units import RPM_RAD_S  # noqa: E402
+RUN_FIGURE_DPI = 110
+"""Resolution of the run figure [dots per inch]: 11 in x 8.5 in at 1210 x 935 pixels."""
 
 
 def cycle_mean(ds: xr.Dataset, var: str) -> np.ndarray:
@@ -34,7 +40,8 @@ def run_figure(ds: xr.Dataset, path: Path, title: str = "") -> Path:
     (from the end of the first engine cycle on). ``title``: the run (scenario name and description); the machine
     (or its parameter sets) is added from ``ds.attrs``."""
     t = ds.time_s.values
-    fig, ax = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
+    fig = new_figure((11, 8.5), dpi=RUN_FIGURE_DPI)
+    ax = fig.subplots(3, 2, sharex=True)
     a = ax[0, 0]
     a.plot(t, ds.speed_rpm, lw=0.4, color="C0", alpha=0.5, label="shaft (per tick)")
     a.plot(t, cycle_mean(ds, "speed_rpm"), color="C0", label="cycle mean")
@@ -72,15 +79,17 @@ def run_figure(ds: xr.Dataset, path: Path, title: str = "") -> Path:
         a.set_xlabel("time [s]")
     for a in ax.flat:
         a.grid(alpha=0.3)
-    fig.suptitle(f"Coupled run: {title or 'scenario'}\n{source_line(ds.attrs)}", fontsize=9.5)
+    head = f"Coupled run: {title or 'scenario'}\n{source_line(ds.attrs)}"
+    fit_suptitle(fig, head, fontsize=9.5)
     fig.tight_layout()
-    return save_png(fig, path, dpi=110)
+    return save_png(fig, path, dpi=RUN_FIGURE_DPI, tight=False, compress_level=1)
 
 
 def governor_figure(traces: dict[str, xr.Dataset], path: Path, specs: dict, attrs: dict | None = None) -> Path:
     """Load rejection and acceptance: measured (segment-time) speed and rack; ``attrs``: parameter-set names (or
     ``machine``) for the title (default: those of the first trace)."""
-    fig, ax = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+    fig = new_figure((11, 6))
+    ax = fig.subplots(2, 2, sharex=True)
     for j, (kind, d) in enumerate(traces.items()):
         t = d.time_s.values
         a = ax[0, j]
