@@ -155,7 +155,14 @@ _RUN_FIGURE = """
 import sys
 import numpy as np, xarray as xr
 from PIL import Image
+from matplotlib.figure import Figure
 from mobilecosim.plots.cosim import run_figure
+draws = []
+_draw = Figure.draw
+def counted(self, renderer):
+    draws.append(1)
+    return _draw(self, renderer)
+Figure.draw = counted
 t = np.arange(0.0, 0.5, 2e-3)
 v = {k: ("time_s", np.linspace(1.0, 2.0, t.size)) for k in (
     "target_speed_rpm", "engine_torque_Nm", "pump_torque_Nm", "fuel_rate_g_s", "rack_1", "p_delivery_bar",
@@ -167,22 +174,24 @@ p = run_figure(ds, sys.argv[1], title="load_step: " + "a long description of the
 im = np.asarray(Image.open(p).convert("L"))
 band = im[: int(0.08 * im.shape[0])]  # the title's rows, above the axes
 at_edge = (band[:, :6] < 250).any() or (band[:, -6:] < 250).any()
-print(Image.open(p).size, "matplotlib.pyplot" in sys.modules, (band < 128).any(), at_edge)
+print(Image.open(p).size, "matplotlib.pyplot" in sys.modules, (band < 128).any(), at_edge, len(draws))
 """
 
 
 def test_the_run_figure_is_drawn_without_pyplot_at_the_figure_s_own_size(tmp_path):
-    # simulate's one figure (a short command): no pyplot import, one layout pass, no bbox_inches="tight" pass; the
-    # image is the figure's size at 110 dpi (11 in x 8.5 in), a long title wrapped inside it
+    # simulate's one figure (a short command): no pyplot import, one layout pass, one draw (no bbox_inches="tight"
+    # pass, no layout engine left that makes savefig draw twice); the image is the figure's size at 110 dpi
+    # (11 in x 8.5 in), a long title wrapped inside it
     import subprocess
     import sys
 
     r = subprocess.run(
         [sys.executable, "-c", _RUN_FIGURE, str(tmp_path / "run.png")], capture_output=True, text=True, check=True
     )
-    size_w, size_h, pyplot, title_drawn, title_at_edge = r.stdout.split()
+    size_w, size_h, pyplot, title_drawn, title_at_edge, n_draws = r.stdout.split()
     assert (size_w, size_h) == ("(1210,", "935)"), r.stdout
     assert pyplot == "False"
+    assert n_draws == "1", r.stdout  # the figure is drawn once (the layout measures texts, it does not draw)
     assert title_drawn == "True" and title_at_edge == "False", r.stdout  # the long title wrapped, not cut off
 
 

@@ -37,6 +37,15 @@ def new_figure(figsize: tuple[float, float], dpi: float = 100.0):
     return fig
 
 
+def tight_layout_once(fig) -> None:
+    """``fig.tight_layout()`` without the placeholder layout engine it leaves on the figure: with any layout engine
+    set, ``savefig`` draws the whole figure once more before it renders (so that a constrained layout can run), a
+    draw that costs as much as the layout itself. The subplot parameters set are the same."""
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    TightLayoutEngine().execute(fig)
+
+
 def fit_suptitle(fig, text: str, fontsize: float, margin_in: float = 0.1):
     """``fig.suptitle(text)`` with each line of ``text`` wrapped at spaces where it is wider than the figure less
     ``margin_in`` [in] on each side, measured on the figure's canvas at the figure's dpi (save it at that dpi: a

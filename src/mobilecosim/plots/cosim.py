@@ -1,10 +1,11 @@
 """Time-history figures of a coupled run.
 
 Drawn on matplotlib's Agg canvas directly (:func:`~mobilecosim.plots._common.new_figure`, no pyplot). The run figure
-is the one figure of ``simulate``, a short command: it is laid out once (``tight_layout``) and written at the
-figure's own size (no second layout pass of ``bbox_inches="tight"``), its title wrapped to the figure's width, and
-its PNG compressed at zlib level 1 (lossless, about 20 % larger, half the encoding time). Each trace is drawn with
-every tick (a 0.85 s run has 425 ticks, a 10 s run 5000: the drawing is set by the texts, not the lines).
+is the one figure of ``simulate``, a short command, and is drawn once: laid out by ``tight_layout`` without leaving
+a layout engine on the figure (with one, ``savefig`` draws the figure twice) and written at the figure's own size
+(no ``bbox_inches="tight"``, another layout pass), its title wrapped to the figure's width; its PNG is compressed at
+zlib level 1 (lossless, about 20 % larger, half the encoding time). Each trace is drawn with every tick (a 0.85 s
+run has 425 ticks, a 10 s run 5000: the drawing time is set by the texts, not the lines).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import xarray as xr
 
 from mobilecosim.control.tuning import angle_window_mean
 from mobilecosim.engine.kinematics import FOUR_PI
-from mobilecosim.plots._common import fit_suptitle, new_figure, save_png, source_line
+from mobilecosim.plots._common import fit_suptitle, new_figure, save_png, source_line, tight_layout_once
 from mobilecosim.units import RPM_RAD_S
 
 RUN_FIGURE_DPI = 110
@@ -81,7 +82,7 @@ def run_figure(ds: xr.Dataset, path: Path, title: str = "") -> Path:
         a.grid(alpha=0.3)
     head = f"Coupled run: {title or 'scenario'}\n{source_line(ds.attrs)}"
     fit_suptitle(fig, head, fontsize=9.5)
-    fig.tight_layout()
+    tight_layout_once(fig)
     return save_png(fig, path, dpi=RUN_FIGURE_DPI, tight=False, compress_level=1)
 
 
