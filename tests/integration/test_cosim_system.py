@@ -172,6 +172,35 @@ def test_simulate_cli_writes_results(tmp_path):
     assert not list(out.glob(".*tmp*"))
 
 
+def test_simulate_cli_no_figure_writes_the_results_without_matplotlib(tmp_path):
+    # --no-figure: run.nc and summary.json as always, no run.png, and (a short command) matplotlib is never imported;
+    # the figure is otherwise drawn last, after the results are written and printed
+    import subprocess
+    import sys
+
+    sc = tmp_path / "s.yaml"
+    sc.write_text(json.dumps({**STEP, "duration_s": 0.2}))
+    out = tmp_path / "out"
+    r = cli("simulate", str(sc), "--out", str(out), "--no-figure")
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["run.nc", "summary.json"]
+    assert r.stdout.strip().splitlines()[-1] == f"written: {out / 'run.nc'}, {out / 'summary.json'}"
+    code = (
+        "import sys\nfrom mobilecosim.cli import main\nsys.argv = ['mobilecosim', *sys.argv[1:]]\n"
+        "try:\n    main()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+        "print('matplotlib' in sys.modules)"
+    )
+    for flag, imported in (("--no-figure", "False"), ("--figure", "True")):
+        p = subprocess.run(
+            [sys.executable, "-c", code, "simulate", str(sc), "--out", str(tmp_path / flag), "--json", flag],
+            capture_output=True,
+            text=True,
+        )
+        assert p.returncode == 0, p.stderr
+        assert p.stdout.split()[-1] == imported, (flag, p.stdout[-200:])
+    assert (tmp_path / "--figure" / "run.png").stat().st_size > 10_000
+
+
 @pytest.mark.parametrize(
     "bad, message",
     [

@@ -29,12 +29,17 @@ def simulate_cmd(
     machine: str = machine_option(),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
     csv: bool = typer.Option(False, "--csv", help="also write the time series as CSV"),
+    figure: bool = typer.Option(
+        True, "--figure/--no-figure", help="draw run.png (--no-figure: not drawn, and matplotlib is not imported)"
+    ),
 ) -> None:
-    """Run a coupled engine-pump scenario; writes run.nc, run.png, summary.json in OUT.
+    """Run a coupled engine-pump scenario; writes run.nc, summary.json and run.png in OUT.
 
-    Exit code 3 when the engine stalled or over-sped, or an FMU ended the run (fmi2Discard): the record up to the
-    event and the summary (what, when, which FMU) are written all the same."""
-    completed = cli_errors(_simulate)(scenario, out, machine, as_json, csv)
+    The figure comes last, after the results are written and printed (for a short run it takes about a third of
+    the command's time; --no-figure skips it). Exit code 3 when the engine stalled or over-sped, or an FMU ended the
+    run (fmi2Discard): the record up to the event and the summary (what, when, which FMU) are written all the
+    same."""
+    completed = cli_errors(_simulate)(scenario, out, machine, as_json, csv, figure)
     if completed is False:
         raise typer.Exit(EXIT_PHYSICAL_EVENT)
 
@@ -66,7 +71,7 @@ def _open_fmus(sc):
     return blocks_from_scenario(sc)
 
 
-def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool) -> bool:
+def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool, figure: bool = True) -> bool:
     out = output_path(out)
     scenario_files_check(scenario)
     from mobilecosim.cosim.scenario import Scenario
@@ -77,7 +82,6 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
 
         from mobilecosim.cosim.recorder import write_csv, write_netcdf
         from mobilecosim.fileio import atomic_write_text
-        from mobilecosim.plots.cosim import run_figure
         from mobilecosim.studies.summary import run_summary
         from mobilecosim.textio import to_json_text
 
@@ -94,20 +98,25 @@ def _simulate(scenario: Path, out: Path, machine: str, as_json: bool, csv: bool)
     wall = time.perf_counter() - t0
     summ = run_summary(ds, wall)
     out.mkdir(parents=True, exist_ok=True)
-    write_netcdf(ds, out / "run.nc")
+    written = [out / "run.nc", out / "summary.json"]
+    write_netcdf(ds, written[0])
     if csv:
-        write_csv(ds, out / "run.csv")
-    title = f"{sc.name}: {sc.description}"
-    if not summ["completed"]:
-        title += f"  [{summ['event']['kind']} at t = {summ['event']['time_s']:.3f} s]"
-    run_figure(ds, out / "run.png", title=title)
-    atomic_write_text(out / "summary.json", to_json_text(summ))
+        written.append(write_csv(ds, out / "run.csv"))
+    atomic_write_text(written[1], to_json_text(summ))
     if as_json:
         emit_json(summ)
     else:
         rows = [{"figure": k, "value": v} for k, v in summ.items() if k != "event"]
         print_table(rows, title=f"scenario {sc.name}, machine {summ['machine']}")
-        typer.echo(f"written: {out / 'run.nc'}, {out / 'run.png'}, {out / 'summary.json'}")
+    if figure:  # last: the results above are complete (and shown) before matplotlib is imported
+        from mobilecosim.plots.cosim import run_figure
+
+        title = f"{sc.name}: {sc.description}"
+        if not summ["completed"]:
+            title += f"  [{summ['event']['kind']} at t = {summ['event']['time_s']:.3f} s]"
+        written.append(run_figure(ds, out / "run.png", title=title))
+    if not as_json:
+        typer.echo("written: " + ", ".join(str(p) for p in written))
     if not summ["completed"]:
         typer.echo(f"run did not complete: {summ['event']['message']}", err=True)
     return summ["completed"]
