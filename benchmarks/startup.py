@@ -2,7 +2,8 @@
 
 Runs ``mobilecosim simulate`` of the shipped load_step scenario cut to ``--duration-s`` (default 0.85 s), the same
 with ``--no-figure``, and ``mobilecosim --help``, each ``--runs`` times in a fresh process (pinned to one core with
-``taskset -c CORE`` where ``taskset`` exists), and reports the median walls. One further ``simulate`` run,
+``taskset -c CORE`` where ``taskset`` exists), and reports the median wall and CPU times (user + system; on a
+loaded machine the wall time is mostly the others' work, the CPU time much less so). One further ``simulate`` run,
 instrumented, splits the time:
 
 - ``import_s``: all imports (sum of the top-level entries of ``python -X importtime``; this includes the modules
@@ -24,7 +25,8 @@ warms it (a compile there is reported, not timed as start-up). Python's bytecode
 ``--bytecode-cache`` the children write and read their bytecode in a temporary folder (``PYTHONPYCACHEPREFIX``),
 as an installed package or a checkout does by default; without it they inherit the environment, and where that
 sets ``PYTHONDONTWRITEBYTECODE`` every run compiles the package's sources again. Timings depend on the machine and
-its load (the load average before and after is recorded).
+its load (the load average before and after is recorded, and the niceness: on a loaded machine, ``nice -n -10
+python benchmarks/startup.py ...`` puts the timed processes ahead of the other work).
 
 Run:  python benchmarks/startup.py [--runs 5] [--core 1] [--duration-s 0.85] [--out FILE] [--bytecode-cache]
           [--before TREE --before-commit HASH --before-out FILE]
@@ -36,6 +38,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -108,13 +111,17 @@ def _pin(core: int | None) -> list[str]:
     return ["taskset", "-c", str(core)] if core is not None and shutil.which("taskset") else []
 
 
-def _wall(cmd: list[str], env: dict) -> float:
+def _wall(cmd: list[str], env: dict) -> tuple[float, float]:
+    """(wall, CPU) time of ``cmd`` [s]; CPU: user + system of the child (``getrusage``), which the other work of a
+    loaded machine changes far less than the wall time."""
+    c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if r.returncode != 0:
         sys.exit(f"{' '.join(cmd)} failed ({r.returncode}): {r.stderr.strip()[-400:]}")
-    return wall
+    return wall, (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
 
 
 def _import_s(stderr: str) -> float:
@@ -153,6 +160,11 @@ def _instrumented(py: list[str], env: dict, scen: Path, out: Path) -> dict:
 
 def _median(xs: list[float]) -> dict:
     return {"median": statistics.median(xs), "runs": xs}
+
+
+def _series(runs: list[tuple[float, float]]) -> dict:
+    """Median and runs of the wall times, and of the CPU times under ``cpu_s``."""
+    return {**_median([w for w, _ in runs]), "cpu_s": _median([c for _, c in runs])}
 
 
 def main() -> None:
@@ -225,18 +237,23 @@ def main() -> None:
             "pinned_core": core if _pin(core) else None,
             "runs": a.runs,
             "bytecode_cache": bool(a.bytecode_cache),
-            "simulate_wall_s": _median(w["simulate"]),
-            **({"simulate_no_figure_wall_s": _median(w["simulate_no_figure"])} if w["simulate_no_figure"] else {}),
-            "help_wall_s": _median(w["help"]),
+            "simulate_wall_s": _series(w["simulate"]),
+            **({"simulate_no_figure_wall_s": _series(w["simulate_no_figure"])} if w["simulate_no_figure"] else {}),
+            "help_wall_s": _series(w["help"]),
             "instrumented_simulate": split[label],
             "load_average_1_5_15_min": load,
+            "nice": os.nice(0),  # the processes' scheduling niceness (negative: ahead of the machine's other work)
             "machine_note": "timings depend on the machine and its load; the machine may have been shared",
             **({"commit": a.before_commit} if label == "before" else {}),
         }
-        print(f"[{label}] simulate ({a.duration_s} s scenario) wall median {doc['simulate_wall_s']['median']:.2f} s")
-        if w["simulate_no_figure"]:
-            print(f"[{label}] simulate --no-figure wall median {doc['simulate_no_figure_wall_s']['median']:.2f} s")
-        print(f"[{label}] --help wall median {doc['help_wall_s']['median']:.2f} s")
+        for key, what in (
+            ("simulate_wall_s", f"simulate ({a.duration_s} s scenario)"),
+            ("simulate_no_figure_wall_s", "simulate --no-figure"),
+            ("help_wall_s", "--help"),
+        ):
+            if key in doc:
+                m = doc[key]
+                print(f"[{label}] {what}: median wall {m['median']:.2f} s, CPU {m['cpu_s']['median']:.2f} s")
         for k, v in split[label].items():
             if isinstance(v, float):
                 print(f"  {k:15s} {v:6.3f} s")
