@@ -35,9 +35,9 @@ def simulate_cmd(
 ) -> None:
     """Run a coupled engine-pump scenario; writes run.nc, summary.json and run.png in OUT.
 
-    The figure comes last, after the results are written and printed (for a short run it takes about a third of
-    the command's time; --no-figure skips it). Exit code 3 when the engine stalled or over-sped, or an FMU ended the
-    run (fmi2Discard): the record up to the event and the summary (what, when, which FMU) are written all the
+    The figure comes last, after the results are written and printed (for a short run it takes more than a third
+    of the command's time; --no-figure skips it). Exit code 3 when the engine stalled or over-sped, or an FMU ended
+    the run (fmi2Discard): the record up to the event and the summary (what, when, which FMU) are written all the
     same."""
     completed = cli_errors(_simulate)(scenario, out, machine, as_json, csv, figure)
     if completed is False:
