@@ -11,7 +11,8 @@ is tested on a synthetic map in test_engine_identify_synthetic.py). Goals (issue
   measured rise, and the minimum's load within one grid step of the measured one.
 
 A goal the model misses is marked xfail(strict=True, raises=AssertionError) with the measured number and what limits it
-(docs/theory/engine.md, "Identification from a measured map"): it fails the suite as soon as the model meets it, so
+(docs/theory/engine.md, "Identification from a measured map"; docs/measured_maps.md, "Why the identification goals
+are missed"): it fails the suite as soon as the model meets it, so
 the mark cannot outlive the shortfall. What must hold in any case: the transferred values predict the other map
 better than its data sheet alone (the transfer carries information), and every data cell runs.
 
@@ -35,20 +36,25 @@ DIRECTIONS = [("advisor_ci37", "advisor_ci119"), ("advisor_ci119", "advisor_ci37
 # goals the model misses now, with the measured number and what limits it (docs/theory/engine.md)
 MISSED = {
     ("predicted_rms", "advisor_ci37", "advisor_ci119"): "RMS 5.12 %: CI119's data sheet asks for more indicated "
-    "efficiency than CI37's smoke-limit loss leaves (Chen-Flynn A at 0, rated BSFC +0.41 %), its own friction C "
-    "dominates the low loads at 3000-3500 r/min (+13.6 / +18.6 %)",
-    ("identified_rms", "advisor_ci119"): "RMS 2.09 %: the fit stopped at its evaluation limit (MAX_NFEV) with "
-    "Chen-Flynn A at 84 Pa, next to its bound 0, and s correlated -0.96 with the duration's phi exponent",
-    ("identified_shape", "advisor_ci119"): "rise at 2500 r/min 2.89 % against 1.11 % (1.78 points); every other "
-    "speed within 1.5 points",
-    ("predicted_rms", "advisor_ci119", "advisor_ci37"): "RMS 5.21 %: the predicted CI37 map lies 2-9 % low (minimum "
-    "228 against 250 g/kWh at 1500 r/min) with CI37's own source Woschni scale and friction C",
+    "efficiency than CI37's smoke-limit loss leaves (Chen-Flynn A at 0, rated BSFC +0.41 %), and its source friction "
+    "C makes the low loads at 2000-3500 r/min too high (+4 to +18.6 %, 84 % of the squared error below half load): "
+    "the friction's speed slope is on no data sheet and not dimensionless (the two maps' Willans loss MEP differ by "
+    "2.5x); no carried set meets 4 % both ways (docs/measured_maps.md)",
+    ("identified_rms", "advisor_ci119"): "RMS 2.09 % (2.05 % when the fit is run on to convergence): 77 % of the "
+    "squared error at 3000-3500 r/min, where the map's marginal efficiency falls to 0.400/0.345 and the model's "
+    "stays 0.44; at the optimum three directions of the identified set are undetermined (singular values < 0.05)",
+    ("identified_shape", "advisor_ci119"): "rise at 2500 r/min 2.89 % against 1.11 % (1.78 points, the map's own "
+    "uncertainty of a rise 0.6 points): one loss scale for every speed; every other speed within 1.5 points",
+    ("predicted_rms", "advisor_ci119", "advisor_ci37"): "RMS 5.21 %: the predicted CI37 map lies 6-11 % low at "
+    "1500-2000 r/min (minimum 228 against 250 g/kWh at 1500 r/min) with CI37's source Woschni scale and friction C; "
+    "carrying CI119's Woschni scale too breaks CI37's data sheet (A at 0, rated BSFC +7.3 %)",
     ("predicted_shape", "advisor_ci119", "advisor_ci37"): "predicted rise 0 at every speed (measured 0-7.3 %): "
     "missed by 2.8/4.9/4.0/2.8/7.3 points at 1500/2500/3000/3500/4000 r/min; on CI37 the rise came with its own "
     "Woschni scale 1.53, which is not carried",
     ("identified_shape", "advisor_ci37"): "rise missed at 1500/2500/3000/3500/4000 r/min by 1.5/3.9/3.4/1.9/5.0 "
-    "points: the smooth smoke-limit loss cannot follow cell-to-cell rises of a digitised map (4.9 % at 2500 next "
-    "to 0.6 % at 2000 r/min); one cell's 1-2 % is 2-3 points of rise",
+    "points (the map's own uncertainty of a rise 1.3 points): 4.9 and 7.3 % need the indicated efficiency to fall "
+    "6.6 and 9.1 % from the minimum's cell, Blair's loss falls 1.4-3.7 % there, and no law of lambda gives the "
+    "pattern (rise 7.3 % at lambda 1.31 and 0 at 1.29, 4000 / 5000 r/min)",
 }
 
 
