@@ -5,6 +5,7 @@ identification goals are missed".
     PYTHONPATH=src python3 studies/diagnose_map_identification.py residuals    # identified sets: bands, Willans lines
     PYTHONPATH=src python3 studies/diagnose_map_identification.py jacobian     # at the identified optima, 7 candidates
     PYTHONPATH=src python3 studies/diagnose_map_identification.py transfer     # cross-predictions, carried sets
+    PYTHONPATH=src python3 studies/diagnose_map_identification.py transfer-shipped   # the shipped one, where it errs
     PYTHONPATH=src python3 studies/diagnose_map_identification.py continue advisor_ci119   # the fit run to its end
     PYTHONPATH=src python3 studies/diagnose_map_identification.py hold-exponents advisor_ci37  # exponents at source
 
@@ -81,6 +82,25 @@ def _willans(t, b, vd_m3, load):
     return icpt / slope, 3.6e6 / (slope * LHV_J_G)  # loss MEP [bar], marginal efficiency [-]
 
 
+def _bands(label, mm, n, t, bm, b):
+    """Print the RMS, and the error by load band and its mean by speed; return (error [%], load [-], squared sum)."""
+    err = 100.0 * (b / bm - 1.0)
+    load = t / mm.full_load_torque_at(n * np.pi / 30.0)
+    ssr = np.sum(err**2)
+    means = [np.mean(err[n == s]) for s in np.unique(n)]
+    print(
+        f"{label}: RMS {np.sqrt(np.mean(err**2)):.2f} %, "
+        f"RMS of the speeds' mean errors {np.sqrt(np.mean(np.square(means))):.2f} %"
+    )
+    for lo, hi in ((0.0, 0.5), (0.5, 0.8), (0.8, 1.01)):
+        i = (load >= lo) & (load < hi)
+        print(
+            f"  load {lo:.0%}-{min(hi, 1):.0%}: {i.sum()} cells, RMS {np.sqrt(np.mean(err[i] ** 2)):.2f} %, "
+            f"mean {err[i].mean():+.2f} %, share of the squared error {np.sum(err[i] ** 2) / ssr:.2f}"
+        )
+    return err, load, ssr
+
+
 def residuals():
     for eng, mp in MAPS.items():
         mm = load_measured_map(mp)
@@ -88,16 +108,7 @@ def residuals():
         e = Engine(load_set("engine", f"{eng}_identified"))
         r = model_at_points(e, d.speed_rpm, d.torque_Nm)
         n, t, bm, b = d.speed_rpm, d.torque_Nm, d.bsfc_g_kWh, r["bsfc_g_kWh"]
-        err = 100.0 * (b / bm - 1.0)
-        load = t / mm.full_load_torque_at(n * np.pi / 30.0)
-        ssr = np.sum(err**2)
-        print(f"{eng}_identified on {mp}: RMS {np.sqrt(np.mean(err**2)):.2f} %")
-        for lo, hi in ((0.0, 0.5), (0.5, 0.8), (0.8, 1.01)):
-            i = (load >= lo) & (load < hi)
-            print(
-                f"  load {lo:.0%}-{min(hi, 1):.0%}: {i.sum()} cells, RMS {np.sqrt(np.mean(err[i] ** 2)):.2f} %, "
-                f"mean {err[i].mean():+.2f} %, share of the squared error {np.sum(err[i] ** 2) / ssr:.2f}"
-            )
+        err, load, ssr = _bands(f"{eng}_identified on {mp}", mm, n, t, bm, b)
         for s in np.unique(n):
             i = n == s
             lm, em = _willans(t[i], bm[i], mm.displacement_m3, load[i])
@@ -148,20 +159,29 @@ TRANSFER_SETS = {
 }
 
 
-def transfer():
-    for name, keys in TRANSFER_SETS.items():
+def transfer(sets=None, with_datasheet_point=True):
+    """Cross-predictions both ways for each carried set of ``sets`` (default :data:`TRANSFER_SETS`)."""
+    for name, keys in (sets or TRANSFER_SETS).items():
         for a, b in DIRECTIONS:
             vals = ident.transferred_values(f"{a}_identified", keys=keys)
             m = load_machine(b)
             d = ident.load_map_data(MAPS[b])
-            eng, _, shape = ident.predict(m.engine(calibrated=False).params, m.datasheet, d, vals)
+            eng, bb, shape = ident.predict(m.engine(calibrated=False).params, m.datasheet, d, vals)
             rows = shape["per_speed"]
+            if keys == list(ident.TRANSFERABLE):  # the shipped transfer: where its error lies
+                err, _, _ = _bands(
+                    f"{a} -> {b}", load_measured_map(MAPS[b]), d.speed_rpm, d.torque_Nm, d.bsfc_g_kWh, bb
+                )
+                for sp in np.unique(d.speed_rpm):
+                    print(f"  {sp:5.0f} r/min: error " + " ".join(f"{x:+.1f}" for x in err[d.speed_rpm == sp]) + " %")
             print(
                 f"{name:24s} {a} -> {b}: RMS {shape['rms_pct']:.2f} %, largest {shape['max_signed_pct']:+.1f} %, "
                 f"rated BSFC {shape['rated_bsfc_deviation_pct']:+.2f} % off the data sheet, Chen-Flynn A "
                 f"{eng.params.cf_a_Pa:.0f} Pa; rise within 1.5 points at "
                 f"{sum(abs(r['rise_diff_points']) <= 1.5 for r in rows)} of {len(rows)} speeds"
             )
+    if not with_datasheet_point:
+        return
     for name, keys in (("+ Woschni, C from the sheet", TRANSFER_SETS["+ Woschni scale"]), ("C from the sheet", None)):
         for a, b in DIRECTIONS:
             c, shape = _c_for_datasheet_point(a, b, keys or list(ident.TRANSFERABLE))
@@ -266,7 +286,12 @@ if __name__ == "__main__":
     cmd = sys.argv[1] if len(sys.argv) > 1 else ""
     if cmd in ("scatter", "residuals", "jacobian", "transfer"):
         globals()[cmd]()
+    elif cmd == "transfer-shipped":  # the shipped transfer alone (a minute)
+        transfer({"TRANSFERABLE (shipped)": list(ident.TRANSFERABLE)}, with_datasheet_point=False)
     elif cmd in ("continue", "hold-exponents") and len(sys.argv) > 2 and sys.argv[2] in MAPS:
         (continue_fit if cmd == "continue" else hold_exponents)(sys.argv[2])
     else:
-        sys.exit(f"usage: {sys.argv[0]} scatter|residuals|jacobian|transfer|continue ENGINE|hold-exponents ENGINE")
+        sys.exit(
+            f"usage: {sys.argv[0]} scatter|residuals|jacobian|transfer|transfer-shipped"
+            " | continue ENGINE | hold-exponents ENGINE"
+        )
