@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import math
+import re
 import time
 from dataclasses import dataclass, field
 
@@ -655,3 +656,76 @@ def predict_map(machine, measured_map, values: dict, *, table_step_rpm=DEFAULT_T
             for n, t, bm, bb in zip(data.speed_rpm, data.torque_Nm, data.bsfc_g_kWh, b)
         ],
     }
+
+
+# ---- carrying identified values into other engines (issue 21 sec. 5) --------------------------------------------
+TRANSFER_MARK = "transferred from measured NA DI maps"
+# what identified_params writes into an identified key's source: the map, then the Jacobian interval
+_MAP_RE = re.compile(r"from measured map '([^']+)'")
+_JAC_RE = re.compile(r"95 % interval ([-+0-9.eE]+?)\.\.([-+0-9.eE]+) \(Jacobian\)")
+
+
+@dataclass(frozen=True)
+class Transferred:
+    """A value carried from identified sets: the combination (``value``, ``low``..``high``) and each map's
+    identification (map name, value, 95 % Jacobian interval), in the key's unit."""
+
+    key: str
+    value: float
+    low: float
+    high: float
+    per_map: tuple[tuple[str, float, float, float], ...]
+
+
+def identified_interval(params, key: str) -> tuple[str, float, float] | None:
+    """(map name, low, high) of the 95 % Jacobian interval that `engine identify` wrote into the source of ``key``
+    of the engine set ``params``; None where the key was not identified there (held, or not a candidate)."""
+    src = params.sources.get(key, "")
+    m, j = _MAP_RE.search(src), _JAC_RE.search(src)
+    if not (src.startswith("identified by") and m and j):
+        return None
+    return m.group(1), float(j.group(1)), float(j.group(2))
+
+
+def combine_identified(sets, keys=TRANSFERABLE) -> dict[str, Transferred]:
+    """The values to carry from identified engine sets (names, paths or EngineParams; e.g. the shipped
+    ``advisor_ci37_identified`` and ``advisor_ci119_identified``), for the ``keys`` every set identified.
+
+    Rule (docs/theory/engine.md, "Carried into the shipped engines"): the value is the mean of the identified
+    values (equal weights: each map is one engine of the class, none is the engine they are carried to); the stated
+    uncertainty is the smallest interval that covers every map's 95 % (Jacobian) interval, which are already cut at
+    the parameter's allowed range. A key that some set did not identify is not carried (listed nowhere)."""
+    from mobilecosim.engine.params import EngineParams
+    from mobilecosim.params.schema import load_set
+
+    ps = [p if isinstance(p, EngineParams) else load_set("engine", p) for p in sets]
+    if len(ps) < 2:
+        raise InputError(f"combine_identified: needs at least two identified sets, got {len(ps)}")
+    out = {}
+    for k in keys:
+        rows = []
+        for p in ps:
+            iv = identified_interval(p, k)
+            if iv is None:
+                break
+            rows.append((iv[0], float(getattr(p, k)), iv[1], iv[2]))
+        else:
+            out[k] = Transferred(
+                key=k,
+                value=float(np.mean([r[1] for r in rows])),
+                low=min(r[2] for r in rows),
+                high=max(r[3] for r in rows),
+                per_map=tuple(rows),
+            )
+    return out
+
+
+def transferred_source(t: Transferred) -> str:
+    """The source text of a carried value: the mark, the maps, the rule, the interval (:func:`combine_identified`)."""
+    maps = "; ".join(f"{name} {v:.4g} (95 % {lo:.4g}..{hi:.4g})" for name, v, lo, hi in t.per_map)
+    return (
+        f"{TRANSFER_MARK} (NREL ADVISOR FC_CI37 and FC_CI119, digitised from Heywood 1988 Figs. 15-22 and 15-21): "
+        f"mean of the values `mobilecosim engine identify` found on each map ({maps}); uncertainty "
+        f"{t.low:.4g}..{t.high:.4g}, the interval covering both 95 % intervals (docs/theory/engine.md; written by "
+        f"studies/transfer_identified.py)"
+    )
