@@ -67,8 +67,8 @@ def test_the_relief_line_is_one_more_flow_out_of_its_node(net):
     bare["accumulators"] = [a for a in bare["accumulators"] if not a["integrand"].startswith("relief.")]
     base, src = generate.render_rhs(bare), generate.render_rhs(net)
     assert "relief_Q" not in base and "relief_Q" in src
-    # 2 in its own code (its flow, its loss power), 1 in S_D
-    assert "- pc_Qpa - relief_Q - fc_Ar * fc_v" in src and src.count("relief_Q") == 2 + 1
+    # 3 in its own code (zero while closed, its flow when open, its loss power), 1 in S_D
+    assert "- pc_Qpa - relief_Q - fc_Ar * fc_v" in src and src.count("relief_Q") == 3 + 1
     assert "w[W_AUX + N_AUX + 0] = relief_P" in src and "acc[ACC_W_RELIEF] += wq * w[oa + N_AUX + 0]" in src
     assert "acc[" not in base.split("def accumulate_netlist")[1]
     assert 'ACC_NET_NAMES = ("relief_loss_J",)' in generate.render_kernel_consts(net)

@@ -600,8 +600,12 @@ def rhs_jac_flat(w, ox, omega, want_jac):
 
     # relief (relief_valve)
     relief_dp = p_D - pb_tank
-    relief_Q, relief_dQ = relief_static_flow(K, w[W_P + P_NET0 + 3], w[W_P + P_NET0 + 0], relief_dp, tr)
-    relief_P = relief_dp * relief_Q  # loss power [W]: the pressure energy of its flow, dissipated
+    relief_Q = 0.0
+    relief_dQ = 0.0
+    relief_P = 0.0
+    if relief_dp > w[W_P + P_NET0 + 0]:
+        relief_Q, relief_dQ = relief_static_flow(K, w[W_P + P_NET0 + 3], w[W_P + P_NET0 + 0], relief_dp, tr)
+        relief_P = relief_dp * relief_Q  # loss power [W]: the pressure energy of its flow, dissipated
 
     # node continuity: p' = E(p)/V (flows in: port flows in netlist order, then displacement flows)
     S_D = pump_Q - valve_Q - fc_Qpa - pc_Qpa - relief_Q - fc_Ar * fc_v - pc_Ar * pc_v

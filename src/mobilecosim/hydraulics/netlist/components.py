@@ -324,8 +324,14 @@ def relief_valve(c: Ctx) -> Emitted:
     pa, pb = c.port_p["a"], c.port_p["b"]
     code = [
         f"{n('dp')} = {pa} - {pb}",
-        f"{n('Q')}, {n('dQ')} = relief_static_flow(K, {s['area_gain']}, {s['p_crack_bar']}, {n('dp')}, tr)",
-        f"{n('P')} = {n('dp')} * {n('Q')}  # loss power [W]: the pressure energy of its flow, dissipated",
+        f"{n('Q')} = 0.0",
+        f"{n('dQ')} = 0.0",
+        f"{n('P')} = 0.0",
+        # closed below cracking: flow, derivative and loss power exactly zero (the law's own branch, taken once
+        # here so that a closed valve costs one comparison per evaluation)
+        f"if {n('dp')} > {s['p_crack_bar']}:",
+        f"    {n('Q')}, {n('dQ')} = relief_static_flow(K, {s['area_gain']}, {s['p_crack_bar']}, {n('dp')}, tr)",
+        f"    {n('P')} = {n('dp')} * {n('Q')}  # loss power [W]: the pressure energy of its flow, dissipated",
     ]
     return Emitted(
         code=code,
