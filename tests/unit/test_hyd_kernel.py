@@ -189,14 +189,14 @@ def test_pc_cuts_the_fc_off_the_actuator(circ):
 
 
 def _with(circ, **changes):
-    return Circuit(circ.pump, circ.circuit.replace(**changes), circ.fluid)
+    return circ.with_solver(circ.solver.replace(**changes))
 
 
 def test_restep_is_the_same_step_in_sub_steps(circ):
     """A step redone in sub-steps (kernel: switch_mode or the Richardson estimate above restep_tolerance_Pa) ends
     where n_sub plain steps of h/n_sub from the same state end: with a tolerance of 1e-12 Pa every step of the load
     step transient is redone, so the states agree to the last bit with the sub-steps run without re-steps."""
-    n_sub = round(circ.circuit.switch_substeps_1)
+    n_sub = round(circ.solver.switch_substeps_1)
     assert n_sub > 1  # the shipped set redoes steps (docs/theory/hydraulics.md)
     w = 1500 * RPM_RAD_S
     x0, u = circ.initial_state(100e5, 100 * L_MIN_M3_S, w, load_mode="volume")

@@ -32,14 +32,23 @@ def test_shipped_machines_and_default():
 def test_resolved_lists_every_parameter_and_rebuilds_the_same_machine():
     m = Machine.load("perkins_ad3152_ls45")
     r = json.loads(json.dumps(m.resolved()))  # JSON-serialisable
-    assert set(r["components"]) == {"datasheet", "engine", "pump", "circuit", "fluid", "governor", "driveline"}
+    assert set(r["components"]) == {
+        "datasheet",
+        "engine",
+        "pump",
+        "circuit",
+        "fluid",
+        "governor",
+        "driveline",
+        "solver",
+    }
     e = r["components"]["pump"]["parameters"]["displacement_max_m3_rev"]
     assert e["value"] == 4.5e-5 and "RE 92711" in e["source"] and e["set"] == "a10vso45_class"
     for comp in r["components"].values():
         assert all(p["source"].strip() for p in comp["parameters"].values())
     m2 = Machine.from_resolved(r)
     assert m2.content_hash() == m.content_hash() == r["content_hash"]
-    for c in ("engine", "pump", "circuit", "fluid", "governor", "driveline", "datasheet"):
+    for c in ("engine", "pump", "circuit", "fluid", "governor", "driveline", "solver", "datasheet"):
         assert m2.params(c).model_dump() == m.params(c).model_dump(), c
     assert m.content_hash() != Machine.load().content_hash()
 

@@ -142,7 +142,8 @@ def export_circuit(
         "stop_s": 1.0,
         "start_omega_rad_s": start_speed_rpm * RPM_RAD_S,
     }
-    return _build("circuit", out, {"pump": circuit.pump, "circuit": circuit.circuit, "fluid": circuit.fluid}, meta)
+    sets = {"pump": circuit.pump, "circuit": circuit.circuit, "fluid": circuit.fluid, "solver": circuit.solver}
+    return _build("circuit", out, sets, meta)
 
 
 def export_governor(governor, out) -> Path:
@@ -193,6 +194,7 @@ def export_machine(system, out, *, start_speed_rpm: float = DEFAULT_START_SPEED_
         "pump": c.pump,
         "circuit": c.circuit,
         "fluid": c.fluid,
+        "solver": c.solver,
         "governor": system.governor.params,
         "driveline": system.shaft,
     }

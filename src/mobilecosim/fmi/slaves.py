@@ -407,7 +407,11 @@ class CircuitSlave(MobilecosimSlave):
         self.HK = HK
         s = self.meta["sets"]
         self.circuit = Circuit.from_sets(
-            self.res / s["pump"], self.res / s["circuit"], self.res / s["fluid"], method=self.meta["method"]
+            self.res / s["pump"],
+            self.res / s["circuit"],
+            self.res / s["fluid"],
+            method=self.meta["method"],
+            solver=self.res / s["solver"],
         )
         self.p, self.tab = self.circuit.kernel_args()
         q_ref = 1.0e-3
@@ -698,7 +702,7 @@ class MachineSlave(MobilecosimSlave):
         s = {k: str(self.res / f) for k, f in self.meta["sets"].items()}
         self.system = CoupledSystem(
             Engine.from_set(s["engine"]),
-            Circuit.from_sets(s["pump"], s["circuit"], s["fluid"]),
+            Circuit.from_sets(s["pump"], s["circuit"], s["fluid"], solver=s["solver"]),
             Governor.from_set(s["governor"]),
             load_shaft(s["driveline"]),
             h_s=self.meta["base_step_s"],

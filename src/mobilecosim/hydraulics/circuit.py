@@ -16,6 +16,17 @@ from mobilecosim.hydraulics.limits import P_LS_MAX_BAR, PUMP_TORQUE_LIMIT_MAX_NM
 from mobilecosim.hydraulics.netlist import load_netlist, pack_netlist_params
 from mobilecosim.hydraulics.params import CircuitParams, FluidParams, PumpParams
 from mobilecosim.hydraulics.pump import pack_loss, pump_flow, pump_torque
+from mobilecosim.hydraulics.solver import (  # noqa: F401  (EULER_PAPER_DT_S: importable from here too)
+    DEFAULT_METHOD,
+    DEFAULT_SOLVER,
+    EULER_PAPER_DT_S,
+    STEADY_RUN_CHUNK_S,
+    STEADY_RUN_MAX_S,
+    STEADY_RUN_TOL_ALPHA,
+    STEADY_RUN_TOL_PA,
+    SolverSettings,
+    load_solver,
+)
 from mobilecosim.hydraulics.spool import N_SPOOL, SpoolParams
 from mobilecosim.params.schema import load_set
 from mobilecosim.units import BAR_PA, KW_W, L_MIN_M3_S, RPM_RAD_S
@@ -26,11 +37,6 @@ METHODS = {
     "euler": K.METHOD_EULER,
     "extrapolated": K.METHOD_EXTRAPOLATED,
 }
-EULER_PAPER_DT_S = 8.0e-8  # paper section 3: explicit Euler at about 80 ns
-STEADY_RUN_CHUNK_S = 0.02  # run-to-steady: chunk length [s]
-STEADY_RUN_MAX_S = 5.0  # run-to-steady: give up after this simulated time [s]
-STEADY_RUN_TOL_PA = 50.0  # run-to-steady: pressures change less than this over a chunk [Pa]
-STEADY_RUN_TOL_ALPHA = 1e-6  # run-to-steady: swash angle changes less than this over a chunk [rad]
 
 
 @dataclass(frozen=True)
@@ -70,11 +76,20 @@ class Circuit:
     """Load-sensing pump + circuit of paper Fig. 13 with a fixed-step compiled solver.
 
     Construct with :meth:`from_sets`; :meth:`kernel_args` gives ``(p, tables)`` for
-    :func:`mobilecosim.hydraulics.kernel.circuit_advance`."""
+    :func:`mobilecosim.hydraulics.kernel.circuit_advance`. The physics comes from the pump, circuit and fluid sets,
+    the numerical settings (step, re-steps, divergence guard) from the solver set ``solver``
+    (:class:`~mobilecosim.hydraulics.solver.SolverSettings`; default the shipped ``default``)."""
 
     state_names = K.STATE_NAMES
 
-    def __init__(self, pump: PumpParams, circuit: CircuitParams, fluid: FluidParams, method: str = "extrapolated"):
+    def __init__(
+        self,
+        pump: PumpParams,
+        circuit: CircuitParams,
+        fluid: FluidParams,
+        method: str = DEFAULT_METHOD,
+        solver: SolverSettings | None = None,
+    ):
         if method not in METHODS:
             raise InputError(f"solver method '{method}' unknown; allowed: {', '.join(METHODS)}")
         if not (pump.speed_min_rpm < pump.speed_max_rpm):
@@ -89,6 +104,7 @@ class Circuit:
                 f"entries, degrees {list(d)} need {ncoef}"
             )
         self.pump, self.circuit, self.fluid, self.method = pump, circuit, fluid, method
+        self.solver = load_solver(DEFAULT_SOLVER) if solver is None else solver
         self._p = self._pack(METHODS[method])
         self._tab = pack_table(
             tuple(d), pump.pact_fit_p_ref_Pa, pump.pact_fit_n_ref_rpm, pump.alpha_max_rad, pump.pact_fit_coeffs_Pa
@@ -100,20 +116,29 @@ class Circuit:
         pump: str = "casappa_lvp84",
         circuit: str = "ls_default",
         fluid: str = "iso_vg46_50C",
-        method: str = "extrapolated",
+        method: str = DEFAULT_METHOD,
+        solver: str = DEFAULT_SOLVER,
     ) -> "Circuit":
         """Build from shipped parameter-set names (or YAML paths)."""
         return cls(
-            load_set(PumpParams, pump), load_set(CircuitParams, circuit), load_set(FluidParams, fluid), method=method
+            load_set(PumpParams, pump),
+            load_set(CircuitParams, circuit),
+            load_set(FluidParams, fluid),
+            method=method,
+            solver=load_solver(solver),
         )
 
     def with_method(self, method: str) -> "Circuit":
         """The same circuit with another fixed-step method ('extrapolated', 'rosenbrock_euler', 'ros2', 'euler')."""
-        return Circuit(self.pump, self.circuit, self.fluid, method=method)
+        return Circuit(self.pump, self.circuit, self.fluid, method=method, solver=self.solver)
+
+    def with_solver(self, solver: SolverSettings) -> "Circuit":
+        """The same circuit with other solver settings (same method)."""
+        return Circuit(self.pump, self.circuit, self.fluid, method=self.method, solver=solver)
 
     # ---- packing ------------------------------------------------------------------------------------------
     def _pack(self, method_code: float) -> np.ndarray:
-        pu, c, fl = self.pump, self.circuit, self.fluid
+        pu, c, fl, sv = self.pump, self.circuit, self.fluid, self.solver
         p = np.zeros(K.N_P)
         p[: len(pack_loss(pu, fl))] = pack_loss(pu, fl)
         p[K.P_ALPHA_MAX] = pu.alpha_max_rad
@@ -135,14 +160,14 @@ class Circuit:
         p[K.P_A_LS] = c.ls_orifice_area_m2
         p[K.P_DP_CHK] = c.check_crack_dp_Pa
         p[K.P_P_TANK] = c.p_tank_Pa
-        p[K.P_P_GUARD] = c.p_guard_max_Pa
+        p[K.P_P_GUARD] = sv.p_guard_max_Pa
         p[K.P_METHOD] = method_code
         p[K.P_US_OMEGA] = c.underspeed_threshold_rpm * RPM_RAD_S
         p[K.P_US_GAIN] = c.underspeed_gain_1
         p[K.P_US_RATE] = c.underspeed_rate_1_s
         p[K.P_US_CUT_MAX] = c.underspeed_cut_max_1
-        p[K.P_SWITCH_SUBSTEPS] = round(c.switch_substeps_1)
-        p[K.P_RESTEP_TOL] = c.restep_tolerance_Pa
+        p[K.P_SWITCH_SUBSTEPS] = round(sv.switch_substeps_1)
+        p[K.P_RESTEP_TOL] = sv.restep_tolerance_Pa
         p[K.P_US_MARGIN] = c.underspeed_margin_rpm * RPM_RAD_S
         p[K.P_US_TAU] = c.underspeed_filter_s
         # the netlist's own components (relief valve, ...): their parameters from the netlist, range-checked
@@ -194,8 +219,8 @@ class Circuit:
 
     @property
     def dt_default_s(self) -> float:
-        """Default fixed step [s] of the circuit parameter set."""
-        return self.circuit.dt_default_s
+        """Default fixed step [s] of the circuit (its solver set)."""
+        return self.solver.dt_default_s
 
     # ---- inputs -------------------------------------------------------------------------------------------
     def _orifice_qa(self, dp_Pa: float) -> float:

@@ -87,6 +87,7 @@ from mobilecosim.hydraulics.pump import (
     pump_torque_s,
 )
 from mobilecosim.hydraulics.solve_unrolled import solve_structured_flat
+from mobilecosim.hydraulics.solver import RESTEP_SUBSTEPS_MAX, RESTEP_Z_MAX
 from mobilecosim.hydraulics.spool import (
     N_SPOOL,
     S_AREA,
@@ -275,15 +276,7 @@ W_X0 = W_R + N_R  # state at the start of the step (kept for a re-step in sub-st
 N_W = W_X0 + N_X
 W_P = N_W  # the packed parameter vector follows the work space
 
-# re-step sizing from a positive eigenvalue (docs/theory/hydraulics.md, "LS line filling from tank"): on y' = lam y
-# the extrapolated LIE's R(z) = 2/(1-z/2)^2 - 1/(1-z), z = h lam, peaks at z = 0.57 and falls back to 1 at
-# z = 3 - sqrt(5) = 0.764 (beyond, the step moves against the rate). A redone step takes at least enough sub-steps
-# that h_s times the largest positive pressure diagonal of J(x_n) (the positive eigenvalue of a node filling at low
-# pressure, where the aerated oil stiffens) stays at RESTEP_Z_MAX, below that peak, and a sub-step whose own start
-# Jacobian exceeds it splits the rest of the step finer; at most RESTEP_SUBSTEPS_MAX sub-steps (bounds the work of
-# one step; 64 sub-steps of 5e-4 s still resolve lam = 64 000 1/s)
-RESTEP_Z_MAX = 0.5
-RESTEP_SUBSTEPS_MAX = 64
+# re-step sizing (RESTEP_Z_MAX, RESTEP_SUBSTEPS_MAX): solver settings, defined and explained in hydraulics/solver.py
 SPOOL_RANGE_FACTOR = 5.0  # a spool more than this many strokes (stop to stop) beyond a stop is out of range
 ALPHA_RANGE_RAD = 0.5  # swash angle more than this beyond its stops is reported as out of range
 

@@ -1,9 +1,11 @@
 """Parameter-set schemas of the hydraulic domain: fluid, pump (with barrel and loss model), circuit (compensators,
-valve, volumes, solver). Values are SI; every key carries its unit in its name. Shipped sets live in
-``mobilecosim/params/sets/{fluid,pump,circuit}/``; each value there has its source."""
+valve, volumes; the solver settings are in :mod:`mobilecosim.hydraulics.solver`). Values are SI; every key carries
+its unit in its name. Shipped sets live in ``mobilecosim/params/sets/{fluid,pump,circuit}/``; each value there has
+its source."""
 
 from __future__ import annotations
 
+from mobilecosim.hydraulics.solver import MOVED_FROM_CIRCUIT
 from mobilecosim.params.schema import P, ParameterSet
 
 
@@ -76,9 +78,11 @@ class PumpParams(ParameterSet):
 
 
 class CircuitParams(ParameterSet):
-    """Load-sensing circuit: flow and pressure compensators, flow-control valve, volumes, solver defaults."""
+    """Load-sensing circuit: flow and pressure compensators, flow-control valve, volumes (physics only: the solver
+    settings are :class:`mobilecosim.hydraulics.solver.SolverSettings`)."""
 
     kind = "circuit"
+    moved_keys = MOVED_FROM_CIRCUIT
     margin_setting_Pa: float = P(unit="Pa", doc="flow-compensator setting (delivery minus LS pressure)", gt=1e5, lt=6e6)
     pc_setting_Pa: float = P(unit="Pa", doc="pressure-compensator setting (delivery pressure cap)", gt=2e6, lt=5e7)
     discharge_coefficient_1: float = P(unit="1", doc="orifice discharge coefficient", gt=0.3, le=1.0)
@@ -151,23 +155,3 @@ class CircuitParams(ParameterSet):
         gt=1e-4,
         lt=10.0,
     )
-    # solver and guards
-    dt_default_s: float = P(unit="s", doc="default fixed step of the circuit", gt=1e-9, lt=1e-2)
-    switch_substeps_1: float = P(
-        unit="-",
-        doc="sub-steps of a step of the extrapolated method across a switch of a "
-        "non-smooth element (stop contact, metering edge, check ramp); 1 = "
-        "none",
-        ge=1,
-        le=16,
-        default=1.0,
-    )
-    restep_tolerance_Pa: float = P(
-        unit="Pa",
-        doc="a step of the extrapolated method whose Richardson error estimate "
-        "of a pressure exceeds this is also redone in sub-steps",
-        gt=0,
-        le=1e9,
-        default=1e9,
-    )
-    p_guard_max_Pa: float = P(unit="Pa", doc="a pressure above this is reported as divergence", gt=5e7, lt=1e10)

@@ -9,15 +9,19 @@ File format (``params/sets/machine/<name>.yaml`` for shipped machines, or any pa
       datasheet: my_engine_sheet.yaml     # shipped name, path (relative to this file) or inline {parameters: ...}
       set: my_engine_calibrated.yaml      # optional: without it the engine is built from the data sheet alone
     pump: {set: casappa_lvp84, overrides: {displacement_max_cm3_rev: 63}}
-    circuit: ls_default
+    circuit: ls_default                   # or {netlist: ls_default, set: ls_default, overrides: {...}}
     fluid: iso_vg46_50C                   # optional (default iso_vg46_50C)
     governor: default                     # optional (default 'default')
     driveline: default                    # optional (default 'default')
+    solver: default                       # optional (default 'default'): step, re-steps, divergence guard
 
 A component is a shipped set name, a path, or a mapping with ``set`` (name or path) and optional ``overrides``
 (``key: value`` or ``key: {value, source}``), or with inline ``parameters`` (``key: {value, source}``, as in a set
 file). Override and inline keys may be written in another unit (``displacement_max_cm3_rev``, ``pc_setting_bar``);
-errors name them back in that unit and key.
+errors name them back in that unit and key. The circuit may also name its netlist (``netlist``: a shipped name or
+a YAML path relative to this file; default the one the shipped kernel is generated from): a netlist without a
+generated kernel is refused (:func:`mobilecosim.hydraulics.netlist.generated_netlist`); without ``set`` or
+``parameters`` the circuit set is the shipped one of the netlist's name.
 
 The *resolved* machine (:meth:`Machine.resolved`) lists every parameter with its value, its source and the set it
 came from; it is JSON, goes into the attributes of every result, and rebuilds the same machine anywhere
@@ -36,7 +40,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from mobilecosim.errors import ParameterError
+from mobilecosim.errors import InputError, ParameterError
 from mobilecosim.params.schema import ParameterSet, resolve_set_path, sets_dir
 from mobilecosim.params.user_units import to_si_key
 from mobilecosim.params.validation import validate_mapping, yaml_error_text
@@ -53,16 +57,26 @@ def _component_schemas() -> dict[str, type]:
     from mobilecosim.engine.datasheet import DataSheet
     from mobilecosim.engine.params import EngineParams
     from mobilecosim.hydraulics.params import CircuitParams, FluidParams, PumpParams
+    from mobilecosim.hydraulics.solver import SolverSettings
 
     return {
         c.kind: c
-        for c in (EngineParams, DataSheet, PumpParams, CircuitParams, FluidParams, GovernorParams, ShaftParams)
+        for c in (
+            EngineParams,
+            DataSheet,
+            PumpParams,
+            CircuitParams,
+            FluidParams,
+            GovernorParams,
+            ShaftParams,
+            SolverSettings,
+        )
     }
 
 
 def schema_for_kind(kind: str) -> type:
     """The schema class of a machine component's set kind ('engine', 'datasheet', 'pump', 'circuit', 'fluid',
-    'governor', 'driveline'); unknown kinds list the valid ones."""
+    'governor', 'driveline', 'solver'); unknown kinds list the valid ones."""
     known = _component_schemas()
     if kind not in known:
         raise ParameterError(f"unknown parameter-set kind '{kind}'; allowed: {', '.join(sorted(known))}")
@@ -70,8 +84,8 @@ def schema_for_kind(kind: str) -> type:
 
 
 MACHINE_KIND = "machine"
-COMPONENTS = ("engine", "pump", "circuit", "fluid", "governor", "driveline")
-OPTIONAL_DEFAULTS = {"fluid": "iso_vg46_50C", "governor": "default", "driveline": "default"}
+COMPONENTS = ("engine", "pump", "circuit", "fluid", "governor", "driveline", "solver")
+OPTIONAL_DEFAULTS = {"fluid": "iso_vg46_50C", "governor": "default", "driveline": "default", "solver": "default"}
 HASH_CHARS = 16
 
 
@@ -97,6 +111,14 @@ class EngineSpec(ComponentSpec):
     datasheet: str | ComponentSpec = Field(description="data sheet: shipped name, path, or inline mapping")
 
 
+class CircuitSpec(ComponentSpec):
+    """The circuit: its parameter set (as any component) and the netlist it is a circuit of."""
+
+    netlist: str | None = Field(
+        default=None, description="netlist: shipped name or path (relative to the machine file)"
+    )
+
+
 class MachineFile(BaseModel):
     """The validated content of a machine YAML file."""
 
@@ -106,10 +128,11 @@ class MachineFile(BaseModel):
     description: str = ""
     engine: EngineSpec
     pump: str | ComponentSpec
-    circuit: str | ComponentSpec
+    circuit: str | CircuitSpec
     fluid: str | ComponentSpec = OPTIONAL_DEFAULTS["fluid"]
     governor: str | ComponentSpec = OPTIONAL_DEFAULTS["governor"]
     driveline: str | ComponentSpec = OPTIONAL_DEFAULTS["driveline"]
+    solver: str | ComponentSpec = OPTIONAL_DEFAULTS["solver"]
 
     @model_validator(mode="after")
     def _kind(self):
@@ -171,10 +194,17 @@ class Machine:
         calibrated: bool = True,
         origin: str = "<memory>",
         set_of: dict[str, dict[str, str]] | None = None,
+        netlist: str | None = None,
     ):
+        from mobilecosim.hydraulics.netlist import SHIPPED, generated_netlist
+
         missing = [c for c in COMPONENTS if c not in sets]
         if missing:
             raise ParameterError(f"machine '{name}': missing component(s) {', '.join(missing)}")
+        try:
+            self._netlist = SHIPPED if netlist is None else generated_netlist(netlist)
+        except InputError as exc:
+            raise ParameterError(f"machine '{name}': circuit.netlist: {exc}") from None
         self._name, self._description, self._sets = name, description, dict(sets)
         self._sets.setdefault("datasheet", None)
         self.calibrated = bool(calibrated)
@@ -202,7 +232,15 @@ class Machine:
         base = Path(base_dir) if base_dir is not None else Path.cwd()
         res = _Resolver(spec, origin, base)
         sets = {c: res.component(c) for c in ("datasheet", *COMPONENTS)}
-        return cls(spec.name, spec.description, sets, calibrated=res.calibrated, origin=origin, set_of=res.set_of)
+        return cls(
+            spec.name,
+            spec.description,
+            sets,
+            calibrated=res.calibrated,
+            origin=origin,
+            set_of=res.set_of,
+            netlist=res.netlist,
+        )
 
     @classmethod
     def from_resolved(cls, d: dict) -> "Machine":
@@ -236,6 +274,7 @@ class Machine:
                 calibrated=bool(d.get("calibrated", True)),
                 origin=d.get("origin", "<resolved>"),
                 set_of=set_of,
+                netlist=d.get("netlist"),
             )
         except (KeyError, TypeError) as exc:
             raise ParameterError(f"resolved machine record is incomplete: missing {exc}") from None
@@ -271,6 +310,7 @@ class Machine:
             "fluid": circuit.fluid,
             "governor": governor.params,
             "driveline": shaft,
+            "solver": circuit.solver,
         }
         return cls(name, description, sets, origin="<components>")
 
@@ -286,6 +326,11 @@ class Machine:
         return self._description
 
     @property
+    def netlist(self) -> str:
+        """Name of the circuit's netlist (one a generated kernel exists for; hydraulics/netlist/)."""
+        return self._netlist
+
+    @property
     def datasheet(self):
         """The engine's :class:`~mobilecosim.engine.datasheet.DataSheet` (None only for a machine assembled in code
         from components without one)."""
@@ -296,7 +341,7 @@ class Machine:
 
     def params(self, component: str) -> ParameterSet:
         """The validated parameter set of a component ('engine', 'pump', 'circuit', 'fluid', 'governor',
-        'driveline', 'datasheet')."""
+        'driveline', 'solver', 'datasheet')."""
         if component not in self._sets:
             raise ParameterError(f"machine component '{component}' unknown; allowed: {', '.join(self._sets)}")
         return self._sets[component]
@@ -315,12 +360,14 @@ class Machine:
         return Engine(self._sets["engine"])
 
     def circuit(self, method: str | None = None):
-        """The :class:`~mobilecosim.hydraulics.circuit.Circuit` (pump + circuit + fluid); ``method``: fixed-step
-        method (default: the circuit's own)."""
+        """The :class:`~mobilecosim.hydraulics.circuit.Circuit` (pump + circuit + fluid, with the solver set);
+        ``method``: fixed-step method (default: the circuit's own)."""
         from mobilecosim.hydraulics.circuit import Circuit
 
         kw = {} if method is None else {"method": method}
-        return Circuit(self._sets["pump"], self._sets["circuit"], self._sets["fluid"], **kw)
+        return Circuit(
+            self._sets["pump"], self._sets["circuit"], self._sets["fluid"], solver=self._sets["solver"], **kw
+        )
 
     def governor(self):
         """The :class:`~mobilecosim.control.governor.Governor`."""
@@ -338,7 +385,15 @@ class Machine:
         sets[component] = params
         set_of = {c: dict(v) for c, v in self._set_of.items()}
         set_of[component] = {k: params.name for k in type(params).model_fields}
-        return Machine(self.name, self.description, sets, calibrated=self.calibrated, origin=self.origin, set_of=set_of)
+        return Machine(
+            self.name,
+            self.description,
+            sets,
+            calibrated=self.calibrated,
+            origin=self.origin,
+            set_of=set_of,
+            netlist=self._netlist,
+        )
 
     def with_params(self, component: str, **changes) -> "Machine":
         """A copy with some values of one component changed (SI keys; the changed keys get source 'override')."""
@@ -346,7 +401,15 @@ class Machine:
         sets[component] = sets[component].replace(source=f"override of machine '{self.name}'", **changes)
         set_of = {c: dict(v) for c, v in self._set_of.items()}
         set_of.setdefault(component, {}).update({k: "override" for k in changes})
-        return Machine(self.name, self.description, sets, calibrated=self.calibrated, origin=self.origin, set_of=set_of)
+        return Machine(
+            self.name,
+            self.description,
+            sets,
+            calibrated=self.calibrated,
+            origin=self.origin,
+            set_of=set_of,
+            netlist=self._netlist,
+        )
 
     # ---- provenance ----------------------------------------------------------------------------------------
     def resolved(self) -> dict:
@@ -359,12 +422,15 @@ class Machine:
             "origin": self.origin,
             "calibrated": self.calibrated,
             "content_hash": self.content_hash(),
+            "netlist": self.netlist,
             "components": comps,
         }
 
     def content_hash(self) -> str:
-        """Hash of the parameter values of every component (not of sources, names or paths)."""
+        """Hash of the parameter values of every component and of the circuit's netlist name (not of sources, set
+        names or paths)."""
         blob = {c: {k: _plain(v) for k, v in self._sets[c].model_dump().items()} for c in self._parts()}
+        blob["netlist"] = self.netlist
         text = json.dumps(blob, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:HASH_CHARS]
 
@@ -378,6 +444,7 @@ class Machine:
         for c in COMPONENTS:
             out[f"{c}_set"] = self._sets[c].name
         out["datasheet"] = self.datasheet.name if self.datasheet is not None else "none"
+        out["circuit_netlist"] = self.netlist
         return out
 
     def summary(self) -> list[dict]:
@@ -450,6 +517,7 @@ class _Resolver:
         self.set_of: dict[str, dict[str, str]] = {}
         self.calibrated = spec.engine.set is not None or spec.engine.parameters is not None
         self._built: dict[str, ParameterSet] = {}
+        self.netlist: str | None = None
 
     def _path_or_name(self, s: str) -> str:
         p = Path(s)
@@ -527,6 +595,22 @@ class _Resolver:
             key_prefix=f"{component}.",
         )
 
+    def _circuit_spec(self) -> str | ComponentSpec:
+        """The circuit's set spec; checks its netlist (self.netlist) and, with a netlist and no set or parameters,
+        takes the shipped circuit set of the netlist's name."""
+        spec = self.spec.circuit
+        if not isinstance(spec, CircuitSpec) or spec.netlist is None:
+            return spec
+        from mobilecosim.hydraulics.netlist import generated_netlist
+
+        try:
+            self.netlist = generated_netlist(self._path_or_name(spec.netlist))
+        except InputError as exc:
+            raise ParameterError(f"machine file {self.origin}: circuit.netlist: {exc}") from None
+        if spec.set is None and spec.parameters is None:
+            return spec.model_copy(update={"set": self.netlist})
+        return spec
+
     def component(self, c: str) -> ParameterSet:
         if c in self._built:
             return self._built[c]
@@ -547,6 +631,8 @@ class _Resolver:
                 ComponentSpec(set=eng.set, overrides=eng.overrides, parameters=eng.parameters, name=eng.name),
                 derive=derive,
             )
+        elif c == "circuit":
+            out = self._from_spec(c, c, self._circuit_spec())
         else:
             out = self._from_spec(c, c, getattr(self.spec, c))
         self._built[c] = out

@@ -112,6 +112,8 @@ class ParameterSet(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
     kind: ClassVar[str] = "generic"
+    moved_keys: ClassVar[dict[str, str]] = {}
+    """Keys this kind held once and no longer does -> where they live now (an error names it)."""
 
     _name: str = PrivateAttr(default="unnamed")
     _sources: dict[str, str] = PrivateAttr(default_factory=dict)
@@ -163,6 +165,12 @@ class ParameterSet(BaseModel):
         unknown = [k for k in values if k not in cls.model_fields]
         if unknown:
             k = unknown[0]
+            uk_moved = to_si_key(k, cls.moved_keys)
+            moved = k if k in cls.moved_keys else uk_moved.si_key if uk_moved else None
+            if moved is not None:
+                raise ParameterError(
+                    f"{cls.kind} parameter set '{name}' ({origin}): key '{key_prefix}{k}' is {cls.moved_keys[moved]}"
+                )
             # the closest valid key in the form the user wrote it (``displacement_max_cm3_rev``, not the SI key)
             cands = list(user_form_candidates(k, cls.model_fields)) if user_units else list(cls.model_fields)
             close = difflib.get_close_matches(k, cands, n=1, cutoff=0.5)

@@ -8,7 +8,7 @@ exchanges), and returns the record with the frame timings and the bus counters.
 
 Solver settings (``solver``):
 
-- ``adaptive``: the machine's circuit as its parameter set has it (the extrapolated linearly implicit Euler redoes a
+- ``adaptive``: the machine's circuit as its solver set has it (the extrapolated linearly implicit Euler redoes a
   step in ``switch_substeps_1`` sub-steps, and up to 64 when a filling node stiffens, when a non-smooth element
   switches or the Richardson estimate exceeds ``restep_tolerance_Pa``): the accurate setting, a variable number of
   re-steps per hydraulic step;
@@ -46,10 +46,9 @@ def with_solver(system, solver: str):
     if solver == "adaptive":
         return system
     from mobilecosim.cosim.system import CoupledSystem
-    from mobilecosim.hydraulics.circuit import Circuit
 
     c = system.circuit
-    cb = Circuit(c.pump, c.circuit.model_copy(update={"switch_substeps_1": 1.0}), c.fluid, method=c.method)
+    cb = c.with_solver(c.solver.model_copy(update={"switch_substeps_1": 1.0}))
     out = CoupledSystem(
         system.engine,
         cb,

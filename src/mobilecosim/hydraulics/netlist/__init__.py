@@ -23,6 +23,8 @@ from mobilecosim.errors import InputError
 HERE = Path(__file__).resolve().parent
 SHIPPED = "ls_default"
 """The netlist the shipped kernel is generated from."""
+GENERATED = {SHIPPED: "mobilecosim.hydraulics.kernel"}
+"""Netlists a compiled kernel is generated from: netlist name -> the module generated from it."""
 
 
 def load_netlist(name_or_path: str | Path) -> dict:
@@ -69,3 +71,21 @@ def pack_netlist_params(net: dict, K: float, dp_tr_Pa: float) -> np.ndarray:
             a_r = relief_rated_area_m2(K, dp_tr_Pa, vals["p_crack_bar"], vals["override_bar"], vals["q_rated_l_min"])
             out.append(a_r / vals["override_bar"])
     return np.array(out, dtype=float)
+
+
+def generated_netlist(name_or_path: str | Path) -> str:
+    """The name of a netlist (shipped name or YAML path) that a generated kernel exists for (:data:`GENERATED`).
+    A path counts when its content equals that netlist's. Any other netlist raises InputError in one line naming
+    it and the netlists allowed (a kernel for it must be generated first: :mod:`.generate`)."""
+    allowed = ", ".join(sorted(GENERATED))
+    try:
+        net = _load(str(name_or_path))
+    except yaml.YAMLError as exc:
+        where = getattr(exc, "problem_mark", None)
+        at = f" (line {where.line + 1})" if where is not None else ""
+        raise InputError(f"netlist '{name_or_path}': not valid YAML{at}") from None
+    name = net.get("name") if isinstance(net, dict) else None
+    if name in GENERATED and net == _load(name):
+        return name
+    what = f"'{name_or_path}'" if name in (None, name_or_path) else f"'{name_or_path}' (name '{name}')"
+    raise InputError(f"netlist {what} has no generated kernel; allowed: {allowed}")
