@@ -947,11 +947,13 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
             # whose Richardson estimate x_b - x_a of a pressure exceeds restep_tol, is done again from x_n in
             # n_switch sub-steps (once: the sub-steps are not checked again). The bits at the end of a step are
             # those at the start of the next (mode_x). The accumulators keep the outputs at x_n (j == 0).
+            # The sub-steps of a redone step are sized from J(x_n) when it is redone (its first sub-step evaluates
+            # J at the same x_n again, with the same bits), so that a step that is not redone never scans it.
             hs = h
             nsub = 1
             j = 0
-            lam = 0.0
             t_sub = 0.0
+            redo = False
             if n_switch > 1:
                 for i in range(N_X):
                     w[W_X0 + i] = w[W_X + i]
@@ -963,8 +965,12 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
                         if j == 0:
                             for i in range(N_AUX_W):
                                 w[W_AUX0 + i] = w[W_AUX + i]
-                            if nsub == 1:
+                            if redo:
+                                # n_switch <= 16 (schema) < RESTEP_SUBSTEPS_MAX
                                 lam = _positive_pressure_rate(w)
+                                nsub = max(n_switch, _restep_count(h, lam, RESTEP_SUBSTEPS_MAX))
+                                hs = h / nsub
+                                redo = False
                         elif nsub < RESTEP_SUBSTEPS_MAX:
                             # a sub-step of a redone step: if the positive eigenvalue grew along the step (the
                             # filling node stiffens), the rest of the step is split finer from here
@@ -999,9 +1005,8 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
                     if nsub == 1 and (mode_end != mode_x or est > restep_tol):
                         for i in range(N_X):
                             w[W_X + i] = w[W_X0 + i]
-                        # n_switch <= 16 (schema) < RESTEP_SUBSTEPS_MAX
-                        nsub = max(n_switch, _restep_count(h, lam, RESTEP_SUBSTEPS_MAX))
-                        hs = h / nsub
+                        redo = True  # sized at its first sub-step (nsub > 1 marks the redone step until then)
+                        nsub = n_switch
                         j = 0
                         t_sub = 0.0
                     else:
