@@ -1,5 +1,5 @@
 """Machines: one file names every component of an engine-pump machine (engine set and data sheet, pump, circuit,
-fluid, governor, driveline), resolved into validated parameter sets with their provenance.
+fluid, governor, driveline, solver), resolved into validated parameter sets with their provenance.
 
 Public API: :class:`Machine` (``load``, ``from_dict``, ``from_resolved``, ``engine``, ``circuit``, ``governor``,
 ``shaft``, ``datasheet``, ``resolved``, ``content_hash``; its coupled system is
