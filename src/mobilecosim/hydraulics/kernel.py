@@ -87,6 +87,7 @@ from mobilecosim.hydraulics.pump import (
     pump_torque_s,
 )
 from mobilecosim.hydraulics.solve_unrolled import solve_structured_flat
+from mobilecosim.hydraulics.solver import RESTEP_SUBSTEPS_MAX, RESTEP_Z_MAX
 from mobilecosim.hydraulics.spool import (
     N_SPOOL,
     S_AREA,
@@ -275,15 +276,7 @@ W_X0 = W_R + N_R  # state at the start of the step (kept for a re-step in sub-st
 N_W = W_X0 + N_X
 W_P = N_W  # the packed parameter vector follows the work space
 
-# re-step sizing from a positive eigenvalue (docs/theory/hydraulics.md, "LS line filling from tank"): on y' = lam y
-# the extrapolated LIE's R(z) = 2/(1-z/2)^2 - 1/(1-z), z = h lam, peaks at z = 0.57 and falls back to 1 at
-# z = 3 - sqrt(5) = 0.764 (beyond, the step moves against the rate). A redone step takes at least enough sub-steps
-# that h_s times the largest positive pressure diagonal of J(x_n) (the positive eigenvalue of a node filling at low
-# pressure, where the aerated oil stiffens) stays at RESTEP_Z_MAX, below that peak, and a sub-step whose own start
-# Jacobian exceeds it splits the rest of the step finer; at most RESTEP_SUBSTEPS_MAX sub-steps (bounds the work of
-# one step; 64 sub-steps of 5e-4 s still resolve lam = 64 000 1/s)
-RESTEP_Z_MAX = 0.5
-RESTEP_SUBSTEPS_MAX = 64
+# re-step sizing (RESTEP_Z_MAX, RESTEP_SUBSTEPS_MAX): solver settings, defined and explained in hydraulics/solver.py
 SPOOL_RANGE_FACTOR = 5.0  # a spool more than this many strokes (stop to stop) beyond a stop is out of range
 ALPHA_RANGE_RAD = 0.5  # swash angle more than this beyond its stops is reported as out of range
 
@@ -600,8 +593,12 @@ def rhs_jac_flat(w, ox, omega, want_jac):
 
     # relief (relief_valve)
     relief_dp = p_D - pb_tank
-    relief_Q, relief_dQ = relief_static_flow(K, w[W_P + P_NET0 + 3], w[W_P + P_NET0 + 0], relief_dp, tr)
-    relief_P = relief_dp * relief_Q  # loss power [W]: the pressure energy of its flow, dissipated
+    relief_Q = 0.0
+    relief_dQ = 0.0
+    relief_P = 0.0
+    if relief_dp > w[W_P + P_NET0 + 0]:
+        relief_Q, relief_dQ = relief_static_flow(K, w[W_P + P_NET0 + 3], w[W_P + P_NET0 + 0], relief_dp, tr)
+        relief_P = relief_dp * relief_Q  # loss power [W]: the pressure energy of its flow, dissipated
 
     # node continuity: p' = E(p)/V (flows in: port flows in netlist order, then displacement flows)
     S_D = pump_Q - valve_Q - fc_Qpa - pc_Qpa - relief_Q - fc_Ar * fc_v - pc_Ar * pc_v
@@ -950,11 +947,13 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
             # whose Richardson estimate x_b - x_a of a pressure exceeds restep_tol, is done again from x_n in
             # n_switch sub-steps (once: the sub-steps are not checked again). The bits at the end of a step are
             # those at the start of the next (mode_x). The accumulators keep the outputs at x_n (j == 0).
+            # The sub-steps of a redone step are sized from J(x_n) when it is redone (its first sub-step evaluates
+            # J at the same x_n again, with the same bits), so that a step that is not redone never scans it.
             hs = h
             nsub = 1
             j = 0
-            lam = 0.0
             t_sub = 0.0
+            redo = False
             if n_switch > 1:
                 for i in range(N_X):
                     w[W_X0 + i] = w[W_X + i]
@@ -966,8 +965,12 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
                         if j == 0:
                             for i in range(N_AUX_W):
                                 w[W_AUX0 + i] = w[W_AUX + i]
-                            if nsub == 1:
+                            if redo:
+                                # n_switch <= 16 (schema) < RESTEP_SUBSTEPS_MAX
                                 lam = _positive_pressure_rate(w)
+                                nsub = max(n_switch, _restep_count(h, lam, RESTEP_SUBSTEPS_MAX))
+                                hs = h / nsub
+                                redo = False
                         elif nsub < RESTEP_SUBSTEPS_MAX:
                             # a sub-step of a redone step: if the positive eigenvalue grew along the step (the
                             # filling node stiffens), the rest of the step is split finer from here
@@ -1002,9 +1005,8 @@ def circuit_advance(x, p, tab, omega, u, dt, n_steps, acc):
                     if nsub == 1 and (mode_end != mode_x or est > restep_tol):
                         for i in range(N_X):
                             w[W_X + i] = w[W_X0 + i]
-                        # n_switch <= 16 (schema) < RESTEP_SUBSTEPS_MAX
-                        nsub = max(n_switch, _restep_count(h, lam, RESTEP_SUBSTEPS_MAX))
-                        hs = h / nsub
+                        redo = True  # sized at its first sub-step (nsub > 1 marks the redone step until then)
+                        nsub = n_switch
                         j = 0
                         t_sub = 0.0
                     else:
