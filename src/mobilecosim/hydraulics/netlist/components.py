@@ -62,6 +62,10 @@ class Emitted:
     flows: list[Flow] = field(default_factory=list)
     disp: list[Flow] = field(default_factory=list)  # displacement flows (summed after every port flow)
     volume: dict = field(default_factory=dict)  # port -> (inverse-volume expr, {state: d(-V)/d state expr})
+    # volumes an instance adds to its ports' nodes in a generated circuit module (generate_module: the node law of
+    # components.line.node_pressure_rate over the summed volume and wall compliance): port -> (V expr [m^3],
+    # wall compliance expr [m^3/Pa], {state: dV/d state expr})
+    vols: dict = field(default_factory=dict)
     f_rows: list[tuple[str, str]] = field(default_factory=list)  # (state, f expression)
     j_rows: list[tuple[str, str, str]] = field(default_factory=list)  # (row state, column var, expression)
     outputs: dict = field(default_factory=dict)  # output key -> local name
@@ -156,6 +160,7 @@ def ls_pump(c: Ctx) -> Emitted:
         flows=[Flow(None, "out", n("Q"), {"out": n("dQ_dp"), "alpha": f"{n('dQ_dx')} * {n('dxd')}"})],
         disp=[Flow(None, "act", f"{n('AD')} * {om}", {"omega": n("AD")})],
         volume={"act": (n("iV_act"), {"alpha": n("AD")})},
+        vols={"act": (n("V_act"), "0.0", {"alpha": f"-{n('AD')}"})},
         f_rows=[
             ("alpha", om),
             ("omega", f"({n('AD')} * ({n('pb')} - {p_act}) + {n('Fs')} - w[W_P + P_C_SW] * {om}) * {n('invJ')}"),
@@ -342,11 +347,210 @@ relief_valve.switches = lambda c: [f"{c.port_p['a']} - {c.port_p['b']} > {c.net_
 relief_valve.derived = ("area_gain",)  # dA/d dp [m^2/Pa] = A_r / dp_override, packed from the parameters
 
 
+# ---- components of a generated circuit module (generate_module): parameters from a shipped set -----------------
+# These declarations read their parameter slice at the offset expression c.net_slot["_o"] (packed by the
+# component library's own ParameterSet.pack, layout constants of its module) and an input at
+# c.net_slot["in:<input>"]; they emit calls of the component library's flow functions (one law, inlined) and give
+# their volumes to the nodes in the form `vols` (the node law of components.line.node_pressure_rate).
+
+
+def _names(c: Ctx, keys: str) -> list[str]:
+    return [c.v(k) for k in keys.split()]
+
+
+def cylinder(c: Ctx) -> Emitted:
+    """Double-acting cylinder with a mass load (:func:`mobilecosim.hydraulics.components.cylinder.cylinder_flow`):
+    ports A (cap) and B (rod), states x/v, input force_N (external force along extension). Its chamber volumes
+    V_A(x), V_B(x) go to the port nodes. Outputs: friction, stop-contact, leakage and external-force powers [W]
+    (P_*), kinetic and potential energy [J] (E_*)."""
+    n = c.v
+    o = c.net_slot["_o"]
+    pA, pB = c.port_p["A"], c.port_p["B"]
+    x, v = c.state_local["x"], c.state_local["v"]
+    F = c.net_slot["in:force_N"]
+    r = _names(c, "qA qB gAA gAB gBA gBB qAv qBv VA VB dVA dVB acc aA aB ax av aF")
+    code = [
+        f"({', '.join(r)}) = cylinder_flow(w, {o}, {pA}, {pB}, {x}, {v}, {F})",
+        f"{n('Ff')}, _ = cylinder_friction(w, {o}, {v})",
+        f"{n('Fs')}, _, _ = stop_contact({x}, {v}, 0.0, w[{o} + CY_STROKE], w[{o} + CY_K_STOP], w[{o} + CY_C_STOP])",
+        f"{n('dpAB')} = {pA} - {pB}",
+    ]
+    return Emitted(
+        code=code,
+        flows=[
+            Flow(None, "A", n("qA"), {"A": n("gAA"), "B": n("gAB"), "v": n("qAv")}),
+            Flow(None, "B", n("qB"), {"A": n("gBA"), "B": n("gBB"), "v": n("qBv")}),
+        ],
+        vols={"A": (n("VA"), "0.0", {"x": n("dVA")}), "B": (n("VB"), "0.0", {"x": n("dVB")})},
+        f_rows=[("x", v), ("v", n("acc"))],
+        j_rows=[
+            ("x", "v", "1.0"),
+            ("v", "A", n("aA")),
+            ("v", "B", n("aB")),
+            ("v", "x", n("ax")),
+            ("v", "v", n("av")),
+        ],
+        outputs={
+            "x_m": x,
+            "v_m_s": v,
+            "P_friction": f"{n('Ff')} * {v}",
+            "P_stop": f"-{n('Fs')} * {v}",
+            "P_leak": f"w[{o} + CY_G_INT] * {n('dpAB')} * {n('dpAB')} + w[{o} + CY_G_EXT] * ({pA} * {pA} + {pB} * {pB})",
+            "P_external": f"{F} * {v}",
+            "E_kinetic": f"0.5 * {v} * {v} / w[{o} + CY_INV_MASS]",
+            "E_potential": f"-w[{o} + CY_WEIGHT] * {x}",
+        },
+    )
+
+
+cylinder.ports = ("A", "B")
+cylinder.states = (("x", "{inst}_x_m"), ("v", "{inst}_v_m_s"))
+cylinder.mech_pairs = (("x", "v"),)
+cylinder.set_kind = "cylinder"
+cylinder.inputs = ("force_N",)
+
+# flows into the ports of a valve section (section_port_flows): index of each port's flow, its partials'
+# first index (P, A, B, T, LS, xi in that order), and the partials that are structurally non-zero
+_VS_PORTS = ("P", "A", "B", "T", "LS")
+_VS_VARS = ("P", "A", "B", "T", "LS", "xi")
+_VS_NONZERO = {
+    "P": ("P", "A", "B", "xi"),
+    "A": ("P", "A", "T", "LS", "xi"),
+    "B": ("P", "B", "T", "LS", "xi"),
+    "T": ("A", "B", "T"),
+    "LS": ("A", "B", "LS"),
+}
+
+
+def valve_section(c: Ctx) -> Emitted:
+    """Directional control valve section with its pressure compensator
+    (:func:`mobilecosim.hydraulics.components.section.section_port_flows`): ports P, A, B, T, LS, state xi (the
+    compensator opening; a section set with compensator_1 = 0 is refused by the generator), input spool_1 (signed
+    spool position in [-1, 1])."""
+    n = c.v
+    o = c.net_slot["_o"]
+    P = c.port_p
+    xi = c.state_local["xi"]
+    s = c.net_slot["in:spool_1"]
+    r = [n(f"q{p}") for p in _VS_PORTS]
+    r += [n(f"g{p}_{q}") for p in _VS_PORTS for q in _VS_VARS]
+    r += [n("xd")] + [n(f"x_{q}") for q in _VS_VARS]
+    code = [
+        f"({', '.join(r)}) = section_port_flows(",
+        f"    w, {o}, {P['P']}, {P['A']}, {P['B']}, {P['T']}, {P['LS']}, {xi}, {s}, K, tr",
+        ")",
+    ]
+    flows = [Flow(None, p, n(f"q{p}"), {q: n(f"g{p}_{q}") for q in _VS_NONZERO[p]}) for p in _VS_PORTS]
+    return Emitted(
+        code=code,
+        flows=flows,
+        f_rows=[("xi", n("xd"))],
+        j_rows=[("xi", q, n(f"x_{q}")) for q in ("P", "A", "B", "LS", "xi")],
+        outputs={"spool_1": s},
+    )
+
+
+valve_section.ports = _VS_PORTS
+valve_section.states = (("xi", "{inst}_compensator_1"),)
+valve_section.mech_pairs = ()
+valve_section.set_kind = "valve_section"
+valve_section.inputs = ("spool_1",)
+
+
+def hydraulic_motor(c: Ctx) -> Emitted:
+    """Hydraulic motor with a geared inertia load (:func:`mobilecosim.hydraulics.components.motor.motor_flow`):
+    ports A, B, states theta/Omega (load angle, load speed), input torque_Nm (external torque on the load).
+    Outputs: motor loss and load-friction powers, external-torque power [W], kinetic energy of the load [J]."""
+    n = c.v
+    o = c.net_slot["_o"]
+    pA, pB = c.port_p["A"], c.port_p["B"]
+    th, Om = c.state_local["theta"], c.state_local["Omega"]
+    T = c.net_slot["in:torque_Nm"]
+    r = _names(c, "qA qB g qW acc aP aW aT Tm om Tl")
+    code = [f"({', '.join(r)}) = motor_flow(w, {o}, {pA}, {pB}, {th}, {Om}, {T})"]
+    return Emitted(
+        code=code,
+        flows=[
+            Flow(None, "A", n("qA"), {"A": n("g"), "B": f"-{n('g')}", "Omega": n("qW")}),
+            Flow(None, "B", n("qB"), {"A": f"-{n('g')}", "B": n("g"), "Omega": f"-{n('qW')}"}),
+        ],
+        f_rows=[("theta", Om), ("Omega", n("acc"))],
+        j_rows=[
+            ("theta", "Omega", "1.0"),
+            ("Omega", "A", n("aP")),
+            ("Omega", "B", f"-{n('aP')}"),
+            ("Omega", "Omega", n("aW")),
+        ],
+        outputs={
+            "theta_rad": th,
+            "Omega_rad_s": Om,
+            "P_motor_loss": f"({pA} - {pB}) * {n('qB')} - {n('Tm')} * {n('om')}",
+            "P_load_friction": f"w[{o} + MO_B_LOAD] * {Om} * {Om}",
+            "P_external": f"{T} * {Om}",
+            "E_kinetic": f"0.5 * {Om} * {Om} / w[{o} + MO_INV_J]",
+        },
+    )
+
+
+hydraulic_motor.ports = ("A", "B")
+hydraulic_motor.states = (("theta", "{inst}_theta_rad"), ("Omega", "{inst}_Omega_rad_s"))
+hydraulic_motor.mech_pairs = (("theta", "Omega"),)
+hydraulic_motor.set_kind = "hydraulic_motor"
+hydraulic_motor.inputs = ("torque_Nm",)
+
+
+def line_volume(c: Ctx) -> Emitted:
+    """Oil volume and wall compliance of a line or hose (:class:`mobilecosim.hydraulics.components.line.LineParams`)
+    added to the node of its port ``a`` (no flow: a line short enough that its laminar drop is neglected)."""
+    o = c.net_slot["_o"]
+    return Emitted(code=[], vols={"a": (f"w[{o} + LN_VOLUME]", f"w[{o} + LN_C_WALL]", {})})
+
+
+line_volume.ports = ("a",)
+line_volume.states = ()
+line_volume.mech_pairs = ()
+line_volume.set_kind = "line"
+line_volume.inputs = ()
+
+
+FIXED_ORIFICE_PARAMS = (
+    Param(
+        "area_mm2",
+        "mm^2",
+        1e-3,
+        1e4,
+        1e-6,
+        "flow area of the fixed orifice (the circuit's orifice law, discharge coefficient of the circuit set)",
+        "set by the netlist for the restriction it stands for",
+    ),
+)
+
+
+def fixed_orifice(c: Ctx) -> Emitted:
+    """Fixed orifice a -> b of area area_mm2 (the circuit's regularised orifice law, fluid.orifice), e.g. the
+    bleed of an LS line to tank."""
+    n = c.v
+    pa, pb = c.port_p["a"], c.port_p["b"]
+    code = [f"{n('Q')}, {n('dQ')}, _ = orifice(K, {c.net_slot['area_mm2']}, {pa} - {pb}, tr)"]
+    return Emitted(code=code, flows=[Flow("a", "b", n("Q"), {"a": n("dQ"), "b": f"-{n('dQ')}"})], outputs={"Q": n("Q")})
+
+
+fixed_orifice.ports = ("a", "b")
+fixed_orifice.states = ()
+fixed_orifice.mech_pairs = ()
+fixed_orifice.params = FIXED_ORIFICE_PARAMS
+
+
 TYPES = {
     "ls_pump": ls_pump,
     "metering_valve_check": metering_valve_check,
     "orifice": orifice_ab,
     "compensator_spool": compensator_spool,
     "relief_valve": relief_valve,
+    "cylinder": cylinder,
+    "valve_section": valve_section,
+    "hydraulic_motor": hydraulic_motor,
+    "line_volume": line_volume,
+    "fixed_orifice": fixed_orifice,
 }
 """Component types a netlist may name."""

@@ -1,0 +1,121 @@
+"""Running a generated circuit module (:mod:`.generate_module`, e.g. ``gen_excavator``): its parameter packer with
+the range checks, the work array and a fixed-step run with inputs held over each call.
+
+The module's parameter block is packed instance by instance in the order of its ``PARAM_BLOCKS``: a component
+with a shipped parameter set (cylinder, valve section, hydraulic motor, line) by its set's own schema (range
+checks of :mod:`mobilecosim.params.schema`, ParameterError naming the set's key) and ``pack``; a component with
+netlist parameters in user units (relief valve, fixed orifice) by
+:func:`mobilecosim.hydraulics.netlist.pack_netlist_params` (InputError naming ``instance.key``). The pump and its
+control are the kernel's packed parameters of a :class:`~mobilecosim.hydraulics.circuit.Circuit` (its pump,
+circuit and fluid sets), ahead of the module's own region in the one work array."""
+
+from __future__ import annotations
+
+import importlib
+import math
+from types import ModuleType
+
+import numpy as np
+
+from mobilecosim.hydraulics import kernel as K
+from mobilecosim.hydraulics.netlist import load_netlist, pack_netlist_params
+
+_SCHEMAS = {
+    "cylinder": ("mobilecosim.hydraulics.components.cylinder", "CylinderParams"),
+    "valve_section": ("mobilecosim.hydraulics.components.section", "ValveSectionParams"),
+    "hydraulic_motor": ("mobilecosim.hydraulics.components.motor", "MotorParams"),
+    "line_volume": ("mobilecosim.hydraulics.components.line", "LineParams"),
+}
+
+
+def generated_module(name: str) -> ModuleType:
+    """The generated module of netlist ``name`` (hydraulics/netlist/gen_<name>.py)."""
+    return importlib.import_module(f"mobilecosim.hydraulics.netlist.gen_{name}")
+
+
+def instance_params(net: dict, inst_name: str):
+    """The parameter set (a ParameterSet) of a set-based instance of the netlist."""
+    from mobilecosim.params.schema import load_set
+
+    inst = next(i for i in net["instances"] if i["name"] == inst_name)
+    mod, cls = _SCHEMAS[inst["type"]]
+    return load_set(getattr(importlib.import_module(mod), cls), inst["set"])
+
+
+def pack_module_params(mod: ModuleType, circuit) -> np.ndarray:
+    """The module's parameter block (N_MP values, layout PARAM_BLOCKS) for the fluid and orifice constants of
+    ``circuit`` (a :class:`~mobilecosim.hydraulics.circuit.Circuit`)."""
+    net = load_netlist(mod.NETLIST)
+    fl = circuit.fluid
+    mu = fl.density_kg_m3 * fl.kinematic_viscosity_m2_s
+    p, _ = circuit.kernel_args()
+    out = np.zeros(mod.N_MP)
+    for name, typ, set_name, off, n in mod.PARAM_BLOCKS:
+        if set_name:
+            ps = instance_params(net, name)
+            if typ == "hydraulic_motor":
+                s = ps.pack(fl.density_kg_m3, mu)
+            elif typ == "line_volume":
+                s = ps.pack(mu)
+            else:
+                s = ps.pack()
+        else:
+            inst = next(i for i in net["instances"] if i["name"] == name)
+            s = pack_netlist_params({"name": net["name"], "instances": [inst]}, p[K.P_K_OR], p[K.P_DP_TR])
+        if len(s) != n:
+            raise RuntimeError(f"{mod.__name__}: block {name} packs {len(s)} values, the layout has {n} (stale?)")
+        out[off : off + n] = s
+    return out
+
+
+class ModuleCircuit:
+    """A generated circuit module with its parameters packed into one work array ``w`` (from offset ``b`` the
+    module's own region). State and inputs are read and written through :attr:`x` and :meth:`set_inputs`."""
+
+    def __init__(self, name: str, circuit=None):
+        from mobilecosim.hydraulics.circuit import Circuit
+
+        self.mod = mod = generated_module(name)
+        self.circuit = circuit if circuit is not None else Circuit.from_sets()
+        p, tab = self.circuit.kernel_args()
+        pf = K.pack_flat(p, tab, np.zeros(K.N_U))  # kernel inputs 0: torque limiter and under-speed off
+        self.b = K.W_P + len(pf)
+        self.w = np.zeros(self.b + mod.M_N)
+        self.w[K.W_P : K.W_P + len(pf)] = pf
+        K.fill_recip(self.w)  # reciprocals of the pump's parameters at W_R, as the kernel's
+        self.w[self.b : self.b + mod.N_MP] = pack_module_params(mod, self.circuit)
+        self.acc = np.zeros(mod.N_ACC)
+
+    @property
+    def x(self) -> np.ndarray:
+        """The state (a view into the work array)."""
+        m = self.mod
+        return self.w[self.b + m.M_X : self.b + m.M_X + m.N_X]
+
+    def set_inputs(self, **values: float) -> None:
+        """Set inputs by name, with dots as double underscores or by U_* constant name (e.g. boom_valve.spool_1 as
+        boom_valve__spool_1)."""
+        m = self.mod
+        for key, v in values.items():
+            name = key.replace("__", ".")
+            if name not in m.INPUT_NAMES:
+                raise KeyError(f"input '{name}' unknown; inputs: {', '.join(m.INPUT_NAMES)}")
+            if not math.isfinite(v):
+                raise ValueError(f"input '{name}' = {v!r} is not finite")
+            self.w[self.b + m.M_U + m.INPUT_NAMES.index(name)] = float(v)
+
+    def advance(self, omega_rad_s: float, dt_s: float, n_steps: int) -> int:
+        """n_steps fixed steps of dt_s [s] at shaft speed omega_rad_s [rad/s]; returns the steps done."""
+        return self.mod.advance(self.w, self.b, omega_rad_s, dt_s, n_steps, self.acc)
+
+    def rhs(self, x: np.ndarray, omega_rad_s: float, want_jac: bool = True):
+        """(f, J, aux) at the state x (copies; the inputs as set)."""
+        m, b, w = self.mod, self.b, self.w.copy()
+        w[b + m.M_X : b + m.M_X + m.N_X] = x
+        w[b + m.M_J : b + m.M_J + m.N_X * m.N_X] = 0.0
+        m.rhs_jac(w, b, b + m.M_X, omega_rad_s, want_jac)
+        f = w[b + m.M_F : b + m.M_F + m.N_X].copy()
+        J = w[b + m.M_J : b + m.M_J + m.N_X * m.N_X].reshape(m.N_X, m.N_X).copy()
+        aux = w[b + m.M_AUX : b + m.M_AUX + m.N_AUX].copy()
+        return f, J, aux
+
