@@ -112,5 +112,5 @@ def test_netlist_parameters_packed_in_si_and_range_checked(net):
 
 
 def test_unknown_netlist_is_one_clear_error():
-    with pytest.raises(InputError, match="netlist 'no_such' not found; shipped: ls_default"):
+    with pytest.raises(InputError, match="netlist 'no_such' not found; shipped: excavator, ls_default"):
         load_netlist("no_such")

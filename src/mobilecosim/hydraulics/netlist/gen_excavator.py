@@ -42,11 +42,15 @@ from mobilecosim.hydraulics.kernel import (
     P_PC0,
     P_P_GUARD,
     P_P_TANK,
+    P_RESTEP_TOL,
+    P_SWITCH_SUBSTEPS,
     P_TAB0,
     P_V_ACT0,
     P_V_D,
     P_V_LS,
     P_V_M,
+    RESTEP_SUBSTEPS_MAX,
+    RESTEP_Z_MAX,
     R_EXP_PHI_IN,
     R_J_SW,
     R_MU,
@@ -1452,41 +1456,96 @@ def _solve(w, b, g, ok_off, M, piv):
     return True
 
 
+@njit(inline="always")
+def _positive_pressure_rate(w, b):
+    """The largest positive diagonal entry of the Jacobian over the pressure states [1/s] (0 if none): the positive
+    eigenvalue of a node filling at low pressure (the kernel's re-step sizing, kernel.RESTEP_Z_MAX)."""
+    lam = 0.0
+    for i in PRESSURE_STATES:
+        if w[b + M_J + i * N_X + i] > lam:
+            lam = w[b + M_J + i * N_X + i]
+    return lam
+
+
+@njit(inline="always")
+def _step(w, b, omega, hs, M, piv, have_jac):
+    """One extrapolated step of hs [s] from the state at w[b + M_X:] (f and J there already if have_jac):
+    x = 2 LIE(hs/2)(LIE(hs/2)(x)) - LIE(hs)(x). Returns (ok, Richardson estimate over the pressures [Pa])."""
+    if not have_jac:
+        for i in range(N_X * N_X):
+            w[b + M_J + i] = 0.0
+        rhs_jac(w, b, b + M_X, omega, True)
+    for i in range(N_X):
+        w[b + M_K1 + i] = hs * w[b + M_F + i]
+        w[b + M_K2 + i] = 0.5 * hs * w[b + M_F + i]
+    ok = _solve(w, b, hs, M_K1, M, piv)
+    ok = _solve(w, b, 0.5 * hs, M_K2, M, piv) and ok
+    for i in range(N_X):
+        w[b + M_XS + i] = w[b + M_X + i] + w[b + M_K1 + i]
+        w[b + M_XE + i] = w[b + M_X + i] + w[b + M_K2 + i]
+    for i in range(N_X * N_X):
+        w[b + M_J + i] = 0.0
+    rhs_jac(w, b, b + M_XE, omega, True)
+    for i in range(N_X):
+        w[b + M_K2 + i] = 0.5 * hs * w[b + M_F + i]
+    ok = _solve(w, b, 0.5 * hs, M_K2, M, piv) and ok
+    est = 0.0
+    for i in PRESSURE_STATES:
+        d = abs(w[b + M_XE + i] + w[b + M_K2 + i] - w[b + M_XS + i])
+        if d > est:
+            est = d
+    for i in range(N_X):
+        w[b + M_X + i] = 2.0 * (w[b + M_XE + i] + w[b + M_K2 + i]) - w[b + M_XS + i]
+    return ok, est
+
+
 @njit(cache=True)
 def advance(w, b, omega, dt, n_steps, acc):
     """Advance the state at w[b + M_X:] by n_steps fixed steps of dt [s] at shaft speed omega [rad/s], with the
     inputs at w[b + M_U:] held, by the shipped kernel's default method: x_{n+1} = 2 LIE(h/2)(LIE(h/2)(x_n)) -
     LIE(h)(x_n) (Richardson-extrapolated linearly implicit Euler, 2nd order, L-stable, exact Jacobian; rhs_jac is
-    called, not inlined: two inlined copies of it did not compile in 15 min and 5 GB). Adds to
-    the accumulators acc (ACC_*) the trapezoidal integrals of the power outputs over the steps; a non-finite state
-    or a pressure beyond the circuit's guard stops the call with ACC_STATUS 1 or 2 (ACC_FAIL_STEP, ACC_FAIL_INDEX
-    say where). Returns the number of steps done."""
+    called, not inlined: two inlined copies of it did not compile in 15 min and 5 GB), and the kernel's re-steps
+    in sub-steps: a step whose start has a positive pressure eigenvalue lam with h lam > RESTEP_Z_MAX is done in
+    ceil(h lam / RESTEP_Z_MAX) sub-steps (at most RESTEP_SUBSTEPS_MAX), and a step whose Richardson estimate of a
+    pressure exceeds the circuit's P_RESTEP_TOL is redone from its start in P_SWITCH_SUBSTEPS sub-steps (the
+    kernel's switch detection of its own non-smooth elements has no counterpart here). Adds to the accumulators
+    acc (ACC_*) the trapezoidal integrals of the power outputs over the steps; a non-finite state or a pressure
+    beyond the circuit's guard (or below vacuum) stops the call with ACC_STATUS 1 or 2 (ACC_FAIL_STEP,
+    ACC_FAIL_INDEX say where); a call with a status set does nothing. Returns the number of steps done."""
+    if acc[ACC_STATUS] != 0.0:
+        return 0
     M = np.empty((N_X, N_X))
     piv = np.empty(N_X, dtype=np.int64)
     h = dt
     p_guard = w[W_P + P_P_GUARD]
     p_atm = w[W_P + L_PATM]
+    restep_tol = w[W_P + P_RESTEP_TOL]
+    n_redo = int(w[W_P + P_SWITCH_SUBSTEPS])
+    x0 = np.empty(N_X)
     done = 0
     for k in range(n_steps):
+        for i in range(N_X):
+            x0[i] = w[b + M_X + i]
         for i in range(N_X * N_X):
             w[b + M_J + i] = 0.0
         rhs_jac(w, b, b + M_X, omega, True)
         for i in range(N_AUX):
             w[b + M_AUX0 + i] = w[b + M_AUX + i]
-        for i in range(N_X):
-            w[b + M_K1 + i] = h * w[b + M_F + i]
-            w[b + M_K2 + i] = 0.5 * h * w[b + M_F + i]
-        ok = _solve(w, b, h, M_K1, M, piv)
-        ok = _solve(w, b, 0.5 * h, M_K2, M, piv) and ok
-        for i in range(N_X):
-            w[b + M_XS + i] = w[b + M_X + i] + w[b + M_K1 + i]
-            w[b + M_XE + i] = w[b + M_X + i] + w[b + M_K2 + i]
-        rhs_jac(w, b, b + M_XE, omega, True)
-        for i in range(N_X):
-            w[b + M_K2 + i] = 0.5 * h * w[b + M_F + i]
-        ok = _solve(w, b, 0.5 * h, M_K2, M, piv) and ok
-        for i in range(N_X):
-            w[b + M_X + i] = 2.0 * (w[b + M_XE + i] + w[b + M_K2 + i]) - w[b + M_XS + i]
+        lam = _positive_pressure_rate(w, b)
+        nsub = 1
+        if h * lam > RESTEP_Z_MAX:
+            nsub = min(math.ceil(h * lam / RESTEP_Z_MAX), RESTEP_SUBSTEPS_MAX)
+        ok, est = _step(w, b, omega, h / nsub, M, piv, True)
+        for j in range(1, nsub):
+            ok_j, _ = _step(w, b, omega, h / nsub, M, piv, False)
+            ok = ok and ok_j
+        if nsub == 1 and est > restep_tol and n_redo > 1:
+            for i in range(N_X):
+                w[b + M_X + i] = x0[i]
+            ok = True
+            for j in range(n_redo):
+                ok_j, _ = _step(w, b, omega, h / n_redo, M, piv, False)
+                ok = ok and ok_j
         wq = 0.5 * h if k == 0 else h
         for a in range(len(ACC_AUX)):
             acc[a] += wq * w[b + M_AUX0 + ACC_AUX[a]]
