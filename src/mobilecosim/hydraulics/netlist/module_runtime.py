@@ -18,6 +18,7 @@ from types import ModuleType
 import numpy as np
 
 from mobilecosim.hydraulics import kernel as K
+from mobilecosim.hydraulics.components.cylinder import G_STANDARD_M_S2
 from mobilecosim.hydraulics.netlist import load_netlist, pack_netlist_params
 
 _SCHEMAS = {
@@ -119,3 +120,47 @@ class ModuleCircuit:
         aux = w[b + m.M_AUX : b + m.M_AUX + m.N_AUX].copy()
         return f, J, aux
 
+
+
+def rest_state(mc: ModuleCircuit, stroke_fraction: float = 0.5) -> np.ndarray:
+    """A state of the excavator-type module at rest: every cylinder at ``stroke_fraction`` of its stroke with its
+    cap side at the pressure that holds its weight (rod side at tank pressure, friction zero at rest), every other
+    pressure at tank pressure, the pump at zero swash angle. A start for a settling run with the spools centred."""
+    m = mc.mod
+    net = load_netlist(m.NETLIST)
+    x = np.zeros(m.N_X)
+    held = {}
+    for inst in net["instances"]:
+        if inst["type"] != "cylinder":
+            continue
+        ps = instance_params(net, inst["name"])
+        x[getattr(m, f"X_{inst['name'].upper()}_X")] = stroke_fraction * ps.stroke_m
+        weight = -ps.gravity_factor_1 * ps.mass_kg * G_STANDARD_M_S2
+        a, f = held.get(inst["A"], (0.0, 0.0))
+        held[inst["A"]] = (a + ps.area_A_m2, f + weight)
+    for node, (a, f) in held.items():
+        x[getattr(m, f"X_P_{node.upper()}")] = f / a
+    return x
+
+
+def run_levers(mc: ModuleCircuit, segments, omega_rad_s: float, dt_s: float, record_every: int = 1):
+    """Run the module through segments ``(duration_s, {input name: value})`` (inputs held within a segment, as set
+    before; names as INPUT_NAMES). Returns (t [s], states [n, N_X]) at every ``record_every``-th step and the
+    segment ends; stops early at a status (mc.acc[ACC_STATUS] != 0)."""
+    m = mc.mod
+    t, X = [0.0], [mc.x.copy()]
+    now = 0.0
+    for duration, inputs in segments:
+        for k, v in inputs.items():
+            mc.set_inputs(**{k.replace(".", "__"): v})
+        n = round(duration / dt_s)
+        while n > 0:
+            k = min(record_every, n)
+            done = mc.advance(omega_rad_s, dt_s, k)
+            now += done * dt_s
+            t.append(now)
+            X.append(mc.x.copy())
+            if mc.acc[m.ACC_STATUS] != 0.0:
+                return np.array(t), np.array(X)
+            n -= k
+    return np.array(t), np.array(X)
