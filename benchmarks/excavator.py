@@ -13,7 +13,6 @@ import os
 import platform
 import statistics
 import time
-from pathlib import Path
 
 from _results import ROOT, write_json
 
@@ -64,7 +63,11 @@ def main() -> None:
         "what": "generated excavator front (gen_excavator.advance), lever sequence of benchmarks/excavator.py",
         "n_states": mc.mod.N_X,
         "rows": rows,
-        "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "affinity": sorted(os.sched_getaffinity(0))},
+        "machine": {
+            "platform": platform.platform(),
+            "cpus": os.cpu_count(),
+            "affinity": sorted(os.sched_getaffinity(0)),
+        },
         "note": "medians of the runs; the machine was shared with other jobs",
     }
     write_json(doc, ROOT / "benchmarks" / "results" / "excavator.json")

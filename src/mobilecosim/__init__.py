@@ -15,7 +15,8 @@ Public API (``import mobilecosim as mc``; the names load on first use, so ``impo
 :func:`load_cycle`, :func:`available_cycles`, :func:`run_cycle`, :func:`run_cycle_study`, :class:`AntiStall`,
 :class:`StrategyInputs`,
 :class:`DataSheet`, :class:`MeasuredMap`, :func:`load_measured_map`, :func:`compare_map`, :func:`identify_map`,
-:func:`optimal_speed_bound`, :func:`run_realtime`; errors :class:`MobilecosimError`, :class:`ParameterError`,
+:func:`optimal_speed_bound`, :func:`run_realtime`, :func:`run_netlist` (a generated circuit module standalone, e.g.
+the excavator front, with lever segments); errors :class:`MobilecosimError`, :class:`ParameterError`,
 :class:`InputError`, :class:`SimulationError`.
 """
 
@@ -48,6 +49,7 @@ _LAZY = {
     "run_cycle_study": "mobilecosim.cycles.study",
     "optimal_speed_bound": "mobilecosim.cycles.bound",
     "run_realtime": "mobilecosim.realtime.run",
+    "run_netlist": "mobilecosim.hydraulics.netlist.module_runtime",
     "AntiStall": "mobilecosim.cycles",
     "StrategyInputs": "mobilecosim.cycles",
 }

@@ -121,8 +121,14 @@ def _energy(mc, x_start, x_end):
             weight = ps.gravity_factor_1 * ps.mass_kg * 9.80665
             d_kin = 0.5 * ps.mass_kg * (x_end[V] ** 2 - x_start[V] ** 2)
             d_pot = -weight * (x_end[X] - x_start[X])
-            terms[n] = (acc[f"{n}.W_friction_J"] + acc[f"{n}.W_stop_J"] + acc[f"{n}.W_leak_J"]
-                        - acc[f"{n}.W_external_J"] + d_kin + d_pot)
+            terms[n] = (
+                acc[f"{n}.W_friction_J"]
+                + acc[f"{n}.W_stop_J"]
+                + acc[f"{n}.W_leak_J"]
+                - acc[f"{n}.W_external_J"]
+                + d_kin
+                + d_pot
+            )
         elif inst["type"] == "hydraulic_motor":
             ps = instance_params(net, n)
             W = getattr(m, f"X_{n.upper()}_OMEGA")
@@ -154,7 +160,8 @@ def test_energy_account_closes(settled):
         assert mc.acc[m.ACC_STATUS] == 0.0
         e_in, e_out, terms = _energy(mc, x0, mc.x.copy())
         res[dt] = (e_in - e_out, e_in)
-        print(f"dt {dt:g}: in {e_in:.1f} J, residual {e_in - e_out:.4g} J;", {k: round(v, 1) for k, v in terms.items()})
+        rounded = {k: round(v, 1) for k, v in terms.items()}
+        print(f"dt {dt:g}: in {e_in:.1f} J, residual {e_in - e_out:.4g} J;", rounded)
     r, e_in = res[DT]
     assert abs(r) < 1e-3 * e_in
     assert abs(res[DT / 2][0]) < 0.35 * abs(r)
@@ -162,10 +169,11 @@ def test_energy_account_closes(settled):
 
 def test_lift_speed_at_a_steady_lever_against_the_closed_form(settled):
     """Boom lifted at a steady full lever: the two boom cylinders' speed v equals the feed flow of the
-    pre-compensated section less its LS signal flow and the leakage, over 2 A_A, the flow from the section's steady law in closed form at the measured
-    supply and cap pressures: orifice q = K a dp (dp^2 + dp_tr^2)^(-1/4) of the metering edge a_m and the
-    compensator a_c = A_C xi in series (a_eq = a_m a_c / sqrt(a_m^2 + a_c^2)), with xi at its steady opening
-    1 - (dp_m - dp_c)/band, dp_m = dp a_c^2/(a_m^2 + a_c^2) (docs/theory/hydraulics_components.md)."""
+    pre-compensated section less its LS signal flow and the leakage, over 2 A_A, the flow from the section's
+    steady law in closed form at the measured supply and cap pressures: orifice q = K a dp (dp^2 + dp_tr^2)^(-1/4)
+    of the metering edge a_m and the compensator a_c = A_C xi in series (a_eq = a_m a_c / sqrt(a_m^2 + a_c^2)),
+    with xi at its steady opening 1 - (dp_m - dp_c)/band, dp_m = dp a_c^2/(a_m^2 + a_c^2)
+    (docs/theory/hydraulics_components.md)."""
     mc, w0 = settled
     m = mc.mod
     _reset(mc, w0)
@@ -209,3 +217,24 @@ def test_lift_speed_at_a_steady_lever_against_the_closed_form(settled):
     # the tolerance: the remaining swing of the speed (the transient, not the steady algebra, sets it)
     assert x[m.X_BOOM_VALVE_XI] == pytest.approx(xi, rel=swing)
     assert v == pytest.approx(v_closed, rel=swing)
+
+
+def test_public_api_runs_lever_segments_and_refuses_bad_input():
+    import mobilecosim as mc
+    from mobilecosim.errors import InputError
+
+    run = mc.run_netlist("excavator", [(0.3, {"boom_valve.spool_1": 1.0}), (0.1, {"boom_valve.spool_1": 0.0})])
+    assert run.status == 0 and run.fail_state is None
+    x = run.states["boom1_x_m"]
+    assert x[-1] > x[0] + 0.005  # the boom rose (about 0.046 m/s at full lever, after the pump's response)
+    assert run.energies_J["relief.W_abs_J"] >= 0.0 and run.t_s[-1] == pytest.approx(0.4)
+    for kw, msg in (
+        ({"segments": [(0.1, {"boom_valve.spool_1": 1.5})]}, r"segments\[0\] boom_valve.spool_1 = 1.5; allowed -1..1"),
+        ({"segments": [(0.1, {"stick.spool_1": 0.5})]}, r"segments\[0\] input 'stick.spool_1' unknown; inputs: "),
+        ({"segments": [], "speed_rpm": 9000.0}, r"speed_rpm = 9000.0; allowed "),
+        ({"segments": [(-1.0, {})]}, r"segments\[0\] duration_s = -1.0; allowed "),
+    ):
+        with pytest.raises(InputError, match=msg):
+            mc.run_netlist("excavator", **kw)
+    with pytest.raises(InputError, match="netlist 'ls_default' has no generated module; generated: excavator"):
+        mc.run_netlist("ls_default", [])

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from mobilecosim.errors import InputError
-from mobilecosim.hydraulics.netlist import generate_module, load_netlist
 from mobilecosim.hydraulics.netlist import gen_excavator as G
+from mobilecosim.hydraulics.netlist import generate_module, load_netlist
 from mobilecosim.hydraulics.netlist.module_runtime import ModuleCircuit, pack_module_params
 
 OMEGA = 2000.0 * np.pi / 30.0  # pump shaft speed [rad/s]
@@ -64,8 +64,16 @@ def _state(circ, lever=0.6):
     x[m.X_P_LS] = 140e5
     x[m.X_P_ACT] = 20e5
     x[m.X_P_M] = 10e5
-    for name, p in (("BOOM_A", 145e5), ("BOOM_B", 3e5), ("ARM_A", 40e5), ("ARM_B", 2e5), ("BUCKET_A", 2e5),
-                    ("BUCKET_B", 30e5), ("SWING_A", 90e5), ("SWING_B", 4e5)):
+    for name, p in (
+        ("BOOM_A", 145e5),
+        ("BOOM_B", 3e5),
+        ("ARM_A", 40e5),
+        ("ARM_B", 2e5),
+        ("BUCKET_A", 2e5),
+        ("BUCKET_B", 30e5),
+        ("SWING_A", 90e5),
+        ("SWING_B", 4e5),
+    ):
         x[getattr(m, f"X_P_{name}")] = p
     x[m.X_PUMP_ALPHA] = 0.2
     x[m.X_PUMP_OMEGA] = 0.5
@@ -78,8 +86,14 @@ def _state(circ, lever=0.6):
     x[m.X_SWING_OMEGA] = 0.3
     for k in ("BOOM", "ARM", "BUCKET", "SWING"):
         x[getattr(m, f"X_{k}_VALVE_XI")] = 0.7
-    circ.set_inputs(boom_valve__spool_1=lever, arm_valve__spool_1=0.5, bucket_valve__spool_1=-0.7,
-                    swing_valve__spool_1=0.45, arm__force_N=-1e4, swing__torque_Nm=-2e3)
+    circ.set_inputs(
+        boom_valve__spool_1=lever,
+        arm_valve__spool_1=0.5,
+        bucket_valve__spool_1=-0.7,
+        swing_valve__spool_1=0.45,
+        arm__force_N=-1e4,
+        swing__torque_Nm=-2e3,
+    )
     return x
 
 

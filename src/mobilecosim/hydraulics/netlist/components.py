@@ -395,7 +395,8 @@ def cylinder(c: Ctx) -> Emitted:
             "v_m_s": v,
             "P_friction": f"{n('Ff')} * {v}",
             "P_stop": f"-{n('Fs')} * {v}",
-            "P_leak": f"w[{o} + CY_G_INT] * {n('dpAB')} * {n('dpAB')} + w[{o} + CY_G_EXT] * ({pA} * {pA} + {pB} * {pB})",
+            "P_leak": f"w[{o} + CY_G_INT] * {n('dpAB')} * {n('dpAB')} "
+            f"+ w[{o} + CY_G_EXT] * ({pA} * {pA} + {pB} * {pB})",
             "P_external": f"{F} * {v}",
             "E_kinetic": f"0.5 * {v} * {v} / w[{o} + CY_INV_MASS]",
             "E_potential": f"-w[{o} + CY_WEIGHT] * {x}",

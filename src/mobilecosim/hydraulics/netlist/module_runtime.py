@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import importlib
 import math
+from dataclasses import dataclass
 from types import ModuleType
 
 import numpy as np
@@ -121,7 +122,6 @@ class ModuleCircuit:
         return f, J, aux
 
 
-
 def rest_state(mc: ModuleCircuit, stroke_fraction: float = 0.5) -> np.ndarray:
     """A state of the excavator-type module at rest: every cylinder at ``stroke_fraction`` of its stroke with its
     cap side at the pressure that holds its weight (rod side at tank pressure, friction zero at rest), every other
@@ -164,3 +164,89 @@ def run_levers(mc: ModuleCircuit, segments, omega_rad_s: float, dt_s: float, rec
                 return np.array(t), np.array(X)
             n -= k
     return np.array(t), np.array(X)
+
+
+@dataclass
+class NetlistRun:
+    """Result of :func:`run_netlist`: times t_s [s], the states by name (STATE_NAMES: SI), the inputs in force
+    per segment, the energies [J] by accumulator name (ACC_NAMES, trapezoidal integrals of the power outputs), and
+    the status (0 ok; 1 non-finite state, 2 a pressure beyond the guard or below vacuum: a physical result, the run
+    stops there, with ``fail_state`` naming the state)."""
+
+    netlist: str
+    t_s: np.ndarray
+    states: dict
+    energies_J: dict
+    status: int
+    fail_state: str | None
+
+
+def run_netlist(
+    netlist: str,
+    segments,
+    speed_rpm: float = 2000.0,
+    dt_s: float | None = None,
+    settle_s: float = 0.5,
+    stroke_fraction: float = 0.5,
+    record_every: int = 40,
+) -> NetlistRun:
+    """Run a generated circuit module standalone (e.g. ``netlist="excavator"``) at a constant pump speed
+    ``speed_rpm`` [r/min] through lever segments ``[(duration_s, {input: value}), ...]`` (inputs by their names,
+    ``INPUT_NAMES`` of the module, e.g. ``"boom_valve.spool_1"`` in [-1, 1], ``"arm.force_N"`` [N]; an input keeps
+    its value until a later segment sets it), after ``settle_s`` [s] at rest with the spools centred from
+    :func:`rest_state` (cylinders at ``stroke_fraction`` of their strokes). ``dt_s``: the circuit set's default
+    step when None. Records every ``record_every``-th step. Bad input: InputError naming the parameter, its value
+    and what is allowed."""
+    from mobilecosim.errors import InputError
+
+    if netlist not in _generated_names():
+        raise InputError(f"netlist '{netlist}' has no generated module; generated: {', '.join(_generated_names())}")
+    mc = ModuleCircuit(netlist)
+    m = mc.mod
+    pump = mc.circuit.pump
+    if not (isinstance(speed_rpm, (int, float)) and pump.speed_min_rpm <= speed_rpm <= pump.speed_max_rpm):
+        raise InputError(
+            f"speed_rpm = {speed_rpm!r}; allowed {pump.speed_min_rpm:g}..{pump.speed_max_rpm:g} r/min (pump set)"
+        )
+    dt = mc.circuit.dt_default_s if dt_s is None else dt_s
+    if not (isinstance(dt, (int, float)) and 1e-6 <= dt <= 1e-2):
+        raise InputError(f"dt_s = {dt_s!r}; allowed 1e-06..0.01 s")
+    for name, v in (("settle_s", settle_s), ("stroke_fraction", stroke_fraction)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 <= v <= (1.0 if name != "settle_s" else 60.0)):
+            raise InputError(f"{name} = {v!r}; allowed 0..{1 if name != 'settle_s' else 60}")
+    segs = []
+    for k, seg in enumerate(segments):
+        try:
+            dur, inputs = seg
+        except (TypeError, ValueError):
+            raise InputError(f"segments[{k}] = {seg!r}; allowed (duration_s, {{input: value}})") from None
+        if not (isinstance(dur, (int, float)) and math.isfinite(dur) and dt <= dur <= 3600.0):
+            raise InputError(f"segments[{k}] duration_s = {dur!r}; allowed {dt:g}..3600 s")
+        for name, v in inputs.items():
+            if name not in m.INPUT_NAMES:
+                raise InputError(f"segments[{k}] input '{name}' unknown; inputs: {', '.join(m.INPUT_NAMES)}")
+            lim = 1.0 if name.endswith(".spool_1") else 1e8
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and -lim <= v <= lim):
+                raise InputError(f"segments[{k}] {name} = {v!r}; allowed {-lim:g}..{lim:g}")
+        segs.append((float(dur), dict(inputs)))
+    omega = speed_rpm * math.pi / 30.0
+    mc.x[:] = rest_state(mc, stroke_fraction)
+    if settle_s > 0:
+        run_levers(mc, [(settle_s, {})], omega, dt, 10**9)
+    mc.acc[: len(m.ACC_AUX)] = 0.0  # the energies count from the end of the settling
+    t, X = run_levers(mc, segs, omega, dt, record_every)
+    status = int(mc.acc[m.ACC_STATUS])
+    return NetlistRun(
+        netlist=netlist,
+        t_s=t,
+        states={n: X[:, i] for i, n in enumerate(m.STATE_NAMES)},
+        energies_J={n: float(mc.acc[i]) for i, n in enumerate(m.ACC_NAMES[: len(m.ACC_AUX)])},
+        status=status,
+        fail_state=m.STATE_NAMES[int(mc.acc[m.ACC_FAIL_INDEX])] if status else None,
+    )
+
+
+def _generated_names() -> list[str]:
+    from pathlib import Path
+
+    return sorted(p.stem[4:] for p in Path(__file__).resolve().parent.glob("gen_*.py"))
