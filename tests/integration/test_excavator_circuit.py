@@ -102,16 +102,47 @@ def test_no_pressure_above_relief_after_an_instant_closure(settled):
     assert pmax.max() <= limit
 
 
+def test_swing_stopped_at_once_is_held_by_its_port_reliefs(settled):
+    """The swing at speed, its spool closed at once: the motor's outlet port is shut off from tank, the upper
+    structure's inertia drives its pressure up to the port relief, whose make-up check feeds the inlet port from
+    tank; the swing is braked by it, and no pressure rises above the main relief's setting plus its override (the
+    issue's bound). The port relief's own static characteristic at the motor's flow is exceeded by the overshoot
+    of its first-order opening (time constant 2 ms of its set: the port pressure rises at E q / V meanwhile)."""
+    mc, w0 = settled
+    m = mc.mod
+    _reset(mc, w0)
+    t, X = run_levers(mc, [(1.5, {"swing_valve.spool_1": 0.6}), (1.0, {"swing_valve.spool_1": 0.0})], OMEGA, DT, 1)
+    assert mc.acc[m.ACC_STATUS] == 0.0
+    net = load_netlist("excavator")
+    rv = instance_params(net, "swing_relief_B")
+    sw = instance_params(net, "swing")
+    relief = next(i for i in net["instances"] if i["name"] == "relief")
+    omega_load = X[t <= 1.5, m.X_SWING_OMEGA][-1]
+    q_motor = sw.displacement_m3_rev * sw.gear_ratio_1 * omega_load / (2 * math.pi)  # flow the motor pumps [m^3/s]
+    p_static = rv.cracking_pressure_Pa + rv.override_pressure_Pa * q_motor / rv.rated_flow_m3_s
+    pB = X[:, m.X_P_SWING_B]
+    print(
+        f"swing: {omega_load:.3f} rad/s at the stop, motor flow {q_motor * 6e4:.1f} l/min, peak p_B "
+        f"{pB.max() / BAR:.1f} bar (port relief static at that flow {p_static / BAR:.1f} bar), min p_A "
+        f"{X[:, m.X_P_SWING_A].min() / BAR:.2f} bar, speed after 1 s {X[-1, m.X_SWING_OMEGA]:.4f} rad/s"
+    )
+    assert rv.cracking_pressure_Pa < pB.max() <= (relief["p_crack_bar"] + relief["override_bar"]) * BAR
+    assert abs(X[-1, m.X_SWING_OMEGA]) < 0.05 * abs(omega_load)  # braked by the relief
+
+
 def _energy(mc, x_start, x_end):
     """Energy account [J] of a run: (pump hydraulic energy in, sum of the sinks and stored energies, terms)."""
     m = mc.mod
     net = load_netlist("excavator")
     acc = dict(zip(m.ACC_NAMES, mc.acc))
     terms = {}
-    # hydraulic sinks: relief, LS bleed, valve sections (metering + compensator + LS signal), the pump control
-    # (FC, PC spools: their metering and their chambers' work; the swash actuator's chamber work)
-    for name in ("relief", "ls_bleed", "boom_valve", "arm_valve", "bucket_valve", "swing_valve", "fc", "pc"):
-        terms[name] = acc[f"{name}.W_abs_J"] + acc.get(f"{name}.W_disp_J", 0.0)
+    # hydraulic sinks: main and port reliefs, LS bleed, valve sections (metering + compensator + LS signal), the
+    # pump control (FC, PC spools: their metering and their chambers' work; the swash actuator's chamber work)
+    hydraulic = ("relief_valve", "port_relief", "fixed_orifice", "valve_section", "compensator_spool")
+    for inst in net["instances"]:
+        if inst["type"] in hydraulic:
+            name = inst["name"]
+            terms[name] = acc[f"{name}.W_abs_J"] + acc.get(f"{name}.W_disp_J", 0.0)
     terms["swash actuator"] = acc["pump.W_disp_J"]
     for inst in net["instances"]:
         n = inst["name"]

@@ -86,6 +86,9 @@ def _state(circ, lever=0.6):
     x[m.X_SWING_OMEGA] = 0.3
     for k in ("BOOM", "ARM", "BUCKET", "SWING"):
         x[getattr(m, f"X_{k}_VALVE_XI")] = 0.7
+    # port reliefs part open (y = 0, the seat, is a kink of the opening: no derivative there)
+    x[m.X_SWING_RELIEF_A_Y] = 0.3
+    x[m.X_SWING_RELIEF_B_Y] = 0.2
     circ.set_inputs(
         boom_valve__spool_1=lever,
         arm_valve__spool_1=0.5,

@@ -542,6 +542,33 @@ fixed_orifice.mech_pairs = ()
 fixed_orifice.params = FIXED_ORIFICE_PARAMS
 
 
+def port_relief(c: Ctx) -> Emitted:
+    """Pressure-relief valve in -> out with its first-order opening y and the anti-cavitation make-up check out ->
+    in (:func:`mobilecosim.hydraulics.components.relief.relief_flow_1`; a port (secondary) relief from a shipped
+    ``relief_valve`` set with order_1 = 1): ports ``in``/``out``, state y. Output: its loss power (p_in - p_out) q
+    [W] is the generic P_abs of the module."""
+    n = c.v
+    o = c.net_slot["_o"]
+    pi, po = c.port_p["in"], c.port_p["out"]
+    y = c.state_local["y"]
+    r = _names(c, "q q_pi q_po q_y yd yd_y yd_pi yd_po")
+    code = [f"({', '.join(r)}) = relief_flow_1(w, {o}, {pi}, {po}, {y}, K, tr)"]
+    return Emitted(
+        code=code,
+        flows=[Flow("in", "out", n("q"), {"in": n("q_pi"), "out": n("q_po"), "y": n("q_y")})],
+        f_rows=[("y", n("yd"))],
+        j_rows=[("y", "y", n("yd_y")), ("y", "in", n("yd_pi")), ("y", "out", n("yd_po"))],
+        outputs={"y_1": y},
+    )
+
+
+port_relief.ports = ("in", "out")
+port_relief.states = (("y", "{inst}_opening_1"),)
+port_relief.mech_pairs = ()
+port_relief.set_kind = "relief_valve"
+port_relief.inputs = ()
+
+
 TYPES = {
     "ls_pump": ls_pump,
     "metering_valve_check": metering_valve_check,
@@ -553,5 +580,6 @@ TYPES = {
     "hydraulic_motor": hydraulic_motor,
     "line_volume": line_volume,
     "fixed_orifice": fixed_orifice,
+    "port_relief": port_relief,
 }
 """Component types a netlist may name."""

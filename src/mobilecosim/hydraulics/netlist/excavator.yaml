@@ -47,6 +47,11 @@ instances:
   - {name: arm, type: cylinder, set: excavator_arm, A: arm_A, B: arm_B}
   - {name: bucket, type: cylinder, set: excavator_bucket, A: bucket_A, B: bucket_B}
   - {name: swing, type: hydraulic_motor, set: excavator_swing, A: swing_A, B: swing_B}
+  # swing port reliefs with make-up checks (the shipped set port_relief_330bar, assumed: 330 bar, 20 bar override,
+  # 60 l/min; it protects the motor's ports when the swing is stopped by its spool: the main relief cannot, the
+  # section's check closes the port off the delivery line)
+  - {name: swing_relief_A, type: port_relief, set: port_relief_330bar, in: swing_A, out: tank}
+  - {name: swing_relief_B, type: port_relief, set: port_relief_330bar, in: swing_B, out: tank}
   # work-port hoses (assumed: one 2 m DN 12 hose per work port, the shipped set)
   - {name: hose_boom_A, type: line_volume, set: hose_12mm_2m, a: boom_A}
   - {name: hose_boom_B, type: line_volume, set: hose_12mm_2m, a: boom_B}

@@ -36,6 +36,9 @@ from mobilecosim.hydraulics.components.motor import (
     MO_INV_J,
     motor_flow,
 )
+from mobilecosim.hydraulics.components.relief import (
+    relief_flow_1,
+)
 from mobilecosim.hydraulics.components.section import (
     section_port_flows,
 )
@@ -135,8 +138,10 @@ NETLIST = "excavator"
     X_BUCKET_V,
     X_SWING_THETA,
     X_SWING_OMEGA,
-) = range(32)
-N_X = 32
+    X_SWING_RELIEF_A_Y,
+    X_SWING_RELIEF_B_Y,
+) = range(34)
+N_X = 34
 STATE_NAMES = (
     "p_D_Pa",
     "p_LS_Pa",
@@ -170,6 +175,8 @@ STATE_NAMES = (
     "bucket_v_m_s",
     "swing_theta_rad",
     "swing_Omega_rad_s",
+    "swing_relief_A_opening_1",
+    "swing_relief_B_opening_1",
 )
 PRESSURE_STATES = (
     X_P_D,
@@ -206,8 +213,8 @@ JAC_PATTERN = (
     (0, 1, 6, 7, 19, 26, 27),
     (0, 1, 8, 9, 20, 28, 29),
     (0, 1, 8, 9, 20, 28, 29),
-    (0, 1, 10, 11, 21, 31),
-    (0, 1, 10, 11, 21, 31),
+    (0, 1, 10, 11, 21, 31, 32),
+    (0, 1, 10, 11, 21, 31, 33),
     (13,),
     (0, 2, 12, 13),
     (15,),
@@ -228,6 +235,8 @@ JAC_PATTERN = (
     (8, 9, 28, 29),
     (31,),
     (10, 11, 31),
+    (10, 32),
+    (11, 33),
 )
 # ---- inputs ----
 (
@@ -326,9 +335,13 @@ INPUT_NAMES = (
     AUX_SWING_P_EXTERNAL,
     AUX_SWING_E_KINETIC,
     AUX_SWING_P_ABS,
+    AUX_SWING_RELIEF_A_Y_1,
+    AUX_SWING_RELIEF_A_P_ABS,
+    AUX_SWING_RELIEF_B_Y_1,
+    AUX_SWING_RELIEF_B_P_ABS,
     AUX_P_COMPRESSION,
-) = range(72)
-N_AUX = 72
+) = range(76)
+N_AUX = 76
 AUX_NAMES = (
     "pump.Q",
     "pump.T",
@@ -401,6 +414,10 @@ AUX_NAMES = (
     "swing.P_external",
     "swing.E_kinetic",
     "swing.P_abs",
+    "swing_relief_A.y_1",
+    "swing_relief_A.P_abs",
+    "swing_relief_B.y_1",
+    "swing_relief_B.P_abs",
     "P_compression",
 )
 # ---- accumulators: energies [J] of the power outputs, then steps, status, failing step and state ----
@@ -441,10 +458,12 @@ AUX_NAMES = (
     ACC_SWING_P_LOAD_FRICTION,
     ACC_SWING_P_EXTERNAL,
     ACC_SWING_P_ABS,
+    ACC_SWING_RELIEF_A_P_ABS,
+    ACC_SWING_RELIEF_B_P_ABS,
     ACC_P_COMPRESSION,
-) = range(37)
-ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX = range(37, 41)
-N_ACC = 41
+) = range(39)
+ACC_STEPS, ACC_STATUS, ACC_FAIL_STEP, ACC_FAIL_INDEX = range(39, 43)
+N_ACC = 43
 ACC_NAMES = (
     "pump.W_abs_J",
     "pump.W_disp_J",
@@ -482,6 +501,8 @@ ACC_NAMES = (
     "swing.W_load_friction_J",
     "swing.W_external_J",
     "swing.W_abs_J",
+    "swing_relief_A.W_abs_J",
+    "swing_relief_B.W_abs_J",
     "W_compression_J",
     "steps",
     "status",
@@ -525,6 +546,8 @@ ACC_AUX = (
     AUX_SWING_P_LOAD_FRICTION,
     AUX_SWING_P_EXTERNAL,
     AUX_SWING_P_ABS,
+    AUX_SWING_RELIEF_A_P_ABS,
+    AUX_SWING_RELIEF_B_P_ABS,
     AUX_P_COMPRESSION,
 )  # the output each energy integrates
 # ---- parameter slices of the instances in the module's parameter block: (instance, type, set, offset, n)
@@ -540,16 +563,18 @@ PARAM_BLOCKS = (
     ("arm", "cylinder", "excavator_arm", 93, 16),
     ("bucket", "cylinder", "excavator_bucket", 109, 16),
     ("swing", "hydraulic_motor", "excavator_swing", 125, 14),
-    ("hose_boom_A", "line_volume", "hose_12mm_2m", 139, 3),
-    ("hose_boom_B", "line_volume", "hose_12mm_2m", 142, 3),
-    ("hose_arm_A", "line_volume", "hose_12mm_2m", 145, 3),
-    ("hose_arm_B", "line_volume", "hose_12mm_2m", 148, 3),
-    ("hose_bucket_A", "line_volume", "hose_12mm_2m", 151, 3),
-    ("hose_bucket_B", "line_volume", "hose_12mm_2m", 154, 3),
-    ("hose_swing_A", "line_volume", "hose_12mm_2m", 157, 3),
-    ("hose_swing_B", "line_volume", "hose_12mm_2m", 160, 3),
+    ("swing_relief_A", "port_relief", "port_relief_330bar", 139, 13),
+    ("swing_relief_B", "port_relief", "port_relief_330bar", 152, 13),
+    ("hose_boom_A", "line_volume", "hose_12mm_2m", 165, 3),
+    ("hose_boom_B", "line_volume", "hose_12mm_2m", 168, 3),
+    ("hose_arm_A", "line_volume", "hose_12mm_2m", 171, 3),
+    ("hose_arm_B", "line_volume", "hose_12mm_2m", 174, 3),
+    ("hose_bucket_A", "line_volume", "hose_12mm_2m", 177, 3),
+    ("hose_bucket_B", "line_volume", "hose_12mm_2m", 180, 3),
+    ("hose_swing_A", "line_volume", "hose_12mm_2m", 183, 3),
+    ("hose_swing_B", "line_volume", "hose_12mm_2m", 186, 3),
 )
-N_MP = 163
+N_MP = 189
 # ---- the module's region of the work array, from b (after the kernel's packed parameters) ----
 M_U = N_MP
 M_X = M_U + N_U
@@ -601,6 +626,8 @@ def rhs_jac(w, b, ox, omega, want_jac):
     bucket_v = w[ox + X_BUCKET_V]
     swing_theta = w[ox + X_SWING_THETA]
     swing_Omega = w[ox + X_SWING_OMEGA]
+    swing_relief_A_y = w[ox + X_SWING_RELIEF_A_Y]
+    swing_relief_B_y = w[ox + X_SWING_RELIEF_B_Y]
     K = w[W_P + P_K_OR]
     tr = w[W_P + P_DP_TR]
     El = w[W_P + L_EL]
@@ -1012,6 +1039,30 @@ def rhs_jac(w, b, ox, omega, want_jac):
         motor_flow(w, b + 125, p_swing_A, p_swing_B, swing_theta, swing_Omega, w[b + M_U + U_SWING_TORQUE_NM])
     )
 
+    # swing_relief_A (port_relief)
+    (
+        swing_relief_A_q,
+        swing_relief_A_q_pi,
+        swing_relief_A_q_po,
+        swing_relief_A_q_y,
+        swing_relief_A_yd,
+        swing_relief_A_yd_y,
+        swing_relief_A_yd_pi,
+        swing_relief_A_yd_po,
+    ) = relief_flow_1(w, b + 139, p_swing_A, pb_tank, swing_relief_A_y, K, tr)
+
+    # swing_relief_B (port_relief)
+    (
+        swing_relief_B_q,
+        swing_relief_B_q_pi,
+        swing_relief_B_q_po,
+        swing_relief_B_q_y,
+        swing_relief_B_yd,
+        swing_relief_B_yd_y,
+        swing_relief_B_yd_pi,
+        swing_relief_B_yd_po,
+    ) = relief_flow_1(w, b + 152, p_swing_B, pb_tank, swing_relief_B_y, K, tr)
+
     # hose_boom_A (line_volume)
 
     # hose_boom_B (line_volume)
@@ -1057,51 +1108,51 @@ def rhs_jac(w, b, ox, omega, want_jac):
     r_m, ic_m, drp_m, drV_m = node_pressure_rate(S_m, V_m, 0.0, E_m, dE_m)
     w[b + M_F + X_P_M] = r_m
     S_boom_A = boom_valve_qA + boom1_qA + boom2_qA
-    V_boom_A = boom1_VA + boom2_VA + w[b + 139 + LN_VOLUME]
+    V_boom_A = boom1_VA + boom2_VA + w[b + 165 + LN_VOLUME]
     r_boom_A, ic_boom_A, drp_boom_A, drV_boom_A = node_pressure_rate(
-        S_boom_A, V_boom_A, w[b + 139 + LN_C_WALL], E_boom_A, dE_boom_A
+        S_boom_A, V_boom_A, w[b + 165 + LN_C_WALL], E_boom_A, dE_boom_A
     )
     w[b + M_F + X_P_BOOM_A] = r_boom_A
     S_boom_B = boom_valve_qB + boom1_qB + boom2_qB
-    V_boom_B = boom1_VB + boom2_VB + w[b + 142 + LN_VOLUME]
+    V_boom_B = boom1_VB + boom2_VB + w[b + 168 + LN_VOLUME]
     r_boom_B, ic_boom_B, drp_boom_B, drV_boom_B = node_pressure_rate(
-        S_boom_B, V_boom_B, w[b + 142 + LN_C_WALL], E_boom_B, dE_boom_B
+        S_boom_B, V_boom_B, w[b + 168 + LN_C_WALL], E_boom_B, dE_boom_B
     )
     w[b + M_F + X_P_BOOM_B] = r_boom_B
     S_arm_A = arm_valve_qA + arm_qA
-    V_arm_A = arm_VA + w[b + 145 + LN_VOLUME]
+    V_arm_A = arm_VA + w[b + 171 + LN_VOLUME]
     r_arm_A, ic_arm_A, drp_arm_A, drV_arm_A = node_pressure_rate(
-        S_arm_A, V_arm_A, w[b + 145 + LN_C_WALL], E_arm_A, dE_arm_A
+        S_arm_A, V_arm_A, w[b + 171 + LN_C_WALL], E_arm_A, dE_arm_A
     )
     w[b + M_F + X_P_ARM_A] = r_arm_A
     S_arm_B = arm_valve_qB + arm_qB
-    V_arm_B = arm_VB + w[b + 148 + LN_VOLUME]
+    V_arm_B = arm_VB + w[b + 174 + LN_VOLUME]
     r_arm_B, ic_arm_B, drp_arm_B, drV_arm_B = node_pressure_rate(
-        S_arm_B, V_arm_B, w[b + 148 + LN_C_WALL], E_arm_B, dE_arm_B
+        S_arm_B, V_arm_B, w[b + 174 + LN_C_WALL], E_arm_B, dE_arm_B
     )
     w[b + M_F + X_P_ARM_B] = r_arm_B
     S_bucket_A = bucket_valve_qA + bucket_qA
-    V_bucket_A = bucket_VA + w[b + 151 + LN_VOLUME]
+    V_bucket_A = bucket_VA + w[b + 177 + LN_VOLUME]
     r_bucket_A, ic_bucket_A, drp_bucket_A, drV_bucket_A = node_pressure_rate(
-        S_bucket_A, V_bucket_A, w[b + 151 + LN_C_WALL], E_bucket_A, dE_bucket_A
+        S_bucket_A, V_bucket_A, w[b + 177 + LN_C_WALL], E_bucket_A, dE_bucket_A
     )
     w[b + M_F + X_P_BUCKET_A] = r_bucket_A
     S_bucket_B = bucket_valve_qB + bucket_qB
-    V_bucket_B = bucket_VB + w[b + 154 + LN_VOLUME]
+    V_bucket_B = bucket_VB + w[b + 180 + LN_VOLUME]
     r_bucket_B, ic_bucket_B, drp_bucket_B, drV_bucket_B = node_pressure_rate(
-        S_bucket_B, V_bucket_B, w[b + 154 + LN_C_WALL], E_bucket_B, dE_bucket_B
+        S_bucket_B, V_bucket_B, w[b + 180 + LN_C_WALL], E_bucket_B, dE_bucket_B
     )
     w[b + M_F + X_P_BUCKET_B] = r_bucket_B
-    S_swing_A = swing_valve_qA + swing_qA
-    V_swing_A = w[b + 157 + LN_VOLUME]
+    S_swing_A = swing_valve_qA + swing_qA - swing_relief_A_q
+    V_swing_A = w[b + 183 + LN_VOLUME]
     r_swing_A, ic_swing_A, drp_swing_A, drV_swing_A = node_pressure_rate(
-        S_swing_A, V_swing_A, w[b + 157 + LN_C_WALL], E_swing_A, dE_swing_A
+        S_swing_A, V_swing_A, w[b + 183 + LN_C_WALL], E_swing_A, dE_swing_A
     )
     w[b + M_F + X_P_SWING_A] = r_swing_A
-    S_swing_B = swing_valve_qB + swing_qB
-    V_swing_B = w[b + 160 + LN_VOLUME]
+    S_swing_B = swing_valve_qB + swing_qB - swing_relief_B_q
+    V_swing_B = w[b + 186 + LN_VOLUME]
     r_swing_B, ic_swing_B, drp_swing_B, drV_swing_B = node_pressure_rate(
-        S_swing_B, V_swing_B, w[b + 160 + LN_C_WALL], E_swing_B, dE_swing_B
+        S_swing_B, V_swing_B, w[b + 186 + LN_C_WALL], E_swing_B, dE_swing_B
     )
     w[b + M_F + X_P_SWING_B] = r_swing_B
     w[b + M_F + X_PUMP_ALPHA] = pump_omega
@@ -1124,6 +1175,8 @@ def rhs_jac(w, b, ox, omega, want_jac):
     w[b + M_F + X_BUCKET_V] = bucket_acc
     w[b + M_F + X_SWING_THETA] = swing_Omega
     w[b + M_F + X_SWING_OMEGA] = swing_acc
+    w[b + M_F + X_SWING_RELIEF_A_Y] = swing_relief_A_yd
+    w[b + M_F + X_SWING_RELIEF_B_Y] = swing_relief_B_yd
     w[b + M_AUX + AUX_PUMP_Q] = pump_Q
     w[b + M_AUX + AUX_PUMP_T] = pump_T
     w[b + M_AUX + AUX_PUMP_T_TH] = pump_Tth
@@ -1227,6 +1280,10 @@ def rhs_jac(w, b, ox, omega, want_jac):
     w[b + M_AUX + AUX_SWING_P_EXTERNAL] = w[b + M_U + U_SWING_TORQUE_NM] * swing_Omega
     w[b + M_AUX + AUX_SWING_E_KINETIC] = 0.5 * swing_Omega * swing_Omega / w[b + 125 + MO_INV_J]
     w[b + M_AUX + AUX_SWING_P_ABS] = -p_swing_A * swing_qA + -p_swing_B * swing_qB
+    w[b + M_AUX + AUX_SWING_RELIEF_A_Y_1] = swing_relief_A_y
+    w[b + M_AUX + AUX_SWING_RELIEF_A_P_ABS] = (p_swing_A - pb_tank) * swing_relief_A_q
+    w[b + M_AUX + AUX_SWING_RELIEF_B_Y_1] = swing_relief_B_y
+    w[b + M_AUX + AUX_SWING_RELIEF_B_P_ABS] = (p_swing_B - pb_tank) * swing_relief_B_q
     w[b + M_AUX + AUX_P_COMPRESSION] = (
         p_D * S_D
         + p_LS * S_LS
@@ -1355,17 +1412,23 @@ def rhs_jac(w, b, ox, omega, want_jac):
     # node swing_A
     w[b + M_J + X_P_SWING_A * N_X + X_P_D] = ic_swing_A * swing_valve_gA_P
     w[b + M_J + X_P_SWING_A * N_X + X_P_LS] = ic_swing_A * swing_valve_gA_LS
-    w[b + M_J + X_P_SWING_A * N_X + X_P_SWING_A] = drp_swing_A + ic_swing_A * (swing_valve_gA_A + swing_g)
+    w[b + M_J + X_P_SWING_A * N_X + X_P_SWING_A] = drp_swing_A + ic_swing_A * (
+        swing_valve_gA_A + swing_g - swing_relief_A_q_pi
+    )
     w[b + M_J + X_P_SWING_A * N_X + X_P_SWING_B] = -ic_swing_A * swing_g
     w[b + M_J + X_P_SWING_A * N_X + X_SWING_VALVE_XI] = ic_swing_A * swing_valve_gA_xi
     w[b + M_J + X_P_SWING_A * N_X + X_SWING_OMEGA] = ic_swing_A * swing_qW
+    w[b + M_J + X_P_SWING_A * N_X + X_SWING_RELIEF_A_Y] = -ic_swing_A * swing_relief_A_q_y
     # node swing_B
     w[b + M_J + X_P_SWING_B * N_X + X_P_D] = ic_swing_B * swing_valve_gB_P
     w[b + M_J + X_P_SWING_B * N_X + X_P_LS] = ic_swing_B * swing_valve_gB_LS
     w[b + M_J + X_P_SWING_B * N_X + X_P_SWING_A] = -ic_swing_B * swing_g
-    w[b + M_J + X_P_SWING_B * N_X + X_P_SWING_B] = drp_swing_B + ic_swing_B * (swing_valve_gB_B + swing_g)
+    w[b + M_J + X_P_SWING_B * N_X + X_P_SWING_B] = drp_swing_B + ic_swing_B * (
+        swing_valve_gB_B + swing_g - swing_relief_B_q_pi
+    )
     w[b + M_J + X_P_SWING_B * N_X + X_SWING_VALVE_XI] = ic_swing_B * swing_valve_gB_xi
     w[b + M_J + X_P_SWING_B * N_X + X_SWING_OMEGA] = -ic_swing_B * swing_qW
+    w[b + M_J + X_P_SWING_B * N_X + X_SWING_RELIEF_B_Y] = -ic_swing_B * swing_relief_B_q_y
     # pump
     w[b + M_J + X_PUMP_ALPHA * N_X + X_PUMP_OMEGA] = 1.0
     w[b + M_J + X_PUMP_OMEGA * N_X + X_P_D] = (pump_AD * pump_dpb_dp + pump_dFs_dp) * pump_invJ
@@ -1436,6 +1499,12 @@ def rhs_jac(w, b, ox, omega, want_jac):
     w[b + M_J + X_SWING_OMEGA * N_X + X_P_SWING_A] = swing_aP
     w[b + M_J + X_SWING_OMEGA * N_X + X_P_SWING_B] = -swing_aP
     w[b + M_J + X_SWING_OMEGA * N_X + X_SWING_OMEGA] = swing_aW
+    # swing_relief_A
+    w[b + M_J + X_SWING_RELIEF_A_Y * N_X + X_SWING_RELIEF_A_Y] = swing_relief_A_yd_y
+    w[b + M_J + X_SWING_RELIEF_A_Y * N_X + X_P_SWING_A] = swing_relief_A_yd_pi
+    # swing_relief_B
+    w[b + M_J + X_SWING_RELIEF_B_Y * N_X + X_SWING_RELIEF_B_Y] = swing_relief_B_yd_y
+    w[b + M_J + X_SWING_RELIEF_B_Y * N_X + X_P_SWING_B] = swing_relief_B_yd_pi
 
 
 @njit(inline="always")

@@ -48,6 +48,7 @@ _SET_LEN = {
     "valve_section": ("mobilecosim.hydraulics.components.section", "N_VS"),
     "hydraulic_motor": ("mobilecosim.hydraulics.components.motor", "N_MO"),
     "line": ("mobilecosim.hydraulics.components.line", "N_LN"),
+    "relief_valve": ("mobilecosim.hydraulics.components.relief", "N_RV"),
 }
 # modules whose names the generated code may use (imported by name, in this order of lookup)
 _PROVIDERS = (
@@ -56,6 +57,7 @@ _PROVIDERS = (
     "mobilecosim.hydraulics.components.section",
     "mobilecosim.hydraulics.components.motor",
     "mobilecosim.hydraulics.components.line",
+    "mobilecosim.hydraulics.components.relief",
     "mobilecosim.hydraulics.components.laws",
 )
 
@@ -93,6 +95,15 @@ def prepare(net: dict) -> dict:
                 raise ValueError(
                     f"netlist {net['name']}: section {inst['name']}: set '{inst['set']}' has no compensator "
                     "(compensator_1 = 0); the module generator declares the compensator state"
+                )
+        if getattr(comp, "set_kind", None) == "relief_valve":
+            from mobilecosim.hydraulics.components.relief import ReliefValveParams
+            from mobilecosim.params.schema import load_set
+
+            if load_set(ReliefValveParams, inst["set"]).order_1 != 1:
+                raise ValueError(
+                    f"netlist {net['name']}: port relief {inst['name']}: set '{inst['set']}' has order_1 != 1; "
+                    "the module generator declares the first-order opening"
                 )
     net.setdefault("order", order)
     net["_set_len"] = {k: getattr(importlib.import_module(m), c) for k, (m, c) in _SET_LEN.items()}

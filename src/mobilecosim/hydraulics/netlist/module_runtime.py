@@ -27,6 +27,7 @@ _SCHEMAS = {
     "valve_section": ("mobilecosim.hydraulics.components.section", "ValveSectionParams"),
     "hydraulic_motor": ("mobilecosim.hydraulics.components.motor", "MotorParams"),
     "line_volume": ("mobilecosim.hydraulics.components.line", "LineParams"),
+    "port_relief": ("mobilecosim.hydraulics.components.relief", "ReliefValveParams"),
 }
 
 
@@ -59,6 +60,8 @@ def pack_module_params(mod: ModuleType, circuit) -> np.ndarray:
                 s = ps.pack(fl.density_kg_m3, mu)
             elif typ == "line_volume":
                 s = ps.pack(mu)
+            elif typ == "port_relief":
+                s = ps.pack(p[K.P_K_OR], p[K.P_DP_TR])
             else:
                 s = ps.pack()
         else:
