@@ -49,7 +49,9 @@ def test_a_netlist_without_generated_kernel_is_refused_in_one_line(tmp_path):
     with pytest.raises(ParameterError) as e:
         Machine.from_dict({**DOC, "circuit": {"netlist": "no_relief.yaml"}}, origin="m.yaml", base_dir=tmp_path)
     assert str(e.value).startswith("machine file m.yaml: circuit.netlist: ") and "allowed: ls_default" in str(e.value)
-    with pytest.raises(ParameterError, match="netlist 'excavator' not found; shipped: ls_default"):
+    with pytest.raises(
+        ParameterError, match=r"netlist 'excavator' has a standalone circuit module only .*allowed: ls_default"
+    ):
         Machine.from_dict({**DOC, "circuit": {"netlist": "excavator"}})
     f = tmp_path / "machine.yaml"
     f.write_text(yaml.safe_dump({**DOC, "circuit": {"netlist": "no_relief.yaml", "set": "ls_default"}}))

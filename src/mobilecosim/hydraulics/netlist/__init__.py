@@ -16,6 +16,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from mobilecosim.errors import InputError
 from mobilecosim.textio import load_yaml
@@ -88,4 +89,10 @@ def generated_netlist(name_or_path: str | Path) -> str:
     if name in GENERATED and net == _load(name):
         return name
     what = f"'{name_or_path}'" if name in (None, name_or_path) else f"'{name_or_path}' (name '{name}')"
+    if (Path(__file__).with_name(f"gen_{name}.py")).is_file() and net == _load(name):
+        # a generated circuit module (generate_module) runs standalone (mc.run_netlist), not yet in a machine
+        raise InputError(
+            f"netlist {what} has a standalone circuit module only (mc.run_netlist), not a kernel a machine can "
+            f"drive yet; allowed: {allowed}"
+        )
     raise InputError(f"netlist {what} has no generated kernel; allowed: {allowed}")

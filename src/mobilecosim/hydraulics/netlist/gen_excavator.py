@@ -720,8 +720,12 @@ def rhs_jac(w, b, ox, omega, want_jac):
 
     # relief (relief_valve)
     relief_dp = p_D - pb_tank
-    relief_Q, relief_dQ = relief_static_flow(K, w[b + 3], w[b + 0], relief_dp, tr)
-    relief_P = relief_dp * relief_Q  # loss power [W]: the pressure energy of its flow, dissipated
+    relief_Q = 0.0
+    relief_dQ = 0.0
+    relief_P = 0.0
+    if relief_dp > w[b + 0]:
+        relief_Q, relief_dQ = relief_static_flow(K, w[b + 3], w[b + 0], relief_dp, tr)
+        relief_P = relief_dp * relief_Q  # loss power [W]: the pressure energy of its flow, dissipated
 
     # ls_bleed (fixed_orifice)
     ls_bleed_Q, ls_bleed_dQ, _ = orifice(K, w[b + 4], p_LS - pb_tank, tr)
@@ -1537,7 +1541,7 @@ def _positive_pressure_rate(w, b):
     return lam
 
 
-@njit(inline="always")
+@njit(cache=True)
 def _step(w, b, omega, hs, M, piv, have_jac):
     """One extrapolated step of hs [s] from the state at w[b + M_X:] (f and J there already if have_jac):
     x = 2 LIE(hs/2)(LIE(hs/2)(x)) - LIE(hs)(x). Returns (ok, Richardson estimate over the pressures [Pa])."""

@@ -404,7 +404,7 @@ def _positive_pressure_rate(w, b):
     return lam
 
 
-@njit(inline="always")
+@njit(cache=True)
 def _step(w, b, omega, hs, M, piv, have_jac):
     """One extrapolated step of hs [s] from the state at w[b + M_X:] (f and J there already if have_jac):
     x = 2 LIE(hs/2)(LIE(hs/2)(x)) - LIE(hs)(x). Returns (ok, Richardson estimate over the pressures [Pa])."""
