@@ -103,6 +103,24 @@ from mobilecosim.hydraulics.kernel import (
     stop_contact,
 )
 
+# component laws as compiled callees (one copy each, however many instances call them)
+cylinder_flow = njit(cylinder_flow.py_func)
+cylinder_friction = njit(cylinder_friction.py_func)
+node_pressure_rate = njit(node_pressure_rate.py_func)
+motor_flow = njit(motor_flow.py_func)
+relief_flow_1 = njit(relief_flow_1.py_func)
+section_port_flows = njit(section_port_flows.py_func)
+_pact_poly = njit(_pact_poly.py_func)
+_pump_torque = njit(_pump_torque.py_func)
+bulk_modulus = njit(bulk_modulus.py_func)
+displacement_stop = njit(displacement_stop.py_func)
+exp_neg_strain_potential = njit(exp_neg_strain_potential.py_func)
+orifice = njit(orifice.py_func)
+pump_flow_law = njit(pump_flow_law.py_func)
+relief_static_flow = njit(relief_static_flow.py_func)
+spool_block = njit(spool_block.py_func)
+stop_contact = njit(stop_contact.py_func)
+
 NETLIST = "excavator"
 # ---- state layout ----
 (

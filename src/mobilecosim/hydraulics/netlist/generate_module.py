@@ -539,11 +539,21 @@ def _imports(src: str) -> str:
         else:
             raise ValueError(f"generated code uses '{name}', which no provider module defines")
     lines = []
+    called = []
     for m in sorted(_PROVIDERS):
         if m in by_mod:
             lines.append(f"from {m} import (")
             lines += [f"    {nm}," for nm in by_mod[m]]
             lines.append(")")
+            mod = importlib.import_module(m)
+            called += [nm for nm in by_mod[m] if getattr(getattr(mod, nm), "targetoptions", {}).get("inline") == "always"]
+    if called:
+        # the component laws are called, not inlined: the same law appears once per instance (four sections, four
+        # cylinders, a node law per node), and numba's IR-level inlining of every instance made the right-hand side
+        # one function too large to compile in reasonable time; as calls each law compiles once
+        lines.append("")
+        lines.append("# component laws as compiled callees (one copy each, however many instances call them)")
+        lines += [f"{nm} = njit({nm}.py_func)" for nm in called]
     return "\n".join(lines)
 
 
