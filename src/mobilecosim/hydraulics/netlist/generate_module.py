@@ -546,7 +546,9 @@ def _imports(src: str) -> str:
             lines += [f"    {nm}," for nm in by_mod[m]]
             lines.append(")")
             mod = importlib.import_module(m)
-            called += [nm for nm in by_mod[m] if getattr(getattr(mod, nm), "targetoptions", {}).get("inline") == "always"]
+            for nm in by_mod[m]:
+                if getattr(getattr(mod, nm), "targetoptions", {}).get("inline") == "always":
+                    called.append(nm)
     if called:
         # the component laws are called, not inlined: the same law appears once per instance (four sections, four
         # cylinders, a node law per node), and numba's IR-level inlining of every instance made the right-hand side
