@@ -119,6 +119,31 @@ def _signed(expr: str, sign: int) -> tuple[int, str]:
     return sign, expr
 
 
+def node_sums(B: "Built", net: dict, emitted: list) -> tuple[dict, dict]:
+    """The flows into each node and their partials, from the instances' emitted flows ``[(inst, Emitted), ...]`` in
+    netlist order: port flows of every instance first, then the displacement flows (the order that fixes the
+    floating-point operations). Returns S {node const: [(sign, flow expr)]} and Jn {(row const, col const):
+    [(sign, partial expr)]}; a port at a boundary and a partial by a variable without a state are dropped."""
+    S = {n["const"]: [] for n in net["nodes"]}
+    Jn = {}
+    for kind in ("flows", "disp"):
+        for inst, em in emitted:
+            for fl in getattr(em, kind):
+                for port, sgn in ((fl.a, -1), (fl.b, +1)):
+                    if port is None:
+                        continue
+                    row = B.port_target(inst, port)[1]
+                    if row is None:
+                        continue
+                    S[row].append((sgn, fl.q))
+                    for var, dexpr in fl.d.items():
+                        col = B.var_const(inst, var)
+                        if col is None:
+                            continue
+                        Jn.setdefault((row, col), []).append(_signed(dexpr, sgn))
+    return S, Jn
+
+
 def _sum(terms) -> str:
     """Left-to-right sum of signed terms, as the hand-written kernel wrote it."""
     out = ""
@@ -194,24 +219,8 @@ def render_rhs(net: dict) -> str:
         for line in em.code:
             e(line)
     # node sums: port flows in instance order, then displacement flows
-    S = {n["const"]: [] for n in net["nodes"]}
-    Jn = {}  # (row const, col const) -> [(sign, expr)]
+    S, Jn = node_sums(B, net, [(inst, em) for inst, em in emitted.values()])
     vol = {}  # node const -> (inverse volume expr, [(col const, d(-V) expr)])
-    for kind in ("flows", "disp"):
-        for iname, (inst, em) in emitted.items():
-            for fl in getattr(em, kind):
-                for port, sgn in ((fl.a, -1), (fl.b, +1)):
-                    if port is None:
-                        continue
-                    row = B.port_target(inst, port)[1]
-                    if row is None:
-                        continue
-                    S[row].append((sgn, fl.q))
-                    for var, dexpr in fl.d.items():
-                        col = B.var_const(inst, var)
-                        if col is None:
-                            continue
-                        Jn.setdefault((row, col), []).append(_signed(dexpr, sgn))
     for iname, (inst, em) in emitted.items():
         for port, (iv, dv) in em.volume.items():
             row = B.port_target(inst, port)[1]

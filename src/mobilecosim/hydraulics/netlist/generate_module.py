@@ -34,7 +34,7 @@ from pathlib import Path
 
 from mobilecosim.hydraulics.netlist import load_netlist
 from mobilecosim.hydraulics.netlist.components import TYPES, Ctx
-from mobilecosim.hydraulics.netlist.generate import Built, _scaled, _signed, _sum
+from mobilecosim.hydraulics.netlist.generate import Built, _scaled, _sum, node_sums
 
 HERE = Path(__file__).resolve().parent
 HEADER = (
@@ -199,26 +199,10 @@ def render_module(net: dict) -> str:
         for line in em.code:
             e(line)
     # node sums, volumes
-    S = {n["const"]: [] for n in net["nodes"]}
-    Jn = {}
+    S, Jn = node_sums(B, net, [(inst, em) for inst, em, _ in emitted.values()])
     Vt = {n["const"]: ([n["volume"]] if "volume" in n else []) for n in net["nodes"]}
     Ct = {n["const"]: [] for n in net["nodes"]}
     Vd = {n["const"]: [] for n in net["nodes"]}  # (col, dV/dcol expr)
-    for kind in ("flows", "disp"):
-        for iname, (inst, em, _) in emitted.items():
-            for fl in getattr(em, kind):
-                for port, sgn in ((fl.a, -1), (fl.b, +1)):
-                    if port is None:
-                        continue
-                    row = B.port_target(inst, port)[1]
-                    if row is None:
-                        continue
-                    S[row].append((sgn, fl.q))
-                    for var, dexpr in fl.d.items():
-                        col = B.var_const(inst, var)
-                        if col is None:
-                            continue
-                        Jn.setdefault((row, col), []).append(_signed(dexpr, sgn))
     for iname, (inst, em, _) in emitted.items():
         if em.volume and not em.vols:
             raise ValueError(f"netlist {net['name']}: {iname} gives a volume in the kernel's form only (no vols)")
