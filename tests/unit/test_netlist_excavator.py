@@ -133,3 +133,19 @@ def test_netlist_parameters_are_range_checked(circ, monkeypatch):
     monkeypatch.setattr(R, "load_netlist", lambda name: bad)
     with pytest.raises(InputError, match=r"relief\.p_crack_bar = 900\.0 bar; allowed 20\.\.700 bar"):
         pack_module_params(G, circ.circuit)
+
+
+@pytest.mark.parametrize(
+    ("inputs", "message"),
+    [
+        ({"boom_valve__spool_2": 0.5}, r"^input 'boom_valve.spool_2' unknown; inputs: .*boom_valve\.spool_1"),
+        ({"boom_valve__spool_1": float("nan")}, r"^input 'boom_valve.spool_1' = nan; allowed: a finite number$"),
+        ({"arm__force_N": "1e4"}, r"^input 'arm.force_N' = '1e4'; allowed: a finite number$"),
+    ],
+)
+def test_bad_inputs_are_one_line_input_errors(circ, inputs, message):
+    # before: KeyError / ValueError, and a string reached math.isfinite as a TypeError
+    before = circ.w.copy()
+    with pytest.raises(InputError, match=message):
+        circ.set_inputs(**inputs)
+    assert np.array_equal(circ.w, before, equal_nan=True)  # nothing written

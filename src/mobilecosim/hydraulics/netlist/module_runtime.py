@@ -99,14 +99,17 @@ class ModuleCircuit:
 
     def set_inputs(self, **values: float) -> None:
         """Set inputs by name, with dots as double underscores or by U_* constant name (e.g. boom_valve.spool_1 as
-        boom_valve__spool_1)."""
+        boom_valve__spool_1). An unknown name or a value that is not a finite number raises InputError in one line
+        naming the input, the value and what is allowed."""
+        from mobilecosim.errors import InputError
+
         m = self.mod
         for key, v in values.items():
             name = key.replace("__", ".")
             if name not in m.INPUT_NAMES:
-                raise KeyError(f"input '{name}' unknown; inputs: {', '.join(m.INPUT_NAMES)}")
-            if not math.isfinite(v):
-                raise ValueError(f"input '{name}' = {v!r} is not finite")
+                raise InputError(f"input '{name}' unknown; inputs: {', '.join(m.INPUT_NAMES)}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InputError(f"input '{name}' = {v!r}; allowed: a finite number")
             self.w[self.b + m.M_U + m.INPUT_NAMES.index(name)] = float(v)
 
     def advance(self, omega_rad_s: float, dt_s: float, n_steps: int) -> int:
