@@ -181,3 +181,35 @@ def test_command_writes_results_and_refuses_bad_input(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "ls_margin" in r.stderr and "15 bar lies outside its range [16, 25] bar" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_no_feasible_trajectory_is_said_in_the_summary_and_report(tmp_path, monkeypatch):
+    """When every Morris trajectory has an infeasible run, the result says so: the counts in the Dataset and the
+    summary, a Morris section that says there is no ranking, and the rejected runs with their reasons (before: no
+    Morris count, and a report with no Morris section at all). Infeasibility imposed on every run that moves more
+    than one parameter from its nominal value (every Morris row here; the one-at-a-time cases move one)."""
+    import mobilecosim.studies.sensitivity as sens
+
+    real = sens.evaluate_case
+    cfg = mc.StudyConfig(**CFG)
+    m = mc.load_machine()
+    nominal = {p.name: p.nominal for p in sens.resolve_params(tiny_ranges(), m, cfg.for_machine(m))}
+
+    first = []
+
+    def joint_fails(machine, cfg_, params, values, ref, **kw):
+        if sum(1 for k, v in values.items() if k in nominal and v != nominal[k]) > 1:
+            return {"status": "failed", "reason": "no joint sample feasible (imposed)", "wall_s": 0.0}
+        if not first:  # one real evaluation; the other base cases reuse it (their values do not matter here)
+            first.append(real(machine, cfg_, params, values, ref, **kw))
+        return dict(first[0])
+
+    monkeypatch.setattr(sens, "evaluate_case", joint_fails)
+    ds, summ = mc.run_sensitivity(cfg, tmp_path, ranges=tiny_ranges(), trajectories=2, in_process=True, figures=False)
+    assert "morris_mu_star" not in ds
+    assert ds.attrs["morris_trajectories"] == 2 and ds.attrs["morris_trajectories_used"] == 0
+    assert summ["morris_trajectories"] == 2 and summ["morris_trajectories_used"] == 0
+    assert summ["morris_trajectories_rejected"] == 4  # the pool: two requested + one spare each
+    rep = (tmp_path / "report.md").read_text()
+    assert "## Global screening (Morris)" in rep and "No ranking: 0 of 2 trajectories are feasible" in rep
+    assert "## Infeasible joint samples" in rep and "no joint sample feasible (imposed)" in rep

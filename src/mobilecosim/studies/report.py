@@ -283,6 +283,16 @@ def write_sensitivity_report(
                 f" | {float(ds.morris_sigma.sel(figure=f0)[i]):.2f} | {float(ds.morris_mu.sel(figure=f0)[i]):.2f} |"
             )
         L.append(f"\n(figure: {figure_title(f0)}; the NetCDF file holds the indices of every figure.)\n")
+    elif summary.get("morris_trajectories", 0):
+        n_used, n_req = summary.get("morris_trajectories_used", 0), summary["morris_trajectories"]
+        L += [
+            "## Global screening (Morris)",
+            "",
+            f"**No ranking: {n_used} of {n_req} trajectories are feasible** (Morris' indices need at least two); "
+            "the runs that could not be evaluated, and why, are listed below. Ranges that reach values at which the "
+            "engine cannot meet its data sheet make every trajectory that visits them infeasible.",
+            "",
+        ]
     L += _rejected_section(ds, summary)
     t = summary["timing"]
     L += ["## Run", "", "| figure | value |", "|---|---|"]

@@ -825,6 +825,15 @@ def assemble(
                         "long_name": f"Morris {m_} (elementary effect over the whole range)",
                     },
                 )
+    if not X.shape[0] and trajectories:
+        # Morris asked for, no trajectory feasible: the counts still go into the result, so that the summary and
+        # the report say that there is no ranking and why (the rejected runs below), instead of leaving it out
+        ds.attrs.update(
+            morris_trajectories=int(trajectories),
+            morris_trajectories_used=0,
+            morris_trajectories_rejected=len(rejected),
+            morris_spares_per_trajectory=MORRIS_SPARE_PER_TRAJECTORY,
+        )
     if len(rejected):
         rx = np.concatenate([x for _t, x, _r in rejected])
         ds["morris_rejected_x"] = (
@@ -926,6 +935,7 @@ def summarise(ds: xr.Dataset, params: list[Param], figs: list[str], timing: dict
         out["morris_trajectories_used"] = int(ds.attrs["morris_trajectories_used"])
     if "morris_trajectories" in ds.attrs:
         out["morris_trajectories"] = int(ds.attrs["morris_trajectories"])
+        out["morris_trajectories_used"] = int(ds.attrs.get("morris_trajectories_used", 0))
         out["morris_trajectories_rejected"] = int(ds.attrs.get("morris_trajectories_rejected", 0))
         out["morris_rejected"] = rejected_runs(ds)
     return out
