@@ -56,7 +56,8 @@ def test_the_model_side_reproduces_a_map_the_model_made(self_map):
     assert st["overall"]["cells"] == 6 and st["overall"]["rms_pct"] < 100 * CONV_REL_TOL
     # the same measured and model cells give the same per-speed minimum and rise
     for r in c.per_speed():
-        assert r["model_rise_pct"] == pytest.approx(r["measured_rise_pct"], abs=0.01)
+        # a rise is 100 (b_full / b_min - 1) of two BSFC values each within CONV_REL_TOL: within 300 CONV_REL_TOL
+        assert r["model_rise_pct"] == pytest.approx(r["measured_rise_pct"], abs=300 * CONV_REL_TOL)
         assert r["model_load_at_min"] == r["measured_load_at_min"]
     # constant power 12 kW: measured = linear in torque between the cells of each speed, model = its run there
     (cp,) = c.constant_power()

@@ -8,6 +8,8 @@ import pytest
 from mobilecosim.errors import InputError
 from mobilecosim.realtime import pacing
 
+READS_NS = 10  # bound of the clock readings of one frame on FakeClock [ns] (measured 2-4)
+
 
 class FakeClock:
     """time.monotonic_ns / time.sleep of the pacing module: sleeping advances the clock by exactly the request;
@@ -48,19 +50,19 @@ def test_catch_up_keeps_the_schedule(clock):
     # frame 2 (released at 20 ms) takes 25 ms: frame 3 (deadline 30) is released at 45, ends at 46 after deadline 40;
     # frame 4 is released at 46 (6 ms late), ends at 47 before 50: frame 5 is on time
     p = run(clock, "catch_up", [1, 1, 25, 1, 1, 1, 1])
-    late_ms = [x * 1e-6 for x in p.lateness_ns]
+    late = list(p.lateness_ns)
     assert p.n_overruns == 2 and p.skipped == 0  # frame 2 ended after deadline 3; frame 3 after deadline 4
-    assert late_ms[3] == pytest.approx(15.0, abs=0.01) and late_ms[4] == pytest.approx(6.0, abs=0.01)
-    assert all(x < 0.01 for x in late_ms[5:])
+    # exact but for the fake clock's 1 ns per reading (a frame reads it a few times): READS_NS
+    assert abs(late[3] - 15_000_000) <= READS_NS and abs(late[4] - 6_000_000) <= READS_NS
+    assert all(0 <= x <= READS_NS for x in late[5:])
     assert list(p.overrun_flags) == [0, 0, 1, 1, 0, 0, 0]
     assert [round(x * 1e-6) for x in p.compute_ns] == [1, 1, 25, 1, 1, 1, 1]
 
 
 def test_skip_moves_the_schedule_by_whole_periods(clock):
     p = run(clock, "skip", [1, 1, 25, 1, 1])
-    late_ms = [x * 1e-6 for x in p.lateness_ns]
     assert p.n_overruns == 1 and p.skipped == 2  # deadlines 3 and 4 given up: frame 3 waits for deadline 5
-    assert all(x < 0.01 for x in late_ms)
+    assert all(0 <= x <= READS_NS for x in p.lateness_ns)
 
 
 def test_rt_factor_scales_the_period(clock):
