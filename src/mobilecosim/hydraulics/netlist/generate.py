@@ -119,6 +119,23 @@ def _signed(expr: str, sign: int) -> tuple[int, str]:
     return sign, expr
 
 
+def state_jacobian_rows(B: "Built", emitted: list, e, pattern: dict, base: str) -> None:
+    """Emit (through ``e``) the Jacobian entries of the instances' own state rows, ``w[BASE + row * N_X + col] =
+    expr`` for ``emitted`` ``[(name, inst, Emitted), ...]`` in netlist order, each instance's block headed by its
+    name; adds each written entry to ``pattern`` {row const: set of col consts}. A column by a variable without a
+    state is dropped."""
+    for iname, inst, em in emitted:
+        if em.j_rows:
+            e(f"# {iname}")
+        for rkey, var, expr in em.j_rows:
+            row = inst["states"][rkey]
+            col = B.var_const(inst, var)
+            if col is None:
+                continue
+            e(f"w[{base} + {row} * N_X + {col}] = {expr}")
+            pattern[row].add(col)
+
+
 def node_sums(B: "Built", net: dict, emitted: list) -> tuple[dict, dict]:
     """The flows into each node and their partials, from the instances' emitted flows ``[(inst, Emitted), ...]`` in
     netlist order: port flows of every instance first, then the displacement flows (the order that fixes the
@@ -295,16 +312,7 @@ def render_rhs(net: dict) -> str:
         else:
             for col, expr in entries:
                 e(f"w[W_J + {c} * N_X + {col}] = {expr}")
-    for iname, (inst, em) in emitted.items():
-        if em.j_rows:
-            e(f"# {iname}")
-        for rkey, var, expr in em.j_rows:
-            row = inst["states"][rkey]
-            col = B.var_const(inst, var)
-            if col is None:
-                continue
-            e(f"w[W_J + {row} * N_X + {col}] = {expr}")
-            pattern[row].add(col)
+    state_jacobian_rows(B, [(iname, inst, em) for iname, (inst, em) in emitted.items()], e, pattern, "W_J")
     B.pattern = tuple(tuple(sorted(B.index[c] for c in pattern[r])) for r in B.order)
     # switching surfaces the netlist's own components declare (kernel.switch_mode adds these bits to its own)
     sw = []

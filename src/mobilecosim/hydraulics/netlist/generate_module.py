@@ -34,7 +34,7 @@ from pathlib import Path
 
 from mobilecosim.hydraulics.netlist import load_netlist
 from mobilecosim.hydraulics.netlist.components import TYPES, Ctx
-from mobilecosim.hydraulics.netlist.generate import Built, _scaled, _sum, node_sums
+from mobilecosim.hydraulics.netlist.generate import Built, _scaled, _sum, node_sums, state_jacobian_rows
 
 HERE = Path(__file__).resolve().parent
 HEADER = (
@@ -271,16 +271,7 @@ def render_module(net: dict) -> str:
             expr = _scaled(f"ic_{nd}", terms, ld) if terms else ld
             e(f"w[b + M_J + {c} * N_X + {col}] = {expr}")
             pattern[c].add(col)
-    for iname, (inst, em, _) in emitted.items():
-        if em.j_rows:
-            e(f"# {iname}")
-        for rkey, var, expr in em.j_rows:
-            row = inst["states"][rkey]
-            col = B.var_const(inst, var)
-            if col is None:
-                continue
-            e(f"w[b + M_J + {row} * N_X + {col}] = {expr}")
-            pattern[row].add(col)
+    state_jacobian_rows(B, [(iname, inst, em) for iname, (inst, em, _) in emitted.items()], e, pattern, "b + M_J")
     jac_pattern = tuple(tuple(sorted(B.index[c] for c in pattern[r])) for r in B.order)
     L = L_save
     # power outputs integrated by the trapezoidal rule (accumulators), then the integrator's own counters
